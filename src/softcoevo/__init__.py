@@ -1,0 +1,3 @@
+"""softcoevo: coevolution of soft-actuator voxel morphologies and their controllers."""
+
+__version__ = "0.1.0"

@@ -1,0 +1,62 @@
+"""Command-line entry point: `softcoevo <command> ...`.
+
+Each subcommand lives in its own module under `softcoevo.commands`, exposing
+`register(subparsers)` (adds its parser and sets `func`) so that commands stay independent.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+# Command name -> module under softcoevo.commands. Modules are imported lazily so that
+# `softcoevo simulate` does not pay for matplotlib, and a broken command cannot break the others.
+COMMANDS: dict[str, str] = {
+    "simulate": "simulate",
+    "coevolve": "coevolve",
+    "afpo": "afpo",
+    "robustness": "robustness",
+    "stats": "stats",
+    "figures": "figures",
+    "estimate": "estimate",
+}
+
+
+class UsageError(Exception):
+    """A problem with the user's input: printed as one clear line, exit status 2."""
+
+
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="softcoevo", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for name, module in COMMANDS.items():
+        if only is not None and name != only:
+            sub.add_parser(name, help=f"(see softcoevo {name} --help)")
+            continue
+        try:
+            mod = importlib.import_module(f"softcoevo.commands.{module}")
+        except ModuleNotFoundError as exc:
+            if exc.name != f"softcoevo.commands.{module}":
+                raise
+            continue  # command not available in this build
+        mod.register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    wanted = argv[0] if argv and argv[0] in COMMANDS else None
+    parser = build_parser(only=wanted)
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except (UsageError, ValueError, TypeError, FileNotFoundError, KeyError) as exc:
+        if isinstance(exc, (TypeError, KeyError)) and not getattr(exc, "user_facing", False):
+            raise
+        print(f"softcoevo {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
