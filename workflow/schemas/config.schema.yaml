@@ -1,0 +1,171 @@
+$schema: "http://json-schema.org/draft-07/schema#"
+title: softcoevo study configuration
+description: >
+  One file configures the whole study: the Snakemake workflow and every `softcoevo` command read it.
+  Every key has a default here; a config file only names what differs.
+type: object
+additionalProperties: false
+properties:
+  results_dir:
+    type: string
+    default: results
+    description: Directory that receives every output of the study (git-ignored).
+  threads:
+    type: integer
+    minimum: 1
+    default: 1
+    description: C++ simulation threads per evolution job (simulate_many). Snakemake's --cores bounds the total.
+  physics:
+    type: object
+    default: {}
+    additionalProperties: false
+    description: Physics settings; the authors' Voxelyze setup, with optional overrides.
+    properties:
+      preset:
+        type: string
+        enum: [paper]
+        default: paper
+        description: Base parameter set (PhysicsParams.paper()).
+      stop_time_s:
+        type: number
+        exclusiveMinimum: 0
+        description: Override of the simulated time in seconds (paper 0.07 s, 22 steps).
+  encoding:
+    type: object
+    default: {}
+    additionalProperties: false
+    description: How CPPN genomes become bodies and phase offsets.
+    properties:
+      mode:
+        type: string
+        enum: [feedforward, authors]
+        default: feedforward
+        description: feedforward (stateless CPPNs, the paper's description) or authors (recurrent networks queried in scan order, as the authors' code).
+      sam_neat_config:
+        type: string
+        default: config/neat/morphology.cfg
+        description: neat-python config file of the SAM (morphology) population, relative to the working directory.
+      controller_neat_config:
+        type: string
+        default: config/neat/controller.cfg
+        description: neat-python config file of the controller population.
+  coevolution:
+    type: object
+    default: {}
+    additionalProperties: false
+    description: Cooperative coevolution runs (one job per strategy, n and seed).
+    properties:
+      strategies:
+        type: array
+        items: {type: string, enum: [NF, NW, NFW, NR]}
+        minItems: 1
+        uniqueItems: true
+        default: [NF, NW, NFW, NR]
+        description: Collaborator strategies (n fittest, n worst, n fittest and n worst, n random).
+      n_values:
+        type: array
+        items: {type: integer, minimum: 1}
+        minItems: 1
+        uniqueItems: true
+        default: [1, 2, 3, 5, 10]
+        description: Numbers of collaborators n (NFW uses 2n).
+      seeds:
+        type: array
+        items: {type: integer, minimum: 0}
+        minItems: 1
+        uniqueItems: true
+        default: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
+        description: Random seeds; one run per seed.
+      generations:
+        type: integer
+        minimum: 0
+        default: 200
+        description: Generations of each population; the loop runs 2*generations+1 half-steps (SAMs first).
+      population_size:
+        type: integer
+        minimum: 2
+        default: 25
+        description: Size of each population (overrides pop_size of both NEAT configs).
+      aggregation:
+        type: string
+        enum: [arithmetic, weighted, geometric, harmonic]
+        default: arithmetic
+        description: How an individual's results with its collaborators become its fitness.
+      diverged_fitness:
+        type: number
+        default: 0.0
+        description: Fitness (metres) given to a pair whose simulation diverged.
+  afpo:
+    type: object
+    default: {}
+    additionalProperties: false
+    description: Age-Fitness Pareto Optimisation baseline runs (one job per seed).
+    properties:
+      seeds:
+        type: array
+        items: {type: integer, minimum: 0}
+        minItems: 1
+        uniqueItems: true
+        default: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
+        description: Random seeds; one run per seed.
+      generations:
+        type: integer
+        minimum: 0
+        default: 200
+        description: Generations of AFPO.
+      population_size:
+        type: integer
+        minimum: 2
+        default: 50
+        description: Population size kept after each Pareto selection.
+      active_voxels_objective:
+        type: boolean
+        default: false
+        description: Add a third objective, the number of active voxels (minimised).
+  robustness:
+    type: object
+    default: {}
+    additionalProperties: false
+    description: The robustness test of the fittest SAMs under random controllers.
+    properties:
+      n_controllers:
+        type: integer
+        minimum: 1
+        default: 1000
+        description: Number K of random phase-offset sets (every site uniform in [-2pi, 2pi] cycles).
+      seed:
+        type: integer
+        minimum: 0
+        default: 2024
+        description: Seed of the offset sets (the same sets drive every SAM).
+      strategy:
+        type: string
+        enum: [NF, NW, NFW, NR]
+        default: NF
+        description: Coevolution strategy whose fittest SAM (over all its n and seeds) is tested.
+      published_sams:
+        type: string
+        default: ../shared/published_sams/catheters.json
+        description: The authors' published SAMs; when the file exists, their AFPO SAM (catheter_1) is a third arm. Optional.
+  stats:
+    type: object
+    default: {}
+    additionalProperties: false
+    description: Statistics and the claims table.
+    properties:
+      threshold_voxel_lengths:
+        type: number
+        minimum: 0
+        default: 0.1
+        description: The paper's displacement threshold, in voxel lengths (0.1 x 0.05 m = 0.005 m).
+      p_adjust:
+        type: string
+        enum: [holm, bonferroni, sidak, holm-sidak, simes-hochberg, hommel, fdr_bh, fdr_by, none]
+        default: holm
+        description: p-value adjustment of Dunn's post hoc test.
+      alpha:
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+        default: 0.05
+        description: Significance level of every test.
