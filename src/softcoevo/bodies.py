@@ -1,0 +1,225 @@
+"""Loading SAM (soft actuator morphology) files into arrays, with validation.
+
+Three sources describe a body: our own run output ``best.json`` (schema ``softcoevo/best/v1``), a
+Voxelyze ``.vxa`` file (read through :func:`softcoevo.physics.read_vxa`), and an entry of the authors'
+published layouts (schema ``published_sams/v1``, e.g. ``catheters.json#catheter_1``). Every loader
+returns the same :class:`LoadedSam`, so the robustness test and the figures do not care where a body
+came from, and every malformed file is rejected with a message that names it.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+DIMS: tuple[int, int, int] = (20, 8, 8)
+"""Canvas of the study, ``(nx, ny, nz)``."""
+
+VALID_MATERIALS: frozenset[int] = frozenset({0, 1, 2, 3, 4})
+"""Material ids: 0 empty, 1 passive soft, 2 passive hard, 3 active +, 4 active -."""
+
+ACTIVE_MATERIALS: frozenset[int] = frozenset({3, 4})
+PASSIVE_MATERIALS: frozenset[int] = frozenset({1, 2})
+
+BEST_SCHEMA = "softcoevo/best/v1"
+PUBLISHED_SCHEMA = "published_sams/v1"
+
+
+@dataclass(frozen=True)
+class LoadedSam:
+    """A body ready to simulate: materials ``[x, y, z]`` and, when the file has them, phase offsets."""
+
+    materials: np.ndarray  # uint8, (nx, ny, nz)
+    offsets: np.ndarray | None  # float64 cycles, (nx, ny, nz), or None
+    label: str
+    source: str  # the file (and entry) it came from
+    fitness: float | None = None  # the fitness stored in the file, where it has one
+
+
+def flat_to_xyz(flat: np.ndarray, dims: tuple[int, int, int]) -> np.ndarray:
+    """Turn a flat list in ``x + nx*(y + ny*z)`` order into an ``[x, y, z]`` array."""
+    nx, ny, nz = dims
+    return np.asarray(flat).reshape(nz, ny, nx).transpose(2, 1, 0)
+
+
+def xyz_to_flat(arr: np.ndarray) -> np.ndarray:
+    """Inverse of :func:`flat_to_xyz`: ``[x, y, z]`` array to flat ``x + nx*(y + ny*z)`` order."""
+    return np.asarray(arr).transpose(2, 1, 0).ravel()
+
+
+def validate_materials(materials: np.ndarray, *, source: str, dims: tuple[int, int, int] | None = DIMS) -> np.ndarray:
+    """Check shape and material ids of a body and return it as uint8; raise ValueError naming ``source``."""
+    arr = np.asarray(materials)
+    if dims is not None and arr.shape != tuple(dims):
+        raise ValueError(f"{source}: SAM has shape {arr.shape}, expected {tuple(dims)} (nx, ny, nz)")
+    if arr.ndim != 3:
+        raise ValueError(f"{source}: SAM must be a 3-D array [x, y, z], got {arr.ndim} dimensions")
+    if arr.dtype.kind == "f":
+        if not np.all(np.isfinite(arr)) or not np.all(arr == np.round(arr)):
+            raise ValueError(f"{source}: material ids must be integers in {sorted(VALID_MATERIALS)}")
+    elif arr.dtype.kind not in "iub":
+        raise ValueError(f"{source}: material ids must be integers, got dtype {arr.dtype}")
+    values = set(np.unique(arr).astype(np.int64).tolist())
+    unknown = sorted(values - VALID_MATERIALS)
+    if unknown:
+        raise ValueError(
+            f"{source}: unknown material ids {unknown}; expected only {sorted(VALID_MATERIALS)} "
+            "(0 empty, 1 passive soft, 2 passive hard, 3 active +, 4 active -)"
+        )
+    if not (values & (ACTIVE_MATERIALS | PASSIVE_MATERIALS)):
+        raise ValueError(f"{source}: SAM has no voxels (every site is empty)")
+    return arr.astype(np.uint8)
+
+
+def _validate_offsets(offsets: np.ndarray, *, source: str, shape: tuple[int, ...]) -> np.ndarray:
+    arr = np.asarray(offsets, dtype=np.float64)
+    if arr.shape != shape:
+        raise ValueError(f"{source}: phase offsets have shape {arr.shape}, expected {shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{source}: phase offsets contain NaN or infinite values")
+    return arr
+
+
+def _dims_of(data: dict, *, source: str) -> tuple[int, int, int]:
+    dims = data.get("dims")
+    if not (isinstance(dims, list) and len(dims) == 3 and all(isinstance(d, int) and d > 0 for d in dims)):
+        raise ValueError(f"{source}: key 'dims' must be a list of 3 positive integers, got {dims!r}")
+    return (dims[0], dims[1], dims[2])
+
+
+def _flat_field(values, *, source: str, key: str, dims: tuple[int, int, int]) -> np.ndarray:
+    if not isinstance(values, list):
+        raise ValueError(f"{source}: key {key!r} must be a flat list, got {type(values).__name__}")
+    size = dims[0] * dims[1] * dims[2]
+    if len(values) != size:
+        raise ValueError(f"{source}: key {key!r} has {len(values)} values, expected {size} for dims {list(dims)}")
+    try:
+        arr = np.asarray(values, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"{source}: key {key!r} must hold numbers only") from None
+    return flat_to_xyz(arr, dims)
+
+
+def _read_json(path: Path) -> dict:
+    if not path.is_file():
+        raise FileNotFoundError(f"SAM file {str(path)!r} does not exist")
+    try:
+        with open(path, encoding="utf-8") as fh:
+            data = json.load(fh)
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{path}: not valid JSON ({exc})") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{path}: expected a JSON object, got {type(data).__name__}")
+    return data
+
+
+def load_best_json(path: str | Path, *, label: str | None = None, dims: tuple[int, int, int] | None = DIMS) -> LoadedSam:
+    """Load a run's ``best.json`` (schema ``softcoevo/best/v1``): materials, offsets and stored fitness."""
+    path = Path(path)
+    data = _read_json(path)
+    return _best_from_dict(data, source=str(path), label=label, dims=dims)
+
+
+def _best_from_dict(data: dict, *, source: str, label: str | None, dims) -> LoadedSam:
+    if data.get("schema") != BEST_SCHEMA:
+        raise ValueError(f"{source}: key 'schema' is {data.get('schema')!r}, expected {BEST_SCHEMA!r}")
+    file_dims = _dims_of(data, source=source)
+    if dims is not None and file_dims != tuple(dims):
+        raise ValueError(f"{source}: SAM has dims {list(file_dims)}, expected {list(dims)}")
+    for key in ("materials", "phase_offsets", "fitness"):
+        if key not in data:
+            raise ValueError(f"{source}: key {key!r} is missing")
+    materials = validate_materials(
+        _flat_field(data["materials"], source=source, key="materials", dims=file_dims), source=source, dims=dims
+    )
+    offsets = _validate_offsets(
+        _flat_field(data["phase_offsets"], source=source, key="phase_offsets", dims=file_dims),
+        source=source,
+        shape=materials.shape,
+    )
+    fitness = data["fitness"]
+    if not isinstance(fitness, (int, float)) or isinstance(fitness, bool):
+        raise ValueError(f"{source}: key 'fitness' must be a number, got {fitness!r}")
+    if label is None:
+        method = data.get("method", "sam")
+        parts = [str(method)]
+        if method == "coevolution":
+            parts += [str(data.get("strategy")), f"n{data.get('n')}"]
+        parts.append(f"seed{data.get('seed')}")
+        label = "_".join(parts)
+    return LoadedSam(materials=materials, offsets=offsets, label=label, source=source, fitness=float(fitness))
+
+
+def load_published(path: str | Path, entry: str, *, label: str | None = None, dims: tuple[int, int, int] | None = DIMS) -> LoadedSam:
+    """Load one entry (e.g. ``catheter_1``) of a ``published_sams/v1`` file; it has no offsets."""
+    path = Path(path)
+    data = _read_json(path)
+    source = f"{path}#{entry}"
+    if data.get("schema") != PUBLISHED_SCHEMA:
+        raise ValueError(f"{path}: key 'schema' is {data.get('schema')!r}, expected {PUBLISHED_SCHEMA!r}")
+    file_dims = _dims_of(data, source=str(path))
+    if dims is not None and file_dims != tuple(dims):
+        raise ValueError(f"{path}: SAMs have dims {list(file_dims)}, expected {list(dims)}")
+    sams = data.get("sams")
+    if not isinstance(sams, dict):
+        raise ValueError(f"{path}: key 'sams' must be an object of named layouts")
+    if entry not in sams:
+        raise ValueError(f"{path}: no SAM named {entry!r}; available: {sorted(sams)}")
+    item = sams[entry]
+    if not isinstance(item, dict) or "materials" not in item:
+        raise ValueError(f"{source}: entry must be an object with key 'materials'")
+    materials = validate_materials(
+        _flat_field(item["materials"], source=source, key="materials", dims=file_dims), source=source, dims=dims
+    )
+    return LoadedSam(materials=materials, offsets=None, label=label or entry, source=source, fitness=None)
+
+
+def load_vxa(path: str | Path, *, label: str | None = None, dims: tuple[int, int, int] | None = DIMS) -> LoadedSam:
+    """Load a Voxelyze ``.vxa`` file through :func:`softcoevo.physics.read_vxa`."""
+    from softcoevo.physics import read_vxa  # the engine layer; imported only when needed
+
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"SAM file {str(path)!r} does not exist")
+    body = read_vxa(path)
+    materials = validate_materials(np.asarray(body.materials), source=str(path), dims=dims)
+    offsets = None
+    if getattr(body, "phase_offsets", None) is not None:
+        offsets = _validate_offsets(body.phase_offsets, source=str(path), shape=materials.shape)
+    return LoadedSam(materials=materials, offsets=offsets, label=label or path.stem, source=str(path), fitness=None)
+
+
+def load_sam(spec: str | Path, *, label: str | None = None, dims: tuple[int, int, int] | None = DIMS) -> LoadedSam:
+    """Load a SAM from any supported file, chosen by content: ``best.json``, ``FILE.json#entry``, ``.vxa``.
+
+    ``spec`` is a path, optionally followed by ``#entry`` for a published-SAMs file (which holds several
+    layouts); a published file without ``#entry`` is accepted only when it holds exactly one layout.
+    """
+    text = str(spec)
+    entry = None
+    if "#" in text:
+        text, entry = text.rsplit("#", 1)
+    path = Path(text)
+    if path.suffix.lower() == ".vxa":
+        if entry is not None:
+            raise ValueError(f"{spec}: '#entry' applies only to a published-SAMs JSON file, not a .vxa")
+        return load_vxa(path, label=label, dims=dims)
+    if path.suffix.lower() != ".json":
+        raise ValueError(f"{spec}: unsupported SAM file type {path.suffix!r}; expected .json (best.json or published SAMs) or .vxa")
+    data = _read_json(path)
+    schema = data.get("schema")
+    if schema == BEST_SCHEMA:
+        if entry is not None:
+            raise ValueError(f"{spec}: '#entry' applies only to a published-SAMs file, this is a best.json")
+        return _best_from_dict(data, source=str(path), label=label, dims=dims)
+    if schema == PUBLISHED_SCHEMA:
+        if entry is None:
+            names = sorted(data.get("sams", {}) or {})
+            if len(names) != 1:
+                raise ValueError(f"{path}: holds SAMs {names}; name one as {path}#NAME")
+            entry = names[0]
+        return load_published(path, entry, label=label, dims=dims)
+    raise ValueError(f"{path}: key 'schema' is {schema!r}, expected {BEST_SCHEMA!r} or {PUBLISHED_SCHEMA!r}")

@@ -1,0 +1,59 @@
+"""`softcoevo stats`: statistics and the claims table (summary.md) from a results directory."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+
+def run_stats(config: dict[str, Any], *, results: str | Path, out: str | Path) -> Path:
+    """Analyse ``results`` and write ``out/*.tsv`` and ``out/summary.md``; returns the summary path."""
+    from softcoevo.stats.analysis import analyse
+    from softcoevo.stats.claims import all_claims, claims_frame, render_summary
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    a = analyse(results, config=config)
+    claims = all_claims(a)
+    tables: dict[str, pd.DataFrame | None] = {
+        "final_fitness": a.collected.finals,
+        "threshold": a.thresholds,
+        "shapiro_final": a.shapiro_final,
+        "kruskal": a.kruskal,
+        "dunn": a.dunn,
+        "ranking": a.ranking,
+        "robustness_summary": a.robustness_summary,
+        "robustness_tests": a.robustness_tests,
+        "claims": claims_frame(claims),
+    }
+    for name, df in tables.items():
+        path = out / f"{name}.tsv"
+        if df is None:
+            path.unlink(missing_ok=True)
+            continue
+        df.to_csv(path, sep="\t", index=False, float_format="%.10g")
+    summary = out / "summary.md"
+    summary.write_text(render_summary(a, claims), encoding="utf-8")
+    for gap in a.gaps:
+        print(f"softcoevo stats: warning: {gap}")
+    return summary
+
+
+def _main(args: argparse.Namespace) -> int:
+    from softcoevo.studyconfig import load_study_config
+
+    config = load_study_config(args.config)
+    summary = run_stats(config, results=args.results, out=args.out)
+    print(f"softcoevo stats: wrote {summary}")
+    return 0
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser("stats", help="statistics and the claims table from a results directory")
+    p.add_argument("--config", required=True, help="study config YAML")
+    p.add_argument("--results", required=True, help="results directory (coevolution/, afpo/, robustness/)")
+    p.add_argument("--out", required=True, help="output directory, e.g. RESULTS/stats")
+    p.set_defaults(func=_main)

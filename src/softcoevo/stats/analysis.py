@@ -1,0 +1,165 @@
+"""The whole statistical analysis of a results directory, as tables (no file writing here).
+
+Reads every run the config expects and the robustness output, applies the threshold rule, tests the
+n values of each strategy that passes it, and the robustness pairs. What cannot be computed (missing
+files, too few runs) is recorded in ``gaps`` rather than raised, so a partial study still gets a report.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from softcoevo.stats.groups import Collected, collect_runs, strategies_reaching, threshold_metres, threshold_table
+from softcoevo.stats.robust import pairwise_table, read_robustness, summary_table
+from softcoevo.stats.tests import kruskal, pairwise_long, rank_groups, shapiro_table, dunn
+
+
+@dataclass
+class Analysis:
+    """Every table of the statistics step; ``gaps`` lists what was missing or could not be computed."""
+
+    config: dict[str, Any]
+    results_dir: Path
+    threshold_m: float
+    alpha: float
+    p_adjust: str
+    collected: Collected
+    thresholds: pd.DataFrame
+    shapiro_final: pd.DataFrame
+    kruskal: pd.DataFrame
+    dunn: pd.DataFrame  # strategy group_a group_b p_adjusted p_raw
+    ranking: pd.DataFrame  # strategy group(n) n_obs median mean letters position
+    ranking_strings: dict[str, str]
+    groups: dict[str, dict[int, np.ndarray]]  # strategy -> n -> final values
+    dunn_matrices: dict[str, pd.DataFrame]
+    robustness: pd.DataFrame | None
+    robustness_summary: pd.DataFrame | None
+    robustness_tests: pd.DataFrame | None
+    sam_roles: dict[str, str]  # label -> coevolution | afpo | published | user
+    gaps: list[str] = field(default_factory=list)
+
+
+def read_sams_json(path: Path) -> dict[str, dict]:
+    """Labels and metadata of the robustness SAMs (``sams.json``); {} if absent."""
+    if not path.is_file():
+        return {}
+    with open(path, encoding="utf-8") as fh:
+        data = json.load(fh)
+    if not isinstance(data, dict):
+        raise ValueError(f"{path}: expected a JSON object label -> SAM description")
+    return data
+
+
+def analyse(results_dir: str | Path, *, config: dict[str, Any]) -> Analysis:
+    """Run every statistic the study config asks for on ``results_dir``."""
+    results_dir = Path(results_dir)
+    coev = config["coevolution"]
+    st = config.get("stats", {})
+    alpha = float(st.get("alpha", 0.05))
+    p_adjust = str(st.get("p_adjust", "holm"))
+    thr = threshold_metres(float(st.get("threshold_voxel_lengths", 0.1)))
+    collected = collect_runs(
+        results_dir,
+        strategies=coev["strategies"],
+        n_values=coev["n_values"],
+        seeds=coev["seeds"],
+        afpo_seeds=config.get("afpo", {}).get("seeds", []),
+        coevolution_generations=coev.get("generations"),
+        afpo_generations=config.get("afpo", {}).get("generations"),
+    )
+    gaps = list(collected.gaps)
+    thresholds = threshold_table(collected.curves, threshold_m=thr)
+    finals = collected.finals
+    shap = shapiro_table(finals, group_cols=["method", "strategy", "n"], value_col="final_best_fitness", alpha=alpha) if len(finals) else pd.DataFrame()
+    kw_rows, dunn_rows, rank_rows = [], [], []
+    ranking_strings: dict[str, str] = {}
+    groups_by: dict[str, dict[int, np.ndarray]] = {}
+    matrices: dict[str, pd.DataFrame] = {}
+    kept = set(strategies_reaching(thresholds))
+    coev_finals = finals[finals["method"] == "coevolution"]
+    for strategy in coev["strategies"]:
+        sub = coev_finals[coev_finals["strategy"] == strategy]
+        groups = {int(n): g["final_best_fitness"].to_numpy(np.float64) for n, g in sub.groupby("n", sort=True)}
+        groups_by[strategy] = groups
+        absent = [n for n in coev["n_values"] if int(n) not in groups]
+        if absent:
+            gaps.append(f"{strategy}: no usable run for n = {absent}; they are left out of its tests")
+        h, p, dof = kruskal(groups)
+        kw_rows.append(
+            {
+                "strategy": strategy,
+                "n_groups": len(groups),
+                "n_obs": int(sum(len(v) for v in groups.values())),
+                "H": h,
+                "dof": dof,
+                "p": p,
+                "significant": (None if not np.isfinite(p) else bool(p < alpha)),
+                "passes_threshold": strategy in kept,
+            }
+        )
+        if len(groups) < 2:
+            gaps.append(f"{strategy}: fewer than 2 n values with data; no Dunn test or ranking")
+            continue
+        table, pmat, ranking = rank_groups(groups, p_adjust=p_adjust, alpha=alpha)
+        raw = dunn({g: groups[g] for g in pmat.index}, p_adjust="none")
+        matrices[strategy] = pmat
+        long = pairwise_long(pmat, raw).assign(strategy=strategy, p_adjust=p_adjust)
+        dunn_rows.append(long)
+        table = table.rename(columns={"group": "n"}).assign(strategy=strategy, passes_threshold=strategy in kept)
+        rank_rows.append(table)
+        ranking_strings[strategy] = ranking
+    kw = pd.DataFrame(kw_rows)
+    dunn_df = pd.concat(dunn_rows, ignore_index=True) if dunn_rows else pd.DataFrame(columns=["strategy", "group_a", "group_b", "p_adjusted", "p_raw", "p_adjust"])
+    if len(dunn_df):
+        dunn_df = dunn_df[["strategy", "group_a", "group_b", "p_raw", "p_adjusted", "p_adjust"]]
+    ranking_df = pd.concat(rank_rows, ignore_index=True) if rank_rows else pd.DataFrame(columns=["strategy", "n", "n_obs", "median", "mean", "letters", "position", "passes_threshold"])
+    if len(ranking_df):
+        ranking_df = ranking_df[["strategy", "position", "n", "n_obs", "median", "mean", "letters", "passes_threshold"]]
+
+    rob_dir = results_dir / "robustness"
+    rob = rob_sum = rob_tests = None
+    roles: dict[str, str] = {}
+    try:
+        rob = read_robustness(rob_dir / "robustness.tsv")
+    except (FileNotFoundError, ValueError) as exc:
+        gaps.append(str(exc))
+    if rob is not None:
+        try:
+            sams = read_sams_json(rob_dir / "sams.json")
+        except (ValueError, json.JSONDecodeError) as exc:
+            gaps.append(f"{rob_dir / 'sams.json'}: {exc}")
+            sams = {}
+        for label in dict.fromkeys(rob["sam"].tolist()):
+            roles[label] = str(sams.get(label, {}).get("role", label if label in ("coevolution", "afpo") else "user"))
+        rob_sum = summary_table(rob, alpha=alpha)
+        if rob["sam"].nunique() >= 2:
+            rob_tests = pairwise_table(rob)
+        else:
+            gaps.append(f"{rob_dir / 'robustness.tsv'}: only one SAM ({rob['sam'].iloc[0]!r}); no paired test")
+    return Analysis(
+        config=config,
+        results_dir=results_dir,
+        threshold_m=thr,
+        alpha=alpha,
+        p_adjust=p_adjust,
+        collected=collected,
+        thresholds=thresholds,
+        shapiro_final=shap,
+        kruskal=kw,
+        dunn=dunn_df,
+        ranking=ranking_df,
+        ranking_strings=ranking_strings,
+        groups=groups_by,
+        dunn_matrices=matrices,
+        robustness=rob,
+        robustness_summary=rob_sum,
+        robustness_tests=rob_tests,
+        sam_roles=roles,
+        gaps=gaps,
+    )

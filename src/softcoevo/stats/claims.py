@@ -1,0 +1,243 @@
+"""The claims table: each claim of the paper, our numbers, p-values and a verdict (summary.md).
+
+Verdicts are one of ``supported``, ``not supported`` and ``not testable at this scale``; the last is
+used when the data needed is absent, or when even perfectly separated data of our sample sizes could
+not reach significance (so a non-significant result says nothing).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from softcoevo.stats.analysis import Analysis
+from softcoevo.stats.groups import LATTICE_M
+from softcoevo.stats.tests import expected_relations, ideal_ranking_reproducible, observed_relation, parse_ranking
+
+SUPPORTED = "supported"
+NOT_SUPPORTED = "not supported"
+NOT_TESTABLE = "not testable at this scale"
+
+PAPER_STRATEGIES: tuple[str, ...] = ("NF", "NW", "NFW", "NR")
+PAPER_RANKING = "2 > 3 = 5 > 1 > 10"
+"""NF ranking of the paper: n=2 > (n=3 = n=5) > n=1 > n=10 (Dunn, p < 0.05)."""
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One row of the claims table."""
+
+    key: str
+    claim: str
+    numbers: str
+    p_values: str
+    verdict: str
+    note: str = ""
+
+
+def _fmt(x: float, unit: str = "") -> str:
+    if x is None or not np.isfinite(x):
+        return "n/a"
+    return f"{x:.4g}{unit}"
+
+
+def _p(x: float) -> str:
+    if x is None or not np.isfinite(x):
+        return "n/a"
+    return f"{x:.3g}"
+
+
+def claim_threshold(a: Analysis) -> Claim:
+    """NF is the only strategy whose mean best curve reaches the threshold."""
+    thr = a.threshold_m
+    t = a.thresholds
+    parts, missing = [], []
+    reach: dict[str, bool] = {}
+    for s in PAPER_STRATEGIES:
+        sub = t[t["strategy"] == s] if len(t) else t
+        if sub is None or sub.empty:
+            missing.append(s)
+            continue
+        peak = float(sub["peak_mean_best_m"].max())
+        reach[s] = bool(sub["reaches"].any())
+        parts.append(f"{s}: peak {_fmt(peak, ' m')} ({_fmt(peak / LATTICE_M)} vl){' reaches' if reach[s] else ''}")
+    numbers = f"threshold {_fmt(thr, ' m')} ({_fmt(thr / LATTICE_M)} voxel lengths); " + "; ".join(parts)
+    seeds = sorted(set(t["n_seeds"].tolist())) if len(t) else []
+    note = f"mean over {', '.join(map(str, seeds)) or 0} seeds per (strategy, n); descriptive rule, no test"
+    if missing:
+        return Claim("threshold", "NF is the only strategy reaching the displacement threshold", numbers, "—", NOT_TESTABLE,
+                     f"no data for {', '.join(missing)}; " + note)
+    others = [s for s in PAPER_STRATEGIES if s != "NF" and reach[s]]
+    ok = reach["NF"] and not others
+    if not reach["NF"]:
+        note = "NF does not reach the threshold; " + note
+    elif others:
+        note = f"also reached by {', '.join(others)}; " + note
+    return Claim("threshold", "NF is the only strategy reaching the displacement threshold", numbers, "—",
+                 SUPPORTED if ok else NOT_SUPPORTED, note)
+
+
+def claim_normality_final(a: Analysis, *, strategy: str = "NF") -> Claim:
+    """Final best fitness values are not normal (Shapiro-Wilk p < alpha) for the NF groups."""
+    sh = a.shapiro_final
+    text = f"{strategy} final best fitness is not normally distributed (Shapiro-Wilk p < {a.alpha})"
+    if sh is None or sh.empty:
+        return Claim("normality_final", text, "no runs", "—", NOT_TESTABLE, "no final fitness values")
+    sub = sh[(sh["method"] == "coevolution") & (sh["strategy"] == strategy)]
+    testable = sub[np.isfinite(sub["p"].astype(float))]
+    if testable.empty:
+        return Claim("normality_final", text, f"{len(sub)} groups, each under 3 distinct values", "—", NOT_TESTABLE,
+                     "Shapiro-Wilk needs at least 3 non-identical values per group")
+    rej = int(testable["normality_rejected"].astype(bool).sum())
+    ps = "; ".join(f"n={int(r.n)}: {_p(r.p)}" for r in testable.itertuples())
+    verdict = SUPPORTED if rej == len(sub) else NOT_SUPPORTED
+    if len(testable) < len(sub):
+        verdict = NOT_TESTABLE if rej == len(testable) else NOT_SUPPORTED
+    return Claim("normality_final", text, f"normality rejected in {rej} of {len(testable)} testable groups ({len(sub)} groups)",
+                 ps, verdict, "with few runs per group Shapiro-Wilk has little power")
+
+
+def claim_ranking(a: Analysis, *, strategy: str = "NF", ranking: str = PAPER_RANKING) -> Claim:
+    """The paper's ranking of n for NF, checked pair by pair against Dunn's test."""
+    text = f"{strategy} ranking n={ranking.replace(' > ', ' > n=').replace(' = ', ' = n=')} (Dunn, p < {a.alpha})"
+    tiers = parse_ranking(ranking)
+    wanted = [g for tier in tiers for g in tier]
+    groups = a.groups.get(strategy, {})
+    absent = [g for g in wanted if g not in groups]
+    if absent:
+        return Claim("ranking", text, f"no runs for n = {absent}", "—", NOT_TESTABLE,
+                     f"n values {absent} are not in the config or have no usable run")
+    pmat = a.dunn_matrices[strategy]
+    ours = a.ranking_strings.get(strategy, "")
+    rk = a.ranking[a.ranking["strategy"] == strategy]
+    letters = ", ".join(f"n={int(r.n)} {r.letters} (median {_fmt(r.median)})" for r in rk.itertuples())
+    rel = expected_relations(tiers)
+    mismatched, contradicted, pairs = [], [], []
+    for (x, y), want in rel.items():
+        got = observed_relation(x, y, groups, pmat, alpha=a.alpha)
+        pairs.append(f"{x} vs {y}: {_p(float(pmat.loc[x, y]))}")
+        if got != want:
+            mismatched.append(f"{x}{want}{y} (ours {x}{got}{y})")
+            if got != "=":
+                contradicted.append(f"{x}{got}{y}")
+    sizes = {g: int(np.isfinite(groups[g]).sum()) for g in wanted}
+    kw = a.kruskal[a.kruskal["strategy"] == strategy]
+    kw_txt = f"Kruskal-Wallis H={_fmt(float(kw['H'].iloc[0]))}, p={_p(float(kw['p'].iloc[0]))}" if len(kw) else ""
+    numbers = f"ours: {ours}; letters: {letters}; runs per n: {sorted(set(sizes.values()))}"
+    pv = f"{kw_txt}; Dunn ({a.p_adjust}): " + "; ".join(pairs)
+    note = "" if strategy in set(a.thresholds.loc[a.thresholds["reaches"], "strategy"]) else f"{strategy} does not reach the threshold; "
+    if not mismatched:
+        return Claim("ranking", text, numbers, pv, SUPPORTED, note + "every pair as claimed")
+    if contradicted:
+        return Claim("ranking", text, numbers, pv, NOT_SUPPORTED, note + "significant in another direction: " + ", ".join(contradicted))
+    if not ideal_ranking_reproducible(tiers, sizes, p_adjust=a.p_adjust, alpha=a.alpha):
+        return Claim("ranking", text, numbers, pv, NOT_TESTABLE,
+                     note + f"even perfectly separated groups of {sorted(set(sizes.values()))} runs could not reach "
+                     f"p < {a.alpha} for every claimed '>' with Dunn ({a.p_adjust}); not matched: " + ", ".join(mismatched))
+    return Claim("ranking", text, numbers, pv, NOT_SUPPORTED, note + "not matched: " + ", ".join(mismatched))
+
+
+def _role_label(a: Analysis, role: str) -> str | None:
+    for label, r in a.sam_roles.items():
+        if r == role:
+            return label
+    return None
+
+
+def claim_robustness(a: Analysis, *, other_role: str = "afpo", metric: str = "displacement_yz") -> Claim:
+    """Coevolution's SAM is more robust (higher mean displacement over the same offset sets) than the other."""
+    names = {"afpo": "our AFPO SAM", "published": "the authors' AFPO SAM (catheter_1)"}
+    text = f"coevolution's fittest SAM is more robust than {names.get(other_role, other_role)} (mean {metric}; Wilcoxon and paired t, p < {a.alpha})"
+    key = f"robustness_{other_role}"
+    if a.robustness_tests is None:
+        return Claim(key, text, "no robustness results", "—", NOT_TESTABLE, "robustness.tsv missing or with one SAM")
+    coev = _role_label(a, "coevolution")
+    other = _role_label(a, other_role)
+    if coev is None or other is None:
+        return Claim(key, text, "SAM absent", "—", NOT_TESTABLE,
+                     f"robustness.tsv has no {'coevolution' if coev is None else other_role} SAM (SAMs: {sorted(a.sam_roles)})")
+    rt = a.robustness_tests
+    row = rt[(rt["metric"] == metric) & (((rt["sam_a"] == coev) & (rt["sam_b"] == other)) | ((rt["sam_a"] == other) & (rt["sam_b"] == coev)))]
+    r = row.iloc[0]
+    sign = 1.0 if r["sam_a"] == coev else -1.0
+    mean_c, mean_o = (r["mean_a"], r["mean_b"]) if sign > 0 else (r["mean_b"], r["mean_a"])
+    med_c, med_o = (r["median_a"], r["median_b"]) if sign > 0 else (r["median_b"], r["median_a"])
+    dz, rb = sign * r["cohen_dz"], sign * r["rank_biserial"]
+    numbers = (f"{coev}: mean {_fmt(mean_c, ' m')}, median {_fmt(med_c, ' m')}; {other}: mean {_fmt(mean_o, ' m')}, "
+               f"median {_fmt(med_o, ' m')}; {int(r['n_pairs'])} paired sets; Cohen's d_z {_fmt(dz)}, rank-biserial {_fmt(rb)}")
+    pv = f"Wilcoxon p={_p(r['wilcoxon_p'])}; paired t p={_p(r['t_p'])}"
+    sig = bool(r["wilcoxon_p"] < a.alpha and r["t_p"] < a.alpha)
+    ok = sig and mean_c > mean_o
+    note = "" if ok else ("difference not significant in both tests" if not sig else f"{other} is the more robust")
+    return Claim(key, text, numbers, pv, SUPPORTED if ok else NOT_SUPPORTED, note)
+
+
+def claim_normality_robustness(a: Analysis, *, metric: str = "displacement_yz") -> Claim:
+    """Robustness samples are not normal (Shapiro-Wilk), per SAM."""
+    text = f"robustness samples ({metric}) are not normally distributed (Shapiro-Wilk p < {a.alpha})"
+    s = a.robustness_summary
+    if s is None or s.empty:
+        return Claim("normality_robustness", text, "no robustness results", "—", NOT_TESTABLE, "robustness.tsv missing")
+    sub = s[s["metric"] == metric]
+    sub = sub[[a.sam_roles.get(x) in ("coevolution", "afpo") for x in sub["sam"]]] if any(a.sam_roles.get(x) in ("coevolution", "afpo") for x in sub["sam"]) else sub
+    testable = sub[np.isfinite(sub["shapiro_p"].astype(float))]
+    if testable.empty:
+        return Claim("normality_robustness", text, "too few values", "—", NOT_TESTABLE, "")
+    rej = int(testable["normality_rejected"].astype(bool).sum())
+    pv = "; ".join(f"{r.sam}: {_p(r.shapiro_p)}" for r in testable.itertuples())
+    return Claim("normality_robustness", text, f"normality rejected for {rej} of {len(testable)} SAMs", pv,
+                 SUPPORTED if rej == len(testable) else NOT_SUPPORTED, "")
+
+
+def all_claims(a: Analysis) -> list[Claim]:
+    """Every claim of the paper that our results bear on, in the paper's order."""
+    claims = [claim_threshold(a), claim_normality_final(a), claim_ranking(a), claim_normality_robustness(a), claim_robustness(a, other_role="afpo")]
+    if "published" in a.sam_roles.values():
+        claims.append(claim_robustness(a, other_role="published"))
+    return claims
+
+
+def claims_frame(claims: list[Claim]) -> pd.DataFrame:
+    """The claims as a table (for claims.tsv)."""
+    return pd.DataFrame([c.__dict__ for c in claims])
+
+
+def _cell(s: str) -> str:
+    return s.replace("|", "\\|").replace("\n", " ")
+
+
+def render_summary(a: Analysis, claims: list[Claim]) -> str:
+    """summary.md: the claims table, the rankings of every strategy and the gaps in the inputs."""
+    coev = a.config["coevolution"]
+    lines = [
+        "# softcoevo: the paper's claims against our results",
+        "",
+        f"Results directory: `{a.results_dir}`. Strategies {coev['strategies']}, n values {coev['n_values']}, "
+        f"seeds {coev['seeds']}; AFPO seeds {a.config.get('afpo', {}).get('seeds', [])}. "
+        f"Significance level {a.alpha}; Dunn's p-values adjusted by {a.p_adjust}. Threshold "
+        f"{a.config.get('stats', {}).get('threshold_voxel_lengths', 0.1)} voxel lengths = {a.threshold_m:.4g} m "
+        "(see docs/statistics.md). Fitness unit: metres (free-end corner z rise).",
+        "",
+        "| # | Claim of the paper | Our numbers | p-values | Verdict | Note |",
+        "|---|---|---|---|---|---|",
+    ]
+    for i, c in enumerate(claims, 1):
+        lines.append(f"| {i} | {_cell(c.claim)} | {_cell(c.numbers)} | {_cell(c.p_values)} | **{c.verdict}** | {_cell(c.note)} |")
+    lines += ["", "## Rankings of n per strategy (Dunn, compact letter display)", ""]
+    kept = set(a.thresholds.loc[a.thresholds["reaches"], "strategy"]) if len(a.thresholds) else set()
+    for s in coev["strategies"]:
+        if s not in a.ranking_strings:
+            lines.append(f"- {s}: no ranking (too few groups with data)")
+            continue
+        tag = "passes the threshold" if s in kept else "excluded by the threshold rule (shown for completeness)"
+        kw = a.kruskal[a.kruskal["strategy"] == s].iloc[0]
+        lines.append(f"- {s} ({tag}): {a.ranking_strings[s]}; Kruskal-Wallis H={_fmt(kw['H'])}, p={_p(kw['p'])}")
+    lines += ["", "## Gaps in the inputs", ""]
+    if a.gaps:
+        lines += [f"- {g}" for g in a.gaps]
+    else:
+        lines.append("- none: every expected file was present and readable")
+    lines.append("")
+    return "\n".join(lines)
