@@ -1,0 +1,211 @@
+"""Run-directory outputs shared by coevolution and AFPO (docs/architecture.md "Run directory").
+
+Every file is written atomically (a temporary file in the same directory, flushed and fsynced, then
+``os.replace``), so a run killed at any instant leaves either the old or the new version of each file,
+never a torn one. ``checkpoint.pkl`` holds the whole state of a run after its latest half-step or
+generation; a run started on a directory holding one resumes from it.
+
+Reproducibility: ``generations.tsv`` (except its ``wall_s`` column), ``best.json``, ``best.vxa`` and
+``genomes.pkl`` are bit-identical between repeats, thread counts and kill-and-resume; in ``run.json``
+only the ``execution`` section (threads, wall times, sessions) differs. ``checkpoint.pkl`` is not part
+of that guarantee (pickle's byte layout depends on object identity history).
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+import os
+import pickle
+import platform
+import sys
+import tempfile
+from collections.abc import Mapping, Sequence
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+GENERATION_COLUMNS: tuple[str, ...] = (
+    "half_step",
+    "population",
+    "generation",
+    "best_fitness",
+    "mean_fitness",
+    "median_fitness",
+    "best_ever_fitness",
+    "n_species",
+    "n_simulations",
+    "n_cache_hits",
+    "n_diverged",
+    "wall_s",
+)
+CHECKPOINT_NAME = "checkpoint.pkl"
+CHECKPOINT_SCHEMA = "softcoevo/checkpoint/v1"
+FILES = ("generations.tsv", "best.json", "best.vxa", "genomes.pkl", "run.json")
+
+
+# -- atomic writes -------------------------------------------------------------------------------
+def atomic_write_bytes(path: str | Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` via a temporary file in the same directory and ``os.replace``."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+
+
+def atomic_write_text(path: str | Path, text: str) -> None:
+    atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def prepare_run_dir(path: str | Path) -> Path:
+    """Create the run directory (and parents) and remove temporary files a killed run left behind."""
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise ValueError(f"--out: {str(path)!r} exists and is not a directory")
+    path.mkdir(parents=True, exist_ok=True)
+    for stale in path.glob(".*.tmp"):
+        stale.unlink()
+    return path
+
+
+# -- checkpoint ----------------------------------------------------------------------------------
+def save_checkpoint(run_dir: str | Path, state: Mapping[str, Any]) -> None:
+    """Pickle the run state atomically into ``run_dir/checkpoint.pkl``."""
+    payload = {"schema": CHECKPOINT_SCHEMA, **state}
+    atomic_write_bytes(Path(run_dir) / CHECKPOINT_NAME, pickle.dumps(payload, protocol=pickle.HIGHEST_PROTOCOL))
+
+
+def load_checkpoint(run_dir: str | Path) -> dict[str, Any] | None:
+    """The state saved by :func:`save_checkpoint`, or None when the directory holds none."""
+    path = Path(run_dir) / CHECKPOINT_NAME
+    if not path.is_file():
+        return None
+    with open(path, "rb") as fh:
+        state = pickle.load(fh)
+    if not isinstance(state, dict) or state.get("schema") != CHECKPOINT_SCHEMA:
+        raise ValueError(f"{path}: not a softcoevo checkpoint (expected schema {CHECKPOINT_SCHEMA!r})")
+    return state
+
+
+def check_resume_identity(saved: Mapping[str, Any], current: Mapping[str, Any], *, path: str | Path) -> None:
+    """Refuse to resume a checkpoint made with different settings; name the first differing key."""
+    for key in sorted(set(saved) | set(current)):
+        if saved.get(key) != current.get(key):
+            raise ValueError(
+                f"{path}: the checkpoint was made with {key}={saved.get(key)!r} but this run has "
+                f"{key}={current.get(key)!r}; use another --out directory or the same settings"
+            )
+
+
+# -- generations.tsv -----------------------------------------------------------------------------
+def _fmt(value: Any) -> str:
+    if isinstance(value, bool):
+        return str(value).lower()
+    if isinstance(value, float):
+        return "nan" if math.isnan(value) else repr(value)
+    return str(value)
+
+
+def format_generations_tsv(rows: Sequence[Mapping[str, Any]]) -> str:
+    """Header plus one line per row; floats in full precision (repr), ``wall_s`` with 3 decimals."""
+    lines = ["\t".join(GENERATION_COLUMNS)]
+    for row in rows:
+        missing = [c for c in GENERATION_COLUMNS if c not in row]
+        if missing:
+            raise ValueError(f"generations row {dict(row)!r} lacks columns {missing}")
+        cells = [_fmt(row[c]) if c != "wall_s" else f"{float(row[c]):.3f}" for c in GENERATION_COLUMNS]
+        lines.append("\t".join(cells))
+    return "\n".join(lines) + "\n"
+
+
+def write_generations_tsv(run_dir: str | Path, rows: Sequence[Mapping[str, Any]]) -> None:
+    atomic_write_text(Path(run_dir) / "generations.tsv", format_generations_tsv(rows))
+
+
+# -- best.json / best.vxa / genomes.pkl / run.json -----------------------------------------------
+def _json_text(obj: Any) -> str:
+    return json.dumps(obj, indent=1, allow_nan=False) + "\n"
+
+
+def write_best_json(run_dir: str | Path, best: Mapping[str, Any]) -> None:
+    required = (
+        "schema", "method", "strategy", "n", "seed", "dims", "flat_order", "materials",
+        "phase_offsets", "fitness", "resimulated", "sam_genome_key", "controller_genome_key", "generation",
+    )
+    missing = [k for k in required if k not in best]
+    if missing:
+        raise ValueError(f"best.json record lacks keys {missing}")
+    atomic_write_text(Path(run_dir) / "best.json", _json_text(dict(best)))
+
+
+def canonical_genome(genome: Any) -> Any:
+    """A deep copy whose object-sharing structure no longer depends on the run's history.
+
+    pickle memoises str and tuple objects by identity, so two equal genomes can pickle to different
+    bytes when one shares an activation-name string with a freshly loaded config and the other one was
+    unpickled from a checkpoint. Interning strings and rebuilding gene-key tuples removes that.
+    """
+    g = copy.deepcopy(genome)
+    for attr in ("nodes", "connections"):
+        genes = getattr(g, attr, None)
+        if not isinstance(genes, dict):
+            continue
+        rebuilt = {}
+        for key, gene in genes.items():
+            new_key = tuple(int(k) for k in key) if isinstance(key, tuple) else int(key)
+            gene.key = new_key
+            for name, value in list(vars(gene).items()):
+                if isinstance(value, str):
+                    setattr(gene, name, sys.intern(value))
+            rebuilt[new_key] = gene
+        setattr(g, attr, rebuilt)
+    return g
+
+
+def write_genomes_pkl(run_dir: str | Path, content: Mapping[str, Any]) -> None:
+    """Pickle genomes (single genomes or dicts of them), canonicalised so the bytes are reproducible."""
+
+    def canon(value: Any) -> Any:
+        if isinstance(value, dict):
+            return {k: canon(v) for k, v in value.items()}
+        if isinstance(value, list):
+            return [canon(v) for v in value]
+        if hasattr(value, "nodes") and hasattr(value, "connections"):
+            return canonical_genome(value)
+        return value
+
+    data = {k: canon(v) for k, v in content.items()}
+    atomic_write_bytes(Path(run_dir) / "genomes.pkl", pickle.dumps(data, protocol=4))
+
+
+def package_versions() -> dict[str, str]:
+    """Versions of Python and the packages that decide a run's numbers."""
+    out = {"python": platform.python_version()}
+    for dist in ("softcoevo", "neat-python", "numpy", "scipy"):
+        try:
+            out[dist] = metadata.version(dist)
+        except metadata.PackageNotFoundError:
+            out[dist] = "not installed"
+    return out
+
+
+def write_run_json(run_dir: str | Path, info: Mapping[str, Any]) -> None:
+    """run.json: reproducible fields first; everything run-history-specific sits under ``execution``."""
+    if "execution" not in info:
+        raise ValueError("run.json record needs an 'execution' section (threads, wall times)")
+    atomic_write_text(Path(run_dir) / "run.json", _json_text(dict(info)))
+
+
+def outputs_complete(run_dir: str | Path) -> bool:
+    return all((Path(run_dir) / name).is_file() for name in FILES)

@@ -1,0 +1,121 @@
+"""Run-directory outputs: atomic writes, TSV format, checkpoint round trip, reproducible genome pickles."""
+
+import os
+import pickle
+
+import neat
+import pytest
+
+from softcoevo import runio
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def _row(i, **over):
+    row = dict(half_step=i, population="sam", generation=i, best_fitness=0.1 + i / 3, mean_fitness=1e-3,
+               median_fitness=2e-3, best_ever_fitness=0.5, n_species=3, n_simulations=10,
+               n_cache_hits=2, n_diverged=0, wall_s=1.23456)
+    row.update(over)
+    return row
+
+
+def test_atomic_write_replaces_and_leaves_no_temp(tmp_path):
+    target = tmp_path / "f.txt"
+    runio.atomic_write_text(target, "old")
+    runio.atomic_write_text(target, "new")
+    assert target.read_text() == "new"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["f.txt"]
+
+
+def test_failed_write_keeps_old_file(tmp_path):
+    target = tmp_path / "f.bin"
+    runio.atomic_write_bytes(target, b"old")
+    with pytest.raises(TypeError):
+        runio.atomic_write_bytes(target, "not bytes")  # type: ignore[arg-type]
+    assert target.read_bytes() == b"old"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["f.bin"]
+
+
+def test_prepare_run_dir_removes_stale_temp_files(tmp_path):
+    (tmp_path / ".checkpoint.pkl.abc.tmp").write_bytes(b"torn")
+    runio.prepare_run_dir(tmp_path)
+    assert list(tmp_path.iterdir()) == []
+    f = tmp_path / "file"
+    f.write_text("x")
+    with pytest.raises(ValueError, match="not a directory"):
+        runio.prepare_run_dir(f)
+
+
+def test_tsv_full_precision_and_header(tmp_path):
+    rows = [_row(0), _row(1, population="controller", best_fitness=float("nan"))]
+    runio.write_generations_tsv(tmp_path, rows)
+    lines = (tmp_path / "generations.tsv").read_text().splitlines()
+    assert lines[0].split("\t") == list(runio.GENERATION_COLUMNS)
+    cells = dict(zip(runio.GENERATION_COLUMNS, lines[1].split("\t")))
+    assert float(cells["best_fitness"]) == 0.1 + 0 / 3
+    assert float(lines[2].split("\t")[3]) != float(lines[2].split("\t")[3])  # nan
+    assert cells["wall_s"] == "1.235"
+    assert cells["population"] == "sam" and lines[2].split("\t")[1] == "controller"
+    bad = _row(0)
+    del bad["n_diverged"]
+    with pytest.raises(ValueError, match="n_diverged"):
+        runio.format_generations_tsv([bad])
+
+
+def test_checkpoint_round_trip_and_schema(tmp_path):
+    assert runio.load_checkpoint(tmp_path) is None
+    runio.save_checkpoint(tmp_path, {"half_step": 7, "x": [1, 2]})
+    state = runio.load_checkpoint(tmp_path)
+    assert state["half_step"] == 7 and state["x"] == [1, 2]
+    (tmp_path / "checkpoint.pkl").write_bytes(pickle.dumps({"schema": "other"}))
+    with pytest.raises(ValueError, match="not a softcoevo checkpoint"):
+        runio.load_checkpoint(tmp_path)
+
+
+def test_resume_identity_names_key():
+    runio.check_resume_identity({"seed": 1, "n": 2}, {"seed": 1, "n": 2}, path="d")
+    with pytest.raises(ValueError, match="n=2 but this run has n=3"):
+        runio.check_resume_identity({"seed": 1, "n": 2}, {"seed": 1, "n": 3}, path="d")
+
+
+def _config():
+    return neat.Config(neat.DefaultGenome, neat.DefaultReproduction, neat.DefaultSpeciesSet,
+                       neat.DefaultStagnation, os.path.join(ROOT, "config", "neat", "morphology.cfg"))
+
+
+def test_canonical_genome_pickles_identically_whatever_the_sharing(tmp_path):
+    import random
+
+    from neat.innovation import InnovationTracker
+
+    cfg = _config()
+    cfg.genome_config.innovation_tracker = InnovationTracker()
+    random.seed(1)
+    g = neat.DefaultGenome(1)
+    g.configure_new(cfg.genome_config)
+    g.fitness = 0.25
+    # Same genome, but every string and key tuple is a distinct object (as after unpickling).
+    h = pickle.loads(pickle.dumps(g))
+    for gene in h.nodes.values():
+        gene.activation = "".join(list(gene.activation))
+    shared = {"a": g, "b": g.nodes[0].activation}
+    plain_g = pickle.dumps({"x": g, "s": shared["b"]})
+    plain_h = pickle.dumps({"x": h, "s": "".join(shared["b"])})
+    if plain_g == plain_h:
+        pytest.skip("this Python happened to share the strings anyway")
+    d1, d2 = tmp_path / "1", tmp_path / "2"
+    d1.mkdir(), d2.mkdir()
+    runio.write_genomes_pkl(d1, {"best": g, "pop": {1: g}})
+    runio.write_genomes_pkl(d2, {"best": h, "pop": {1: h}})
+    assert (d1 / "genomes.pkl").read_bytes() == (d2 / "genomes.pkl").read_bytes()
+    back = pickle.loads((d1 / "genomes.pkl").read_bytes())
+    assert str(back["best"]) == str(g) and back["best"].fitness == 0.25
+
+
+def test_json_rejects_missing_keys(tmp_path):
+    with pytest.raises(ValueError, match="lacks keys"):
+        runio.write_best_json(tmp_path, {"schema": "x"})
+    with pytest.raises(ValueError, match="execution"):
+        runio.write_run_json(tmp_path, {"seed": 0})
+    versions = runio.package_versions()
+    assert versions["neat-python"] == "2.0.0"
