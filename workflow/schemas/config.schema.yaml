@@ -1,4 +1,4 @@
-$schema: "http://json-schema.org/draft-07/schema#"
+$schema: "https://json-schema.org/draft/2020-12/schema"
 title: softcoevo study configuration
 description: >
   One file configures the whole study: the Snakemake workflow and every `softcoevo` command read it.
@@ -169,3 +169,29 @@ properties:
         exclusiveMaximum: 1
         default: 0.05
         description: Significance level of every test.
+  resources:
+    type: object
+    default: {}
+    additionalProperties: false
+    description: >
+      Scheduler hints of the Snakemake workflow (runtime requests of the evolution and robustness
+      jobs, in minutes, derived from each job's simulation count). They never change results and
+      never trigger reruns; `snakemake --set-resources RULE:runtime=MIN` overrides them.
+    properties:
+      seconds_per_simulation:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.05
+        description: >
+          CPU seconds assumed per simulation including decoding overhead (measure with
+          `softcoevo estimate`; about 0.01 s of engine time on a current x86 core).
+      runtime_safety_factor:
+        type: number
+        minimum: 1
+        default: 3.0
+        description: Factor applied to the projected job time before requesting it from the scheduler.
+      min_runtime_minutes:
+        type: integer
+        minimum: 1
+        default: 10
+        description: Smallest runtime request of any job (minutes).

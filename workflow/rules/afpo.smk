@@ -1,0 +1,32 @@
+# One AFPO baseline run per seed; resumes from its checkpoint like the coevolution runs.
+
+
+rule afpo:
+    """Evolve SAMs with Age-Fitness Pareto Optimisation for one seed."""
+    output:
+        best=f"{RESULTS}/afpo/seed{{seed}}/best.json",
+        generations=f"{RESULTS}/afpo/seed{{seed}}/generations.tsv",
+        vxa=f"{RESULTS}/afpo/seed{{seed}}/best.vxa",
+        genomes=f"{RESULTS}/afpo/seed{{seed}}/genomes.pkl",
+        run=f"{RESULTS}/afpo/seed{{seed}}/run.json",
+    params:
+        config=used_config,
+        out=output_dir,
+        settings=AFPO_SETTINGS,
+    log:
+        f"{LOGS}/afpo/seed{{seed}}.log",
+    benchmark:
+        f"{BENCHMARKS}/afpo/seed{{seed}}.tsv"
+    threads: config["threads"]
+    resources:
+        mem_mb=1500,
+        runtime=afpo_runtime,
+    shell:
+        "softcoevo afpo --config {params.config} --seed {wildcards.seed} --out {params.out}"
+        " --threads {threads} > {log} 2>&1"
+
+
+rule afpo_runs:
+    """Every AFPO run of the config (`snakemake afpo_runs`)."""
+    input:
+        AFPO_BEST,

@@ -1,0 +1,36 @@
+# One cooperative-coevolution run per (strategy, n, seed). The command resumes from the checkpoint
+# it keeps in its output directory (checkpoint.pkl is deliberately not a declared output, so that
+# Snakemake's removal of incomplete outputs before a rerun leaves it in place).
+
+
+rule coevolution:
+    """Coevolve SAMs and controllers for one strategy, collaborator count n and seed."""
+    input:
+        neat_configs=neat_config_files,
+    output:
+        best=f"{RESULTS}/coevolution/{{strategy}}/n{{n}}/seed{{seed}}/best.json",
+        generations=f"{RESULTS}/coevolution/{{strategy}}/n{{n}}/seed{{seed}}/generations.tsv",
+        vxa=f"{RESULTS}/coevolution/{{strategy}}/n{{n}}/seed{{seed}}/best.vxa",
+        genomes=f"{RESULTS}/coevolution/{{strategy}}/n{{n}}/seed{{seed}}/genomes.pkl",
+        run=f"{RESULTS}/coevolution/{{strategy}}/n{{n}}/seed{{seed}}/run.json",
+    params:
+        config=used_config,
+        out=output_dir,
+        settings=COEVOLUTION_SETTINGS,
+    log:
+        f"{LOGS}/coevolution/{{strategy}}/n{{n}}/seed{{seed}}.log",
+    benchmark:
+        f"{BENCHMARKS}/coevolution/{{strategy}}/n{{n}}/seed{{seed}}.tsv"
+    threads: config["threads"]
+    resources:
+        mem_mb=1500,
+        runtime=coevolution_runtime,
+    shell:
+        "softcoevo coevolve --config {params.config} --strategy {wildcards.strategy} --n {wildcards.n}"
+        " --seed {wildcards.seed} --out {params.out} --threads {threads} > {log} 2>&1"
+
+
+rule coevolution_runs:
+    """Every coevolution run of the config (a convenience target: `snakemake coevolution_runs`)."""
+    input:
+        COEVOLUTION_BEST,

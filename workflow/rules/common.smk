@@ -1,0 +1,237 @@
+# Configuration, validation, input functions and wildcard constraints shared by every rule file.
+#
+# Config sources, in order: config/config.yaml, unless --configfile names other files (then only
+# those, so that each config file is complete on its own together with the schema's defaults),
+# then --config KEY=VALUE overrides. The merged config is validated against
+# workflow/schemas/config.schema.yaml (defaults filled in), then checked for the rules a schema cannot
+# express (collaborators that fit the population, files that exist). A bad config stops here, before
+# any job, with a message naming the key.
+#
+# The validated config is written once to {results_dir}/configs/config-<sha256 prefix>.yaml (named by
+# its content, never overwritten) and that file is what every `softcoevo` command receives: the CLI
+# sees exactly the configuration Snakemake planned with, including --config overrides, and a dry run
+# or a concurrent invocation with another config can never change the file a running job reads.
+# The file is not an input of any rule and not part of the params rerun trigger (its name changes with
+# any key; see used_config); instead each rule's `params`
+# carry a canonical JSON of only the config sections that affect that rule's results, so that with
+# the `params` rerun trigger changing e.g. stats.alpha reruns the statistics and figures, not the
+# evolution runs.
+
+import hashlib
+import json
+import os
+from pathlib import Path
+
+import jsonschema
+import yaml
+from snakemake.exceptions import WorkflowError
+from snakemake.utils import validate
+
+from softcoevo import estimate as sc_estimate
+from softcoevo.studyconfig import StudyConfigError, check_study_config
+
+SCHEMA_FILE = "../schemas/config.schema.yaml"  # relative to this file
+DEFAULT_CONFIGFILE = "config/config.yaml"
+
+if not workflow.overwrite_configfiles:
+
+    configfile: DEFAULT_CONFIGFILE
+
+
+def _config_source():
+    """Human-readable origin of the config, for error messages."""
+    files = [str(f) for f in workflow.overwrite_configfiles] or [DEFAULT_CONFIGFILE]
+    extra = " + --config overrides" if workflow.config_settings.config else ""
+    return ", ".join(files) + extra
+
+
+def _validate_config(cfg):
+    """Validate against the schema with Snakemake (fills defaults), then check cross-key rules."""
+    source = _config_source()
+    try:
+        validate(cfg, SCHEMA_FILE)
+    except WorkflowError:
+        with open(Path(workflow.current_basedir.get_path_or_uri(secret_free=True)) / SCHEMA_FILE) as fh:
+            schema = yaml.safe_load(fh)
+        error = jsonschema.exceptions.best_match(jsonschema.Draft202012Validator(schema).iter_errors(cfg))
+        key = ".".join(str(p) for p in error.absolute_path) or "<top level>"
+        raise WorkflowError(f"invalid config ({source}): key '{key}': {error.message}") from None
+    try:
+        check_study_config(cfg, source=source)
+    except StudyConfigError as exc:
+        raise WorkflowError(f"invalid config ({exc})") from None
+    return cfg
+
+
+def _write_used_config(cfg):
+    """Write the validated config under results_dir, named by its content; return its path."""
+    text = yaml.safe_dump(cfg, sort_keys=True, default_flow_style=False)
+    digest = hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
+    path = Path(cfg["results_dir"]) / "configs" / f"config-{digest}.yaml"
+    if not path.is_file():
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, path)  # atomic: parallel parses (cluster jobs) never see a half file
+    return str(path)
+
+
+_validate_config(config)
+RESULTS = os.path.normpath(config["results_dir"])
+USED_CONFIG = _write_used_config(config)
+COEV = config["coevolution"]
+AFPO = config["afpo"]
+ROB = config["robustness"]
+RES = config["resources"]
+
+
+wildcard_constraints:
+    strategy="NF|NW|NFW|NR",
+    n=r"[1-9][0-9]*",
+    seed=r"0|[1-9][0-9]*",
+
+
+# ---------------------------------------------------------------------------------------------
+# Paths
+
+
+def coevolution_dir(strategy, n, seed):
+    return f"{RESULTS}/coevolution/{strategy}/n{n}/seed{seed}"
+
+
+def afpo_dir(seed):
+    return f"{RESULTS}/afpo/seed{seed}"
+
+
+RUN_FILES = ["best.json", "generations.tsv", "best.vxa", "genomes.pkl", "run.json"]
+COEVOLUTION_RUNS = [(s, n, k) for s in COEV["strategies"] for n in COEV["n_values"] for k in COEV["seeds"]]
+COEVOLUTION_BEST = [f"{coevolution_dir(s, n, k)}/best.json" for s, n, k in COEVOLUTION_RUNS]
+COEVOLUTION_GENERATIONS = [f"{coevolution_dir(s, n, k)}/generations.tsv" for s, n, k in COEVOLUTION_RUNS]
+AFPO_BEST = [f"{afpo_dir(k)}/best.json" for k in AFPO["seeds"]]
+AFPO_GENERATIONS = [f"{afpo_dir(k)}/generations.tsv" for k in AFPO["seeds"]]
+ROBUSTNESS_DIR = f"{RESULTS}/robustness"
+ROBUSTNESS_OUTPUTS = [f"{ROBUSTNESS_DIR}/{f}" for f in ("offset_sets.npy", "robustness.tsv", "sams.json")]
+STATS_DIR = f"{RESULTS}/stats"
+STATS_OUTPUTS = [f"{STATS_DIR}/summary.md"]
+FIGURES_DIR = f"{RESULTS}/figures"
+FIGURE_NAMES = [
+    "fig1_convergence.png",
+    "fig1_convergence.pdf",
+    "fig2_robustness.png",
+    "fig2_robustness.pdf",
+    "fig3_morphologies.png",
+    "fig3_morphologies.pdf",
+    "best_sam_animation.gif",
+    "best_sam_phase_map.png",
+    "best_sam_phase_map.pdf",
+]
+FIGURE_OUTPUTS = [f"{FIGURES_DIR}/{f}" for f in FIGURE_NAMES]
+LOGS = f"{RESULTS}/logs"
+BENCHMARKS = f"{RESULTS}/benchmarks"
+
+
+# ---------------------------------------------------------------------------------------------
+# Input and params functions
+
+
+def used_config(wildcards, input):
+    """Path of the validated config file the command reads.
+
+    A params function that takes `input` counts for Snakemake as derived from the inputs and is
+    left out of the params rerun trigger: the file name changes with any key, while the settings
+    param of each rule tracks only the keys that matter to it.
+    """
+    return USED_CONFIG
+
+
+def output_dir(wildcards, output):
+    """The directory of a job's first output (the run or result directory the command writes)."""
+    return os.path.dirname(output[0])
+
+
+def results_root(wildcards, input):
+    """results_dir, derived from the robustness table two levels below it."""
+    table = input.robustness if isinstance(input.robustness, str) else input.robustness[0]
+    return str(Path(table).parents[1])
+
+
+def report_figure(name, label):
+    """A figure output that `snakemake --report` includes, under the category Figures."""
+    return report(f"{FIGURES_DIR}/{name}", category="Figures", labels={"figure": label, "file": name})
+
+
+def neat_config_files(wildcards):
+    return [config["encoding"]["sam_neat_config"], config["encoding"]["controller_neat_config"]]
+
+
+def robustness_coevolution_best(wildcards):
+    """best.json of every run of the strategy whose fittest SAM the robustness test uses."""
+    return [f"{coevolution_dir(ROB['strategy'], n, k)}/best.json" for n in COEV["n_values"] for k in COEV["seeds"]]
+
+
+def published_sams_file(wildcards):
+    """The optional published SAMs file: an input (for rerun tracking) only when it exists."""
+    path = ROB.get("published_sams")
+    return [path] if path and os.path.isfile(path) else []
+
+
+# ---------------------------------------------------------------------------------------------
+# Rerun tracking: canonical JSON of the config sections that affect each rule's results
+
+
+def _settings(**sections):
+    return json.dumps(sections, sort_keys=True, separators=(",", ":"))
+
+
+def _without(section, *keys):
+    return {k: v for k, v in section.items() if k not in keys}
+
+
+# Job lists (strategies, n values, seeds) and scheduling keys (threads, resources, results_dir) are
+# left out on purpose: adding a seed must not rerun the other seeds, and thread counts never change
+# results.
+COEVOLUTION_SETTINGS = _settings(
+    physics=config["physics"],
+    encoding=config["encoding"],
+    coevolution=_without(COEV, "strategies", "n_values", "seeds"),
+)
+AFPO_SETTINGS = _settings(physics=config["physics"], afpo=_without(AFPO, "seeds"))
+ROBUSTNESS_SETTINGS = _settings(physics=config["physics"], robustness=ROB)
+STATS_SETTINGS = _settings(stats=config["stats"], robustness_strategy=ROB["strategy"])
+FIGURES_SETTINGS = _settings(stats=config["stats"], robustness_strategy=ROB["strategy"])
+
+
+# ---------------------------------------------------------------------------------------------
+# Resources: runtime (minutes) from the number of simulations a job runs (softcoevo.estimate)
+
+
+def _runtime(simulations, threads):
+    return sc_estimate.runtime_minutes(
+        simulations,
+        seconds_per_simulation=RES["seconds_per_simulation"],
+        threads=threads,
+        safety_factor=RES["runtime_safety_factor"],
+        minimum_minutes=RES["min_runtime_minutes"],
+    )
+
+
+def coevolution_runtime(wildcards, threads):
+    sims = sc_estimate.coevolution_simulations(
+        strategy=wildcards.strategy,
+        n=int(wildcards.n),
+        population_size=COEV["population_size"],
+        generations=COEV["generations"],
+    )
+    return _runtime(sims, threads)
+
+
+def afpo_runtime(wildcards, threads):
+    sims = sc_estimate.afpo_simulations(population_size=AFPO["population_size"], generations=AFPO["generations"])
+    return _runtime(sims, threads)
+
+
+def robustness_runtime(wildcards, threads):
+    sims = sc_estimate.robustness_simulations(
+        n_controllers=ROB["n_controllers"], n_sams=sc_estimate.robustness_sam_count(config)
+    )
+    return _runtime(sims, threads)

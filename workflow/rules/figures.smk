@@ -1,0 +1,35 @@
+# Every figure of the study, from the finished runs, the robustness test and the statistics.
+
+
+rule figures:
+    """Fig. 1-3, the best SAM's animation and phase map (PNG for the report, PDF for print)."""
+    input:
+        coevolution=COEVOLUTION_BEST + COEVOLUTION_GENERATIONS,
+        afpo=AFPO_BEST + AFPO_GENERATIONS,
+        robustness=ROBUSTNESS_OUTPUTS,
+        stats=STATS_OUTPUTS,
+    output:
+        fig1_png=report_figure("fig1_convergence.png", "Fig. 1 convergence"),
+        fig1_pdf=f"{FIGURES_DIR}/fig1_convergence.pdf",
+        fig2_png=report_figure("fig2_robustness.png", "Fig. 2 robustness"),
+        fig2_pdf=f"{FIGURES_DIR}/fig2_robustness.pdf",
+        fig3_png=report_figure("fig3_morphologies.png", "Fig. 3 morphologies"),
+        fig3_pdf=f"{FIGURES_DIR}/fig3_morphologies.pdf",
+        animation=report_figure("best_sam_animation.gif", "best SAM animation"),
+        phase_png=report_figure("best_sam_phase_map.png", "best SAM phase map"),
+        phase_pdf=f"{FIGURES_DIR}/best_sam_phase_map.pdf",
+    params:
+        config=used_config,
+        results=results_root,
+        out=output_dir,
+        settings=FIGURES_SETTINGS,
+    log:
+        f"{LOGS}/figures.log",
+    benchmark:
+        f"{BENCHMARKS}/figures.tsv"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=20,
+    shell:
+        "softcoevo figures --config {params.config} --results {params.results} --out {params.out} > {log} 2>&1"

@@ -1,0 +1,29 @@
+# The robustness test: the fittest SAM of robustness.strategy (over all its n and seeds) and the
+# fittest AFPO SAM, each driven by the same K random phase-offset sets.
+
+
+rule robustness:
+    """Simulate the fittest coevolution and AFPO SAMs with K shared random controllers."""
+    input:
+        coevolution=robustness_coevolution_best,
+        afpo=AFPO_BEST,
+        published=published_sams_file,
+    output:
+        offsets=f"{ROBUSTNESS_DIR}/offset_sets.npy",
+        table=f"{ROBUSTNESS_DIR}/robustness.tsv",
+        sams=f"{ROBUSTNESS_DIR}/sams.json",
+    params:
+        config=used_config,
+        out=output_dir,
+        settings=ROBUSTNESS_SETTINGS,
+    log:
+        f"{LOGS}/robustness.log",
+    benchmark:
+        f"{BENCHMARKS}/robustness.tsv"
+    threads: config["threads"]
+    resources:
+        mem_mb=2000,
+        runtime=robustness_runtime,
+    shell:
+        "softcoevo robustness --config {params.config} --coevolution {input.coevolution}"
+        " --afpo {input.afpo} --out {params.out} --threads {threads} > {log} 2>&1"

@@ -1,0 +1,30 @@
+# Statistics over every run and the robustness test, and the claims table (summary.md).
+
+
+rule stats:
+    """Normality, omnibus and post hoc tests, robustness tests and the claims table."""
+    input:
+        coevolution=COEVOLUTION_GENERATIONS,
+        afpo=AFPO_GENERATIONS,
+        robustness=f"{ROBUSTNESS_DIR}/robustness.tsv",
+    output:
+        summary=report(
+            f"{STATS_DIR}/summary.md",
+            category="Statistics",
+            labels={"table": "summary and claims"},
+        ),
+    params:
+        config=used_config,
+        results=results_root,
+        out=output_dir,
+        settings=STATS_SETTINGS,
+    log:
+        f"{LOGS}/stats.log",
+    benchmark:
+        f"{BENCHMARKS}/stats.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    shell:
+        "softcoevo stats --config {params.config} --results {params.results} --out {params.out} > {log} 2>&1"
