@@ -1,3 +1,162 @@
+// nanobind module softcoevo._voxsim: a thin layer over voxsim::simulate / simulate_many.
+// Inputs are copied into plain C++ data while the GIL is held; simulation runs with it released.
 #include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/vector.h>
+
+#include <cstring>
+#include <utility>
+
 #include "engine.hpp"
-NB_MODULE(_voxsim, m) { m.def("version", &voxsim::version); }
+
+namespace nb = nanobind;
+using namespace nb::literals;
+
+namespace {
+
+using U8Array = nb::ndarray<const uint8_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+using F64Array = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+
+voxsim::Body make_body(U8Array materials, F64Array offsets, int nx, int ny, int nz) {
+    voxsim::Body b;
+    b.nx = nx;
+    b.ny = ny;
+    b.nz = nz;
+    b.materials.assign(materials.data(), materials.data() + materials.shape(0));
+    b.phase_offsets.assign(offsets.data(), offsets.data() + offsets.shape(0));
+    return b;
+}
+
+template <class T>
+nb::object to_numpy(std::vector<T>&& v, std::initializer_list<size_t> shape) {
+    auto* heap = new std::vector<T>(std::move(v));
+    nb::capsule owner(heap, [](void* p) noexcept { delete static_cast<std::vector<T>*>(p); });
+    return nb::cast(nb::ndarray<nb::numpy, T>(heap->data(), shape, owner));
+}
+
+nb::dict to_dict(voxsim::Result&& r) {
+    nb::dict d;
+    d["status"] = r.status;
+    d["message"] = r.message;
+    d["optimal_dt"] = r.optimal_dt;
+    d["dt"] = r.dt;
+    d["final_time"] = r.final_time;
+    d["num_steps"] = r.num_steps;
+    d["num_voxels"] = r.num_voxels;
+    d["num_bonds"] = r.num_bonds;
+    d["free_end"] = r.free_end;
+    const size_t n = r.lattice_index.size();
+    const size_t rows = r.trace.size() / 4;
+    const size_t steps = r.step_free_end.size() / 3;
+    d["trace"] = to_numpy(std::move(r.trace), {rows, 4});
+    d["lattice_index"] = to_numpy(std::move(r.lattice_index), {n});
+    d["dof_fixed"] = to_numpy(std::move(r.dof_fixed), {n});
+    d["final_pos"] = to_numpy(std::move(r.final_pos), {n, 3});
+    d["final_scale"] = to_numpy(std::move(r.final_scale), {n});
+    d["final_quat"] = to_numpy(std::move(r.final_quat), {n, 4});
+    d["step_free_end"] = to_numpy(std::move(r.step_free_end), {steps, 3});
+    const size_t nsc = r.step_num_collisions.size();
+    d["step_num_collisions"] = to_numpy(std::move(r.step_num_collisions), {nsc});
+    const size_t p1 = r.pairs_step1.size() / 2, pf = r.pairs_final.size() / 2;
+    d["pairs_step1"] = to_numpy(std::move(r.pairs_step1), {p1, 2});
+    d["pairs_final"] = to_numpy(std::move(r.pairs_final), {pf, 2});
+    if (r.record_every > 0 && n > 0) {
+        const size_t frames = r.history.size() / (3 * n);
+        d["history"] = to_numpy(std::move(r.history), {frames, n, 3});
+    } else {
+        d["history"] = nb::none();
+    }
+    return d;
+}
+
+}  // namespace
+
+NB_MODULE(_voxsim, m) {
+    m.doc() = "Voxelyze-model engine (C++17); use softcoevo.physics instead of this module.";
+    m.def("version", &voxsim::version);
+
+    nb::class_<voxsim::Material>(m, "Material")
+        .def(nb::init<>())
+        .def_rw("defined", &voxsim::Material::defined)
+        .def_rw("elastic_modulus", &voxsim::Material::elastic_modulus)
+        .def_rw("density", &voxsim::Material::density)
+        .def_rw("poisson", &voxsim::Material::poisson)
+        .def_rw("cte", &voxsim::Material::cte)
+        .def_rw("mu_static", &voxsim::Material::mu_static)
+        .def_rw("mu_dynamic", &voxsim::Material::mu_dynamic);
+
+    nb::class_<voxsim::Region>(m, "Region")
+        .def(nb::init<>())
+        .def_rw("x", &voxsim::Region::x)
+        .def_rw("y", &voxsim::Region::y)
+        .def_rw("z", &voxsim::Region::z)
+        .def_rw("dx", &voxsim::Region::dx)
+        .def_rw("dy", &voxsim::Region::dy)
+        .def_rw("dz", &voxsim::Region::dz)
+        .def_rw("dof_fixed", &voxsim::Region::dof_fixed);
+
+    nb::class_<voxsim::Params>(m, "Params")
+        .def(nb::init<>())
+        .def_rw("lattice_dim", &voxsim::Params::lattice_dim)
+        .def_rw("dt_frac", &voxsim::Params::dt_frac)
+        .def_rw("bond_damping_z", &voxsim::Params::bond_damping_z)
+        .def_rw("col_damping_z", &voxsim::Params::col_damping_z)
+        .def_rw("slow_damping_z", &voxsim::Params::slow_damping_z)
+        .def_rw("self_collisions", &voxsim::Params::self_collisions)
+        .def_rw("col_system", &voxsim::Params::col_system)
+        .def_rw("collision_horizon", &voxsim::Params::collision_horizon)
+        .def_rw("stop_time", &voxsim::Params::stop_time)
+        .def_rw("init_cm_time", &voxsim::Params::init_cm_time)
+        .def_rw("actuation_start_time", &voxsim::Params::actuation_start_time)
+        .def_rw("temp_enabled", &voxsim::Params::temp_enabled)
+        .def_rw("temp_amplitude", &voxsim::Params::temp_amplitude)
+        .def_rw("temp_period", &voxsim::Params::temp_period)
+        .def_rw("min_temp_fact", &voxsim::Params::min_temp_fact)
+        .def_rw("time_between_traces", &voxsim::Params::time_between_traces)
+        .def_rw("gravity_enabled", &voxsim::Params::gravity_enabled)
+        .def_rw("gravity_acc", &voxsim::Params::gravity_acc)
+        .def_rw("floor_enabled", &voxsim::Params::floor_enabled)
+        .def_rw("floor_slope_deg", &voxsim::Params::floor_slope_deg)
+        .def_rw("expand_only", &voxsim::Params::expand_only)
+        .def_rw("contract_only", &voxsim::Params::contract_only)
+        .def_rw("regions", &voxsim::Params::regions)
+        .def_rw("materials", &voxsim::Params::materials)
+        .def_rw("max_steps", &voxsim::Params::max_steps);
+
+    m.def(
+        "simulate",
+        [](U8Array materials, F64Array offsets, int nx, int ny, int nz, const voxsim::Params& params,
+           int64_t record_every, bool detailed) {
+            voxsim::Body body = make_body(materials, offsets, nx, ny, nz);
+            voxsim::Result r;
+            {
+                nb::gil_scoped_release release;
+                r = voxsim::simulate(body, params, record_every, detailed);
+            }
+            return to_dict(std::move(r));
+        },
+        "materials"_a, "offsets"_a, "nx"_a, "ny"_a, "nz"_a, "params"_a, "record_every"_a = 0,
+        "detailed"_a = true);
+
+    m.def(
+        "simulate_many",
+        [](std::vector<U8Array> materials, std::vector<F64Array> offsets, std::vector<int> dims,
+           const voxsim::Params& params, int threads, bool detailed) {
+            if (materials.size() != offsets.size() || dims.size() != 3 * materials.size())
+                throw nb::value_error("simulate_many: materials, offsets and dims lengths differ");
+            std::vector<voxsim::Body> bodies;
+            bodies.reserve(materials.size());
+            for (size_t i = 0; i < materials.size(); ++i)
+                bodies.push_back(make_body(materials[i], offsets[i], dims[3 * i], dims[3 * i + 1], dims[3 * i + 2]));
+            std::vector<voxsim::Result> rs;
+            {
+                nb::gil_scoped_release release;
+                rs = voxsim::simulate_many(bodies, params, threads, detailed);
+            }
+            nb::list out;
+            for (auto& r : rs) out.append(to_dict(std::move(r)));
+            return out;
+        },
+        "materials"_a, "offsets"_a, "dims"_a, "params"_a, "threads"_a = 1, "detailed"_a = true);
+}

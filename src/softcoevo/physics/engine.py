@@ -1,0 +1,220 @@
+"""simulate / simulate_many: the Python face of the C++ engine (softcoevo._voxsim).
+
+Inputs are checked here (shape, dtype, palette, finiteness) so that every bad argument becomes a
+ValueError/TypeError naming it; the C++ side then only sees consistent data, runs with the GIL
+released and reports divergence as a flag, never as an exception.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from softcoevo import _voxsim
+from softcoevo.physics.params import PhysicsParams
+
+__all__ = ["SimResult", "simulate", "simulate_many"]
+
+
+@dataclass(frozen=True)
+class SimResult:
+    """Result of one simulation.
+
+    `trace` rows are (t, x, y, z) of the free end (the last voxel in flat order), recorded as the
+    original program does. `displacement_z` = z(last row) - z(first row) (the authors' fitness: with
+    their settings the rows are 0 and 5); `displacement_yz` = the yz-plane distance between the same
+    rows. A diverged run (a bond strain above 100, MODEL.md 11) stops at the abandoned step:
+    `diverged=True`, both displacements NaN, `trace`/`final_positions` hold the state before that
+    step and `num_steps` counts the completed steps.
+    """
+
+    dt: float
+    num_steps: int
+    trace: np.ndarray
+    displacement_z: float
+    displacement_yz: float
+    diverged: bool
+    final_positions: np.ndarray
+    free_end_ijk: tuple[int, int, int]
+    positions_history: np.ndarray | None = None
+    # extensions (detail for validation and analysis)
+    optimal_dt: float = float("nan")
+    final_time: float = float("nan")
+    num_voxels: int = 0
+    num_bonds: int = 0
+    final_scales: np.ndarray | None = None  # (nx, ny, nz), NaN where empty
+    final_orientations: np.ndarray | None = None  # (nx, ny, nz, 4) quaternions (w, x, y, z)
+    free_end_per_step: np.ndarray | None = None  # (num_steps, 3)
+    collisions_per_step: np.ndarray | None = None  # (num_steps,) candidate-list sizes
+    collision_pairs_step1: np.ndarray | None = None  # (k, 2) flat lattice indices
+    collision_pairs_final: np.ndarray | None = None  # (k, 2) flat lattice indices
+
+
+@functools.lru_cache(maxsize=64)
+def _native_params(params: PhysicsParams) -> _voxsim.Params:
+    """The C++ parameter block for `params` (cached: PhysicsParams is frozen and hashable)."""
+    p = _voxsim.Params()
+    for name in ("lattice_dim", "dt_frac", "bond_damping_z", "col_damping_z", "slow_damping_z",
+                 "self_collisions", "col_system", "collision_horizon", "stop_time", "init_cm_time",
+                 "actuation_start_time", "temp_enabled", "temp_amplitude", "temp_period", "min_temp_fact",
+                 "time_between_traces", "gravity_enabled", "gravity_acc", "floor_enabled", "floor_slope_deg",
+                 "expand_only", "contract_only", "max_steps"):
+        setattr(p, name, getattr(params, name))
+    regions = []
+    for r in params.fixed_regions:
+        nr = _voxsim.Region()
+        nr.x, nr.y, nr.z = r.corner
+        nr.dx, nr.dy, nr.dz = r.size
+        nr.dof_fixed = r.dof_fixed
+        regions.append(nr)
+    p.regions = regions
+    top = max((m.id for m in params.materials), default=0)
+    mats = [_voxsim.Material() for _ in range(top + 1)]
+    for m in params.materials:
+        nm = mats[m.id]
+        nm.defined = True
+        nm.elastic_modulus = float(m.elastic_modulus)
+        nm.density = float(m.density)
+        nm.poisson = float(m.poisson)
+        nm.cte = float(m.cte)
+        nm.mu_static = float(m.mu_static)
+        nm.mu_dynamic = float(m.mu_dynamic)
+    p.materials = mats
+    return p
+
+
+def _check_body(materials: object, phase_offsets: object, params: PhysicsParams, where: str = ""
+                ) -> tuple[np.ndarray, np.ndarray, tuple[int, int, int]]:
+    """Validated flat (x fastest) copies of one body; raises naming the bad argument."""
+    if not isinstance(materials, np.ndarray):
+        raise TypeError(f"materials{where} must be a numpy uint8 array of shape (nx, ny, nz), got {type(materials).__name__}")
+    if not isinstance(phase_offsets, np.ndarray):
+        raise TypeError(f"phase_offsets{where} must be a numpy float64 array of shape (nx, ny, nz), got {type(phase_offsets).__name__}")
+    if materials.dtype != np.uint8:
+        raise TypeError(f"materials{where} must have dtype uint8, got {materials.dtype}")
+    if phase_offsets.dtype != np.float64:
+        raise TypeError(f"phase_offsets{where} must have dtype float64, got {phase_offsets.dtype}")
+    if materials.ndim != 3 or 0 in materials.shape:
+        raise ValueError(f"materials{where} must be a non-empty 3-D array (nx, ny, nz), got shape {materials.shape}")
+    if phase_offsets.shape != materials.shape:
+        raise ValueError(f"phase_offsets{where} shape {phase_offsets.shape} does not match materials shape {materials.shape}")
+    ids = np.unique(materials)
+    unknown = sorted(int(i) for i in ids if i != 0 and int(i) not in params.material_ids)
+    if unknown:
+        raise ValueError(f"materials{where} holds material ids {unknown} that are not in the palette "
+                         f"(expected 0 or one of {sorted(params.material_ids)})")
+    if not (materials != 0).any():
+        raise ValueError(f"materials{where} is an empty body (no non-zero voxel)")
+    if not np.isfinite(phase_offsets).all():
+        bad = np.argwhere(~np.isfinite(phase_offsets))[0]
+        raise ValueError(f"phase_offsets{where} must be finite, got {phase_offsets[tuple(bad)]} at {tuple(int(b) for b in bad)}")
+    flat_m = np.ascontiguousarray(materials.transpose(2, 1, 0)).ravel()
+    flat_o = np.ascontiguousarray(phase_offsets.transpose(2, 1, 0)).ravel()
+    nx, ny, nz = (int(s) for s in materials.shape)
+    return flat_m, flat_o, (nx, ny, nz)
+
+
+def _to_grid(values: np.ndarray, lattice_index: np.ndarray, dims: tuple[int, int, int], width: int) -> np.ndarray:
+    nx, ny, nz = dims
+    grid = np.full((nx * ny * nz, width), np.nan)
+    grid[lattice_index] = values.reshape(len(lattice_index), width)
+    return grid.reshape(nz, ny, nx, width).transpose(2, 1, 0, 3)
+
+
+def _result(raw: dict, dims: tuple[int, int, int], where: str = "") -> SimResult:
+    status = raw["status"]
+    if status == 2:
+        raise ValueError(f"simulate{where}: {raw['message']}")
+    nx, ny, nz = dims
+    trace = raw["trace"]
+    diverged = status == 1
+    if diverged or len(trace) == 0:
+        dz = dyz = float("nan")
+    else:
+        dz = float(trace[-1, 3] - trace[0, 3])
+        dyz = float(np.hypot(trace[-1, 2] - trace[0, 2], trace[-1, 3] - trace[0, 3]))
+    li = raw["lattice_index"]
+    fe = int(raw["free_end"])
+    history = raw["history"]
+    if history is not None:
+        frames = history.shape[0]
+        full = np.full((frames, nx * ny * nz, 3), np.nan)
+        full[:, li, :] = history
+        history = full.reshape(frames, nz, ny, nx, 3).transpose(0, 3, 2, 1, 4)
+    return SimResult(
+        dt=float(raw["dt"]),
+        num_steps=int(raw["num_steps"]),
+        trace=trace,
+        displacement_z=dz,
+        displacement_yz=dyz,
+        diverged=diverged,
+        final_positions=_to_grid(raw["final_pos"], li, dims, 3),
+        free_end_ijk=(fe % nx, (fe // nx) % ny, fe // (nx * ny)),
+        positions_history=history,
+        optimal_dt=float(raw["optimal_dt"]),
+        final_time=float(raw["final_time"]),
+        num_voxels=int(raw["num_voxels"]),
+        num_bonds=int(raw["num_bonds"]),
+        final_scales=_to_grid(raw["final_scale"], li, dims, 1)[..., 0],
+        final_orientations=_to_grid(raw["final_quat"], li, dims, 4),
+        free_end_per_step=raw["step_free_end"],
+        collisions_per_step=raw["step_num_collisions"],
+        collision_pairs_step1=raw["pairs_step1"],
+        collision_pairs_final=raw["pairs_final"],
+    )
+
+
+def _check_params(params: PhysicsParams | None) -> PhysicsParams:
+    if params is None:
+        return PhysicsParams.paper()
+    if not isinstance(params, PhysicsParams):
+        raise TypeError(f"params must be a PhysicsParams or None, got {type(params).__name__}")
+    return params
+
+
+def simulate(materials: np.ndarray, phase_offsets: np.ndarray, params: PhysicsParams | None = None, *,
+             record_every: int = 0) -> SimResult:
+    """Simulate one body (uint8 ids and float64 offsets in cycles, both shaped (nx, ny, nz)).
+
+    `params=None` means the authors' settings. `record_every=k > 0` also returns every voxel's
+    position every k steps in `positions_history` (frame 0 = initial state, then after steps k, 2k, ...).
+    """
+    params = _check_params(params)
+    if isinstance(record_every, bool) or not isinstance(record_every, (int, np.integer)) or record_every < 0:
+        raise ValueError(f"record_every must be an int >= 0, got {record_every!r}")
+    flat_m, flat_o, dims = _check_body(materials, phase_offsets, params)
+    raw = _voxsim.simulate(flat_m, flat_o, *dims, _native_params(params), int(record_every), True)
+    return _result(raw, dims)
+
+
+def simulate_many(materials_list: Sequence[np.ndarray], offsets_list: Sequence[np.ndarray],
+                  params: PhysicsParams | None = None, *, threads: int | None = None) -> list[SimResult]:
+    """Simulate many independent bodies on C++ threads (GIL released); results in input order.
+
+    Results are bit-identical to `simulate` on each body, whatever `threads` is. `threads=None`
+    uses os.cpu_count().
+    """
+    params = _check_params(params)
+    if threads is None:
+        threads = os.cpu_count() or 1
+    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
+        raise ValueError(f"threads must be a positive int or None, got {threads!r}")
+    materials_list = list(materials_list)
+    offsets_list = list(offsets_list)
+    if len(materials_list) != len(offsets_list):
+        raise ValueError(f"materials_list and offsets_list lengths differ: {len(materials_list)} != {len(offsets_list)}")
+    flats_m, flats_o, dims_all, dims_flat = [], [], [], []
+    for k, (m, o) in enumerate(zip(materials_list, offsets_list)):
+        fm, fo, dims = _check_body(m, o, params, where=f"[{k}]")
+        flats_m.append(fm)
+        flats_o.append(fo)
+        dims_all.append(dims)
+        dims_flat.extend(dims)
+    if not flats_m:
+        return []
+    raws = _voxsim.simulate_many(flats_m, flats_o, dims_flat, _native_params(params), int(threads), True)
+    return [_result(raw, dims, where=f"[{k}]") for k, (raw, dims) in enumerate(zip(raws, dims_all))]
