@@ -223,3 +223,22 @@ def load_sam(spec: str | Path, *, label: str | None = None, dims: tuple[int, int
             entry = names[0]
         return load_published(path, entry, label=label, dims=dims)
     raise ValueError(f"{path}: key 'schema' is {schema!r}, expected {BEST_SCHEMA!r} or {PUBLISHED_SCHEMA!r}")
+
+
+def fittest(paths: "list[str | Path]", *, label: str | None = None, dims: tuple[int, int, int] | None = DIMS) -> LoadedSam:
+    """The SAM with the highest stored ``fitness`` among ``best.json`` files (ties: the first given).
+
+    Every file is validated, so a malformed one is reported even when another is fitter.
+    """
+    if not paths:
+        raise ValueError("no best.json files given to choose the fittest SAM from")
+    best: LoadedSam | None = None
+    for p in paths:
+        sam = load_best_json(p, label=label, dims=dims)
+        if not np.isfinite(sam.fitness):
+            continue
+        if best is None or sam.fitness > best.fitness:
+            best = sam
+    if best is None:
+        raise ValueError(f"none of {[str(p) for p in paths]} has a finite fitness")
+    return best

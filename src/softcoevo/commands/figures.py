@@ -1,0 +1,26 @@
+"""`softcoevo figures`: Fig. 1-3, the animation and the phase map from a results directory."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def _main(args: argparse.Namespace) -> int:
+    from softcoevo.figures.build import build_figures
+    from softcoevo.studyconfig import load_study_config
+
+    config = load_study_config(args.config)
+    written, gaps = build_figures(config, results=args.results, out=args.out)
+    for gap in gaps:
+        print(f"softcoevo figures: warning: {gap}")
+    for path in written:
+        print(f"softcoevo figures: wrote {path}")
+    return 0
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser("figures", help="paper figures, animation and phase map from a results directory")
+    p.add_argument("--config", required=True, help="study config YAML")
+    p.add_argument("--results", required=True, help="results directory (coevolution/, afpo/, robustness/)")
+    p.add_argument("--out", required=True, help="output directory, e.g. RESULTS/figures")
+    p.set_defaults(func=_main)

@@ -1,0 +1,119 @@
+"""Build every figure of the study from a results directory (no evolution; two single simulations).
+
+Figures whose inputs are absent are skipped with a message naming the missing file; the others are
+still drawn.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from softcoevo.bodies import LoadedSam, fittest, flat_to_xyz, validate_materials
+from softcoevo.figures.common import save_figure
+from softcoevo.stats.groups import afpo_run_dir, coevolution_run_dir, collect_runs, threshold_metres
+
+
+def physics_params(config: dict[str, Any]):
+    """PhysicsParams of the study config: the paper preset with its optional overrides."""
+    from softcoevo.physics import PhysicsParams
+
+    params = PhysicsParams.paper()
+    stop = config.get("physics", {}).get("stop_time_s")
+    return params.replace(stop_time=float(stop)) if stop is not None else params
+
+
+def best_json_paths(results_dir: str | Path, config: dict[str, Any], *, method: str) -> list[Path]:
+    """The existing best.json files of the robustness strategy (method coevolution) or of AFPO."""
+    if method == "coevolution":
+        strategy = config["robustness"]["strategy"]
+        coev = config["coevolution"]
+        paths = [coevolution_run_dir(results_dir, strategy, n, s) / "best.json" for n in coev["n_values"] for s in coev["seeds"]]
+    elif method == "afpo":
+        paths = [afpo_run_dir(results_dir, s) / "best.json" for s in config["afpo"]["seeds"]]
+    else:
+        raise ValueError(f"method must be 'coevolution' or 'afpo', got {method!r}")
+    return [p for p in paths if p.is_file()]
+
+
+def _sams_for_fig3(results_dir: Path, config: dict[str, Any], gaps: list[str]) -> list[tuple[str, object]]:
+    """(title, materials) of the tested SAMs: robustness/sams.json when present, else the best.json files."""
+    import json
+
+    sams_json = results_dir / "robustness" / "sams.json"
+    out: list[tuple[str, object]] = []
+    if sams_json.is_file():
+        data = json.loads(sams_json.read_text(encoding="utf-8"))
+        order = {"afpo": 0, "published": 1, "user": 2, "coevolution": 3}
+        for label, info in sorted(data.items(), key=lambda kv: order.get(kv[1].get("role", "user"), 2)):
+            m = validate_materials(flat_to_xyz(info["materials"], tuple(info.get("dims", (20, 8, 8)))), source=f"{sams_json}[{label}]")
+            out.append((_fig3_title(label, info.get("role", "user")), m))
+        return out
+    gaps.append(f"{sams_json}: missing; Fig. 3 uses the fittest best.json of each method instead")
+    for method in ("afpo", "coevolution"):
+        paths = best_json_paths(results_dir, config, method=method)
+        if not paths:
+            gaps.append(f"{results_dir}: no {method} best.json found for Fig. 3")
+            continue
+        sam = fittest(paths)
+        out.append((_fig3_title(sam.label, method), sam.materials))
+    return out
+
+
+def _fig3_title(label: str, role: str) -> str:
+    return {"afpo": f"AFPO ({label})", "coevolution": f"coevolution ({label})", "published": f"authors' AFPO ({label})"}.get(role, label)
+
+
+def build_figures(config: dict[str, Any], *, results: str | Path, out: str | Path, animate: bool = True) -> tuple[list[Path], list[str]]:
+    """Draw Fig. 1-3, the animation and the phase map into ``out``; return (files written, gaps)."""
+    from softcoevo.figures.convergence import plot_convergence
+    from softcoevo.figures.morphology import plot_morphologies
+    from softcoevo.figures.phasemap import plot_phase_map
+    from softcoevo.figures.violins import plot_robustness
+    from softcoevo.stats.analysis import read_sams_json
+    from softcoevo.stats.robust import read_robustness
+
+    results = Path(results)
+    out = Path(out)
+    written: list[Path] = []
+    coev = config["coevolution"]
+    collected = collect_runs(results, strategies=coev["strategies"], n_values=coev["n_values"], seeds=coev["seeds"])
+    gaps = list(collected.gaps)
+    thr = threshold_metres(float(config.get("stats", {}).get("threshold_voxel_lengths", 0.1)))
+    fig, _ = plot_convergence(collected.curves, strategies=coev["strategies"], n_values=coev["n_values"], threshold_m=thr)
+    written += save_figure(fig, out, "fig1_convergence")
+
+    rob_dir = results / "robustness"
+    try:
+        rob = read_robustness(rob_dir / "robustness.tsv")
+        sams = read_sams_json(rob_dir / "sams.json")
+        roles = {k: v.get("role", "user") for k, v in sams.items()}
+        fig, _, _ = plot_robustness(rob, roles=roles)
+        written += save_figure(fig, out, "fig2_robustness")
+    except (FileNotFoundError, ValueError) as exc:
+        gaps.append(f"Fig. 2 skipped: {exc}")
+
+    fig3 = _sams_for_fig3(results, config, gaps)
+    if fig3:
+        fig, _ = plot_morphologies(fig3)
+        written += save_figure(fig, out, "fig3_morphologies")
+    else:
+        gaps.append("Fig. 3 skipped: no SAM found")
+
+    paths = best_json_paths(results, config, method="coevolution")
+    if not paths:
+        gaps.append(f"animation and phase map skipped: no best.json of strategy {config['robustness']['strategy']} under {results / 'coevolution'}")
+        return written, gaps
+    best: LoadedSam = fittest(paths)
+    title = f"fittest {best.label} (fitness {best.fitness:.4g} m)"
+    fig, _ = plot_phase_map(best.materials, best.offsets, title=title)
+    written += save_figure(fig, out, "best_sam_phase_map")
+    if animate:
+        from softcoevo.figures.animation import animate_sam
+
+        try:
+            animate_sam(best.materials, best.offsets, out / "best_sam_animation.gif", params=physics_params(config), title=best.label)
+            written.append(out / "best_sam_animation.gif")
+        except ValueError as exc:
+            gaps.append(f"animation skipped: {exc}")
+    return written, gaps

@@ -1,0 +1,27 @@
+"""Shared plumbing of the figures: the non-interactive backend, saving as PNG (300 dpi) and PDF, colours."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")  # files only; never open a window (also on machines without a display)
+
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+DPI = 300
+ACTIVE_COLOUR = "#d62728"  # red: active tissue, as in the paper's Fig. 3
+PASSIVE_COLOUR = "#1f5fbf"  # blue: passive tissue
+
+
+def save_figure(fig: Figure, out_dir: str | Path, stem: str, *, dpi: int = DPI) -> list[Path]:
+    """Write ``stem.png`` (at ``dpi``) and ``stem.pdf`` into ``out_dir``; close the figure; return the paths."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = [out_dir / f"{stem}.png", out_dir / f"{stem}.pdf"]
+    fig.savefig(paths[0], dpi=dpi, bbox_inches="tight")
+    fig.savefig(paths[1], bbox_inches="tight")
+    plt.close(fig)
+    return paths

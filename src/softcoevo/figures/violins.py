@@ -1,0 +1,56 @@
+"""Fig. 2: violins of the yz-plane displacement of each SAM under the same K random offset sets."""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+import pandas as pd
+
+from softcoevo.figures.common import plt
+
+ROLE_ORDER = {"afpo": 0, "published": 1, "user": 2, "coevolution": 3}
+"""AFPO on the left and coevolution on the right, as in the paper; other arms in between."""
+
+
+def violin_order(labels: Sequence[str], roles: dict[str, str]) -> list[str]:
+    """SAM labels ordered AFPO, published, user SAMs, coevolution (stable within a role)."""
+    return sorted(labels, key=lambda s: ROLE_ORDER.get(roles.get(s, "user"), 2))
+
+
+def plot_robustness(df: pd.DataFrame, *, roles: dict[str, str] | None = None, metric: str = "displacement_yz"):
+    """Draw Fig. 2 and return ``(fig, ax, parts)``; diverged simulations are left out (and counted).
+
+    Each violin shows the kernel density, with the minimum, maximum and median marked, as in the paper.
+    """
+    roles = roles or {}
+    labels = violin_order(list(dict.fromkeys(df["sam"].tolist())), roles)
+    data, ticks = [], []
+    for s in labels:
+        sub = df[df["sam"] == s]
+        ok = sub[~sub["diverged"]][metric].to_numpy(np.float64)
+        ok = ok[np.isfinite(ok)]
+        if ok.size == 0:
+            raise ValueError(f"SAM {s!r} has no finite {metric} values to plot")
+        data.append(ok * 1000.0)  # millimetres read better than 1e-3 m
+        nd = int(len(sub) - ok.size)
+        ticks.append(f"{s}\n(K={len(sub)}" + (f", {nd} diverged)" if nd else ")"))
+    fig, ax = plt.subplots(figsize=(1.8 + 1.6 * len(labels), 4.2))
+    pos = np.arange(1, len(labels) + 1)
+    parts = ax.violinplot(data, positions=pos, showextrema=True, showmedians=True, widths=0.8)
+    cmap = {"afpo": "#8c8c8c", "published": "#c49a6c", "user": "#9467bd", "coevolution": "#d62728"}
+    for body, s in zip(parts["bodies"], labels):
+        body.set_facecolor(cmap.get(roles.get(s, "user"), "#9467bd"))
+        body.set_edgecolor("k")
+        body.set_alpha(0.6)
+    for key in ("cmins", "cmaxes", "cbars", "cmedians"):
+        parts[key].set_color("k")
+        parts[key].set_linewidth(1.0)
+    for x, d in zip(pos, data):
+        ax.plot([x], [d.mean()], marker="D", ms=4, color="w", mec="k", zorder=3)
+    ax.set_xticks(pos, ticks, fontsize=8)
+    ax.set_ylabel(("yz-plane" if metric == "displacement_yz" else "z") + " displacement of the free end (mm)")
+    ax.set_title("Robustness under random phase-offset sets\n(bars: min, median, max; diamond: mean)", fontsize=10)
+    ax.grid(axis="y", alpha=0.3)
+    fig.tight_layout()
+    return fig, ax, parts
