@@ -1,0 +1,280 @@
+"""CPPN activation functions: scalar definitions registered with neat and their numpy twins.
+
+Two families, one name space:
+
+* ``SCALAR[name]`` -- one-argument Python functions on floats, the definitions neat-python's
+  networks call. They are neat-python 2.0.0's own built-ins, except ``square`` and ``cube``, which
+  are replaced by guarded versions (neat's plain ``z ** 2`` raises OverflowError once a recurrent
+  state blows up; ours returns +-inf there and equals neat's value everywhere else), plus the
+  authors' five custom functions (study-setup.md section 4). All are module-level functions, so
+  genome configs and networks that reference them pickle.
+* ``VECTOR[name]`` -- numpy twins of the same definitions for the vectorised feed-forward
+  evaluator. They reproduce neat's clamping, scaling and NaN handling (Python's ``min``/``max``
+  keep their first argument when compared with NaN, so ``sin(NaN)`` is ``sin(60)``), and never
+  warn (call them inside ``np.errstate(all="ignore")``, as the evaluator does). Transcendental
+  functions may differ from the scalar ones by a few units in the last place (numpy's SIMD
+  ``exp``/``tanh``/``log`` are not glibc's).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+from neat import activations as _neat_act
+
+__all__ = [
+    "AUTHORS_CUSTOM",
+    "NEG_SIN_ARG_CAP",
+    "NEG_SQUARE_GUARD",
+    "SCALAR",
+    "VECTOR",
+    "cube_guarded",
+    "neg_abs",
+    "neg_sin",
+    "neg_sqrt_abs",
+    "neg_square",
+    "register_activations",
+    "sqrt_abs",
+    "square_guarded",
+]
+
+#: |z| above which the authors' neg_square returns -z instead of -z**2 (their overflow guard).
+NEG_SQUARE_GUARD = 5e20
+#: Largest |argument| the authors' neg_sin passes to sin (math.sin(inf) raises ValueError).
+NEG_SIN_ARG_CAP = 1.1377716103523e307
+
+
+# ---------------------------------------------------------------------------------------------
+# Scalar definitions (the authors' custom bank and the guarded power functions)
+# ---------------------------------------------------------------------------------------------
+def neg_abs(z: float) -> float:
+    """-|z| (authors' custom activation)."""
+    return -abs(z)
+
+
+def neg_square(z: float) -> float:
+    """-z**2, or -z when |z| > 5e20 (the authors' overflow guard)."""
+    if abs(z) > NEG_SQUARE_GUARD:
+        return -z
+    return -(z**2)
+
+
+def sqrt_abs(z: float) -> float:
+    """sqrt(|z|) (authors' custom activation)."""
+    return math.sqrt(abs(z))
+
+
+def neg_sqrt_abs(z: float) -> float:
+    """-sqrt(|z|) (authors' custom activation)."""
+    return -math.sqrt(abs(z))
+
+
+def neg_sin(z: float) -> float:
+    """-sin(z) with z capped to [-1.1377716103523e307, +cap]; no 5x scaling, unlike neat's sin.
+
+    NaN passes through (gives NaN); +-inf are capped, so the function never raises.
+    """
+    if z > NEG_SIN_ARG_CAP:
+        z = NEG_SIN_ARG_CAP
+    elif z < -NEG_SIN_ARG_CAP:
+        z = -NEG_SIN_ARG_CAP
+    return -math.sin(z)
+
+
+def square_guarded(z: float) -> float:
+    """neat's ``z ** 2``, but +inf instead of OverflowError."""
+    try:
+        return z**2
+    except OverflowError:
+        return math.inf
+
+
+def cube_guarded(z: float) -> float:
+    """neat's ``z ** 3``, but +-inf (sign of z) instead of OverflowError."""
+    try:
+        return z**3
+    except OverflowError:
+        return math.copysign(math.inf, z)
+
+
+#: The authors' registered custom activations (the bank's unregistered cos/neg_cos/gelu are not).
+AUTHORS_CUSTOM: dict[str, Callable[[float], float]] = {
+    "neg_abs": neg_abs,
+    "neg_square": neg_square,
+    "sqrt_abs": sqrt_abs,
+    "neg_sqrt_abs": neg_sqrt_abs,
+    "neg_sin": neg_sin,
+}
+
+#: Every activation name the encoding knows -> the scalar function neat's networks use.
+SCALAR: dict[str, Callable[[float], float]] = {
+    **_neat_act.ActivationFunctionSet().functions,
+    "square": square_guarded,
+    "cube": cube_guarded,
+    **AUTHORS_CUSTOM,
+}
+
+
+# ---------------------------------------------------------------------------------------------
+# numpy twins (call inside np.errstate(all="ignore"))
+# ---------------------------------------------------------------------------------------------
+def _pymin(bound: float, z: np.ndarray) -> np.ndarray:
+    """Python's min(bound, z): z only where z < bound (so NaN gives bound)."""
+    return np.where(z < bound, z, bound)
+
+
+def _pymax(bound: float, z: np.ndarray) -> np.ndarray:
+    """Python's max(bound, z): z only where z > bound (so NaN gives bound)."""
+    return np.where(z > bound, z, bound)
+
+
+def _clip(lo: float, hi: float, z: np.ndarray) -> np.ndarray:
+    """Python's max(lo, min(hi, z)), NaN -> hi as in neat."""
+    return _pymax(lo, _pymin(hi, z))
+
+
+def v_sigmoid(z: np.ndarray) -> np.ndarray:
+    z = _clip(-60.0, 60.0, 5.0 * z)
+    return 1.0 / (1.0 + np.exp(-z))
+
+
+def v_tanh(z: np.ndarray) -> np.ndarray:
+    return np.tanh(_clip(-60.0, 60.0, 2.5 * z))
+
+
+def v_sin(z: np.ndarray) -> np.ndarray:
+    return np.sin(_clip(-60.0, 60.0, 5.0 * z))
+
+
+def v_gauss(z: np.ndarray) -> np.ndarray:
+    z = _clip(-3.4, 3.4, z)
+    return np.exp(-5.0 * z**2)
+
+
+def v_relu(z: np.ndarray) -> np.ndarray:
+    return np.where(z > 0.0, z, 0.0)
+
+
+def v_elu(z: np.ndarray) -> np.ndarray:
+    return np.where(z > 0.0, z, np.exp(z) - 1)
+
+
+def v_lelu(z: np.ndarray) -> np.ndarray:
+    return np.where(z > 0.0, z, 0.005 * z)
+
+
+_SELU_LAM = 1.0507009873554804934193349852946
+_SELU_ALPHA = 1.6732632423543772848170429916717
+
+
+def v_selu(z: np.ndarray) -> np.ndarray:
+    return np.where(z > 0.0, _SELU_LAM * z, _SELU_LAM * _SELU_ALPHA * (np.exp(z) - 1))
+
+
+def v_softplus(z: np.ndarray) -> np.ndarray:
+    z = _clip(-60.0, 60.0, 5.0 * z)
+    return 0.2 * np.log(1 + np.exp(z))
+
+
+def v_identity(z: np.ndarray) -> np.ndarray:
+    return z
+
+
+def v_clamped(z: np.ndarray) -> np.ndarray:
+    return _clip(-1.0, 1.0, z)
+
+
+def v_inv(z: np.ndarray) -> np.ndarray:
+    # neat: 1/z, and 0.0 where Python raises ZeroDivisionError (z == +-0.0)
+    return np.where(z == 0.0, 0.0, 1.0 / z)
+
+
+def v_log(z: np.ndarray) -> np.ndarray:
+    return np.log(_pymax(1e-7, z))
+
+
+def v_exp(z: np.ndarray) -> np.ndarray:
+    return np.exp(_clip(-60.0, 60.0, z))
+
+
+def v_abs(z: np.ndarray) -> np.ndarray:
+    return np.abs(z)
+
+
+def v_hat(z: np.ndarray) -> np.ndarray:
+    return _pymax(0.0, 1 - np.abs(z))
+
+
+def v_square(z: np.ndarray) -> np.ndarray:
+    return z**2
+
+
+def v_cube(z: np.ndarray) -> np.ndarray:
+    return z**3
+
+
+def v_neg_abs(z: np.ndarray) -> np.ndarray:
+    return -np.abs(z)
+
+
+def v_neg_square(z: np.ndarray) -> np.ndarray:
+    return np.where(np.abs(z) > NEG_SQUARE_GUARD, -z, -(z**2))
+
+
+def v_sqrt_abs(z: np.ndarray) -> np.ndarray:
+    return np.sqrt(np.abs(z))
+
+
+def v_neg_sqrt_abs(z: np.ndarray) -> np.ndarray:
+    return -np.sqrt(np.abs(z))
+
+
+def v_neg_sin(z: np.ndarray) -> np.ndarray:
+    z = np.where(z > NEG_SIN_ARG_CAP, NEG_SIN_ARG_CAP, np.where(z < -NEG_SIN_ARG_CAP, -NEG_SIN_ARG_CAP, z))
+    return -np.sin(z)
+
+
+#: Activation name -> numpy twin (same definitions as SCALAR, elementwise).
+VECTOR: dict[str, Callable[[np.ndarray], np.ndarray]] = {
+    "sigmoid": v_sigmoid,
+    "tanh": v_tanh,
+    "sin": v_sin,
+    "gauss": v_gauss,
+    "relu": v_relu,
+    "elu": v_elu,
+    "lelu": v_lelu,
+    "selu": v_selu,
+    "softplus": v_softplus,
+    "identity": v_identity,
+    "clamped": v_clamped,
+    "inv": v_inv,
+    "log": v_log,
+    "exp": v_exp,
+    "abs": v_abs,
+    "hat": v_hat,
+    "square": v_square,
+    "cube": v_cube,
+    "neg_abs": v_neg_abs,
+    "neg_square": v_neg_square,
+    "sqrt_abs": v_sqrt_abs,
+    "neg_sqrt_abs": v_neg_sqrt_abs,
+    "neg_sin": v_neg_sin,
+}
+
+assert set(VECTOR) == set(SCALAR), "every activation needs a scalar and a vector form"
+
+
+def register_activations(genome_config: object) -> None:
+    """Register the custom and guarded activations on a neat DefaultGenomeConfig.
+
+    Overwrites neat's ``square``/``cube`` with the guarded versions so that neat's own networks
+    built from this config never raise OverflowError either.
+    """
+    if not hasattr(genome_config, "add_activation"):
+        raise TypeError(
+            f"genome_config must be a neat DefaultGenomeConfig, got {type(genome_config).__name__}"
+        )
+    for name in ("square", "cube", *AUTHORS_CUSTOM):
+        genome_config.add_activation(name, SCALAR[name])

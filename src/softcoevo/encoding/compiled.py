@@ -1,0 +1,283 @@
+"""Compile a neat-python genome into a fast program with neat's exact network semantics.
+
+* Feed-forward (``neat.nn.FeedForwardNetwork``): the nodes that feed an output through enabled
+  connections are evaluated in topological order, each as ``act(bias + response * sum(links))``
+  with the links summed left to right in genome order, over numpy arrays holding every query
+  point at once.
+* Recurrent (``neat.nn.RecurrentNetwork``, the authors' networks): every evaluated node reads the
+  previous query's node values and the current inputs (two buffers), nodes without an enabled
+  incoming connection stay 0.0, and the state carries over from query to query. The queries are
+  inherently sequential, so the program is generated as straight-line Python over floats, calling
+  the very scalar activations neat uses -- bit-identical to querying RecurrentNetwork.
+
+Only the ``sum`` aggregation is supported (the study's configs use nothing else).
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .activations import SCALAR, VECTOR
+
+__all__ = ["CompiledGenome", "CompiledNode", "compile_genome", "evaluate_feedforward", "run_recurrent"]
+
+
+@dataclass(frozen=True)
+class CompiledNode:
+    """One evaluated node: value = activation(bias + response * sum(src_value * weight))."""
+
+    key: int
+    activation: str
+    bias: float
+    response: float
+    sources: tuple[int, ...]
+    weights: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class CompiledGenome:
+    """The part of a genome that determines its outputs, in evaluation order.
+
+    ``nodes`` is topologically ordered for feed-forward programs; for recurrent ones it holds
+    every node with an enabled incoming connection (``zero_nodes`` are relevant nodes without
+    one, whose value neat keeps at 0.0).
+    """
+
+    genome_key: object
+    num_inputs: int
+    output_keys: tuple[int, ...]
+    nodes: tuple[CompiledNode, ...]
+    recurrent: bool
+    zero_nodes: frozenset[int] = frozenset()
+
+
+def _genome_error(genome_key: object, msg: str) -> ValueError:
+    return ValueError(f"genome {genome_key!r}: {msg}")
+
+
+def compile_genome(genome: object, genome_config: object, *, recurrent: bool) -> CompiledGenome:
+    """Extract the output-relevant network of ``genome`` under ``genome_config``.
+
+    ``recurrent=False`` follows FeedForwardNetwork.create and rejects cyclic genomes (neat would
+    silently return 0.0 for outputs behind a cycle); ``recurrent=True`` follows
+    RecurrentNetwork.create. Raises ValueError naming the genome key when the genome does not fit
+    the config (wrong input or output counts, dangling connections, unknown activation or
+    aggregation).
+    """
+    for attr in ("key", "nodes", "connections"):
+        if not hasattr(genome, attr):
+            raise TypeError(f"genome must be a neat DefaultGenome, got {type(genome).__name__}")
+    for attr in ("num_inputs", "num_outputs"):
+        if not hasattr(genome_config, attr):
+            raise TypeError(
+                f"genome_config must be a neat DefaultGenomeConfig, got {type(genome_config).__name__}"
+            )
+    gkey = genome.key
+    n_in = int(genome_config.num_inputs)
+    n_out = int(genome_config.num_outputs)
+    input_keys = set(range(-n_in, 0))
+    output_keys = tuple(range(n_out))
+    nodes = genome.nodes
+
+    missing = [k for k in output_keys if k not in nodes]
+    if missing:
+        raise _genome_error(
+            gkey,
+            f"has no output node(s) {missing}; the config expects {n_out} outputs and {n_in} "
+            f"inputs (is it a genome of the other CPPN population?)",
+        )
+
+    incoming: dict[int, list[tuple[int, float]]] = {}
+    for cg in genome.connections.values():
+        i, o = cg.key
+        if i < 0 and i not in input_keys:
+            raise _genome_error(
+                gkey,
+                f"connection {cg.key} reads input {i} but the config has {n_in} inputs "
+                f"(keys -1..-{n_in}); is it a genome of the other CPPN population?",
+            )
+        if i >= 0 and i not in nodes:
+            raise _genome_error(gkey, f"connection {cg.key} starts at node {i}, which the genome lacks")
+        if o not in nodes:
+            raise _genome_error(gkey, f"connection {cg.key} ends at {o}, which is not a node of the genome")
+        if cg.enabled:
+            incoming.setdefault(o, []).append((i, float(cg.weight)))
+
+    # Nodes that feed an output through enabled connections (neat computes the same set, or a
+    # superset that cannot influence the outputs).
+    relevant: set[int] = set()
+    stack = list(output_keys)
+    while stack:
+        n = stack.pop()
+        if n in relevant:
+            continue
+        relevant.add(n)
+        for i, _ in incoming.get(n, ()):
+            if i >= 0 and i not in relevant:
+                stack.append(i)
+
+    def make(k: int) -> CompiledNode:
+        ng = nodes[k]
+        if ng.activation not in SCALAR:
+            raise _genome_error(gkey, f"node {k} has unknown activation {ng.activation!r}")
+        if ng.aggregation != "sum":
+            raise _genome_error(
+                gkey, f"node {k} has aggregation {ng.aggregation!r}; only 'sum' is supported"
+            )
+        links = incoming.get(k, [])
+        return CompiledNode(
+            key=k,
+            activation=ng.activation,
+            bias=float(ng.bias),
+            response=float(ng.response),
+            sources=tuple(i for i, _ in links),
+            weights=tuple(w for _, w in links),
+        )
+
+    if recurrent:
+        evaluated = sorted(k for k in relevant if k in incoming)
+        zero = frozenset(k for k in relevant if k not in incoming)
+        return CompiledGenome(gkey, n_in, output_keys, tuple(make(k) for k in evaluated), True, zero)
+
+    # Topological order (Kahn) over the relevant nodes.
+    indeg = {k: sum(1 for i, _ in incoming.get(k, ()) if i >= 0) for k in relevant}
+    users: dict[int, list[int]] = {}
+    for k in relevant:
+        for i, _ in incoming.get(k, ()):
+            if i >= 0:
+                users.setdefault(i, []).append(k)
+    ready = sorted(k for k, d in indeg.items() if d == 0)
+    order: list[int] = []
+    while ready:
+        k = ready.pop()
+        order.append(k)
+        for u in users.get(k, ()):
+            indeg[u] -= 1
+            if indeg[u] == 0:
+                ready.append(u)
+    if len(order) != len(relevant):
+        cyclic = sorted(k for k in relevant if k not in order)
+        raise _genome_error(
+            gkey,
+            f"has recurrent connections among nodes {cyclic}; feed-forward evaluation is undefined "
+            "(neat's FeedForwardNetwork would silently skip them): use mode='authors'",
+        )
+    return CompiledGenome(gkey, n_in, output_keys, tuple(make(k) for k in order), False)
+
+
+def evaluate_feedforward(program: CompiledGenome, inputs: Sequence[np.ndarray]) -> np.ndarray:
+    """Evaluate a feed-forward program at many points: ``inputs[i]`` holds input i at every
+    point (float64, same shape). Returns an array of shape (num_outputs, *point_shape).
+
+    Equals FeedForwardNetwork.activate point by point (to rounding of numpy's exp/tanh/log/pow);
+    overflow gives +-inf or NaN silently.
+    """
+    if program.recurrent:
+        raise ValueError(f"genome {program.genome_key!r}: program was compiled as recurrent")
+    if len(inputs) != program.num_inputs:
+        raise ValueError(
+            f"inputs: expected {program.num_inputs} arrays, got {len(inputs)}"
+        )
+    arrs = [np.asarray(a, dtype=np.float64) for a in inputs]
+    shape = arrs[0].shape
+    values: dict[int, np.ndarray] = {-(i + 1): a for i, a in enumerate(arrs)}
+    with np.errstate(all="ignore"):
+        for nd in program.nodes:
+            if nd.sources:
+                s = values[nd.sources[0]] * nd.weights[0]
+                if len(nd.sources) > 1:
+                    tmp = np.empty_like(s)
+                    for src, w in zip(nd.sources[1:], nd.weights[1:]):
+                        np.multiply(values[src], w, out=tmp)
+                        np.add(s, tmp, out=s)
+                if nd.response != 1.0:
+                    np.multiply(s, nd.response, out=s)
+                np.add(s, nd.bias, out=s)
+            else:
+                s = np.full(shape, nd.bias + nd.response * 0.0)
+            values[nd.key] = VECTOR[nd.activation](s)
+        out = np.empty((len(program.output_keys), *shape))
+        for j, k in enumerate(program.output_keys):
+            out[j] = values[k]
+    return out
+
+
+# -------------------------------------------------------------------------------------------
+# Recurrent programs: generated straight-line Python over floats
+# -------------------------------------------------------------------------------------------
+# Python >= 3.12 sums floats with compensated summation; neat calls sum(), so do the same there.
+_SEQUENTIAL_SUM = sys.version_info < (3, 12)
+
+
+def _build_runner(program: CompiledGenome) -> Callable[[list[list[float]]], list[tuple[float, ...]]]:
+    names: dict[int, str] = {}
+    for idx, nd in enumerate(program.nodes):
+        names[nd.key] = f"s{idx}"
+    ns: dict[str, object] = {"ZERO": 0.0}
+    used_inputs: set[int] = set()
+    lines_node: list[str] = []
+    for idx, nd in enumerate(program.nodes):
+        terms = []
+        for k, (src, w) in enumerate(zip(nd.sources, nd.weights)):
+            wn = f"W{idx}_{k}"
+            ns[wn] = w
+            if src < 0:
+                used_inputs.add(-src - 1)
+                terms.append(f"i{-src - 1} * {wn}")
+            elif src in names:
+                terms.append(f"{names[src]} * {wn}")
+            else:  # relevant node without incoming links: neat keeps it at 0.0
+                terms.append(f"ZERO * {wn}")
+        if _SEQUENTIAL_SUM:
+            agg = "(" + " + ".join(["0.0", *terms]) + ")"
+        else:
+            agg = "sum((" + ", ".join(terms) + ",))"
+        ns[f"A{idx}"] = SCALAR[nd.activation]
+        ns[f"B{idx}"] = nd.bias
+        ns[f"R{idx}"] = nd.response
+        lines_node.append(f"        n{idx} = A{idx}(B{idx} + R{idx} * {agg})")
+    n = len(program.nodes)
+    src = ["def _run(I):"]
+    for i in sorted(used_inputs):
+        src.append(f"    I{i} = I[{i}]")
+    for idx in range(n):
+        src.append(f"    s{idx} = 0.0")
+    src.append("    out = []")
+    src.append("    app = out.append")
+    src.append(f"    for t in range(len(I[0])):")
+    for i in sorted(used_inputs):
+        src.append(f"        i{i} = I{i}[t]")
+    src.extend(lines_node)
+    if n:
+        src.append("        " + ", ".join(f"s{i}" for i in range(n)) + " = "
+                   + ", ".join(f"n{i}" for i in range(n)))
+    outs = [names.get(k, "ZERO") for k in program.output_keys]
+    src.append("        app((" + ", ".join(outs) + ",))")
+    src.append("    return out")
+    exec(compile("\n".join(src), f"<cppn genome {program.genome_key!r}>", "exec"), ns)
+    return ns["_run"]  # type: ignore[return-value]
+
+
+def run_recurrent(program: CompiledGenome, inputs: np.ndarray) -> np.ndarray:
+    """Query a recurrent program once per row of ``inputs`` (shape (T, num_inputs)), in order,
+    from a zero state, carrying the state between queries. Returns (T, num_outputs) float64.
+
+    Bit-identical to calling RecurrentNetwork.activate on the rows in order (square/cube
+    overflow gives inf instead of raising).
+    """
+    if not program.recurrent:
+        raise ValueError(f"genome {program.genome_key!r}: program was compiled as feed-forward")
+    arr = np.asarray(inputs, dtype=np.float64)
+    if arr.ndim != 2 or arr.shape[1] != program.num_inputs:
+        raise ValueError(
+            f"inputs: expected shape (T, {program.num_inputs}), got {arr.shape}"
+        )
+    cols = [arr[:, i].tolist() for i in range(arr.shape[1])]
+    if arr.shape[0] == 0:
+        return np.empty((0, len(program.output_keys)))
+    return np.array(_build_runner(program)(cols), dtype=np.float64)
+

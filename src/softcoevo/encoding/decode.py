@@ -1,0 +1,235 @@
+"""Decoding CPPN genomes into a body: the morphology (materials) and the controller (phase offsets).
+
+The mapping rules are the authors' (study-setup.md sections 1 and 2):
+
+* Morphology: the outer shell (z=0, z=nz-1 layers, x=0, x=nx-1, y=0, y=ny-1 walls) is forced
+  passive (1) and not queried; each interior site is queried with its raw integer coordinates
+  (x, y, z). |out0| < 0.5 -> empty (0); otherwise |out1| < 0.5 -> passive (1), else active (3).
+  A NaN output compares False, so it decodes as present/active (as in the authors' code).
+* Controller: every site is queried with (x, y, z, material id as a float); the output is
+  clamped to [-2pi, 2pi] and NaN becomes 0.0. The values are phase offsets in cycles.
+
+``mode="feedforward"`` evaluates the stateless network at all sites at once (numpy);
+``mode="authors"`` reproduces the authors' RecurrentNetwork queried in scan order z, then y,
+then x (x fastest): the morphology network is never reset within a body, the controller network
+starts from a zero state for each body and carries its state across all its sites.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from functools import lru_cache
+
+import numpy as np
+
+from .compiled import compile_genome, evaluate_feedforward, run_recurrent
+
+__all__ = [
+    "MODES",
+    "PAPER_DIMS",
+    "PHASE_CLAMP",
+    "decode_controller",
+    "decode_controllers",
+    "decode_morphologies",
+    "decode_morphology",
+    "materials_from_outputs",
+    "offsets_from_outputs",
+    "query_sites",
+]
+
+PAPER_DIMS: tuple[int, int, int] = (20, 8, 8)
+#: Controller outputs are clamped to [-PHASE_CLAMP, PHASE_CLAMP].
+PHASE_CLAMP = 2.0 * math.pi
+MODES = ("feedforward", "authors")
+
+PASSIVE = 1
+ACTIVE = 3
+
+
+def _check_dims(dims: Sequence[int]) -> tuple[int, int, int]:
+    try:
+        d = tuple(int(v) for v in dims)
+    except TypeError as exc:
+        raise TypeError(f"dims: expected three positive ints, got {dims!r}") from exc
+    if len(d) != 3 or min(d) < 1 or any(int(a) != a for a in dims):
+        raise ValueError(f"dims: expected three positive ints (nx, ny, nz), got {dims!r}")
+    return d  # type: ignore[return-value]
+
+
+def _check_mode(mode: str) -> str:
+    if mode not in MODES:
+        raise ValueError(f"mode: expected one of {MODES}, got {mode!r}")
+    return mode
+
+
+@lru_cache(maxsize=32)
+def _sites(dims: tuple[int, int, int], shell: bool) -> tuple[np.ndarray, np.ndarray]:
+    nx, ny, nz = dims
+    z, y, x = np.meshgrid(np.arange(nz), np.arange(ny), np.arange(nx), indexing="ij")
+    flat = np.stack([x.ravel(), y.ravel(), z.ravel()], axis=1)  # flat order x + nx*(y + ny*z)
+    if shell:
+        inner = (
+            (flat[:, 0] > 0) & (flat[:, 0] < nx - 1)
+            & (flat[:, 1] > 0) & (flat[:, 1] < ny - 1)
+            & (flat[:, 2] > 0) & (flat[:, 2] < nz - 1)
+        )
+    else:
+        inner = np.ones(len(flat), dtype=bool)
+    idx = np.flatnonzero(inner)
+    coords = flat[idx].astype(np.float64)
+    coords.flags.writeable = False
+    idx.flags.writeable = False
+    return coords, idx
+
+
+def query_sites(dims: Sequence[int] = PAPER_DIMS, *, shell: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """The morphology query points in scan order (z, then y, then x; x fastest).
+
+    Returns (coords float64 (Q, 3) of raw (x, y, z), flat indices (Q,) into x + nx*(y + ny*z)).
+    With ``shell=True`` only the interior is queried (the shell is forced passive).
+    """
+    return _sites(_check_dims(dims), bool(shell))
+
+
+def _require_counts(config: object, n_in: int, n_out: int, what: str) -> None:
+    gc = getattr(config, "genome_config", None)
+    if gc is None:
+        raise TypeError(f"config: expected a neat.Config, got {type(config).__name__}")
+    if gc.num_inputs != n_in or gc.num_outputs != n_out:
+        raise ValueError(
+            f"config: the {what} CPPN needs {n_in} inputs and {n_out} outputs, but the NEAT "
+            f"config has num_inputs={gc.num_inputs}, num_outputs={gc.num_outputs} "
+            f"(is it the other population's config?)"
+        )
+
+
+def materials_from_outputs(
+    out0: np.ndarray, out1: np.ndarray, *, presence_threshold: float = 0.5, material_threshold: float = 0.5
+) -> np.ndarray:
+    """The authors' thresholds: |out0| < t0 -> 0, else |out1| < t1 -> 1, else 3 (NaN -> 3)."""
+    with np.errstate(invalid="ignore"):
+        empty = np.abs(out0) < presence_threshold
+        passive = np.abs(out1) < material_threshold
+    m = np.where(passive, np.uint8(PASSIVE), np.uint8(ACTIVE)).astype(np.uint8)
+    m[empty] = 0
+    return m
+
+
+def offsets_from_outputs(out: np.ndarray, *, clamp: float = PHASE_CLAMP) -> np.ndarray:
+    """Clamp to [-clamp, clamp] (values at or beyond the bound become the bound); NaN -> 0.0."""
+    o = np.asarray(out, dtype=np.float64)
+    with np.errstate(invalid="ignore"):
+        r = np.where(o >= clamp, clamp, np.where(o <= -clamp, -clamp, o))
+    r[np.isnan(r)] = 0.0
+    return r
+
+
+def _to_xyz(flat: np.ndarray, dims: tuple[int, int, int]) -> np.ndarray:
+    nx, ny, nz = dims
+    return np.ascontiguousarray(flat.reshape(nz, ny, nx).transpose(2, 1, 0))
+
+
+def decode_morphology(
+    genome: object,
+    config: object,
+    mode: str = "feedforward",
+    *,
+    dims: Sequence[int] = PAPER_DIMS,
+    shell: bool = True,
+    presence_threshold: float = 0.5,
+    material_threshold: float = 0.5,
+) -> np.ndarray:
+    """Materials (uint8, shape dims, indexed [x, y, z]) of a morphology (SAM) CPPN genome.
+
+    The genome must have 3 inputs (x, y, z) and 2 outputs (presence, material).
+    """
+    d = _check_dims(dims)
+    _check_mode(mode)
+    _require_counts(config, 3, 2, "morphology")
+    coords, idx = _sites(d, bool(shell))
+    program = compile_genome(genome, config.genome_config, recurrent=(mode == "authors"))
+    if mode == "feedforward":
+        out = evaluate_feedforward(program, (coords[:, 0], coords[:, 1], coords[:, 2]))
+        o0, o1 = out[0], out[1]
+    else:
+        out = run_recurrent(program, coords)
+        o0, o1 = out[:, 0], out[:, 1]
+    nx, ny, nz = d
+    flat = np.full(nx * ny * nz, PASSIVE, dtype=np.uint8)
+    flat[idx] = materials_from_outputs(
+        o0, o1, presence_threshold=presence_threshold, material_threshold=material_threshold
+    )
+    return _to_xyz(flat, d)
+
+
+def _controller_inputs(materials: np.ndarray, d: tuple[int, int, int]) -> np.ndarray:
+    m = np.asarray(materials)
+    if m.shape != d:
+        raise ValueError(f"materials: expected shape {d}, got {m.shape}")
+    if not (np.issubdtype(m.dtype, np.integer) or np.issubdtype(m.dtype, np.floating)):
+        raise TypeError(f"materials: expected an integer array of material ids, got dtype {m.dtype}")
+    mf = m.transpose(2, 1, 0).ravel().astype(np.float64)
+    if not np.all(np.isfinite(mf)) or np.any(mf != np.round(mf)) or mf.min() < 0:
+        raise ValueError("materials: expected non-negative integer material ids (0 empty, 1 passive, 3 active)")
+    coords, _ = _sites(d, False)
+    return np.column_stack([coords, mf])
+
+
+def decode_controller(
+    genome: object,
+    config: object,
+    materials: np.ndarray,
+    mode: str = "feedforward",
+    *,
+    clamp: float = PHASE_CLAMP,
+) -> np.ndarray:
+    """Phase offsets (float64, shape of ``materials``, cycles) of a controller CPPN genome.
+
+    Queried at every site with (x, y, z, material id); clamped to [-clamp, clamp]; NaN -> 0.0.
+    The genome must have 4 inputs and 1 output.
+    """
+    _check_mode(mode)
+    _require_counts(config, 4, 1, "controller")
+    m = np.asarray(materials)
+    if m.ndim != 3:
+        raise ValueError(f"materials: expected a 3-d array [x, y, z], got shape {m.shape}")
+    d = _check_dims(m.shape)
+    inputs = _controller_inputs(m, d)
+    program = compile_genome(genome, config.genome_config, recurrent=(mode == "authors"))
+    if mode == "feedforward":
+        out = evaluate_feedforward(program, tuple(inputs[:, i] for i in range(4)))[0]
+    else:
+        out = run_recurrent(program, inputs)[:, 0]
+    return _to_xyz(offsets_from_outputs(out, clamp=clamp), d)
+
+
+def decode_morphologies(
+    genomes: Iterable[object], config: object, mode: str = "feedforward", **kwargs: object
+) -> np.ndarray:
+    """decode_morphology for many genomes: array (N, nx, ny, nz) uint8 (keywords passed on)."""
+    arrs = [decode_morphology(g, config, mode, **kwargs) for g in genomes]  # type: ignore[arg-type]
+    if not arrs:
+        d = _check_dims(kwargs.get("dims", PAPER_DIMS))  # type: ignore[arg-type]
+        return np.empty((0, *d), dtype=np.uint8)
+    return np.stack(arrs)
+
+
+def decode_controllers(
+    genomes: Iterable[object],
+    config: object,
+    materials_list: Sequence[np.ndarray],
+    mode: str = "feedforward",
+    *,
+    clamp: float = PHASE_CLAMP,
+) -> np.ndarray:
+    """decode_controller for many (genome, materials) pairs: array (N, nx, ny, nz) float64."""
+    gs = list(genomes)
+    if len(gs) != len(materials_list):
+        raise ValueError(
+            f"materials_list: expected one materials array per genome ({len(gs)}), got {len(materials_list)}"
+        )
+    arrs = [decode_controller(g, config, m, mode, clamp=clamp) for g, m in zip(gs, materials_list)]
+    if not arrs:
+        return np.empty((0, *PAPER_DIMS), dtype=np.float64)
+    return np.stack(arrs)
