@@ -45,14 +45,45 @@ def _config_source():
     return ", ".join(files) + extra
 
 
+def _load_schema():
+    with open(Path(workflow.current_basedir.get_path_or_uri(secret_free=True)) / SCHEMA_FILE) as fh:
+        return yaml.safe_load(fh)
+
+
+_SCALAR_TYPES = {"integer": int, "number": (int, float), "boolean": bool}
+
+
+def _coerce_override_scalars(value, schema):
+    """Snakemake parses nested `--config` values with YAML's BaseLoader, which keeps every scalar
+    a string (`--config coevolution='{generations: 4}'` gives '4'). Where the schema expects a
+    number or boolean and the value is a string, read it as YAML; anything else is left for the
+    validator to report."""
+    kind = schema.get("type")
+    if isinstance(value, dict) and kind == "object":
+        for key, sub in schema.get("properties", {}).items():
+            if key in value:
+                value[key] = _coerce_override_scalars(value[key], sub)
+    elif isinstance(value, list) and kind == "array" and isinstance(schema.get("items"), dict):
+        return [_coerce_override_scalars(v, schema["items"]) for v in value]
+    elif isinstance(value, str) and kind in _SCALAR_TYPES:
+        try:
+            parsed = yaml.safe_load(value)
+        except yaml.YAMLError:
+            return value
+        wanted = _SCALAR_TYPES[kind]
+        if isinstance(parsed, wanted) and (kind == "boolean" or not isinstance(parsed, bool)):
+            return parsed
+    return value
+
+
 def _validate_config(cfg):
     """Validate against the schema with Snakemake (fills defaults), then check cross-key rules."""
     source = _config_source()
+    schema = _load_schema()
+    _coerce_override_scalars(cfg, schema)
     try:
         validate(cfg, SCHEMA_FILE)
     except WorkflowError:
-        with open(Path(workflow.current_basedir.get_path_or_uri(secret_free=True)) / SCHEMA_FILE) as fh:
-            schema = yaml.safe_load(fh)
         error = jsonschema.exceptions.best_match(jsonschema.Draft202012Validator(schema).iter_errors(cfg))
         key = ".".join(str(p) for p in error.absolute_path) or "<top level>"
         raise WorkflowError(f"invalid config ({source}): key '{key}': {error.message}") from None

@@ -1,0 +1,243 @@
+"""Tests of the Snakemake workflow: dry-run plans, config validation before any job, the config the
+commands receive, and (slow) the smoke study run through a cluster executor with one job per rule.
+
+Every run happens in a scratch directory that mirrors the repository layout with symlinks, so that
+the tests never touch the checkout's .snakemake/ or results/.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from softcoevo import estimate
+from softcoevo.studyconfig import validate_study_config
+
+REPO = Path(__file__).resolve().parents[1]
+SNAKEMAKE = [sys.executable, "-m", "snakemake"]
+
+
+@pytest.fixture()
+def workdir(tmp_path: Path) -> Path:
+    """A working directory laid out like the repository (symlinks to its workflow files)."""
+    for name in ("Snakefile", "workflow", "config", "profiles"):
+        (tmp_path / name).symlink_to(REPO / name)
+    return tmp_path
+
+
+def snakemake(workdir: Path, *args: str, timeout: float = 300) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [*SNAKEMAKE, *args], cwd=workdir, capture_output=True, text=True, timeout=timeout,
+        env={**os.environ, "PYTHONUNBUFFERED": "1"},
+    )
+
+
+def job_counts(output: str) -> dict[str, int]:
+    """The 'Job stats' table of a Snakemake plan as {rule: count}."""
+    match = re.search(r"Job stats:\njob\s+count\n[- ]+\n(.*?)\ntotal\s+(\d+)", output, re.S)
+    assert match, f"no job stats table in:\n{output[-3000:]}"
+    counts = {}
+    for line in match.group(1).splitlines():
+        rule, count = line.split()
+        counts[rule] = int(count)
+    assert sum(counts.values()) == int(match.group(2))
+    return counts
+
+
+def write_config(workdir: Path, data: dict, name: str = "test.yaml") -> str:
+    path = workdir / name
+    path.write_text(yaml.safe_dump(data), encoding="utf-8")
+    return name
+
+
+def test_paper_config_plans_the_full_study(workdir: Path) -> None:
+    res = snakemake(workdir, "-n", "--configfile", "config/paper.yaml", "--quiet", "rules")
+    assert res.returncode == 0, res.stderr
+    # 4 strategies x 5 n values x 10 seeds, 10 AFPO seeds, one robustness, stats, figures job
+    assert job_counts(res.stdout + res.stderr) == {
+        "coevolution": 200, "afpo": 10, "robustness": 1, "stats": 1, "figures": 1, "all": 1,
+    }
+
+
+def test_plan_calls_the_cli_with_the_contract_forms(workdir: Path) -> None:
+    res = snakemake(workdir, "-n", "-p", "--configfile", "config/smoke.yaml")
+    assert res.returncode == 0, res.stderr
+    out = res.stdout + res.stderr
+    used = re.search(r"softcoevo coevolve --config (\S+) ", out).group(1)
+    # The file every command receives is the validated smoke config with all defaults filled in.
+    with open(workdir / used, encoding="utf-8") as fh:
+        received = yaml.safe_load(fh)
+    with open(REPO / "config/smoke.yaml", encoding="utf-8") as fh:
+        assert received == validate_study_config(yaml.safe_load(fh))
+    res_dir = "results/smoke"
+    assert (
+        f"softcoevo coevolve --config {used} --strategy NFW --n 2 --seed 1 "
+        f"--out {res_dir}/coevolution/NFW/n2/seed1 --threads 1" in out
+    )
+    assert f"softcoevo afpo --config {used} --seed 2 --out {res_dir}/afpo/seed2 --threads 1" in out
+    coev_best = " ".join(
+        f"{res_dir}/coevolution/NF/n{n}/seed{k}/best.json" for n in (1, 2) for k in (0, 1, 2)
+    )
+    afpo_best = " ".join(f"{res_dir}/afpo/seed{k}/best.json" for k in (0, 1, 2))
+    assert (
+        f"softcoevo robustness --config {used} --coevolution {coev_best} --afpo {afpo_best} "
+        f"--out {res_dir}/robustness --threads 1" in out
+    )
+    assert f"softcoevo stats --config {used} --results {res_dir} --out {res_dir}/stats" in out
+    assert f"softcoevo figures --config {used} --results {res_dir} --out {res_dir}/figures" in out
+
+
+def test_config_overrides_reach_the_commands(workdir: Path) -> None:
+    res = snakemake(
+        workdir, "-n", "-p", "--configfile", "config/smoke.yaml",
+        "--config", "coevolution={generations: 4, seeds: [5]}", "results_dir=out",
+    )
+    assert res.returncode == 0, res.stderr
+    out = res.stdout + res.stderr
+    used = re.search(r"softcoevo coevolve --config (\S+) ", out).group(1)
+    assert used.startswith("out/configs/config-")
+    received = yaml.safe_load((workdir / used).read_text(encoding="utf-8"))
+    assert received["coevolution"]["generations"] == 4
+    assert received["coevolution"]["seeds"] == [5]
+    # keys of the same section not named by the override keep the config file's values
+    assert received["coevolution"]["strategies"] == ["NF", "NFW"]
+    assert received["coevolution"]["population_size"] == 6
+    assert job_counts(out)["coevolution"] == 2 * 2 * 1
+
+
+def test_default_config_keeps_the_study_shape(workdir: Path) -> None:
+    res = snakemake(workdir, "-n", "--quiet", "rules")
+    assert res.returncode == 0, res.stderr
+    with open(REPO / "config/config.yaml", encoding="utf-8") as fh:
+        cfg = validate_study_config(yaml.safe_load(fh))
+    assert sorted(cfg["coevolution"]["strategies"]) == ["NF", "NFW", "NR", "NW"]
+    assert sorted(cfg["coevolution"]["n_values"]) == [1, 2, 3, 5, 10]
+    counts = job_counts(res.stdout + res.stderr)
+    assert counts["coevolution"] == 4 * 5 * len(cfg["coevolution"]["seeds"])
+    assert counts["afpo"] == len(cfg["afpo"]["seeds"])
+    assert counts["robustness"] == counts["stats"] == counts["figures"] == 1
+
+
+BAD_CONFIGS = [
+    pytest.param({"coevolution": {"strategies": ["NF", "NX"]}}, "coevolution.strategies.1", id="unknown-strategy"),
+    pytest.param({"coevolution": {"population_size": 8, "n_values": [1, 5]}}, "coevolution.n_values",
+                 id="n-too-large-for-NFW"),
+    pytest.param({"encoding": {"sam_neat_config": "config/neat/missing.cfg"}}, "encoding.sam_neat_config",
+                 id="missing-neat-file"),
+    pytest.param({"afpo": {"generations": "ten"}}, "afpo.generations", id="wrong-type"),
+    pytest.param({"stats": {"alpha": 0.05, "colour": "red"}}, "stats", id="unknown-key"),
+    pytest.param({"robustness": {"strategy": "NR"}, "coevolution": {"strategies": ["NF"]}},
+                 "robustness.strategy", id="robustness-strategy-not-run"),
+]
+
+
+@pytest.mark.parametrize(("override", "key"), BAD_CONFIGS)
+def test_bad_config_stops_before_any_job(workdir: Path, override: dict, key: str) -> None:
+    with open(REPO / "config/smoke.yaml", encoding="utf-8") as fh:
+        data = yaml.safe_load(fh)
+    for section, values in override.items():
+        data.setdefault(section, {}).update(values)
+    data["results_dir"] = "bad-results"
+    name = write_config(workdir, data)
+    res = snakemake(workdir, "--cores", "1", "--configfile", name)
+    out = res.stdout + res.stderr
+    assert res.returncode != 0
+    assert f"key '{key}'" in out, out[-2000:]
+    assert "Job stats" not in out and "rule coevolution" not in out
+    assert not (workdir / "bad-results").exists()
+
+
+def test_unchanged_config_writes_one_config_file(workdir: Path) -> None:
+    for _ in range(2):
+        assert snakemake(workdir, "-n", "--configfile", "config/smoke.yaml").returncode == 0
+    files = list((workdir / "results/smoke/configs").glob("config-*.yaml"))
+    assert len(files) == 1
+    other = snakemake(workdir, "-n", "--configfile", "config/smoke.yaml", "--config", "stats={alpha: 0.01}")
+    assert other.returncode == 0
+    assert len(list((workdir / "results/smoke/configs").glob("config-*.yaml"))) == 2
+
+
+def _submissions(workdir: Path) -> list[dict[str, str]]:
+    rows = []
+    for line in (workdir / ".cluster-generic-test/submissions.tsv").read_text().splitlines():
+        jobid, rule, threads, mem_mb, runtime, jobscript = line.split("\t")
+        rows.append({"id": jobid, "rule": rule, "threads": threads, "mem_mb": mem_mb, "runtime": runtime})
+    return rows
+
+
+@pytest.mark.slow
+def test_smoke_study_runs_through_a_cluster_executor(workdir: Path) -> None:
+    res = snakemake(
+        workdir, "--profile", "profiles/cluster-generic-test", "--configfile", "config/smoke.yaml",
+        timeout=900,
+    )
+    out = res.stdout + res.stderr
+    assert res.returncode == 0, out[-6000:]
+    results = workdir / "results/smoke"
+    for rel in [
+        "stats/summary.md", "robustness/robustness.tsv", "robustness/offset_sets.npy", "robustness/sams.json",
+        *[f"figures/{name}" for name in (
+            "fig1_convergence.png", "fig1_convergence.pdf", "fig2_robustness.png", "fig2_robustness.pdf",
+            "fig3_morphologies.png", "fig3_morphologies.pdf", "best_sam_animation.gif",
+            "best_sam_phase_map.png", "best_sam_phase_map.pdf",
+        )],
+        *[f"coevolution/{s}/n{n}/seed{k}/{f}" for s in ("NF", "NFW") for n in (1, 2) for k in (0, 1, 2)
+          for f in ("best.json", "generations.tsv", "best.vxa", "genomes.pkl", "run.json")],
+        *[f"afpo/seed{k}/best.json" for k in (0, 1, 2)],
+    ]:
+        assert (results / rel).stat().st_size > 0, rel
+
+    # Every rule ran as its own submitted job, with the threads and resources it declares.
+    rows = _submissions(workdir)
+    assert len({r["id"] for r in rows}) == len(rows)
+    by_rule: dict[str, list[dict[str, str]]] = {}
+    for r in rows:
+        by_rule.setdefault(r["rule"], []).append(r)
+    assert {k: len(v) for k, v in by_rule.items()} == {
+        "coevolution": 12, "afpo": 3, "robustness": 1, "stats": 1, "figures": 1,
+    }
+    smoke = validate_study_config(yaml.safe_load((REPO / "config/smoke.yaml").read_text()))
+    res_cfg = smoke["resources"]
+
+    def runtime(sims: int) -> str:
+        return str(estimate.runtime_minutes(
+            sims, seconds_per_simulation=res_cfg["seconds_per_simulation"], threads=1,
+            safety_factor=res_cfg["runtime_safety_factor"], minimum_minutes=res_cfg["min_runtime_minutes"],
+        ))
+
+    expected = {
+        "coevolution": ("1500", runtime(estimate.coevolution_simulations(
+            strategy="NFW", n=2, population_size=6, generations=1))),
+        "afpo": ("1500", runtime(estimate.afpo_simulations(population_size=6, generations=2))),
+        "robustness": ("2000", runtime(estimate.robustness_simulations(
+            n_controllers=20, n_sams=estimate.robustness_sam_count(smoke)))),
+        "stats": ("1000", "10"),
+        "figures": ("2000", "20"),
+    }
+    for rule, (mem_mb, minutes) in expected.items():
+        for r in by_rule[rule]:
+            assert (r["threads"], r["mem_mb"], r["runtime"]) == ("1", mem_mb, minutes), r
+    assert all((workdir / f".cluster-generic-test/status/{r['id']}").read_text().strip() == "0" for r in rows)
+
+    # Rerunning parts: nothing is left to do; a statistics setting reruns only stats and figures;
+    # -R figures rebuilds only the figures.
+    again = snakemake(workdir, "-n", "--configfile", "config/smoke.yaml")
+    assert again.returncode == 0 and "Nothing to be done" in again.stdout + again.stderr
+    alpha = snakemake(workdir, "-n", "--configfile", "config/smoke.yaml", "--config", "stats={alpha: 0.01}")
+    assert job_counts(alpha.stdout + alpha.stderr) == {"stats": 1, "figures": 1, "all": 1}
+    figs = snakemake(workdir, "-n", "--configfile", "config/smoke.yaml", "-R", "figures")
+    assert job_counts(figs.stdout + figs.stderr) == {"figures": 1, "all": 1}
+    threads = snakemake(workdir, "-n", "--configfile", "config/smoke.yaml", "--config", "threads=2")
+    assert "Nothing to be done" in threads.stdout + threads.stderr
+
+
+def test_lint_reports_only_the_declined_conda_advice(workdir: Path) -> None:
+    res = snakemake(workdir, "--lint")
+    findings = set(re.findall(r"^\s+\* (.+?):?$", res.stdout + res.stderr, re.M))
+    assert findings == {"Specify a conda environment or container for each rule."}, findings
