@@ -45,12 +45,22 @@ CHECKPOINT_SCHEMA = "softcoevo/checkpoint/v1"
 FILES = ("generations.tsv", "best.json", "best.vxa", "genomes.pkl", "run.json")
 
 
+def _current_umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+_FILE_MODE = 0o666 & ~_current_umask()  # what open() would give; mkstemp alone gives 0600
+
+
 # -- atomic writes -------------------------------------------------------------------------------
 def atomic_write_bytes(path: str | Path, data: bytes) -> None:
     """Write ``data`` to ``path`` via a temporary file in the same directory and ``os.replace``."""
     path = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
+        os.chmod(tmp, _FILE_MODE)
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()
@@ -209,3 +219,75 @@ def write_run_json(run_dir: str | Path, info: Mapping[str, Any]) -> None:
 
 def outputs_complete(run_dir: str | Path) -> bool:
     return all((Path(run_dir) / name).is_file() for name in FILES)
+
+
+# -- helpers shared by the coevolution and AFPO loops --------------------------------------------
+def _finite_or_none(x: float) -> float | None:
+    return float(x) if math.isfinite(x) else None
+
+
+def best_record(
+    *,
+    method: str,
+    strategy: str | None,
+    n: int | None,
+    seed: int,
+    materials: Any,
+    offsets: Any,
+    fitness: float,
+    resimulated: Any,
+    sam_genome_key: int,
+    controller_genome_key: int | None,
+    generation: int,
+) -> dict[str, Any]:
+    """The best.json record (docs/architecture.md), flat lists in x-fastest order."""
+    import numpy as np
+
+    m = np.asarray(materials)
+    o = np.asarray(offsets, dtype=np.float64)
+    return {
+        "schema": "softcoevo/best/v1",
+        "method": method,
+        "strategy": strategy,
+        "n": n,
+        "seed": seed,
+        "dims": list(m.shape),
+        "flat_order": "x + nx*(y + ny*z)",
+        "materials": [int(v) for v in m.transpose(2, 1, 0).ravel()],
+        "phase_offsets": [float(v) for v in o.transpose(2, 1, 0).ravel()],
+        "fitness": float(fitness),
+        "resimulated": {
+            "displacement_z": _finite_or_none(float(resimulated.displacement_z)),
+            "displacement_yz": _finite_or_none(float(resimulated.displacement_yz)),
+            "diverged": bool(resimulated.diverged),
+        },
+        "sam_genome_key": int(sam_genome_key),
+        "controller_genome_key": None if controller_genome_key is None else int(controller_genome_key),
+        "generation": int(generation),
+    }
+
+
+def format_duration(seconds: float) -> str:
+    if not math.isfinite(seconds) or seconds < 0:
+        return "?"
+    s = int(round(seconds))
+    h, rem = divmod(s, 3600)
+    m, s = divmod(rem, 60)
+    return f"{h}h{m:02d}m{s:02d}s" if h else (f"{m}m{s:02d}s" if m else f"{s}s")
+
+
+def progress_line(
+    prefix: str, row: Mapping[str, Any], *, pairs_per_s: float, eta_s: float, total_steps: int
+) -> str:
+    """One log line per half-step or generation: best, mean, simulations per second, ETA."""
+    return (
+        f"[{prefix}] {row['half_step']}/{total_steps} {row['population']} gen {row['generation']}: "
+        f"best {row['best_fitness']:.6g} mean {row['mean_fitness']:.6g} best-ever {row['best_ever_fitness']:.6g} | "
+        f"{row['n_simulations']} sims, {row['n_cache_hits']} cached, {row['n_diverged']} diverged | "
+        f"{pairs_per_s:.0f} evals/s | ETA {format_duration(eta_s)}"
+    )
+
+
+def load_json(path: str | Path) -> dict[str, Any]:
+    with open(path, encoding="utf-8") as fh:
+        return json.load(fh)

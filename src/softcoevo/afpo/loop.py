@@ -1,0 +1,330 @@
+"""Age-Fitness Pareto Optimisation (Schmidt and Lipson 2010) on (morphology, controller) genome pairs.
+
+An individual is one SAM CPPN genome plus one controller CPPN genome (the coevolution NEAT configs,
+decoders, physics and fitness), evolved as a unit. Generation 0 is ``population_size`` random
+individuals of age 0. Each later generation:
+
+1. every individual's age grows by 1;
+2. every individual (in id order) produces one copy, both genomes mutated by neat-python's
+   ``DefaultGenome.mutate``; the copy inherits the parent's (incremented) age;
+3. one new random individual of age 0 joins;
+4. only the new individuals are simulated (one batch);
+5. Pareto selection (fitness max, age min, optionally active voxels min) keeps ``population_size``.
+
+Ids: one counter numbers individuals; both genomes of an individual carry its id as their key.
+Checkpointing, resume and reproducibility are as for coevolution (see softcoevo.runio).
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import random
+import sys
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from neat.innovation import InnovationTracker
+
+from softcoevo import runio
+from softcoevo.afpo.pareto import pareto_fronts, pareto_select
+from softcoevo.coevolution.loop import _get, load_population_config
+from softcoevo.coevolution.neatpop import peek_count
+from softcoevo.evaluation import Evaluator, PairOutcome, physics_params_from_config
+
+ACTIVE_IDS = (3, 4)
+
+
+@dataclass(frozen=True)
+class AfpoSettings:
+    """Everything that decides an AFPO run's numbers (threads excluded)."""
+
+    seed: int
+    generations: int
+    population_size: int
+    active_voxels_objective: bool
+    diverged_fitness: float
+    mode: str
+    sam_neat_config: str
+    controller_neat_config: str
+    physics: dict
+
+    @classmethod
+    def from_study_config(cls, cfg: Mapping[str, Any], *, seed: int) -> "AfpoSettings":
+        """Validate the study config's afpo section; raises ValueError naming the key."""
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+            raise ValueError(f"seed: expected an integer >= 0, got {seed!r}")
+        pop = _get(cfg, "afpo.population_size")
+        if isinstance(pop, bool) or not isinstance(pop, int) or pop < 2:
+            raise ValueError(f"afpo.population_size: expected an integer >= 2, got {pop!r}")
+        gens = _get(cfg, "afpo.generations")
+        if isinstance(gens, bool) or not isinstance(gens, int) or gens < 0:
+            raise ValueError(f"afpo.generations: expected an integer >= 0, got {gens!r}")
+        active = _get(cfg, "afpo.active_voxels_objective")
+        if not isinstance(active, bool):
+            raise ValueError(f"afpo.active_voxels_objective: expected true or false, got {active!r}")
+        mode = _get(cfg, "encoding.mode")
+        if mode not in ("feedforward", "authors"):
+            raise ValueError(f"encoding.mode: unknown mode {mode!r}; allowed values: feedforward, authors")
+        diverged = _get(cfg, "coevolution.diverged_fitness")
+        if isinstance(diverged, bool) or not isinstance(diverged, (int, float)) or not np.isfinite(diverged):
+            raise ValueError(f"coevolution.diverged_fitness: expected a finite number, got {diverged!r}")
+        paths = {}
+        for key in ("sam_neat_config", "controller_neat_config"):
+            p = _get(cfg, f"encoding.{key}")
+            if not Path(p).is_file():
+                raise ValueError(f"encoding.{key}: NEAT config file {str(p)!r} does not exist")
+            paths[key] = str(p)
+        physics = dict(_get(cfg, "physics"))
+        physics_params_from_config(physics)
+        return cls(seed=seed, generations=gens, population_size=pop, active_voxels_objective=active,
+                   diverged_fitness=float(diverged), mode=mode, physics=physics, **paths)
+
+    def identity(self) -> dict[str, Any]:
+        ident = asdict(self)
+        for key in ("sam_neat_config", "controller_neat_config"):
+            ident[key + "_sha256"] = hashlib.sha256(Path(ident[key]).read_bytes()).hexdigest()
+            del ident[key]
+        return ident
+
+
+@dataclass
+class Individual:
+    """One AFPO individual; ``sam.key == controller.key == id``."""
+
+    id: int
+    age: int
+    sam: Any
+    controller: Any
+    fitness: float | None = None
+    n_active: int | None = None
+
+
+class AfpoRun:
+    """One AFPO run, checkpointed after every generation."""
+
+    method = "afpo"
+
+    def __init__(self, settings: AfpoSettings, out_dir: str | Path, *, threads: int = 1,
+                 log: Callable[[str], None] | None = None) -> None:
+        self.s = settings
+        self.out = runio.prepare_run_dir(out_dir)
+        self.threads = int(threads)
+        self.log = log or (lambda line: print(line, file=sys.stderr, flush=True))
+        self.prefix = f"afpo seed={settings.seed}"
+        self.sam_cfg = load_population_config(settings.sam_neat_config, settings.population_size)
+        self.ctrl_cfg = load_population_config(settings.controller_neat_config, settings.population_size)
+        self.params = physics_params_from_config(settings.physics)
+        self.evaluator = Evaluator(self.sam_cfg, self.ctrl_cfg, params=self.params, mode=settings.mode,
+                                   threads=self.threads, diverged_fitness=settings.diverged_fitness)
+
+    # -- state -------------------------------------------------------------------------------------
+    def _fresh(self) -> None:
+        random.seed(self.s.seed)
+        self.trackers = {"sam": InnovationTracker(), "controller": InnovationTracker()}
+        self._attach_trackers()
+        self.next_id = 1
+        self.generation = -1
+        self.population: list[Individual] = []
+        self.rows: list[dict[str, Any]] = []
+        self.best: dict[str, Any] | None = None
+        self.sessions: list[dict[str, Any]] = []
+        self.finished = False
+
+    def _attach_trackers(self) -> None:
+        self.sam_cfg.genome_config.innovation_tracker = self.trackers["sam"]
+        self.ctrl_cfg.genome_config.innovation_tracker = self.trackers["controller"]
+
+    def _save(self) -> None:
+        state = {
+            "identity": self.s.identity(),
+            "generation": self.generation,
+            "finished": self.finished,
+            "population": self.population,
+            "next_id": self.next_id,
+            "trackers": self.trackers,
+            "node_indexers": {"sam": peek_count(self.sam_cfg.genome_config.node_indexer),
+                              "controller": peek_count(self.ctrl_cfg.genome_config.node_indexer)},
+            "random_state": random.getstate(),
+            "rows": self.rows,
+            "best": self.best,
+            "evaluator": self.evaluator.get_state(),
+            "sessions": self.sessions,
+        }
+        runio.save_checkpoint(self.out, state)
+        runio.write_generations_tsv(self.out, self.rows)
+
+    def _restore(self, state: Mapping[str, Any]) -> None:
+        from itertools import count
+
+        runio.check_resume_identity(state["identity"], self.s.identity(), path=self.out / runio.CHECKPOINT_NAME)
+        self.generation = state["generation"]
+        self.finished = state["finished"]
+        self.population = list(state["population"])
+        self.next_id = state["next_id"]
+        self.trackers = state["trackers"]
+        self._attach_trackers()
+        for which, cfg in (("sam", self.sam_cfg), ("controller", self.ctrl_cfg)):
+            nxt = state["node_indexers"][which]
+            cfg.genome_config.node_indexer = None if nxt is None else count(nxt)
+        random.setstate(state["random_state"])
+        self.rows = list(state["rows"])
+        self.best = state["best"]
+        self.evaluator.set_state(state["evaluator"])
+        self.sessions = list(state["sessions"])
+        runio.write_generations_tsv(self.out, self.rows)
+
+    # -- variation ---------------------------------------------------------------------------------
+    def _new_id(self) -> int:
+        i = self.next_id
+        self.next_id += 1
+        return i
+
+    def _random_individual(self) -> Individual:
+        i = self._new_id()
+        sam = self.sam_cfg.genome_type(i)
+        sam.configure_new(self.sam_cfg.genome_config)
+        ctrl = self.ctrl_cfg.genome_type(i)
+        ctrl.configure_new(self.ctrl_cfg.genome_config)
+        return Individual(id=i, age=0, sam=sam, controller=ctrl)
+
+    def _mutant(self, parent: Individual) -> Individual:
+        i = self._new_id()
+        sam = copy.deepcopy(parent.sam)
+        ctrl = copy.deepcopy(parent.controller)
+        for g, cfg in ((sam, self.sam_cfg), (ctrl, self.ctrl_cfg)):
+            g.key = i
+            g.fitness = None
+            g.mutate(cfg.genome_config)
+        return Individual(id=i, age=parent.age, sam=sam, controller=ctrl)
+
+    def _evaluate(self, individuals: list[Individual]) -> Any:
+        res = self.evaluator.evaluate([(ind.sam, ind.controller) for ind in individuals])
+        for k, ind in enumerate(individuals):
+            ind.fitness = float(res.fitness[k])
+            ind.sam.fitness = ind.controller.fitness = ind.fitness
+            ind.n_active = int(np.isin(res.materials[k], ACTIVE_IDS).sum())
+            if self.best is None or ind.fitness > self.best["fitness"]:
+                self.best = {"fitness": ind.fitness, "id": ind.id, "sam": copy.deepcopy(ind.sam),
+                             "controller": copy.deepcopy(ind.controller), "materials": res.materials[k].copy(),
+                             "offsets": res.offsets[k].copy(), "generation": max(self.generation, 0)}
+        return res.stats
+
+    def _select(self, pool: list[Individual]) -> list[Individual]:
+        active = [ind.n_active for ind in pool] if self.s.active_voxels_objective else None
+        keep = pareto_select([ind.fitness for ind in pool], [ind.age for ind in pool], [ind.id for ind in pool],
+                             self.s.population_size, active=active)
+        return sorted((pool[i] for i in keep), key=lambda ind: ind.id)
+
+    def _step(self) -> Any:
+        if self.generation < 0:
+            self.generation = 0
+            self.population = [self._random_individual() for _ in range(self.s.population_size)]
+            return self._evaluate(self.population)
+        self.generation += 1
+        for tracker in self.trackers.values():
+            tracker.reset_generation()
+        for ind in self.population:
+            ind.age += 1
+        new = [self._mutant(ind) for ind in self.population]
+        new.append(self._random_individual())
+        stats = self._evaluate(new)
+        self.population = self._select(self.population + new)
+        return stats
+
+    def _row(self, stats: Any, wall: float) -> dict[str, Any]:
+        fit = np.array([ind.fitness for ind in self.population])
+        active = [ind.n_active for ind in self.population] if self.s.active_voxels_objective else None
+        front0 = pareto_fronts(fit, [ind.age for ind in self.population], active=active)[0]
+        return {
+            "half_step": self.generation, "population": "afpo", "generation": self.generation,
+            "best_fitness": float(fit.max()), "mean_fitness": float(fit.mean()),
+            "median_fitness": float(np.median(fit)), "best_ever_fitness": self.best["fitness"],
+            "n_species": len(front0),  # AFPO has no species: the size of the first Pareto front
+            "n_simulations": stats.n_simulations, "n_cache_hits": stats.n_cache_hits,
+            "n_diverged": stats.n_diverged, "wall_s": wall,
+        }
+
+    # -- driver ------------------------------------------------------------------------------------
+    def run(self) -> dict[str, Any]:
+        """Run (or resume, or, when finished, leave alone) and return the run.json record."""
+        state = runio.load_checkpoint(self.out)
+        if state is None:
+            self._fresh()
+        else:
+            self._restore(state)
+            if self.finished and runio.outputs_complete(self.out):
+                self.log(f"[{self.prefix}] finished run in {self.out}; nothing to do")
+                return runio.load_json(self.out / "run.json")
+            self.log(f"[{self.prefix}] resuming after generation {self.generation}/{self.s.generations}")
+        session = {"start_generation": self.generation + 1, "threads": self.threads, "wall_s": 0.0, "pairs": 0}
+        self.sessions.append(session)
+        t_start = time.perf_counter()
+        while self.generation < self.s.generations:
+            t0 = time.perf_counter()
+            stats = self._step()
+            row = self._row(stats, time.perf_counter() - t0)
+            self.rows.append(row)
+            session["wall_s"] = time.perf_counter() - t_start
+            session["pairs"] += stats.n_pairs
+            session["end_generation"] = self.generation
+            self._save()
+            rate = session["pairs"] / max(session["wall_s"], 1e-9)
+            eta = (self.s.generations - self.generation) * (self.s.population_size + 1) / max(rate, 1e-9)
+            self.log(runio.progress_line(self.prefix, row, pairs_per_s=rate, eta_s=eta,
+                                         total_steps=self.s.generations))
+        info = self._finalize()
+        self.finished = True
+        self._save()
+        return info
+
+    def _finalize(self) -> dict[str, Any]:
+        from softcoevo.physics import simulate, write_vxa
+
+        b = self.best
+        res = simulate(b["materials"], b["offsets"], self.params)
+        resim = PairOutcome(float(res.displacement_z), float(res.displacement_yz), bool(res.diverged))
+        if self.evaluator.fitness_of(resim) != b["fitness"]:
+            self.log(f"[{self.prefix}] warning: best individual re-simulated to {self.evaluator.fitness_of(resim)!r}, "
+                     f"evolution recorded {b['fitness']!r}")
+        record = runio.best_record(
+            method=self.method, strategy=None, n=None, seed=self.s.seed, materials=b["materials"],
+            offsets=b["offsets"], fitness=b["fitness"], resimulated=resim, sam_genome_key=b["id"],
+            controller_genome_key=b["id"], generation=b["generation"],
+        )
+        runio.write_best_json(self.out, record)
+        write_vxa(self.out / "best.vxa", b["materials"], b["offsets"], self.params)
+        runio.write_genomes_pkl(self.out, {
+            "schema": "softcoevo/genomes/v1",
+            "best_sam": b["sam"],
+            "best_controller": b["controller"],
+            "population": [{"id": ind.id, "age": ind.age, "fitness": ind.fitness, "n_active": ind.n_active,
+                            "sam": ind.sam, "controller": ind.controller} for ind in self.population],
+        })
+        t = self.evaluator.totals
+        wall = sum(s["wall_s"] for s in self.sessions)
+        info = {
+            "schema": "softcoevo/run/v1",
+            "method": self.method, "strategy": None, "n": None, "seed": self.s.seed,
+            "settings": asdict(self.s),
+            "identity": self.s.identity(),
+            "versions": runio.package_versions(),
+            "counts": {"generations": self.s.generations, "pairs": t.n_pairs, "n_simulations": t.n_simulations,
+                       "n_cache_hits": t.n_cache_hits, "n_diverged": t.n_diverged},
+            "best_fitness": b["fitness"],
+            "execution": {"threads": self.threads, "wall_s": wall,
+                          "pairs_per_s": t.n_pairs / wall if wall > 0 else None, "sessions": self.sessions},
+        }
+        runio.write_run_json(self.out, info)
+        return info
+
+
+def run_afpo(study_config: Mapping[str, Any], out_dir: str | Path, *, seed: int, threads: int = 1,
+             log: Callable[[str], None] | None = None) -> dict[str, Any]:
+    """Validate everything, then run (or resume) one AFPO run into ``out_dir``."""
+    settings = AfpoSettings.from_study_config(study_config, seed=seed)
+    return AfpoRun(settings, out_dir, threads=threads, log=log).run()

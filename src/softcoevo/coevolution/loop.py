@@ -1,0 +1,355 @@
+"""The two-population round-robin loop of the authors' code (study-setup.md section 5).
+
+Schedule for ``generations = G``:
+- half-step 0: the initial full evaluation, every SAM with every controller (P x P simulations);
+  each individual's fitness is the arithmetic mean over its partners, whatever the aggregation;
+- half-steps 1 .. 2G+1 alternate SAMs (odd) and controllers (even), SAMs first: 2G+1 half-steps,
+  G+1 SAM and G controller generations (the authors run 401 half-steps for G = 200). Each one
+  reproduces the evolving population (NEAT stagnation, speciation and reproduction), chooses the
+  collaborators from the other population by their latest fitness, simulates every member of the new
+  population (elites included, as the authors re-evaluate them) with every collaborator, and
+  aggregates.
+
+After every half-step the whole state is checkpointed atomically; a run started on a directory that
+holds a checkpoint resumes from it and gives the same files (runio describes which bytes).
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import random
+import sys
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from softcoevo import runio
+from softcoevo.coevolution.aggregation import aggregate, check_aggregation
+from softcoevo.coevolution.collaborators import check_collaborators, choose_collaborators, collaborator_count
+from softcoevo.coevolution.neatpop import NeatPopulation
+from softcoevo.evaluation import Evaluator, PairOutcome, physics_params_from_config
+
+
+def n_half_steps(generations: int) -> int:
+    """Half-steps after the initial full evaluation: 2*generations + 1 (SAMs first and last)."""
+    if isinstance(generations, bool) or not isinstance(generations, (int, np.integer)) or generations < 0:
+        raise ValueError(f"coevolution.generations: expected an integer >= 0, got {generations!r}")
+    return 2 * int(generations) + 1
+
+
+def half_step_population(half_step: int) -> str:
+    """Which population half-step ``half_step`` evolves (0 is the initial full evaluation, logged as sam)."""
+    if half_step < 0:
+        raise ValueError(f"half_step must be >= 0, got {half_step}")
+    return "sam" if half_step == 0 or half_step % 2 == 1 else "controller"
+
+
+def expected_simulations(strategy: str, n: int, population_size: int, generations: int) -> int:
+    """Pair evaluations of a whole run (before cache hits): P^2 + (2G+1) * P * k."""
+    return population_size**2 + n_half_steps(generations) * population_size * collaborator_count(strategy, n)
+
+
+def _get(cfg: Mapping[str, Any], dotted: str) -> Any:
+    node: Any = cfg
+    for part in dotted.split("."):
+        if not isinstance(node, Mapping) or part not in node:
+            raise ValueError(f"study config: missing key '{dotted}'")
+        node = node[part]
+    return node
+
+
+@dataclass(frozen=True)
+class CoevolutionSettings:
+    """Everything that decides a coevolution run's numbers (threads excluded: they never do)."""
+
+    strategy: str
+    n: int
+    seed: int
+    generations: int
+    population_size: int
+    aggregation: str
+    diverged_fitness: float
+    mode: str
+    sam_neat_config: str
+    controller_neat_config: str
+    physics: dict
+
+    @classmethod
+    def from_study_config(cls, cfg: Mapping[str, Any], *, strategy: str, n: int, seed: int) -> "CoevolutionSettings":
+        """Validate the CLI choices against the study config; raises ValueError naming the key."""
+        pop = _get(cfg, "coevolution.population_size")
+        if isinstance(pop, bool) or not isinstance(pop, int) or pop < 2:
+            raise ValueError(f"coevolution.population_size: expected an integer >= 2, got {pop!r}")
+        check_collaborators(strategy, n, pop)
+        aggregation = _get(cfg, "coevolution.aggregation")
+        check_aggregation(aggregation, collaborator_count(strategy, n))
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+            raise ValueError(f"seed: expected an integer >= 0, got {seed!r}")
+        generations = _get(cfg, "coevolution.generations")
+        n_half_steps(generations)
+        mode = _get(cfg, "encoding.mode")
+        if mode not in ("feedforward", "authors"):
+            raise ValueError(f"encoding.mode: unknown mode {mode!r}; allowed values: feedforward, authors")
+        diverged = _get(cfg, "coevolution.diverged_fitness")
+        if isinstance(diverged, bool) or not isinstance(diverged, (int, float)) or not np.isfinite(diverged):
+            raise ValueError(f"coevolution.diverged_fitness: expected a finite number, got {diverged!r}")
+        paths = {}
+        for key in ("sam_neat_config", "controller_neat_config"):
+            p = _get(cfg, f"encoding.{key}")
+            if not Path(p).is_file():
+                raise ValueError(f"encoding.{key}: NEAT config file {str(p)!r} does not exist")
+            paths[key] = str(p)
+        physics = dict(_get(cfg, "physics"))
+        physics_params_from_config(physics)  # validates the preset/overrides
+        return cls(strategy=strategy, n=int(n), seed=int(seed), generations=int(generations), population_size=pop,
+                   aggregation=aggregation, diverged_fitness=float(diverged), mode=mode, physics=physics, **paths)
+
+    def identity(self) -> dict[str, Any]:
+        """What a checkpoint must match to be resumed: the settings plus the NEAT config contents."""
+        ident = asdict(self)
+        for key in ("sam_neat_config", "controller_neat_config"):
+            ident[key + "_sha256"] = hashlib.sha256(Path(ident[key]).read_bytes()).hexdigest()
+            del ident[key]
+        return ident
+
+
+def load_population_config(path: str, population_size: int) -> Any:
+    """A NEAT config (custom activations registered) with pop_size overridden by the study config."""
+    from softcoevo.encoding import load_neat_config
+
+    cfg = load_neat_config(path)
+    cfg.pop_size = int(population_size)
+    return cfg
+
+
+def _stats(values: list[float]) -> tuple[float, float, float]:
+    a = np.asarray(values, dtype=np.float64)
+    return float(a.max()), float(a.mean()), float(np.median(a))
+
+
+class CoevolutionRun:
+    """One run: two populations, an evaluator and the bookkeeping, checkpointed after every half-step."""
+
+    method = "coevolution"
+
+    def __init__(self, settings: CoevolutionSettings, out_dir: str | Path, *, threads: int = 1,
+                 log: Callable[[str], None] | None = None) -> None:
+        self.s = settings
+        self.out = runio.prepare_run_dir(out_dir)
+        self.threads = int(threads)
+        self.log = log or (lambda line: print(line, file=sys.stderr, flush=True))
+        self.total = n_half_steps(settings.generations)
+        self.k = collaborator_count(settings.strategy, settings.n)
+        self.prefix = f"coevolve {settings.strategy} n={settings.n} seed={settings.seed}"
+        self.sam_cfg = load_population_config(settings.sam_neat_config, settings.population_size)
+        self.ctrl_cfg = load_population_config(settings.controller_neat_config, settings.population_size)
+        self.params = physics_params_from_config(settings.physics)
+        self.evaluator = Evaluator(self.sam_cfg, self.ctrl_cfg, params=self.params, mode=settings.mode,
+                                   threads=self.threads, diverged_fitness=settings.diverged_fitness)
+
+    # -- state -------------------------------------------------------------------------------------
+    def _fresh(self) -> None:
+        random.seed(self.s.seed)
+        self.rng = np.random.default_rng(self.s.seed)
+        self.sam = NeatPopulation(self.sam_cfg)
+        self.ctrl = NeatPopulation(self.ctrl_cfg)
+        self.half_step = -1  # nothing evaluated yet
+        self.rows: list[dict[str, Any]] = []
+        self.best: dict[str, dict[str, Any] | None] = {"sam": None, "controller": None}
+        self.sessions: list[dict[str, Any]] = []
+        self.finished = False
+
+    def _save(self) -> None:
+        state = {
+            "identity": self.s.identity(),
+            "half_step": self.half_step,
+            "finished": self.finished,
+            "sam": self.sam.get_state(),
+            "controller": self.ctrl.get_state(),
+            "random_state": random.getstate(),
+            "numpy_state": self.rng.bit_generator.state,
+            "rows": self.rows,
+            "best": self.best,
+            "evaluator": self.evaluator.get_state(),
+            "sessions": self.sessions,
+        }
+        with self.sam.counters_detached(), self.ctrl.counters_detached():
+            runio.save_checkpoint(self.out, state)
+        runio.write_generations_tsv(self.out, self.rows)
+
+    def _restore(self, state: Mapping[str, Any]) -> None:
+        runio.check_resume_identity(state["identity"], self.s.identity(), path=self.out / runio.CHECKPOINT_NAME)
+        self.sam = NeatPopulation.from_state(self.sam_cfg, state["sam"])
+        self.ctrl = NeatPopulation.from_state(self.ctrl_cfg, state["controller"])
+        random.setstate(state["random_state"])
+        self.rng = np.random.default_rng()
+        self.rng.bit_generator.state = state["numpy_state"]
+        self.half_step = state["half_step"]
+        self.rows = list(state["rows"])
+        self.best = state["best"]
+        self.evaluator.set_state(state["evaluator"])
+        self.sessions = list(state["sessions"])
+        self.finished = state["finished"]
+        runio.write_generations_tsv(self.out, self.rows)
+
+    # -- bookkeeping -------------------------------------------------------------------------------
+    def _update_best(self, which: str, genomes: list[Any], fitness: np.ndarray, pair_fitness: np.ndarray,
+                     materials: list[np.ndarray], offsets: list[np.ndarray], partners: list[Any],
+                     generation: int, flat_index: Callable[[int, int], int] | None = None) -> None:
+        """Track the best-ever individual (strictly greater fitness wins; ties keep the earlier one).
+
+        For a SAM the record keeps the body and offsets of its best single pair (the collaborator whose
+        result was highest, first in collaborator order on ties): those are what best.json stores.
+        """
+        i = int(np.argmax(fitness))
+        current = self.best[which]
+        if current is not None and not fitness[i] > current["fitness"]:
+            return
+        j = int(np.argmax(pair_fitness[i]))
+        flat = flat_index(i, j) if flat_index is not None else i * pair_fitness.shape[1] + j
+        self.best[which] = {
+            "fitness": float(fitness[i]),
+            "genome": copy.deepcopy(genomes[i]),
+            "partner_key": int(partners[j].key),
+            "pair_fitness": float(pair_fitness[i, j]),
+            "materials": materials[flat].copy(),
+            "offsets": offsets[flat].copy(),
+            "generation": int(generation),
+        }
+
+    def _row(self, which: str, pop: NeatPopulation, fitness: np.ndarray, stats: Any, wall: float) -> dict[str, Any]:
+        best, mean, median = _stats(fitness.tolist())
+        return {
+            "half_step": self.half_step, "population": which, "generation": pop.generation,
+            "best_fitness": best, "mean_fitness": mean, "median_fitness": median,
+            "best_ever_fitness": self.best[which]["fitness"], "n_species": pop.n_species(),
+            "n_simulations": stats.n_simulations, "n_cache_hits": stats.n_cache_hits,
+            "n_diverged": stats.n_diverged, "wall_s": wall,
+        }
+
+    # -- the two kinds of step ---------------------------------------------------------------------
+    def _initial(self) -> dict[str, Any]:
+        sams = [self.sam.population[k] for k in sorted(self.sam.population)]
+        ctrls = [self.ctrl.population[k] for k in sorted(self.ctrl.population)]
+        res = self.evaluator.evaluate([(s, c) for s in sams for c in ctrls])
+        m = res.fitness.reshape(len(sams), len(ctrls))
+        sam_fit, ctrl_fit = m.mean(axis=1), m.mean(axis=0)  # always arithmetic (the authors' code)
+        for g, f in zip(sams, sam_fit):
+            g.fitness = float(f)
+        for g, f in zip(ctrls, ctrl_fit):
+            g.fitness = float(f)
+        self.half_step = 0
+        self._update_best("sam", sams, sam_fit, m, res.materials, res.offsets, ctrls, 0)
+        # controller j's result with SAM i sits at flat index i * C + j
+        self._update_best("controller", ctrls, ctrl_fit, m.T, res.materials, res.offsets, sams, 0,
+                          flat_index=lambda j, i: i * len(ctrls) + j)
+        return {"which": "sam", "pop": self.sam, "fitness": sam_fit, "stats": res.stats}
+
+    def _half_step(self, h: int) -> dict[str, Any]:
+        which = half_step_population(h)
+        evolving, other = (self.sam, self.ctrl) if which == "sam" else (self.ctrl, self.sam)
+        evolving.reproduce()
+        chosen = choose_collaborators(other.fitness_map(), self.s.strategy, self.s.n, rng=self.rng)
+        partners = [other.population[k] for k in chosen]
+        members = [evolving.population[k] for k in sorted(evolving.population)]
+        if which == "sam":
+            pairs = [(g, c) for g in members for c in partners]
+        else:
+            pairs = [(s, g) for g in members for s in partners]
+        res = self.evaluator.evaluate(pairs)
+        m = res.fitness.reshape(len(members), len(partners))
+        fit = np.array([aggregate(row, self.s.aggregation) for row in m])
+        for g, f in zip(members, fit):
+            g.fitness = float(f)
+        self.half_step = h
+        self._update_best(which, members, fit, m, res.materials, res.offsets, partners, evolving.generation)
+        return {"which": which, "pop": evolving, "fitness": fit, "stats": res.stats}
+
+    # -- driver ------------------------------------------------------------------------------------
+    def run(self) -> dict[str, Any]:
+        """Run (or resume, or, when finished, leave alone) and return the run.json record."""
+        state = runio.load_checkpoint(self.out)
+        if state is None:
+            self._fresh()
+        else:
+            self._restore(state)
+            if self.finished and runio.outputs_complete(self.out):
+                self.log(f"[{self.prefix}] finished run in {self.out}; nothing to do")
+                return runio.load_json(self.out / "run.json")
+            self.log(f"[{self.prefix}] resuming after half-step {self.half_step}/{self.total}")
+        session = {"start_half_step": self.half_step + 1, "threads": self.threads, "wall_s": 0.0, "pairs": 0}
+        self.sessions.append(session)
+        t_start = time.perf_counter()
+        remaining_pairs = lambda h: (self.total - h) * self.s.population_size * self.k  # noqa: E731
+        while self.half_step < self.total:
+            t0 = time.perf_counter()
+            h = self.half_step + 1
+            step = self._initial() if h == 0 else self._half_step(h)
+            wall = time.perf_counter() - t0
+            row = self._row(step["which"], step["pop"], step["fitness"], step["stats"], wall)
+            self.rows.append(row)
+            session["wall_s"] = time.perf_counter() - t_start
+            session["pairs"] += step["stats"].n_pairs
+            session["end_half_step"] = h
+            self._save()
+            rate = session["pairs"] / max(session["wall_s"], 1e-9)
+            self.log(runio.progress_line(self.prefix, row, pairs_per_s=rate,
+                                         eta_s=remaining_pairs(h) / max(rate, 1e-9), total_steps=self.total))
+        info = self._finalize()
+        self.finished = True
+        self._save()
+        return info
+
+    def _finalize(self) -> dict[str, Any]:
+        from softcoevo.physics import simulate, write_vxa
+
+        b = self.best["sam"]
+        res = simulate(b["materials"], b["offsets"], self.params)
+        resim = PairOutcome(float(res.displacement_z), float(res.displacement_yz), bool(res.diverged))
+        best_pair = self.evaluator.fitness_of(resim)
+        if best_pair != b["pair_fitness"]:
+            self.log(f"[{self.prefix}] warning: best SAM pair re-simulated to {best_pair!r}, "
+                     f"evolution recorded {b['pair_fitness']!r}")
+        record = runio.best_record(
+            method=self.method, strategy=self.s.strategy, n=self.s.n, seed=self.s.seed,
+            materials=b["materials"], offsets=b["offsets"], fitness=b["fitness"], resimulated=resim,
+            sam_genome_key=b["genome"].key, controller_genome_key=b["partner_key"], generation=b["generation"],
+        )
+        runio.write_best_json(self.out, record)
+        write_vxa(self.out / "best.vxa", b["materials"], b["offsets"], self.params)
+        runio.write_genomes_pkl(self.out, {
+            "schema": "softcoevo/genomes/v1",
+            "best_sam": b["genome"],
+            "best_controller": self.best["controller"]["genome"],
+            "sam_population": {k: self.sam.population[k] for k in sorted(self.sam.population)},
+            "controller_population": {k: self.ctrl.population[k] for k in sorted(self.ctrl.population)},
+        })
+        t = self.evaluator.totals
+        wall = sum(s["wall_s"] for s in self.sessions)
+        info = {
+            "schema": "softcoevo/run/v1",
+            "method": self.method,
+            "strategy": self.s.strategy, "n": self.s.n, "seed": self.s.seed,
+            "settings": asdict(self.s),
+            "identity": self.s.identity(),
+            "versions": runio.package_versions(),
+            "counts": {"half_steps": self.total, "pairs": t.n_pairs, "n_simulations": t.n_simulations,
+                       "n_cache_hits": t.n_cache_hits, "n_diverged": t.n_diverged},
+            "best_fitness": b["fitness"],
+            "execution": {"threads": self.threads, "wall_s": wall,
+                          "pairs_per_s": t.n_pairs / wall if wall > 0 else None, "sessions": self.sessions},
+        }
+        runio.write_run_json(self.out, info)
+        return info
+
+
+def run_coevolution(study_config: Mapping[str, Any], out_dir: str | Path, *, strategy: str, n: int, seed: int,
+                    threads: int = 1, log: Callable[[str], None] | None = None) -> dict[str, Any]:
+    """Validate everything, then run (or resume) one coevolution run into ``out_dir``."""
+    settings = CoevolutionSettings.from_study_config(study_config, strategy=strategy, n=n, seed=seed)
+    return CoevolutionRun(settings, out_dir, threads=threads, log=log).run()

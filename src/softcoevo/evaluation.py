@@ -1,0 +1,211 @@
+"""Fitness of (SAM genome, controller genome) pairs: decode, simulate in one batch, cache.
+
+A half-step evaluates every new individual with every collaborator. All pairs of a call go to
+``softcoevo.physics.simulate_many`` in a single batch (the C++ threads share it), after the CPPNs are
+decoded (a SAM genome once per call, a controller once per SAM it is paired with). Results are
+cached under a digest of the bytes of (materials, phase offsets): an elite re-evaluated with the same
+collaborators, or two genomes that decode to the same body, cost no simulation. The engine is
+deterministic, so the cache changes costs, never results.
+
+Fitness of a pair = ``displacement_z`` (free-end corner rise, metres). A diverged simulation gets
+``diverged_fitness`` instead (the authors' random draw in [0.0025, 0.0045] is not reproduced: it
+would make fitness depend on an extra random stream and reward numerically broken bodies).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+SAM_DIMS = (20, 8, 8)
+
+
+@dataclass(frozen=True)
+class PairOutcome:
+    """What a simulation of one pair says (also what the cache stores)."""
+
+    displacement_z: float
+    displacement_yz: float
+    diverged: bool
+
+
+@dataclass
+class BatchStats:
+    """Counts and timings of one ``Evaluator.evaluate`` call."""
+
+    n_pairs: int = 0
+    n_simulations: int = 0
+    n_cache_hits: int = 0
+    n_diverged: int = 0
+    decode_s: float = 0.0
+    simulate_s: float = 0.0
+
+    def add(self, other: "BatchStats") -> None:
+        for name in ("n_pairs", "n_simulations", "n_cache_hits", "n_diverged", "decode_s", "simulate_s"):
+            setattr(self, name, getattr(self, name) + getattr(other, name))
+
+
+@dataclass
+class BatchResult:
+    """Per-pair outcomes, fitness values and the decoded bodies, in the order of the input pairs."""
+
+    fitness: np.ndarray
+    outcomes: list[PairOutcome]
+    materials: list[np.ndarray]
+    offsets: list[np.ndarray]
+    stats: BatchStats = field(default_factory=BatchStats)
+
+
+def body_digest(materials: np.ndarray, offsets: np.ndarray) -> bytes:
+    """Cache key: a 128-bit BLAKE2b digest of the bytes of (uint8 materials, float64 offsets)."""
+    m = np.ascontiguousarray(materials, dtype=np.uint8)
+    o = np.ascontiguousarray(offsets, dtype=np.float64)
+    h = hashlib.blake2b(digest_size=16)
+    h.update(np.asarray(m.shape, dtype=np.int64).tobytes())
+    h.update(m.tobytes())
+    h.update(o.tobytes())
+    return h.digest()
+
+
+def physics_params_from_config(physics: Mapping[str, Any]) -> Any:
+    """PhysicsParams for the study config's ``physics`` section (preset plus overrides)."""
+    from softcoevo.physics import PhysicsParams
+
+    preset = physics.get("preset", "paper")
+    if preset != "paper":
+        raise ValueError(f"physics.preset: unknown preset {preset!r}; allowed values: paper")
+    params = PhysicsParams.paper()
+    if physics.get("stop_time_s") is not None:
+        params = params.replace(stop_time=float(physics["stop_time_s"]))
+    return params
+
+
+class Evaluator:
+    """Evaluates pairs of genomes; holds the simulation cache and the cumulative counters."""
+
+    def __init__(
+        self,
+        sam_config: Any,
+        controller_config: Any,
+        *,
+        params: Any = None,
+        mode: str = "feedforward",
+        threads: int = 1,
+        diverged_fitness: float = 0.0,
+        decode_morphology: Callable[..., np.ndarray] | None = None,
+        decode_controller: Callable[..., np.ndarray] | None = None,
+        simulate_many: Callable[..., list] | None = None,
+    ) -> None:
+        if mode not in ("feedforward", "authors"):
+            raise ValueError(f"encoding.mode: unknown mode {mode!r}; allowed values: feedforward, authors")
+        if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
+            raise ValueError(f"threads: expected an integer >= 1, got {threads!r}")
+        if not isinstance(diverged_fitness, (int, float)) or not math.isfinite(diverged_fitness):
+            raise ValueError(f"coevolution.diverged_fitness: expected a finite number, got {diverged_fitness!r}")
+        if decode_morphology is None or decode_controller is None:
+            from softcoevo import encoding
+
+            decode_morphology = decode_morphology or encoding.decode_morphology
+            decode_controller = decode_controller or encoding.decode_controller
+        if simulate_many is None:
+            from softcoevo.physics import simulate_many as _sm
+
+            simulate_many = _sm
+        self.sam_config = sam_config
+        self.controller_config = controller_config
+        self.params = params
+        self.mode = mode
+        self.threads = int(threads)
+        self.diverged_fitness = float(diverged_fitness)
+        self._decode_morphology = decode_morphology
+        self._decode_controller = decode_controller
+        self._simulate_many = simulate_many
+        self.cache: dict[bytes, tuple[float, float, bool]] = {}
+        self.totals = BatchStats()
+        # Decoded bodies of the latest calls, keyed by genome key (genomes never change once made).
+        self._materials: dict[int, np.ndarray] = {}
+        self._offsets: dict[tuple[int, int], np.ndarray] = {}
+
+    # -- decoding ----------------------------------------------------------------------------------
+    def materials_of(self, sam_genome: Any) -> np.ndarray:
+        """Material ids (20, 8, 8) of a SAM genome (decoded once per genome)."""
+        m = self._materials.get(sam_genome.key)
+        if m is None:
+            m = np.asarray(self._decode_morphology(sam_genome, self.sam_config, mode=self.mode), dtype=np.uint8)
+            self._materials[sam_genome.key] = m
+        return m
+
+    def offsets_of(self, controller_genome: Any, sam_genome: Any) -> np.ndarray:
+        """Phase offsets (20, 8, 8, cycles) a controller produces on a SAM's body."""
+        key = (controller_genome.key, sam_genome.key)
+        o = self._offsets.get(key)
+        if o is None:
+            o = np.asarray(
+                self._decode_controller(controller_genome, self.controller_config, self.materials_of(sam_genome),
+                                        mode=self.mode),
+                dtype=np.float64,
+            )
+            self._offsets[key] = o
+        return o
+
+    def fitness_of(self, outcome: PairOutcome) -> float:
+        return self.diverged_fitness if outcome.diverged else float(outcome.displacement_z)
+
+    # -- evaluation --------------------------------------------------------------------------------
+    def evaluate(self, pairs: Sequence[tuple[Any, Any]]) -> BatchResult:
+        """Simulate every (SAM genome, controller genome) pair not in the cache, in one batch."""
+        stats = BatchStats(n_pairs=len(pairs))
+        t0 = time.perf_counter()
+        used_m: dict[int, np.ndarray] = {}
+        used_o: dict[tuple[int, int], np.ndarray] = {}
+        mats, offs, keys = [], [], []
+        for sam, ctrl in pairs:
+            m = self.materials_of(sam)
+            o = self.offsets_of(ctrl, sam)
+            used_m[sam.key] = m
+            used_o[(ctrl.key, sam.key)] = o
+            mats.append(m)
+            offs.append(o)
+            keys.append(body_digest(m, o))
+        # Keep only the bodies of this call: the next call's elites are looked up here.
+        self._materials, self._offsets = used_m, used_o
+        t1 = time.perf_counter()
+        todo: dict[bytes, int] = {}
+        for i, key in enumerate(keys):
+            if key not in self.cache and key not in todo:
+                todo[key] = i
+        if todo:
+            idx = list(todo.values())
+            results = self._simulate_many([mats[i] for i in idx], [offs[i] for i in idx], self.params,
+                                          threads=self.threads)
+            for key, res in zip(todo, results):
+                dz, dyz = float(res.displacement_z), float(res.displacement_yz)
+                diverged = bool(res.diverged) or not (math.isfinite(dz) and math.isfinite(dyz))
+                self.cache[key] = (dz, dyz, diverged)
+        t2 = time.perf_counter()
+        outcomes = [PairOutcome(*self.cache[key]) for key in keys]
+        stats.n_simulations = len(todo)
+        stats.n_cache_hits = len(pairs) - len(todo)
+        stats.n_diverged = sum(o.diverged for o in outcomes)
+        stats.decode_s = t1 - t0
+        stats.simulate_s = t2 - t1
+        self.totals.add(stats)
+        fitness = np.array([self.fitness_of(o) for o in outcomes], dtype=np.float64)
+        return BatchResult(fitness=fitness, outcomes=outcomes, materials=mats, offsets=offs, stats=stats)
+
+    # -- checkpoint --------------------------------------------------------------------------------
+    def get_state(self) -> dict[str, Any]:
+        """The cache and the reproducible counters (timings excluded)."""
+        t = self.totals
+        return {"cache": self.cache, "counts": (t.n_pairs, t.n_simulations, t.n_cache_hits, t.n_diverged)}
+
+    def set_state(self, state: Mapping[str, Any]) -> None:
+        self.cache = dict(state["cache"])
+        n_pairs, n_sim, n_hit, n_div = state["counts"]
+        self.totals = BatchStats(n_pairs=n_pairs, n_simulations=n_sim, n_cache_hits=n_hit, n_diverged=n_div)
