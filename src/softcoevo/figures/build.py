@@ -15,12 +15,10 @@ from softcoevo.stats.groups import afpo_run_dir, coevolution_run_dir, collect_ru
 
 
 def physics_params(config: dict[str, Any]):
-    """PhysicsParams of the study config: the paper preset with its optional overrides."""
-    from softcoevo.physics import PhysicsParams
+    """PhysicsParams of the study config (the evaluation layer's rule: paper preset plus overrides)."""
+    from softcoevo.evaluation import physics_params_from_config
 
-    params = PhysicsParams.paper()
-    stop = config.get("physics", {}).get("stop_time_s")
-    return params.replace(stop_time=float(stop)) if stop is not None else params
+    return physics_params_from_config(config.get("physics", {}))
 
 
 def best_json_paths(results_dir: str | Path, config: dict[str, Any], *, method: str) -> list[Path]:

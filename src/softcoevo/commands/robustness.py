@@ -1,0 +1,43 @@
+"""`softcoevo robustness`: the chosen SAMs under the same K random phase-offset sets."""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+
+def _main(args: argparse.Namespace) -> int:
+    from softcoevo.evaluation import physics_params_from_config
+    from softcoevo.robustness import choose_arms, draw_offset_sets, simulate_arms, write_outputs
+    from softcoevo.studyconfig import load_study_config
+
+    config = load_study_config(args.config)
+    rob = config["robustness"]
+    arms, notes = choose_arms(args.coevolution, args.afpo, user_sams=args.sam or [], published=rob.get("published_sams"))
+    for note in notes:
+        print(f"softcoevo robustness: note: {note}")
+    sets = draw_offset_sets(int(rob["n_controllers"]), seed=int(rob["seed"]))
+    threads = args.threads if args.threads is not None else int(config.get("threads", 1))
+    t0 = time.perf_counter()
+    table = simulate_arms(arms, sets, params=physics_params_from_config(config.get("physics", {})), threads=threads)
+    wall = time.perf_counter() - t0
+    paths = write_outputs(args.out, offset_sets=sets, table=table, arms=arms)
+    for a in arms:
+        sub = table[table["sam"] == a.sam.label]
+        print(
+            f"softcoevo robustness: {a.sam.label} ({a.role}, {a.sam.source}): mean displacement_yz "
+            f"{sub['displacement_yz'].mean():.5g} m, {int(sub['diverged'].sum())} diverged"
+        )
+    print(f"softcoevo robustness: {len(table)} simulations in {wall:.1f} s on {threads} thread(s); wrote {', '.join(map(str, paths))}")
+    return 0
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser("robustness", help="fittest SAMs under the same K random phase-offset sets")
+    p.add_argument("--config", required=True, help="study config YAML")
+    p.add_argument("--coevolution", nargs="+", default=[], metavar="BEST.json", help="coevolution best.json files; the fittest is tested")
+    p.add_argument("--afpo", nargs="+", default=[], metavar="BEST.json", help="AFPO best.json files; the fittest is tested")
+    p.add_argument("--sam", action="append", metavar="LABEL=PATH", help="extra SAM (best.json, .vxa or FILE.json#entry); repeatable")
+    p.add_argument("--out", required=True, help="output directory, e.g. RESULTS/robustness")
+    p.add_argument("--threads", type=int, default=None, help="simulation threads (default: the config's threads)")
+    p.set_defaults(func=_main)

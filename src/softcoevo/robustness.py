@@ -1,0 +1,152 @@
+"""The robustness test: chosen SAMs driven by the same K random phase-offset sets.
+
+The paper asks how well a morphology works with controllers it was not evolved with. Each of K
+offset sets gives every lattice site an offset drawn uniformly from [-2pi, 2pi] (cycles, the
+authors' controller clamp range); every SAM sees the *same* sets, so the samples are paired by set
+index and the paired tests of ``softcoevo.stats.robust`` apply.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+import pandas as pd
+
+from softcoevo.bodies import ACTIVE_MATERIALS, DIMS, PASSIVE_MATERIALS, LoadedSam, xyz_to_flat
+
+OFFSET_LOW = -2.0 * np.pi
+OFFSET_HIGH = 2.0 * np.pi
+CHUNK = 256
+"""Simulations per simulate_many call: bounds memory (each result holds full per-voxel state)."""
+
+
+@dataclass(frozen=True)
+class Arm:
+    """One SAM of the test and its role: coevolution, afpo, published (the authors' AFPO SAM) or user."""
+
+    sam: LoadedSam
+    role: str
+
+
+def draw_offset_sets(k: int, *, seed: int, dims: tuple[int, int, int] = DIMS) -> np.ndarray:
+    """K offset sets, shape ``(k, nx, ny, nz)``, every site U[-2pi, 2pi] from ``numpy.random.default_rng(seed)``.
+
+    Drawn in one call, so set i does not depend on k (the first sets of a larger K are the same).
+    """
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
+        raise ValueError(f"k (robustness.n_controllers) must be a positive integer, got {k!r}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed (robustness.seed) must be an integer >= 0, got {seed!r}")
+    rng = np.random.default_rng(int(seed))
+    return rng.uniform(OFFSET_LOW, OFFSET_HIGH, size=(int(k), *dims))
+
+
+def simulate_arms(arms: Sequence[Arm], offset_sets: np.ndarray, *, params=None, threads: int | None = None) -> pd.DataFrame:
+    """Simulate every arm with every offset set; tidy table (sam, set_index, displacement_z, displacement_yz, diverged)."""
+    from softcoevo.physics import simulate_many
+
+    labels = [a.sam.label for a in arms]
+    if len(set(labels)) != len(labels):
+        raise ValueError(f"SAM labels must be unique, got {labels}")
+    sets = np.asarray(offset_sets, dtype=np.float64)
+    rows: list[pd.DataFrame] = []
+    for arm in arms:
+        if sets.shape[1:] != arm.sam.materials.shape:
+            raise ValueError(f"offset sets have shape {sets.shape[1:]} but SAM {arm.sam.label!r} has shape {arm.sam.materials.shape}")
+        dz = np.empty(len(sets))
+        dyz = np.empty(len(sets))
+        div = np.zeros(len(sets), dtype=bool)
+        for start in range(0, len(sets), CHUNK):
+            chunk = sets[start : start + CHUNK]
+            results = simulate_many([arm.sam.materials] * len(chunk), list(chunk), params, threads=threads)
+            for j, r in enumerate(results):
+                dz[start + j] = r.displacement_z
+                dyz[start + j] = r.displacement_yz
+                div[start + j] = r.diverged
+        rows.append(pd.DataFrame({"sam": arm.sam.label, "set_index": np.arange(len(sets)), "displacement_z": dz, "displacement_yz": dyz, "diverged": div}))
+    return pd.concat(rows, ignore_index=True)
+
+
+def parse_user_sam(spec: str) -> tuple[str, str]:
+    """Split a ``LABEL=PATH`` command-line value."""
+    if "=" not in spec:
+        raise ValueError(f"--sam {spec!r}: expected LABEL=PATH (PATH a best.json, a .vxa or FILE.json#entry)")
+    label, path = spec.split("=", 1)
+    label, path = label.strip(), path.strip()
+    if not label or not path:
+        raise ValueError(f"--sam {spec!r}: expected LABEL=PATH with a non-empty label and path")
+    return label, path
+
+
+def choose_arms(
+    coevolution: Sequence[str | Path],
+    afpo: Sequence[str | Path],
+    *,
+    user_sams: Sequence[str] = (),
+    published: str | Path | None = None,
+    published_entry: str = "catheter_1",
+) -> tuple[list[Arm], list[str]]:
+    """The arms of the test: fittest coevolution and AFPO SAMs, user SAMs, and the published AFPO SAM if present.
+
+    Returns (arms in that order, notes about what was skipped).
+    """
+    from softcoevo.bodies import fittest, load_published, load_sam
+
+    notes: list[str] = []
+    arms: list[Arm] = []
+    if coevolution:
+        arms.append(Arm(fittest(list(coevolution), label="coevolution"), "coevolution"))
+    if afpo:
+        arms.append(Arm(fittest(list(afpo), label="afpo"), "afpo"))
+    for spec in user_sams:
+        label, path = parse_user_sam(spec)
+        arms.append(Arm(load_sam(path, label=label), "user"))
+    if published is not None:
+        p = Path(published)
+        if p.is_file():
+            arms.append(Arm(load_published(p, published_entry), "published"))
+        else:
+            notes.append(f"published SAMs file {str(p)!r} not found: the {published_entry} arm is skipped")
+    if not arms:
+        raise ValueError("no SAM to test: give --coevolution, --afpo or --sam files")
+    labels = [a.sam.label for a in arms]
+    dup = sorted({x for x in labels if labels.count(x) > 1})
+    if dup:
+        raise ValueError(f"SAM labels must be unique; repeated: {dup} (labels 'coevolution', 'afpo' and '{published_entry}' are taken)")
+    return arms, notes
+
+
+def sams_record(arms: Sequence[Arm]) -> dict[str, dict]:
+    """The content of ``sams.json``: label -> role, source file, materials (flat), fitness where known."""
+    out: dict[str, dict] = {}
+    for a in arms:
+        m = a.sam.materials
+        out[a.sam.label] = {
+            "role": a.role,
+            "source": a.sam.source,
+            "fitness": a.sam.fitness,
+            "dims": list(m.shape),
+            "flat_order": "x + nx*(y + ny*z)",
+            "materials": xyz_to_flat(m).astype(int).tolist(),
+            "n_active": int(np.isin(m, list(ACTIVE_MATERIALS)).sum()),
+            "n_passive": int(np.isin(m, list(PASSIVE_MATERIALS)).sum()),
+            "n_empty": int((m == 0).sum()),
+        }
+    return out
+
+
+def write_outputs(out_dir: str | Path, *, offset_sets: np.ndarray, table: pd.DataFrame, arms: Sequence[Arm]) -> list[Path]:
+    """Write offset_sets.npy, robustness.tsv and sams.json into ``out_dir``; return the paths."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = [out / "offset_sets.npy", out / "robustness.tsv", out / "sams.json"]
+    np.save(paths[0], np.asarray(offset_sets, dtype=np.float64))
+    t = table.copy()
+    t["diverged"] = t["diverged"].map({True: "true", False: "false"})
+    t.to_csv(paths[1], sep="\t", index=False, float_format="%.12g", na_rep="nan")
+    paths[2].write_text(json.dumps(sams_record(arms), indent=1), encoding="utf-8")
+    return paths
