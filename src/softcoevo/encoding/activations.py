@@ -10,8 +10,9 @@ Two families, one name space:
   genome configs and networks that reference them pickle.
 * ``VECTOR[name]`` -- numpy twins of the same definitions for the vectorised feed-forward
   evaluator. They reproduce neat's clamping, scaling and NaN handling (Python's ``min``/``max``
-  keep their first argument when compared with NaN, so ``sin(NaN)`` is ``sin(60)``), and never
-  warn (call them inside ``np.errstate(all="ignore")``, as the evaluator does). Transcendental
+  keep their first argument when compared with NaN, so ``sin(NaN)`` is ``sin(60)``), may
+  overwrite their float64 argument, and are meant to run inside ``np.errstate(all="ignore")``
+  (as in the evaluator) so that overflow gives +-inf/NaN without warnings. Transcendental
   functions may differ from the scalar ones by a few units in the last place (numpy's SIMD
   ``exp``/``tanh``/``log`` are not glibc's).
 """
@@ -118,43 +119,46 @@ SCALAR: dict[str, Callable[[float], float]] = {
 
 
 # ---------------------------------------------------------------------------------------------
-# numpy twins (call inside np.errstate(all="ignore"))
+# numpy twins (call inside np.errstate(all="ignore")). They may overwrite their argument: the
+# evaluator passes a scratch array it owns; pass a copy if you need the input afterwards.
+# Python's min(b, z) keeps b unless z < b, so NaN gives b: that is np.fmin (NaN-ignoring);
+# likewise max(b, z) is np.fmax. Only the sign of a zero result can differ, which no
+# activation downstream distinguishes (inv maps both zeros to 0.0).
 # ---------------------------------------------------------------------------------------------
-def _pymin(bound: float, z: np.ndarray) -> np.ndarray:
-    """Python's min(bound, z): z only where z < bound (so NaN gives bound)."""
-    return np.where(z < bound, z, bound)
-
-
-def _pymax(bound: float, z: np.ndarray) -> np.ndarray:
-    """Python's max(bound, z): z only where z > bound (so NaN gives bound)."""
-    return np.where(z > bound, z, bound)
-
-
-def _clip(lo: float, hi: float, z: np.ndarray) -> np.ndarray:
-    """Python's max(lo, min(hi, z)), NaN -> hi as in neat."""
-    return _pymax(lo, _pymin(hi, z))
+def _clip(z: np.ndarray, lo: float, hi: float) -> np.ndarray:
+    """Python's max(lo, min(hi, z)) in place: NaN -> hi, as in neat."""
+    np.fmin(z, hi, out=z)
+    return np.maximum(z, lo, out=z)
 
 
 def v_sigmoid(z: np.ndarray) -> np.ndarray:
-    z = _clip(-60.0, 60.0, 5.0 * z)
-    return 1.0 / (1.0 + np.exp(-z))
+    np.multiply(z, 5.0, out=z)
+    _clip(z, -60.0, 60.0)
+    np.negative(z, out=z)
+    np.exp(z, out=z)
+    np.add(z, 1.0, out=z)
+    return np.divide(1.0, z, out=z)
 
 
 def v_tanh(z: np.ndarray) -> np.ndarray:
-    return np.tanh(_clip(-60.0, 60.0, 2.5 * z))
+    np.multiply(z, 2.5, out=z)
+    return np.tanh(_clip(z, -60.0, 60.0), out=z)
 
 
 def v_sin(z: np.ndarray) -> np.ndarray:
-    return np.sin(_clip(-60.0, 60.0, 5.0 * z))
+    np.multiply(z, 5.0, out=z)
+    return np.sin(_clip(z, -60.0, 60.0), out=z)
 
 
 def v_gauss(z: np.ndarray) -> np.ndarray:
-    z = _clip(-3.4, 3.4, z)
-    return np.exp(-5.0 * z**2)
+    _clip(z, -3.4, 3.4)
+    np.square(z, out=z)
+    np.multiply(z, -5.0, out=z)
+    return np.exp(z, out=z)
 
 
 def v_relu(z: np.ndarray) -> np.ndarray:
-    return np.where(z > 0.0, z, 0.0)
+    return np.fmax(z, 0.0, out=z)  # z if z > 0 else 0.0 (NaN -> 0.0)
 
 
 def v_elu(z: np.ndarray) -> np.ndarray:
@@ -174,8 +178,12 @@ def v_selu(z: np.ndarray) -> np.ndarray:
 
 
 def v_softplus(z: np.ndarray) -> np.ndarray:
-    z = _clip(-60.0, 60.0, 5.0 * z)
-    return 0.2 * np.log(1 + np.exp(z))
+    np.multiply(z, 5.0, out=z)
+    _clip(z, -60.0, 60.0)
+    np.exp(z, out=z)
+    np.add(1.0, z, out=z)
+    np.log(z, out=z)
+    return np.multiply(z, 0.2, out=z)
 
 
 def v_identity(z: np.ndarray) -> np.ndarray:
@@ -183,7 +191,7 @@ def v_identity(z: np.ndarray) -> np.ndarray:
 
 
 def v_clamped(z: np.ndarray) -> np.ndarray:
-    return _clip(-1.0, 1.0, z)
+    return _clip(z, -1.0, 1.0)
 
 
 def v_inv(z: np.ndarray) -> np.ndarray:
@@ -192,48 +200,58 @@ def v_inv(z: np.ndarray) -> np.ndarray:
 
 
 def v_log(z: np.ndarray) -> np.ndarray:
-    return np.log(_pymax(1e-7, z))
+    np.fmax(z, 1e-7, out=z)
+    return np.log(z, out=z)
 
 
 def v_exp(z: np.ndarray) -> np.ndarray:
-    return np.exp(_clip(-60.0, 60.0, z))
+    return np.exp(_clip(z, -60.0, 60.0), out=z)
 
 
 def v_abs(z: np.ndarray) -> np.ndarray:
-    return np.abs(z)
+    return np.abs(z, out=z)
 
 
 def v_hat(z: np.ndarray) -> np.ndarray:
-    return _pymax(0.0, 1 - np.abs(z))
+    np.abs(z, out=z)
+    np.subtract(1.0, z, out=z)
+    return np.fmax(z, 0.0, out=z)
 
 
 def v_square(z: np.ndarray) -> np.ndarray:
-    return z**2
+    return np.square(z, out=z)
 
 
 def v_cube(z: np.ndarray) -> np.ndarray:
-    return z**3
+    return np.power(z, 3.0, out=z)
 
 
 def v_neg_abs(z: np.ndarray) -> np.ndarray:
-    return -np.abs(z)
+    np.abs(z, out=z)
+    return np.negative(z, out=z)
 
 
 def v_neg_square(z: np.ndarray) -> np.ndarray:
-    return np.where(np.abs(z) > NEG_SQUARE_GUARD, -z, -(z**2))
+    return np.where(np.abs(z) > NEG_SQUARE_GUARD, -z, -np.square(z))
 
 
 def v_sqrt_abs(z: np.ndarray) -> np.ndarray:
-    return np.sqrt(np.abs(z))
+    np.abs(z, out=z)
+    return np.sqrt(z, out=z)
 
 
 def v_neg_sqrt_abs(z: np.ndarray) -> np.ndarray:
-    return -np.sqrt(np.abs(z))
+    np.abs(z, out=z)
+    np.sqrt(z, out=z)
+    return np.negative(z, out=z)
 
 
 def v_neg_sin(z: np.ndarray) -> np.ndarray:
-    z = np.where(z > NEG_SIN_ARG_CAP, NEG_SIN_ARG_CAP, np.where(z < -NEG_SIN_ARG_CAP, -NEG_SIN_ARG_CAP, z))
-    return -np.sin(z)
+    # cap |z| (NaN passes through, as in the scalar version)
+    np.minimum(z, NEG_SIN_ARG_CAP, out=z)
+    np.maximum(z, -NEG_SIN_ARG_CAP, out=z)
+    np.sin(z, out=z)
+    return np.negative(z, out=z)
 
 
 #: Activation name -> numpy twin (same definitions as SCALAR, elementwise).

@@ -18,6 +18,7 @@ from __future__ import annotations
 import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -26,8 +27,7 @@ from .activations import SCALAR, VECTOR
 __all__ = ["CompiledGenome", "CompiledNode", "compile_genome", "evaluate_feedforward", "run_recurrent"]
 
 
-@dataclass(frozen=True)
-class CompiledNode:
+class CompiledNode(NamedTuple):
     """One evaluated node: value = activation(bias + response * sum(src_value * weight))."""
 
     key: int
@@ -68,20 +68,18 @@ def compile_genome(genome: object, genome_config: object, *, recurrent: bool) ->
     the config (wrong input or output counts, dangling connections, unknown activation or
     aggregation).
     """
-    for attr in ("key", "nodes", "connections"):
-        if not hasattr(genome, attr):
-            raise TypeError(f"genome must be a neat DefaultGenome, got {type(genome).__name__}")
-    for attr in ("num_inputs", "num_outputs"):
-        if not hasattr(genome_config, attr):
-            raise TypeError(
-                f"genome_config must be a neat DefaultGenomeConfig, got {type(genome_config).__name__}"
-            )
-    gkey = genome.key
-    n_in = int(genome_config.num_inputs)
-    n_out = int(genome_config.num_outputs)
-    input_keys = set(range(-n_in, 0))
+    try:
+        gkey, nodes, connections = genome.key, genome.nodes, genome.connections  # type: ignore[attr-defined]
+    except AttributeError:
+        raise TypeError(f"genome must be a neat DefaultGenome, got {type(genome).__name__}") from None
+    try:
+        n_in = int(genome_config.num_inputs)  # type: ignore[attr-defined]
+        n_out = int(genome_config.num_outputs)  # type: ignore[attr-defined]
+    except AttributeError:
+        raise TypeError(
+            f"genome_config must be a neat DefaultGenomeConfig, got {type(genome_config).__name__}"
+        ) from None
     output_keys = tuple(range(n_out))
-    nodes = genome.nodes
 
     missing = [k for k in output_keys if k not in nodes]
     if missing:
@@ -92,9 +90,9 @@ def compile_genome(genome: object, genome_config: object, *, recurrent: bool) ->
         )
 
     incoming: dict[int, list[tuple[int, float]]] = {}
-    for cg in genome.connections.values():
+    for cg in connections.values():
         i, o = cg.key
-        if i < 0 and i not in input_keys:
+        if i < -n_in:
             raise _genome_error(
                 gkey,
                 f"connection {cg.key} reads input {i} but the config has {n_in} inputs "
@@ -107,18 +105,33 @@ def compile_genome(genome: object, genome_config: object, *, recurrent: bool) ->
         if cg.enabled:
             incoming.setdefault(o, []).append((i, float(cg.weight)))
 
-    # Nodes that feed an output through enabled connections (neat computes the same set, or a
-    # superset that cannot influence the outputs).
-    relevant: set[int] = set()
-    stack = list(output_keys)
-    while stack:
-        n = stack.pop()
-        if n in relevant:
+    # Nodes that feed an output through enabled connections (neat evaluates the same set, or a
+    # superset that cannot influence the outputs), in topological order by an iterative DFS;
+    # meeting a node still on the stack means a cycle.
+    order: list[int] = []
+    state: dict[int, int] = {}
+    cyclic: set[int] = set()
+    for root in output_keys:
+        if root in state:
             continue
-        relevant.add(n)
-        for i, _ in incoming.get(n, ()):
-            if i >= 0 and i not in relevant:
-                stack.append(i)
+        state[root] = 1
+        stack = [(root, iter(incoming.get(root, ())))]
+        while stack:
+            node, it = stack[-1]
+            for i, _ in it:
+                if i < 0:
+                    continue
+                st = state.get(i)
+                if st is None:
+                    state[i] = 1
+                    stack.append((i, iter(incoming.get(i, ()))))
+                    break
+                if st == 1:
+                    cyclic.add(i)
+            else:
+                stack.pop()
+                state[node] = 2
+                order.append(node)
 
     def make(k: int) -> CompiledNode:
         ng = nodes[k]
@@ -128,43 +141,25 @@ def compile_genome(genome: object, genome_config: object, *, recurrent: bool) ->
             raise _genome_error(
                 gkey, f"node {k} has aggregation {ng.aggregation!r}; only 'sum' is supported"
             )
-        links = incoming.get(k, [])
+        links = incoming.get(k, ())
         return CompiledNode(
-            key=k,
-            activation=ng.activation,
-            bias=float(ng.bias),
-            response=float(ng.response),
-            sources=tuple(i for i, _ in links),
-            weights=tuple(w for _, w in links),
+            k,
+            ng.activation,
+            float(ng.bias),
+            float(ng.response),
+            tuple([i for i, _ in links]),
+            tuple([w for _, w in links]),
         )
 
     if recurrent:
-        evaluated = sorted(k for k in relevant if k in incoming)
-        zero = frozenset(k for k in relevant if k not in incoming)
+        evaluated = sorted(k for k in order if k in incoming)
+        zero = frozenset(k for k in order if k not in incoming)
         return CompiledGenome(gkey, n_in, output_keys, tuple(make(k) for k in evaluated), True, zero)
-
-    # Topological order (Kahn) over the relevant nodes.
-    indeg = {k: sum(1 for i, _ in incoming.get(k, ()) if i >= 0) for k in relevant}
-    users: dict[int, list[int]] = {}
-    for k in relevant:
-        for i, _ in incoming.get(k, ()):
-            if i >= 0:
-                users.setdefault(i, []).append(k)
-    ready = sorted(k for k, d in indeg.items() if d == 0)
-    order: list[int] = []
-    while ready:
-        k = ready.pop()
-        order.append(k)
-        for u in users.get(k, ()):
-            indeg[u] -= 1
-            if indeg[u] == 0:
-                ready.append(u)
-    if len(order) != len(relevant):
-        cyclic = sorted(k for k in relevant if k not in order)
+    if cyclic:
         raise _genome_error(
             gkey,
-            f"has recurrent connections among nodes {cyclic}; feed-forward evaluation is undefined "
-            "(neat's FeedForwardNetwork would silently skip them): use mode='authors'",
+            f"has recurrent connections (through nodes {sorted(cyclic)}); feed-forward evaluation "
+            "is undefined (neat's FeedForwardNetwork would silently skip them): use mode='authors'",
         )
     return CompiledGenome(gkey, n_in, output_keys, tuple(make(k) for k in order), False)
 

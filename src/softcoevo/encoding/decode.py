@@ -45,9 +45,13 @@ MODES = ("feedforward", "authors")
 
 PASSIVE = 1
 ACTIVE = 3
+# indexed by 2*empty + passive
+_MATERIAL_LUT = np.array([ACTIVE, PASSIVE, 0, 0], dtype=np.uint8)
 
 
 def _check_dims(dims: Sequence[int]) -> tuple[int, int, int]:
+    if dims == PAPER_DIMS:
+        return PAPER_DIMS
     try:
         d = tuple(int(v) for v in dims)
     except TypeError as exc:
@@ -64,7 +68,9 @@ def _check_mode(mode: str) -> str:
 
 
 @lru_cache(maxsize=32)
-def _sites(dims: tuple[int, int, int], shell: bool) -> tuple[np.ndarray, np.ndarray]:
+def _sites(dims: tuple[int, int, int], shell: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(coords (Q, 3) raw x, y, z in scan order; flat indices x + nx*(y + ny*z); indices into
+    the C-order [x, y, z] array)."""
     nx, ny, nz = dims
     z, y, x = np.meshgrid(np.arange(nz), np.arange(ny), np.arange(nx), indexing="ij")
     flat = np.stack([x.ravel(), y.ravel(), z.ravel()], axis=1)  # flat order x + nx*(y + ny*z)
@@ -78,9 +84,19 @@ def _sites(dims: tuple[int, int, int], shell: bool) -> tuple[np.ndarray, np.ndar
         inner = np.ones(len(flat), dtype=bool)
     idx = np.flatnonzero(inner)
     coords = flat[idx].astype(np.float64)
-    coords.flags.writeable = False
-    idx.flags.writeable = False
-    return coords, idx
+    pos = (flat[idx, 0] * ny + flat[idx, 1]) * nz + flat[idx, 2]
+    for a in (coords, idx, pos):
+        a.flags.writeable = False
+    return coords, idx, pos
+
+
+@lru_cache(maxsize=32)
+def _columns(dims: tuple[int, int, int], shell: bool) -> tuple[np.ndarray, ...]:
+    coords = _sites(dims, shell)[0]
+    cols = tuple(np.ascontiguousarray(coords[:, i]) for i in range(3))
+    for c in cols:
+        c.flags.writeable = False
+    return cols
 
 
 def query_sites(dims: Sequence[int] = PAPER_DIMS, *, shell: bool = True) -> tuple[np.ndarray, np.ndarray]:
@@ -89,7 +105,8 @@ def query_sites(dims: Sequence[int] = PAPER_DIMS, *, shell: bool = True) -> tupl
     Returns (coords float64 (Q, 3) of raw (x, y, z), flat indices (Q,) into x + nx*(y + ny*z)).
     With ``shell=True`` only the interior is queried (the shell is forced passive).
     """
-    return _sites(_check_dims(dims), bool(shell))
+    coords, idx, _ = _sites(_check_dims(dims), bool(shell))
+    return coords, idx
 
 
 def _require_counts(config: object, n_in: int, n_out: int, what: str) -> None:
@@ -108,12 +125,10 @@ def materials_from_outputs(
     out0: np.ndarray, out1: np.ndarray, *, presence_threshold: float = 0.5, material_threshold: float = 0.5
 ) -> np.ndarray:
     """The authors' thresholds: |out0| < t0 -> 0, else |out1| < t1 -> 1, else 3 (NaN -> 3)."""
-    with np.errstate(invalid="ignore"):
-        empty = np.abs(out0) < presence_threshold
-        passive = np.abs(out1) < material_threshold
-    m = np.where(passive, np.uint8(PASSIVE), np.uint8(ACTIVE)).astype(np.uint8)
-    m[empty] = 0
-    return m
+    # code = 2*(|out0| < t0) + (|out1| < t1); comparisons with NaN are False (no warning)
+    code = np.less(np.abs(out0), presence_threshold).view(np.uint8) << 1
+    code |= np.less(np.abs(out1), material_threshold).view(np.uint8)
+    return _MATERIAL_LUT.take(code)
 
 
 def offsets_from_outputs(out: np.ndarray, *, clamp: float = PHASE_CLAMP) -> np.ndarray:
@@ -147,33 +162,36 @@ def decode_morphology(
     d = _check_dims(dims)
     _check_mode(mode)
     _require_counts(config, 3, 2, "morphology")
-    coords, idx = _sites(d, bool(shell))
+    shell = bool(shell)
+    coords, _, pos = _sites(d, shell)
     program = compile_genome(genome, config.genome_config, recurrent=(mode == "authors"))
     if mode == "feedforward":
-        out = evaluate_feedforward(program, (coords[:, 0], coords[:, 1], coords[:, 2]))
+        out = evaluate_feedforward(program, _columns(d, shell))
         o0, o1 = out[0], out[1]
     else:
         out = run_recurrent(program, coords)
         o0, o1 = out[:, 0], out[:, 1]
-    nx, ny, nz = d
-    flat = np.full(nx * ny * nz, PASSIVE, dtype=np.uint8)
-    flat[idx] = materials_from_outputs(
+    result = np.full(d, PASSIVE, dtype=np.uint8)
+    result.reshape(-1)[pos] = materials_from_outputs(
         o0, o1, presence_threshold=presence_threshold, material_threshold=material_threshold
     )
-    return _to_xyz(flat, d)
+    return result
 
 
-def _controller_inputs(materials: np.ndarray, d: tuple[int, int, int]) -> np.ndarray:
+def _controller_columns(materials: np.ndarray, d: tuple[int, int, int]) -> tuple[np.ndarray, ...]:
+    """(x, y, z, material) columns, float64, in scan order, for every site."""
     m = np.asarray(materials)
     if m.shape != d:
         raise ValueError(f"materials: expected shape {d}, got {m.shape}")
-    if not (np.issubdtype(m.dtype, np.integer) or np.issubdtype(m.dtype, np.floating)):
-        raise TypeError(f"materials: expected an integer array of material ids, got dtype {m.dtype}")
-    mf = m.transpose(2, 1, 0).ravel().astype(np.float64)
-    if not np.all(np.isfinite(mf)) or np.any(mf != np.round(mf)) or mf.min() < 0:
-        raise ValueError("materials: expected non-negative integer material ids (0 empty, 1 passive, 3 active)")
-    coords, _ = _sites(d, False)
-    return np.column_stack([coords, mf])
+    if m.dtype != np.uint8:
+        if not (np.issubdtype(m.dtype, np.integer) or np.issubdtype(m.dtype, np.floating)):
+            raise TypeError(f"materials: expected an integer array of material ids, got dtype {m.dtype}")
+        if m.size and (not np.all(np.isfinite(m)) or np.any(m != np.round(m)) or m.min() < 0):
+            raise ValueError(
+                "materials: expected non-negative integer material ids (0 empty, 1 passive, 3 active)"
+            )
+    mf = m.transpose(2, 1, 0).astype(np.float64).reshape(-1)
+    return (*_columns(d, False), mf)
 
 
 def decode_controller(
@@ -195,12 +213,12 @@ def decode_controller(
     if m.ndim != 3:
         raise ValueError(f"materials: expected a 3-d array [x, y, z], got shape {m.shape}")
     d = _check_dims(m.shape)
-    inputs = _controller_inputs(m, d)
+    cols = _controller_columns(m, d)
     program = compile_genome(genome, config.genome_config, recurrent=(mode == "authors"))
     if mode == "feedforward":
-        out = evaluate_feedforward(program, tuple(inputs[:, i] for i in range(4)))[0]
+        out = evaluate_feedforward(program, cols)[0]
     else:
-        out = run_recurrent(program, inputs)[:, 0]
+        out = run_recurrent(program, np.column_stack(cols))[:, 0]
     return _to_xyz(offsets_from_outputs(out, clamp=clamp), d)
 
 
