@@ -176,7 +176,6 @@ class AfpoRun:
         self.best = state["best"]
         self.evaluator.set_state(state["evaluator"])
         self.sessions = list(state["sessions"])
-        runio.write_generations_tsv(self.out, self.rows)
 
     # -- variation ---------------------------------------------------------------------------------
     def _new_id(self) -> int:
@@ -260,6 +259,7 @@ class AfpoRun:
             if self.finished and runio.outputs_complete(self.out):
                 self.log(f"[{self.prefix}] finished run in {self.out}; nothing to do")
                 return runio.load_json(self.out / "run.json")
+            runio.write_generations_tsv(self.out, self.rows)  # the TSV may lag the checkpoint by one row
             self.log(f"[{self.prefix}] resuming after generation {self.generation}/{self.s.generations}")
         session = {"start_generation": self.generation + 1, "threads": self.threads, "wall_s": 0.0, "pairs": 0}
         self.sessions.append(session)

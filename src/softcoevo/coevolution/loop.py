@@ -195,7 +195,6 @@ class CoevolutionRun:
         self.evaluator.set_state(state["evaluator"])
         self.sessions = list(state["sessions"])
         self.finished = state["finished"]
-        runio.write_generations_tsv(self.out, self.rows)
 
     # -- bookkeeping -------------------------------------------------------------------------------
     def _update_best(self, which: str, genomes: list[Any], fitness: np.ndarray, pair_fitness: np.ndarray,
@@ -281,6 +280,7 @@ class CoevolutionRun:
             if self.finished and runio.outputs_complete(self.out):
                 self.log(f"[{self.prefix}] finished run in {self.out}; nothing to do")
                 return runio.load_json(self.out / "run.json")
+            runio.write_generations_tsv(self.out, self.rows)  # the TSV may lag the checkpoint by one row
             self.log(f"[{self.prefix}] resuming after half-step {self.half_step}/{self.total}")
         session = {"start_half_step": self.half_step + 1, "threads": self.threads, "wall_s": 0.0, "pairs": 0}
         self.sessions.append(session)
