@@ -26,7 +26,7 @@ COLUMNS = [
 def curve(final: float, generations: int) -> np.ndarray:
     """A monotone best-ever curve rising from final/4 at generation 0 to ``final`` at the end."""
     g = np.arange(generations + 1, dtype=np.float64)
-    return final * (0.25 + 0.75 * (1 - np.exp(-g / max(generations / 4, 1))) / (1 - np.exp(-4.0)))
+    return final * (0.25 + 0.75 * (1 - np.exp(-4.0 * g / max(generations, 1))) / (1 - np.exp(-4.0)))
 
 
 def write_generations(path: Path, best_ever: np.ndarray, *, population: str = "sam", with_controller: bool = True) -> None:
