@@ -1,6 +1,7 @@
 // Set-up, time stepping and results of one simulation (MODEL.md sections 1-11).
 #include "engine.hpp"
 
+#include <algorithm>
 #include <cfloat>
 #include <cmath>
 #include <exception>
@@ -9,6 +10,13 @@
 #include <thread>
 
 #include "vecmath.hpp"
+
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__)) && !defined(VOXSIM_NO_SIMD)
+#define VOXSIM_SIMD 1
+#include <immintrin.h>
+#else
+#define VOXSIM_SIMD 0
+#endif
 
 namespace voxsim {
 
@@ -27,6 +35,7 @@ struct Bond {
     int v1, v2;
     int axis;
     bool homogeneous;
+    bool symmetric;  // sigma = E1*eps and F2w = -F1w bit for bit (see set-up)
     bool small;  // small-angle mode flag (MODEL.md 7.1)
     double E1, E2;
     double a1, a2, b1, b2, b3;
@@ -76,14 +85,23 @@ inline Quat align(const Vec3& a) {
 
 class Simulation {
 public:
-    Simulation(const Body& body, const Params& p) : body_(body), p_(p) {}
+    Simulation(const Body& body, const Params& p) : body_(body), p_(p) {
+#if VOXSIM_SIMD
+        use_simd_ = __builtin_cpu_supports("avx2");
+#endif
+    }
 
     Result run(int64_t record_every, bool detailed);
 
 private:
     bool setup(Result& r);
     void build_collision_list();
+    bool nearby(int i, int j) const;
     void bond_forces(int b, double dt_var, bool& diverged);
+    void all_bond_forces(double dt_var, bool& diverged);
+#if VOXSIM_SIMD
+    bool bond_forces4(int k, double dt_var, bool& diverged);
+#endif
     void update_voxel(int i, double t_prev);
 
     const Body& body_;
@@ -101,13 +119,19 @@ private:
     std::vector<int> dof_;
     std::vector<int> slot_;  // 6 per voxel: bond index or -1, order +x -x +y -y +z -z
     std::vector<Bond> bonds_;
+    int axis_start_[4] = {0, 0, 0, 0};
+    bool use_simd_ = false;
     std::vector<BondOut> bout_;
 
     // collisions
     std::vector<int> surface_;
     std::vector<int> near_start_, near_list_;  // nearby lists of surface voxels (CSR, by voxel id)
     std::vector<int> stamp_;
+    std::vector<int> coord_;  // lattice (x, y, z) per voxel
+    int hops_ = 3;
     std::vector<Pair> pairs_;
+    std::vector<int> cell_of_, cell_start_, cell_items_, cell_fill_, found_;  // collision grid scratch
+    std::vector<Vec3> cell_pos_;
     std::vector<Vec3> pair_f2_;
     std::vector<int> contact_start_, contact_list_;  // per voxel: pair index*2 + (0 voxel 1, 1 voxel 2)
     double col_acc_ = FLT_MAX;
@@ -226,6 +250,12 @@ bool Simulation::setup(Result& r) {
                 b.cB2[k] = 2.0 * std::sqrt(b.b2 * fm[u]);
                 b.cB3[k] = 2.0 * std::sqrt(b.b3 * inertia_[u]);
             }
+            // A mixed bond whose two ends have equal modulus and equal damping coefficients gives
+            // sigma = E1*eps exactly (the balancing loop exits at once) and F2 = -F1 exactly (every
+            // term of its damping is the negation of F1's, and RotInv is odd in its vector), so it
+            // can take the homogeneous path without changing a bit.
+            b.symmetric = b.homogeneous ||
+                          (b.E1 == b.E2 && b.cA1[0] == b.cA1[1] && b.cB1[0] == b.cB1[1] && b.cB2[0] == b.cB2[1]);
             const int idx = int(bonds_.size());
             bonds_.push_back(b);
             slot_[size_t(i) * 6 + size_t(2 * axis)] = idx;
@@ -235,6 +265,25 @@ bool Simulation::setup(Result& r) {
     for (int i = 0; i < n_; ++i)
         for (int k = 0; k < 6; ++k)
             if (slot_[size_t(i) * 6 + size_t(k)] < 0) surface[i] = 1;
+    // Processing order: grouped by axis (stable), so that a SIMD chunk shares one axis permutation.
+    // Each bond's forces depend only on its own state, so the order of evaluation changes nothing.
+    {
+        std::vector<Bond> sorted;
+        sorted.reserve(bonds_.size());
+        std::vector<int> new_index(bonds_.size());
+        for (int axis = 0; axis < 3; ++axis) {
+            axis_start_[axis] = int(sorted.size());
+            for (size_t k = 0; k < bonds_.size(); ++k)
+                if (bonds_[k].axis == axis) {
+                    new_index[k] = int(sorted.size());
+                    sorted.push_back(bonds_[k]);
+                }
+        }
+        axis_start_[3] = int(sorted.size());
+        bonds_.swap(sorted);
+        for (int& sl : slot_)
+            if (sl >= 0) sl = new_index[size_t(sl)];
+    }
     bout_.assign(bonds_.size(), BondOut{});
 
     // stable time step (MODEL.md 5)
@@ -275,33 +324,45 @@ bool Simulation::setup(Result& r) {
     if (p_.self_collisions) {
         for (int i = 0; i < n_; ++i)
             if (surface[i]) surface_.push_back(i);
-        const int hops = int(1.5 * p_.collision_horizon);
-        stamp_.assign(n_, -1);
-        near_start_.assign(n_ + 1, 0);
-        std::vector<int> frontier, next;
+        hops_ = int(1.5 * p_.collision_horizon);
+        coord_.resize(size_t(n_) * 3);
         for (int i = 0; i < n_; ++i) {
-            near_start_[i] = int(near_list_.size());
-            if (!surface[i]) continue;
-            frontier.assign(1, i);
-            stamp_[i] = i;
-            near_list_.push_back(i);
-            for (int h = 0; h < hops && !frontier.empty(); ++h) {
-                next.clear();
-                for (int u : frontier)
-                    for (int k = 0; k < 6; ++k) {
-                        const int b = slot_[size_t(u) * 6 + size_t(k)];
-                        if (b < 0) continue;
-                        const int w = (k % 2 == 0) ? bonds_[b].v2 : bonds_[b].v1;
-                        if (stamp_[w] == i) continue;
-                        stamp_[w] = i;
-                        near_list_.push_back(w);
-                        next.push_back(w);
-                    }
-                frontier.swap(next);
-            }
+            const int st = lattice_[i];
+            coord_[size_t(i) * 3] = st % nx;
+            coord_[size_t(i) * 3 + 1] = (st / nx) % ny;
+            coord_[size_t(i) * 3 + 2] = st / (nx * ny);
         }
-        near_start_[n_] = int(near_list_.size());
         stamp_.assign(n_, -1);
+        if (hops_ > 3) {
+            // general horizon: explicit nearby lists by breadth-first search over the bonds
+            const int hops = hops_;
+            stamp_.assign(n_, -1);
+            near_start_.assign(n_ + 1, 0);
+            std::vector<int> frontier, next;
+            for (int i = 0; i < n_; ++i) {
+                near_start_[i] = int(near_list_.size());
+                if (!surface[i]) continue;
+                frontier.assign(1, i);
+                stamp_[i] = i;
+                near_list_.push_back(i);
+                for (int h = 0; h < hops && !frontier.empty(); ++h) {
+                    next.clear();
+                    for (int u : frontier)
+                        for (int k = 0; k < 6; ++k) {
+                            const int b = slot_[size_t(u) * 6 + size_t(k)];
+                            if (b < 0) continue;
+                            const int w = (k % 2 == 0) ? bonds_[b].v2 : bonds_[b].v1;
+                            if (stamp_[w] == i) continue;
+                            stamp_[w] = i;
+                            near_list_.push_back(w);
+                            next.push_back(w);
+                        }
+                    frontier.swap(next);
+                }
+            }
+            near_start_[n_] = int(near_list_.size());
+            stamp_.assign(n_, -1);
+        }
     }
 
     A32_ = f32(p_.temp_amplitude);
@@ -312,27 +373,159 @@ bool Simulation::setup(Result& r) {
     return true;
 }
 
+// True if voxel j is in voxel i's nearby list: reachable through at most hops_ bonds (MODEL.md 4.2).
+// For hops_ <= 3 this is decided from the lattice: every bond joins lattice neighbours, so a walk of
+// length h between sites at Manhattan distance m has h >= m and h = m (mod 2). Hence m >= 2 needs a
+// monotone (shortest) walk, and m = 1 needs the direct bond or, for 3 hops, a detour i, i+e, j+e, j.
+bool Simulation::nearby(int i, int j) const {
+    if (i == j) return true;
+    if (hops_ > 3) {
+        for (int k = near_start_[i]; k < near_start_[i + 1]; ++k)
+            if (near_list_[k] == j) return true;
+        return false;
+    }
+    const int* ci = &coord_[size_t(i) * 3];
+    const int* cj = &coord_[size_t(j) * 3];
+    int steps[3];
+    int m = 0;
+    for (int a = 0; a < 3; ++a) {
+        int d = cj[a] - ci[a];
+        const int dir = 2 * a + (d < 0 ? 1 : 0);
+        if (d < 0) d = -d;
+        if (m + d > 3) return false;
+        for (int r = 0; r < d; ++r) steps[m++] = dir;
+    }
+    if (m > hops_) return false;
+    auto nb = [&](int v, int k) -> int {
+        const int b = slot_[size_t(v) * 6 + size_t(k)];
+        if (b < 0) return -1;
+        return (k % 2 == 0) ? bonds_[size_t(b)].v2 : bonds_[size_t(b)].v1;
+    };
+    if (m == 1) {
+        if (nb(i, steps[0]) == j) return true;
+        if (hops_ < 3) return false;
+        const int axis = steps[0] / 2;
+        for (int e = 0; e < 6; ++e) {
+            if (e / 2 == axis) continue;
+            const int a1 = nb(i, e);
+            if (a1 < 0) continue;
+            const int a2 = nb(a1, steps[0]);
+            if (a2 < 0) continue;
+            if (nb(a2, e ^ 1) == j) return true;
+        }
+        return false;
+    }
+    // m = 2 or 3: try every ordering of the steps
+    std::sort(steps, steps + m);
+    do {
+        int v = i;
+        for (int s = 0; s < m && v >= 0; ++s) v = nb(v, steps[s]);
+        if (v == j) return true;
+    } while (std::next_permutation(steps, steps + m));
+    return false;
+}
+
 void Simulation::build_collision_list() {
     pairs_.clear();
     const double H = p_.collision_horizon;
     const double cut = (H * 1.5) * L_;
     const double cut2 = cut * cut;
     const double Ls = (L_ + L_) * 0.5;
-    const size_t ns = surface_.size();
-    for (size_t a = 0; a < ns; ++a) {
+    const int ns = int(surface_.size());
+    auto add_pair = [&](int i, int j) {
+        const double Eb = ((E_[i] * E_[j]) / (E_[i] + E_[j])) * 2.0;
+        pairs_.push_back({i, j, (Eb * (Ls * Ls)) / Ls});
+    };
+    // The selection test (MODEL.md 8.2) is d2 < cut^2, not nearby, d2 < r_i^2 with r_i = H*s_i. A
+    // pair can pass only if |d| < c = min(cut, max r_i), so a uniform grid of cell size c (slightly
+    // enlarged against rounding) finds every candidate in the 27 cells around voxel i; candidates
+    // are then tested with the exact expressions and kept in surface-list order.
+    double rmax = 0.0;
+    double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    bool finite = true;
+    for (int a = 0; a < ns; ++a) {
         const int i = surface_[a];
-        for (int k = near_start_[i]; k < near_start_[i + 1]; ++k) stamp_[near_list_[k]] = i;
-        const Vec3 pi = pos_[i];
         const double r = (H * (scale_[i] + scale_[i])) * 0.5;
-        const double r2 = r * r;
-        for (size_t b = a + 1; b < ns; ++b) {
-            const int j = surface_[b];
-            const Vec3 d = pi - pos_[j];
-            const double d2 = length2(d);
-            if (d2 < cut2 && stamp_[j] != i && d2 < r2) {
-                const double Eb = ((E_[i] * E_[j]) / (E_[i] + E_[j])) * 2.0;
-                pairs_.push_back({i, j, (Eb * (Ls * Ls)) / Ls});
+        if (r > rmax) rmax = r;
+        const double c[3] = {pos_[i].x, pos_[i].y, pos_[i].z};
+        for (int k = 0; k < 3; ++k) {
+            if (!std::isfinite(c[k])) finite = false;
+            if (c[k] < lo[k]) lo[k] = c[k];
+            if (c[k] > hi[k]) hi[k] = c[k];
+        }
+    }
+    const double cell = std::fmin(cut, rmax) * (1.0 + 1e-9) + 1e-300;
+    int64_t dims[3] = {1, 1, 1};
+    int64_t ncells = 1;
+    if (finite && rmax > 0.0 && ns > 0) {
+        for (int k = 0; k < 3; ++k) {
+            const double span = (hi[k] - lo[k]) / cell;
+            dims[k] = span < 1e6 ? int64_t(span) + 1 : int64_t(1) << 40;
+            ncells = ncells > (int64_t(1) << 40) / dims[k] ? (int64_t(1) << 40) : ncells * dims[k];
+        }
+    }
+    if (!finite || ns == 0 || ncells > 8 * int64_t(ns) + 64) {
+        // degenerate spread (or non-finite positions): the plain all-pairs loop
+        for (int a = 0; a < ns; ++a) {
+            const int i = surface_[a];
+            const double r = (H * (scale_[i] + scale_[i])) * 0.5;
+            for (int b = a + 1; b < ns; ++b) {
+                const int j = surface_[b];
+                const double d2 = length2(pos_[i] - pos_[j]);
+                if (d2 < cut2 && d2 < r * r && !nearby(i, j)) add_pair(i, j);
             }
+        }
+    } else {
+        cell_of_.resize(size_t(ns));
+        cell_start_.assign(size_t(ncells) + 1, 0);
+        for (int a = 0; a < ns; ++a) {
+            const Vec3& p = pos_[surface_[a]];
+            int64_t cx = int64_t((p.x - lo[0]) / cell), cy = int64_t((p.y - lo[1]) / cell), cz = int64_t((p.z - lo[2]) / cell);
+            if (cx >= dims[0]) cx = dims[0] - 1;
+            if (cy >= dims[1]) cy = dims[1] - 1;
+            if (cz >= dims[2]) cz = dims[2] - 1;
+            cell_of_[size_t(a)] = int(cx + dims[0] * (cy + dims[1] * cz));
+            ++cell_start_[size_t(cell_of_[size_t(a)]) + 1];
+        }
+        for (int64_t c = 0; c < ncells; ++c) cell_start_[size_t(c) + 1] += cell_start_[size_t(c)];
+        cell_items_.resize(size_t(ns));
+        {
+            std::vector<int>& fill = cell_fill_;
+            fill.assign(cell_start_.begin(), cell_start_.end() - 1);
+            for (int a = 0; a < ns; ++a) cell_items_[size_t(fill[size_t(cell_of_[size_t(a)])]++)] = a;
+            cell_pos_.resize(size_t(ns));
+            for (int k = 0; k < ns; ++k) cell_pos_[size_t(k)] = pos_[surface_[cell_items_[size_t(k)]]];
+        }
+        std::vector<int>& found = found_;
+        for (int a = 0; a < ns; ++a) {
+            const int i = surface_[a];
+            const Vec3 pi = pos_[i];
+            const double r = (H * (scale_[i] + scale_[i])) * 0.5;
+            const double r2 = r * r;
+            const int c = cell_of_[size_t(a)];
+            const int64_t cx = c % dims[0], cy = (c / dims[0]) % dims[1], cz = c / (dims[0] * dims[1]);
+            found.clear();
+            for (int64_t z = cz - 1; z <= cz + 1; ++z) {
+                if (z < 0 || z >= dims[2]) continue;
+                for (int64_t y = cy - 1; y <= cy + 1; ++y) {
+                    if (y < 0 || y >= dims[1]) continue;
+                    for (int64_t x = cx - 1; x <= cx + 1; ++x) {
+                        if (x < 0 || x >= dims[0]) continue;
+                        const int64_t cc = x + dims[0] * (y + dims[1] * z);
+                        // items of a cell are in increasing surface order: walk down to a
+                        for (int k = cell_start_[size_t(cc) + 1] - 1; k >= cell_start_[size_t(cc)]; --k) {
+                            const int b = cell_items_[size_t(k)];
+                            if (b <= a) break;
+                            const Vec3& pj = cell_pos_[size_t(k)];
+                            const double d2 = length2(pi - pj);
+                            if (!(d2 < cut2 && d2 < r2)) continue;
+                            if (!nearby(i, surface_[b])) found.push_back(b);
+                        }
+                    }
+                }
+            }
+            if (found.size() > 1) std::sort(found.begin(), found.end());
+            for (int b : found) add_pair(i, surface_[b]);
         }
     }
     // per-voxel contact lists in candidate-list order
@@ -394,7 +587,7 @@ void Simulation::bond_forces(int bi, double dt_var, bool& diverged) {
     const double eps = del.x / Ls;
     if (!(eps <= 100.0)) diverged = true;
     double sigma;
-    if (b.homogeneous) {
+    if (b.symmetric) {
         sigma = b.E1 * eps;
     } else {
         double e1 = eps, e2 = eps;
@@ -426,7 +619,7 @@ void Simulation::bond_forces(int bi, double dt_var, bool& diverged) {
             const Vec3 w2 = (t2 - b.t2_prev) * r;
             F1 = F1 + Vec3{zb * (b.cA1[0] * u.x), zb * (b.cB1[0] * u.y - b.cB2[0] * (w1.z + w2.z)),
                            zb * (b.cB1[0] * u.z + b.cB2[0] * (w1.y + w2.y))};
-            if (!b.homogeneous)
+            if (!b.symmetric)
                 F2 = F2 + Vec3{zb * (-b.cA1[1] * u.x), zb * (-b.cB1[1] * u.y + b.cB2[1] * (w1.z + w2.z)),
                                zb * (-b.cB1[1] * u.z - b.cB2[1] * (w1.y + w2.y))};
             const double zm = 0.5 * zb;
@@ -444,7 +637,164 @@ void Simulation::bond_forces(int bi, double dt_var, bool& diverged) {
     o.F1 = from_bond(ax, rot_inv(T, F1));
     o.M1 = from_bond(ax, rot_inv(T, M1));
     o.M2 = from_bond(ax, rot_inv(T, M2));
-    o.F2 = b.homogeneous ? -o.F1 : from_bond(ax, rot_inv(T, F2));
+    o.F2 = b.symmetric ? -o.F1 : from_bond(ax, rot_inv(T, F2));
+}
+
+
+#if VOXSIM_SIMD
+// ---------------------------------------------------------------------------------------------
+// Four bonds at once (AVX2 lanes), for the common case only: four small-angle bonds of one axis
+// that stay small and are symmetric. Every lane performs exactly the scalar operations of
+// bond_forces() in the same order (IEEE add/sub/mul/div/sqrt are exact per lane), so results are
+// bit-identical. Returns false, having written nothing, when a lane needs the general path.
+// ---------------------------------------------------------------------------------------------
+typedef double v4d __attribute__((vector_size(32)));
+typedef long long v4l __attribute__((vector_size(32)));
+
+struct V3 {
+    v4d x, y, z;
+};
+struct V4 {
+    v4d w, x, y, z;
+};
+
+__attribute__((target("avx2"))) static inline v4d vabs(v4d a) {
+    const v4l m = {0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL, 0x7fffffffffffffffLL};
+    return (v4d)((v4l)a & m);
+}
+__attribute__((target("avx2"))) static inline v4d vsqrt(v4d a) { return (v4d)_mm256_sqrt_pd((__m256d)a); }
+__attribute__((target("avx2"))) static inline bool any(v4l m) {
+    return _mm256_movemask_pd((__m256d)m) != 0;
+}
+__attribute__((target("avx2"))) static inline v4d sel(v4l m, v4d a, v4d b) {
+    return (v4d)_mm256_blendv_pd((__m256d)b, (__m256d)a, (__m256d)m);
+}
+__attribute__((target("avx2"))) static inline V3 vperm_to(int axis, const V3& v) {
+    if (axis == 0) return v;
+    if (axis == 1) return {v.y, -v.x, v.z};
+    return {v.z, v.y, -v.x};
+}
+__attribute__((target("avx2"))) static inline V3 vperm_from(int axis, const V3& v) {
+    if (axis == 0) return v;
+    if (axis == 1) return {-v.y, v.x, v.z};
+    return {-v.z, v.y, v.x};
+}
+__attribute__((target("avx2"))) static inline V3 vrot_inv(const V4& q, const V3& f) {
+    const v4d tw = q.x * f.x + q.y * f.y + q.z * f.z;
+    const v4d tx = q.w * f.x - q.y * f.z + q.z * f.y;
+    const v4d ty = q.w * f.y + q.x * f.z - q.z * f.x;
+    const v4d tz = q.w * f.z - q.x * f.y + q.y * f.x;
+    return {tw * q.x + tx * q.w + ty * q.z - tz * q.y, tw * q.y - tx * q.z + ty * q.w + tz * q.x,
+            tw * q.z + tx * q.y - ty * q.x + tz * q.w};
+}
+__attribute__((target("avx2"))) static inline V4 vmul(const V4& a, const V4& b) {
+    return {a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z, a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
+            a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x, a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
+}
+
+__attribute__((target("avx2"))) bool Simulation::bond_forces4(int k0, double dt_var, bool& diverged) {
+    Bond* B[4] = {&bonds_[size_t(k0)], &bonds_[size_t(k0) + 1], &bonds_[size_t(k0) + 2], &bonds_[size_t(k0) + 3]};
+    for (int l = 0; l < 4; ++l)
+        if (!B[l]->small || !B[l]->symmetric) return false;
+    const int ax = B[0]->axis;
+#define LANES(expr) v4d{B[0]->expr, B[1]->expr, B[2]->expr, B[3]->expr}
+#define VOX(arr, end, f) v4d{arr[B[0]->end].f, arr[B[1]->end].f, arr[B[2]->end].f, arr[B[3]->end].f}
+    const V3 p1{VOX(pos_, v1, x), VOX(pos_, v1, y), VOX(pos_, v1, z)};
+    const V3 p2{VOX(pos_, v2, x), VOX(pos_, v2, y), VOX(pos_, v2, z)};
+    const V3 d = vperm_to(ax, V3{p2.x - p1.x, p2.y - p1.y, p2.z - p1.z});
+    V4 q1{VOX(quat_, v1, w), VOX(quat_, v1, x), VOX(quat_, v1, y), VOX(quat_, v1, z)};
+    V4 q2{VOX(quat_, v2, w), VOX(quat_, v2, x), VOX(quat_, v2, y), VOX(quat_, v2, z)};
+    {
+        const V3 a1 = vperm_to(ax, V3{q1.x, q1.y, q1.z});
+        const V3 a2 = vperm_to(ax, V3{q2.x, q2.y, q2.z});
+        q1 = {q1.w, a1.x, a1.y, a1.z};
+        q2 = {q2.w, a2.x, a2.y, a2.z};
+    }
+    const V3 a = vrot_inv(q1, d);
+    const V4 q1c{q1.w, -q1.x, -q1.y, -q1.z};
+    const V4 qr = vmul(q1c, q2);
+    const v4d s1 = v4d{scale_[B[0]->v1], scale_[B[1]->v1], scale_[B[2]->v1], scale_[B[3]->v1]};
+    const v4d s2 = v4d{scale_[B[0]->v2], scale_[B[1]->v2], scale_[B[2]->v2], scale_[B[3]->v2]};
+    const v4d R = (s1 + s2) * 0.5;
+    const v4d turn = (vabs(a.z) + vabs(a.y)) / a.x;
+    const v4d ext = a.x / R;
+    static const double W2 = std::cos((1.1 * 0.01732) * 0.5);
+    // leaves small mode if !(qr.w > W2) || turn > 0.055 || ext > 1.43: then the general path
+    const v4l stay = (qr.w > W2) & ~((turn > 1.1 * 0.05) | (ext > 1.1 * 1.3));
+    if (_mm256_movemask_pd((__m256d)stay) != 0xF) return false;
+    // rotvec(qr): with qr.w > W2, c = 1 - w*w is below the small-angle threshold (sqrt branch) or <= 0
+    const v4d c = 1.0 - qr.w * qr.w;
+    const v4d wp = sel(qr.w < 1.0, qr.w, v4d{1.0, 1.0, 1.0, 1.0});
+    if (any(~(c <= 0.0) & ~(c < kRotvecSmall))) return false;
+    const v4l zero_rot = c <= 0.0;
+    const v4d fac = vsqrt((2.0 - 2.0 * wp) / c);
+    const v4d zero{0.0, 0.0, 0.0, 0.0};
+    const V3 t1{zero, zero, zero};
+    const V3 t2{sel(zero_rot, zero, (qr.x * 2.0) * fac), sel(zero_rot, zero, (qr.y * 2.0) * fac),
+                sel(zero_rot, zero, (qr.z * 2.0) * fac)};
+    const V3 del{a.x - R, a.y, a.z};
+    const V4& T = q1c;
+
+    const double Ls = (L_ + L_) * 0.5;
+    const v4d eps = del.x / Ls;
+    if (_mm256_movemask_pd((__m256d)(eps <= 100.0)) != 0xF) diverged = true;
+    const v4d sigma = LANES(E1) * eps;
+    const double A = Ls * Ls;
+    const v4d b1 = LANES(b1), b2 = LANES(b2), b3 = LANES(b3), a2 = LANES(a2);
+    V3 F1{(sigma * (A + A)) / 2.0, b1 * del.y - b2 * (t1.z + t2.z), b1 * del.z + b2 * (t1.y + t2.y)};
+    V3 M1{a2 * (t1.x - t2.x), b2 * del.z + b3 * (2.0 * t1.y + t2.y), (-b2) * del.y + b3 * (2.0 * t1.z + t2.z)};
+    V3 M2{a2 * (t2.x - t1.x), b2 * del.z + b3 * (t1.y + 2.0 * t2.y), (-b2) * del.y + b3 * (t1.z + 2.0 * t2.z)};
+    if (dt_var != 0.0) {
+        const double zb = 0.5 * p_.bond_damping_z;
+        const double r = 1.0 / dt_var;
+        const V3 dp{LANES(d_prev.x), LANES(d_prev.y), LANES(d_prev.z)};
+        const V3 t1p{LANES(t1_prev.x), LANES(t1_prev.y), LANES(t1_prev.z)};
+        const V3 t2p{LANES(t2_prev.x), LANES(t2_prev.y), LANES(t2_prev.z)};
+        const V3 u{(del.x - dp.x) * r, (del.y - dp.y) * r, (del.z - dp.z) * r};
+        const V3 w1{(t1.x - t1p.x) * r, (t1.y - t1p.y) * r, (t1.z - t1p.z) * r};
+        const V3 w2{(t2.x - t2p.x) * r, (t2.y - t2p.y) * r, (t2.z - t2p.z) * r};
+        const v4d cA1 = LANES(cA1[0]), cB1 = LANES(cB1[0]), cB2a = LANES(cB2[0]), cB2b = LANES(cB2[1]);
+        const v4d cA2a = LANES(cA2[0]), cA2b = LANES(cA2[1]), cB3a = LANES(cB3[0]), cB3b = LANES(cB3[1]);
+        F1 = V3{F1.x + zb * (cA1 * u.x), F1.y + zb * (cB1 * u.y - cB2a * (w1.z + w2.z)),
+                F1.z + zb * (cB1 * u.z + cB2a * (w1.y + w2.y))};
+        const double zm = 0.5 * zb;
+        M1 = V3{M1.x + zm * (-cA2a * (w2.x - w1.x)), M1.y + zm * (cB2a * u.z + cB3a * (2.0 * w1.y + w2.y)),
+                M1.z + zm * (-cB2a * u.y + cB3a * (2.0 * w1.z + w2.z))};
+        M2 = V3{M2.x + zm * (cA2b * (w2.x - w1.x)), M2.y + zm * (cB2b * u.z + cB3b * (w1.y + 2.0 * w2.y)),
+                M2.z + zm * (-cB2b * u.y + cB3b * (w1.z + 2.0 * w2.z))};
+    }
+    const V3 F1w = vperm_from(ax, vrot_inv(T, F1));
+    const V3 M1w = vperm_from(ax, vrot_inv(T, M1));
+    const V3 M2w = vperm_from(ax, vrot_inv(T, M2));
+    for (int l = 0; l < 4; ++l) {
+        Bond& b = *B[l];
+        b.d_prev = {del.x[l], del.y[l], del.z[l]};
+        b.t1_prev = {t1.x[l], t1.y[l], t1.z[l]};
+        b.t2_prev = {t2.x[l], t2.y[l], t2.z[l]};
+        BondOut& o = bout_[size_t(k0 + l)];
+        o.F1 = {F1w.x[l], F1w.y[l], F1w.z[l]};
+        o.F2 = -o.F1;
+        o.M1 = {M1w.x[l], M1w.y[l], M1w.z[l]};
+        o.M2 = {M2w.x[l], M2w.y[l], M2w.z[l]};
+    }
+#undef LANES
+#undef VOX
+    return true;
+}
+#endif
+
+void Simulation::all_bond_forces(double dt_var, bool& diverged) {
+    for (int axis = 0; axis < 3; ++axis) {
+        int k = axis_start_[axis];
+        const int end = axis_start_[axis + 1];
+#if VOXSIM_SIMD
+        if (use_simd_)
+            for (; k + 4 <= end; k += 4)
+                if (!bond_forces4(k, dt_var, diverged))
+                    for (int l = 0; l < 4; ++l) bond_forces(k + l, dt_var, diverged);
+#endif
+        for (; k < end; ++k) bond_forces(k, dt_var, diverged);
+    }
 }
 
 void Simulation::update_voxel(int i, double t) {
@@ -544,7 +894,9 @@ void Simulation::update_voxel(int i, double t) {
     const double L = L_;
     const double cte = t >= p_.actuation_start_time ? cte_[i] : 0.0;
     double act = 0.0;
-    if (p_.temp_enabled && t >= p_.init_cm_time) act = (cte * A32_) * std::sin(P32_ * ((t / T32_ + phi_[i]) + 0.0));
+    // (0*A)*sin(...) is +-0 and adds nothing to the scale, so passive voxels skip the sine
+    if (p_.temp_enabled && t >= p_.init_cm_time && cte * A32_ != 0.0)
+        act = (cte * A32_) * std::sin(P32_ * ((t / T32_ + phi_[i]) + 0.0));
     const double c = t >= 0.5 * p_.init_cm_time ? 1.0 : (2.0 * t) / p_.init_cm_time;
     const double pre = c * ((s0_ / L) - 1.0);
     const double s_new = (act * L + ((1.0 + pre) * 1.0) * L) + 0.0 * L;
@@ -577,7 +929,6 @@ Result Simulation::run(int64_t record_every, bool detailed) {
     bool have_row = false;
     double t_last_row = 0.0;
     int64_t n = 0;
-    const int nb = int(bonds_.size());
     while (!(t > p_.stop_time)) {
         if (n >= p_.max_steps) {
             r.status = INVALID;
@@ -595,7 +946,7 @@ Result Simulation::run(int64_t record_every, bool detailed) {
             }
         }
         bool diverged = false;
-        for (int b = 0; b < nb; ++b) bond_forces(b, dt_var, diverged);
+        all_bond_forces(dt_var, diverged);
         if (diverged) {
             r.status = DIVERGED;
             r.message = "a bond strain exceeded 100 (or became NaN) in step " + std::to_string(n + 1);

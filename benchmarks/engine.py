@@ -1,0 +1,60 @@
+"""Engine speed: ms per simulation and voxel-steps/s, single thread and simulate_many with 2 threads.
+
+Usage: python benchmarks/engine.py [--repeats N]
+Cases: random_p50_s2 and authors_neat_fittest from ../shared/voxelyze_ref (20x8x8, 22 steps).
+Single-thread time includes set-up (lattice, bonds, collision lists) and the Python wrapper.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+from softcoevo.physics import simulate, simulate_many
+from softcoevo.physics.refcase import load_refcase
+
+REF_DIR = Path(__file__).resolve().parents[1].parent / "shared" / "voxelyze_ref"
+CASES = ("random_p50_s2", "authors_neat_fittest")
+
+
+def _best_of(fn, repeats: int) -> float:
+    """Minimum wall time of `fn()` over `repeats` calls (the least disturbed by other load)."""
+    best = float("inf")
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=20, help="timed repetitions (best is reported)")
+    parser.add_argument("--batch", type=int, default=16, help="simulations per simulate_many call")
+    args = parser.parse_args(argv)
+    if not REF_DIR.is_dir():
+        print(f"reference cases not found in {REF_DIR}", file=sys.stderr)
+        return 1
+    print(f"cpus={os.cpu_count()} repeats={args.repeats} batch={args.batch} (best of repeats; shared machine)")
+    for name in CASES:
+        case = load_refcase(REF_DIR / f"{name}.json")
+        m, o, p = case.materials, case.phase_offsets, case.params
+        r = simulate(m, o, p)
+        voxel_steps = r.num_voxels * r.num_steps
+        t1 = _best_of(lambda: simulate(m, o, p), args.repeats)
+        ms_list, os_list = [m] * args.batch, [o] * args.batch
+        tb1 = _best_of(lambda: simulate_many(ms_list, os_list, p, threads=1), max(3, args.repeats // 4))
+        tb2 = _best_of(lambda: simulate_many(ms_list, os_list, p, threads=2), max(3, args.repeats // 4))
+        per1, per_b1, per_b2 = t1, tb1 / args.batch, tb2 / args.batch
+        print(f"{name}: {r.num_voxels} voxels x {r.num_steps} steps; "
+              f"simulate 1 thread {per1 * 1e3:.3f} ms/sim ({voxel_steps / per1:.3g} voxel-steps/s); "
+              f"simulate_many 1 thread {per_b1 * 1e3:.3f} ms/sim, 2 threads {per_b2 * 1e3:.3f} ms/sim "
+              f"({voxel_steps / per_b2:.3g} voxel-steps/s); 2-thread throughput ratio {per_b1 / per_b2:.2f}x")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
