@@ -110,8 +110,11 @@ class AfpoRun:
     method = "afpo"
 
     def __init__(self, settings: AfpoSettings, out_dir: str | Path, *, threads: int = 1,
-                 log: Callable[[str], None] | None = None) -> None:
+                 log: Callable[[str], None] | None = None, study_config: Mapping[str, Any] | None = None) -> None:
         self.s = settings
+        # The full study config goes into run.json; its top-level ``threads`` is execution detail.
+        self.study_config = None if study_config is None else {
+            k: copy.deepcopy(v) for k, v in study_config.items() if k != "threads"}
         self.out = runio.prepare_run_dir(out_dir)
         self.threads = int(threads)
         self.log = log or (lambda line: print(line, file=sys.stderr, flush=True))
@@ -311,6 +314,7 @@ class AfpoRun:
             "schema": "softcoevo/run/v1",
             "method": self.method, "strategy": None, "n": None, "seed": self.s.seed,
             "settings": asdict(self.s),
+            "study_config": self.study_config,
             "identity": self.s.identity(),
             "versions": runio.package_versions(),
             "counts": {"generations": self.s.generations, "pairs": t.n_pairs, "n_simulations": t.n_simulations,
@@ -327,4 +331,4 @@ def run_afpo(study_config: Mapping[str, Any], out_dir: str | Path, *, seed: int,
              log: Callable[[str], None] | None = None) -> dict[str, Any]:
     """Validate everything, then run (or resume) one AFPO run into ``out_dir``."""
     settings = AfpoSettings.from_study_config(study_config, seed=seed)
-    return AfpoRun(settings, out_dir, threads=threads, log=log).run()
+    return AfpoRun(settings, out_dir, threads=threads, log=log, study_config=study_config).run()

@@ -138,8 +138,11 @@ class CoevolutionRun:
     method = "coevolution"
 
     def __init__(self, settings: CoevolutionSettings, out_dir: str | Path, *, threads: int = 1,
-                 log: Callable[[str], None] | None = None) -> None:
+                 log: Callable[[str], None] | None = None, study_config: Mapping[str, Any] | None = None) -> None:
         self.s = settings
+        # The full study config goes into run.json; its top-level ``threads`` is execution detail.
+        self.study_config = None if study_config is None else {
+            k: copy.deepcopy(v) for k, v in study_config.items() if k != "threads"}
         self.out = runio.prepare_run_dir(out_dir)
         self.threads = int(threads)
         self.log = log or (lambda line: print(line, file=sys.stderr, flush=True))
@@ -336,6 +339,7 @@ class CoevolutionRun:
             "method": self.method,
             "strategy": self.s.strategy, "n": self.s.n, "seed": self.s.seed,
             "settings": asdict(self.s),
+            "study_config": self.study_config,
             "identity": self.s.identity(),
             "versions": runio.package_versions(),
             "counts": {"half_steps": self.total, "pairs": t.n_pairs, "n_simulations": t.n_simulations,
@@ -352,4 +356,4 @@ def run_coevolution(study_config: Mapping[str, Any], out_dir: str | Path, *, str
                     threads: int = 1, log: Callable[[str], None] | None = None) -> dict[str, Any]:
     """Validate everything, then run (or resume) one coevolution run into ``out_dir``."""
     settings = CoevolutionSettings.from_study_config(study_config, strategy=strategy, n=n, seed=seed)
-    return CoevolutionRun(settings, out_dir, threads=threads, log=log).run()
+    return CoevolutionRun(settings, out_dir, threads=threads, log=log, study_config=study_config).run()
