@@ -1,0 +1,140 @@
+"""Tests of softcoevo.figures: content of each figure (via the matplotlib objects) and the built files."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+from matplotlib.colors import to_rgba
+from PIL import Image
+
+import synthetic_results as syn
+from softcoevo.figures.animation import auto_factor, magnified, rest_positions
+from softcoevo.figures.common import ACTIVE_COLOUR, PASSIVE_COLOUR, plt
+from softcoevo.figures.convergence import plot_convergence
+from softcoevo.figures.morphology import plot_morphologies, voxel_colours
+from softcoevo.figures.phasemap import effective_phase, plot_phase_map
+from softcoevo.figures.violins import plot_robustness, violin_order
+from softcoevo.stats.groups import collect_runs
+from softcoevo.stats.robust import read_robustness
+
+
+def test_fig1_lines_bands_and_threshold(tmp_path):
+    cfg = syn.make_study(tmp_path, seeds=(0, 1, 2), generations=6, strategies=("NF", "NW", "NFW"), n_values=(1, 2, 3))
+    # NW n=3 with a single seed: a line but no band; NFW: no runs at all
+    for seed in (1, 2):
+        (tmp_path / f"coevolution/NW/n3/seed{seed}/generations.tsv").unlink()
+    c = collect_runs(tmp_path, strategies=["NF", "NW", "NFW", "NR"], n_values=[1, 2, 3], seeds=[0, 1, 2])
+    c.curves = c.curves[c.curves.strategy != "NFW"]
+    fig, axes = plot_convergence(c.curves, strategies=["NF", "NW", "NFW", "NR"], n_values=[1, 2, 3], threshold_m=0.005)
+    assert len(axes) == 4
+    assert len(axes["NF"].get_lines()) == 3 + 1  # one per n + threshold
+    assert len(axes["NF"].collections) == 3  # three CI bands
+    assert len(axes["NW"].get_lines()) == 4 and len(axes["NW"].collections) == 2  # n=3 has one seed: no band
+    assert len(axes["NFW"].get_lines()) == 1 and any("no runs" in t.get_text() for t in axes["NFW"].texts)
+    thr = axes["NF"].get_lines()[-1]
+    assert np.allclose(thr.get_ydata(), 0.005)
+    # the n=2 line is the mean over seeds of the sam rows (controller rows carry 99 and must not appear)
+    line = axes["NF"].get_lines()[1]
+    expected = np.mean([syn.curve(syn.NF_FINALS[2] + 1e-5 * (s - 1), 6) for s in range(3)], axis=0)
+    assert np.allclose(line.get_ydata(), expected)
+    assert line.get_label().startswith("n=2")
+    plt.close(fig)
+
+
+def test_fig2_violins_order_and_marks(tmp_path):
+    syn.write_robustness(tmp_path, k=80)
+    df = read_robustness(tmp_path / "robustness" / "robustness.tsv")
+    roles = {"afpo": "afpo", "coevolution": "coevolution", "x": "published"}
+    assert violin_order(["coevolution", "x", "afpo"], roles) == ["afpo", "x", "coevolution"]
+    fig, ax, parts = plot_robustness(df, roles=roles)
+    assert len(parts["bodies"]) == 2
+    assert [t.get_text().split("\n")[0] for t in ax.get_xticklabels()] == ["afpo", "coevolution"]
+    # median marks at the medians (in mm) of the non-diverged values
+    segs = parts["cmedians"].get_segments()
+    for seg, sam in zip(segs, ["afpo", "coevolution"]):
+        ok = df[(df.sam == sam) & ~df.diverged]["displacement_yz"]
+        assert seg[0][1] == pytest.approx(ok.median() * 1000)
+    assert parts["cmaxes"].get_segments()[1][0][1] == pytest.approx(df[df.sam == "coevolution"]["displacement_yz"].max() * 1000)
+    assert "1 diverged" in ax.get_xticklabels()[0].get_text()
+    plt.close(fig)
+
+
+def test_fig3_colours_and_panels():
+    m = np.zeros((4, 3, 2), dtype=np.uint8)
+    m[0] = 1
+    m[1] = 3
+    m[2, 0, 0] = 4
+    filled, colours = voxel_colours(m, passive_alpha=0.1)
+    assert filled.sum() == 6 + 6 + 1
+    assert tuple(colours[1, 0, 0]) == to_rgba(ACTIVE_COLOUR, 1.0)
+    assert tuple(colours[2, 0, 0]) == to_rgba(ACTIVE_COLOUR, 1.0)
+    assert tuple(colours[0, 2, 1]) == to_rgba(PASSIVE_COLOUR, 0.1)
+    assert not filled[3].any()
+    fig, axes = plot_morphologies([("A", syn.body(seed=1)), ("B", syn.body(seed=2))])
+    assert len(axes) == 2 and axes[0].get_title().startswith("(a) A")
+    n_act = int((syn.body(seed=2) == 3).sum())
+    assert f"{n_act} active" in axes[1].get_title()
+    plt.close(fig)
+
+
+def test_phase_map_shows_fractional_phase_at_active_voxels():
+    assert np.allclose(effective_phase(np.array([-0.25, 1.75, 6.283])), [0.75, 0.75, 0.283])
+    m = syn.body(seed=4)
+    o = np.random.default_rng(0).uniform(-6, 6, m.shape)
+    fig, axes = plot_phase_map(m, o, title="t")
+    assert len(axes) == 8
+    z = 3
+    img = axes[z].get_images()[1].get_array()  # [y, x]
+    x, y = np.argwhere(m[:, :, z] == 3)[0]
+    assert img[y, x] == pytest.approx(np.mod(o[x, y, z], 1.0))
+    xp, yp = np.argwhere(m[:, :, z] == 1)[0]
+    assert np.ma.is_masked(img[yp, xp]) or np.isnan(img[yp, xp])
+    plt.close(fig)
+    with pytest.raises(ValueError, match="differ"):
+        plot_phase_map(m, o[:, :, :4])
+
+
+def test_animation_helpers():
+    rest = rest_positions((2, 1, 1), 0.05)
+    assert np.allclose(rest[1, 0, 0], [0.075, 0.025, 0.025])
+    hist = np.broadcast_to(rest, (3, 2, 1, 1, 3)).copy()
+    hist[2, 1, 0, 0, 2] += 0.001
+    mag = magnified(hist, rest, factor=10)
+    assert mag[2, 1, 0, 0, 2] == pytest.approx(0.025 + 0.01)
+    assert auto_factor(hist, rest, lattice_m=0.05, target_voxels=2.0) == 100.0
+
+
+def test_build_figures_files(tmp_path):
+    from softcoevo.figures.build import build_figures
+
+    cfg = syn.make_study(tmp_path / "res", seeds=(0, 1), generations=4, strategies=("NF", "NW"), n_values=(1, 2))
+    syn.write_robustness(tmp_path / "res", k=60)
+    out = tmp_path / "figs"
+    written, gaps = build_figures(cfg, results=tmp_path / "res", out=out)
+    assert gaps == []
+    names = {p.name for p in written}
+    expected = {f"{s}.{e}" for s in ("fig1_convergence", "fig2_robustness", "fig3_morphologies", "best_sam_phase_map") for e in ("png", "pdf")}
+    assert names == expected | {"best_sam_animation.gif"}
+    for name in names:
+        assert (out / name).stat().st_size > 5000, name
+    with Image.open(out / "fig1_convergence.png") as im:
+        assert im.info["dpi"][0] == pytest.approx(300, abs=1)
+        assert im.size[0] > 2000  # 10 in wide at 300 dpi (tight bbox)
+    with Image.open(out / "best_sam_animation.gif") as gif:
+        # one period 0.25 s at dt 3.2029 ms = 79 steps, a frame every 2 steps plus the initial state
+        assert gif.n_frames == 79 // 2 + 1
+
+
+def test_build_figures_partial_inputs(tmp_path):
+    from softcoevo.figures.build import build_figures
+
+    cfg = syn.make_study(tmp_path / "res", seeds=(0, 1), generations=3, strategies=("NF",), n_values=(1,), afpo_seeds=())
+    (tmp_path / "res/coevolution/NF/n1/seed1/generations.tsv").unlink()
+    written, gaps = build_figures(cfg, results=tmp_path / "res", out=tmp_path / "f", animate=False)
+    names = {p.name for p in written}
+    assert "fig1_convergence.png" in names and "fig2_robustness.png" not in names
+    assert any("seed1/generations.tsv: file is missing" in g for g in gaps)
+    assert any(g.startswith("Fig. 2 skipped") and "robustness.tsv: file is missing" in g for g in gaps)
+    assert any("no afpo best.json" in g for g in gaps)
+    assert "fig3_morphologies.png" in names  # the coevolution SAM alone
