@@ -144,7 +144,7 @@ def test_small_run_outputs(small_run):
     assert best["fitness"] == sam_best == info["best_fitness"]
     assert best["schema"] == "softcoevo/best/v1" and best["dims"] == [20, 8, 8] and best["n"] == 2
     assert len(best["materials"]) == 1280 and len(best["phase_offsets"]) == 1280
-    assert "ETA" in lines[-1] and "evals/s" in lines[-1]
+    assert "ETA" in lines[-1] and "sims/s" in lines[-1] and "best " in lines[-1] and "mean " in lines[-1]
 
 
 def test_best_json_is_consistent_with_the_genome_and_physics(small_run):

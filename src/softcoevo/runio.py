@@ -277,14 +277,14 @@ def format_duration(seconds: float) -> str:
 
 
 def progress_line(
-    prefix: str, row: Mapping[str, Any], *, pairs_per_s: float, eta_s: float, total_steps: int
+    prefix: str, row: Mapping[str, Any], *, pairs_per_s: float, sims_per_s: float, eta_s: float, total_steps: int
 ) -> str:
     """One log line per half-step or generation: best, mean, simulations per second, ETA."""
     return (
         f"[{prefix}] {row['half_step']}/{total_steps} {row['population']} gen {row['generation']}: "
         f"best {row['best_fitness']:.6g} mean {row['mean_fitness']:.6g} best-ever {row['best_ever_fitness']:.6g} | "
         f"{row['n_simulations']} sims, {row['n_cache_hits']} cached, {row['n_diverged']} diverged | "
-        f"{pairs_per_s:.0f} evals/s | ETA {format_duration(eta_s)}"
+        f"{sims_per_s:.0f} sims/s ({pairs_per_s:.0f} evals/s) | ETA {format_duration(eta_s)}"
     )
 
 

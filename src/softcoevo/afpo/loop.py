@@ -264,7 +264,7 @@ class AfpoRun:
                 return runio.load_json(self.out / "run.json")
             runio.write_generations_tsv(self.out, self.rows)  # the TSV may lag the checkpoint by one row
             self.log(f"[{self.prefix}] resuming after generation {self.generation}/{self.s.generations}")
-        session = {"start_generation": self.generation + 1, "threads": self.threads, "wall_s": 0.0, "pairs": 0}
+        session = {"start_generation": self.generation + 1, "threads": self.threads, "wall_s": 0.0, "pairs": 0, "simulations": 0}
         self.sessions.append(session)
         t_start = time.perf_counter()
         while self.generation < self.s.generations:
@@ -274,11 +274,13 @@ class AfpoRun:
             self.rows.append(row)
             session["wall_s"] = time.perf_counter() - t_start
             session["pairs"] += stats.n_pairs
+            session["simulations"] += stats.n_simulations
             session["end_generation"] = self.generation
             self._save()
             rate = session["pairs"] / max(session["wall_s"], 1e-9)
             eta = (self.s.generations - self.generation) * (self.s.population_size + 1) / max(rate, 1e-9)
-            self.log(runio.progress_line(self.prefix, row, pairs_per_s=rate, eta_s=eta,
+            self.log(runio.progress_line(self.prefix, row, pairs_per_s=rate,
+                                         sims_per_s=session["simulations"] / max(session["wall_s"], 1e-9), eta_s=eta,
                                          total_steps=self.s.generations))
         info = self._finalize()
         self.finished = True

@@ -285,7 +285,7 @@ class CoevolutionRun:
                 return runio.load_json(self.out / "run.json")
             runio.write_generations_tsv(self.out, self.rows)  # the TSV may lag the checkpoint by one row
             self.log(f"[{self.prefix}] resuming after half-step {self.half_step}/{self.total}")
-        session = {"start_half_step": self.half_step + 1, "threads": self.threads, "wall_s": 0.0, "pairs": 0}
+        session = {"start_half_step": self.half_step + 1, "threads": self.threads, "wall_s": 0.0, "pairs": 0, "simulations": 0}
         self.sessions.append(session)
         t_start = time.perf_counter()
         remaining_pairs = lambda h: (self.total - h) * self.s.population_size * self.k  # noqa: E731
@@ -298,10 +298,12 @@ class CoevolutionRun:
             self.rows.append(row)
             session["wall_s"] = time.perf_counter() - t_start
             session["pairs"] += step["stats"].n_pairs
+            session["simulations"] += step["stats"].n_simulations
             session["end_half_step"] = h
             self._save()
             rate = session["pairs"] / max(session["wall_s"], 1e-9)
             self.log(runio.progress_line(self.prefix, row, pairs_per_s=rate,
+                                         sims_per_s=session["simulations"] / max(session["wall_s"], 1e-9),
                                          eta_s=remaining_pairs(h) / max(rate, 1e-9), total_steps=self.total))
         info = self._finalize()
         self.finished = True
