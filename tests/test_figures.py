@@ -71,10 +71,10 @@ def test_fig3_colours_and_panels():
     assert tuple(colours[2, 0, 0]) == to_rgba(ACTIVE_COLOUR, 1.0)
     assert tuple(colours[0, 2, 1]) == to_rgba(PASSIVE_COLOUR, 0.1)
     assert not filled[3].any()
-    fig, axes = plot_morphologies([("A", syn.body(seed=1)), ("B", syn.body(seed=2))])
+    fig, axes = plot_morphologies([("A", m), ("B", m[::-1])])
     assert len(axes) == 2 and axes[0].get_title().startswith("(a) A")
-    n_act = int((syn.body(seed=2) == 3).sum())
-    assert f"{n_act} active" in axes[1].get_title()
+    assert "7 active, 6 passive, 11 empty" in axes[1].get_title()
+    assert len(axes[0].collections) == 13  # one Poly3DCollection per filled voxel
     plt.close(fig)
 
 
