@@ -185,3 +185,26 @@ def test_wrong_input_count_names_genome():
     with pytest.raises(ValueError, match=rf"genome {g.key}\b.*other CPPN population"):
         compile_genome(g, morph.genome_config, recurrent=False)
     compile_genome(g, ctrl.genome_config, recurrent=False)  # fine with its own config
+
+
+@pytest.mark.parametrize("name", sorted(set(CTRL_OPTIONS)))
+def test_every_activation_exact_in_cycles_and_chains(name):
+    """Each activation inside a cycle loop (output self-loop), in a time-vectorised hidden node,
+    and in the single straight-line loop used on Python >= 3.12, equals RecurrentNetwork."""
+    from softcoevo.encoding.compiled import _run_recurrent_scc, _run_recurrent_straight
+
+    config = load_neat_config(CFG / "authors" / "controller.cfg")
+    g = _genome(config, 40, {0: (name, 0.3), 2: (name, -0.2), 3: ("sin", 0.1)},
+                [(i, o, w, True) for i, o, w in [(-1, 2, 0.7), (-4, 2, -1.3), (-2, 0, 0.25), (0, 0, 0.9),
+                                                  (2, 0, 1.1), (-3, 0, -0.4), (3, 0, 0.6), (0, 3, 0.8),
+                                                  (3, 3, -0.5)]])
+    pts = _points("controller")
+    net = neat.nn.RecurrentNetwork.create(g, config)
+    ref = np.array([net.activate(r) for r in pts.tolist()])
+    prog = compile_genome(g, config.genome_config, recurrent=True)
+    with np.errstate(all="ignore"):
+        a = _run_recurrent_scc(prog, pts)
+    b = _run_recurrent_straight(prog, pts)
+    assert np.array_equal(a, ref, equal_nan=True)
+    assert np.array_equal(b, ref, equal_nan=True)
+    assert np.array_equal(run_recurrent(prog, pts), ref, equal_nan=True)

@@ -19,6 +19,7 @@ Two families, one name space:
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Callable
 
@@ -27,10 +28,12 @@ from neat import activations as _neat_act
 
 __all__ = [
     "AUTHORS_CUSTOM",
+    "EXACT",
     "NEG_SIN_ARG_CAP",
     "NEG_SQUARE_GUARD",
     "SCALAR",
     "VECTOR",
+    "VECTOR_EXACT",
     "cube_guarded",
     "neg_abs",
     "neg_sin",
@@ -282,6 +285,108 @@ VECTOR: dict[str, Callable[[np.ndarray], np.ndarray]] = {
 }
 
 assert set(VECTOR) == set(SCALAR), "every activation needs a scalar and a vector form"
+
+#: Twins built from correctly rounded IEEE operations only (+, *, /, sqrt, abs, comparisons), so
+#: their values equal the scalar functions' exactly (up to the sign of a zero), on any machine.
+VECTOR_EXACT = frozenset(
+    {"identity", "abs", "neg_abs", "sqrt_abs", "neg_sqrt_abs", "clamped", "relu", "lelu", "hat", "inv"}
+)
+
+
+# ---------------------------------------------------------------------------------------------
+# Exact array forms: IEEE-exact numpy steps around the very libm calls the scalar functions make
+# (map(math.f, ...) runs them at C speed). Values equal SCALAR[name] bit for bit, up to the sign
+# of a zero; used where the authors' recurrent mode vectorises over queries.
+# ---------------------------------------------------------------------------------------------
+def _libm(f: Callable[..., float], z: np.ndarray, *extra: object) -> np.ndarray:
+    return np.fromiter(map(f, z.tolist(), *extra), np.float64, z.size).reshape(z.shape)
+
+
+def _pow_or(z: np.ndarray, p: float, fallback: Callable[[float], float]) -> np.ndarray:
+    try:
+        return _libm(pow, z, itertools.repeat(p))
+    except OverflowError:
+        return _libm(fallback, z)
+
+
+def x_sigmoid(z: np.ndarray) -> np.ndarray:
+    z = _clip(5.0 * z, -60.0, 60.0)
+    return 1.0 / (1.0 + _libm(math.exp, -z))
+
+
+def x_tanh(z: np.ndarray) -> np.ndarray:
+    return _libm(math.tanh, _clip(2.5 * z, -60.0, 60.0))
+
+
+def x_sin(z: np.ndarray) -> np.ndarray:
+    return _libm(math.sin, _clip(5.0 * z, -60.0, 60.0))
+
+
+def x_gauss(z: np.ndarray) -> np.ndarray:
+    z = _clip(np.array(z, dtype=np.float64), -3.4, 3.4)
+    return _libm(math.exp, -5.0 * _libm(pow, z, itertools.repeat(2.0)))
+
+
+def x_softplus(z: np.ndarray) -> np.ndarray:
+    z = _clip(5.0 * z, -60.0, 60.0)
+    return 0.2 * _libm(math.log, 1 + _libm(math.exp, z))
+
+
+def x_exp(z: np.ndarray) -> np.ndarray:
+    return _libm(math.exp, _clip(np.array(z, dtype=np.float64), -60.0, 60.0))
+
+
+def x_log(z: np.ndarray) -> np.ndarray:
+    return _libm(math.log, np.fmax(z, 1e-7))
+
+
+def x_square(z: np.ndarray) -> np.ndarray:
+    return _pow_or(z, 2.0, square_guarded)
+
+
+def x_cube(z: np.ndarray) -> np.ndarray:
+    return _pow_or(z, 3.0, cube_guarded)
+
+
+def x_neg_square(z: np.ndarray) -> np.ndarray:
+    big = np.abs(z) > NEG_SQUARE_GUARD
+    sq = _libm(pow, np.where(big, 0.0, z), itertools.repeat(2.0))
+    return np.where(big, -z, -sq)
+
+
+def x_neg_sin(z: np.ndarray) -> np.ndarray:
+    z = np.minimum(np.maximum(z, -NEG_SIN_ARG_CAP), NEG_SIN_ARG_CAP)
+    return -_libm(math.sin, z)
+
+
+def _scalar_map(name: str) -> Callable[[np.ndarray], np.ndarray]:
+    f = SCALAR[name]
+
+    def apply(z: np.ndarray) -> np.ndarray:
+        return _libm(f, z)
+
+    apply.__name__ = f"x_{name}"
+    return apply
+
+
+#: Activation name -> array function whose values equal SCALAR[name] exactly.
+EXACT: dict[str, Callable[[np.ndarray], np.ndarray]] = {
+    **{name: VECTOR[name] for name in VECTOR_EXACT},
+    "sigmoid": x_sigmoid,
+    "tanh": x_tanh,
+    "sin": x_sin,
+    "gauss": x_gauss,
+    "softplus": x_softplus,
+    "exp": x_exp,
+    "log": x_log,
+    "square": x_square,
+    "cube": x_cube,
+    "neg_square": x_neg_square,
+    "neg_sin": x_neg_sin,
+    "elu": _scalar_map("elu"),
+    "selu": _scalar_map("selu"),
+}
+assert set(EXACT) == set(SCALAR)
 
 
 def register_activations(genome_config: object) -> None:

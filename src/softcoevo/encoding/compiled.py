@@ -15,14 +15,16 @@ Only the ``sum`` aggregation is supported (the study's configs use nothing else)
 
 from __future__ import annotations
 
+import math
 import sys
+from functools import lru_cache
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
-from .activations import SCALAR, VECTOR
+from .activations import EXACT, SCALAR, VECTOR
 
 __all__ = ["CompiledGenome", "CompiledNode", "compile_genome", "evaluate_feedforward", "run_recurrent"]
 
@@ -257,6 +259,172 @@ def _build_runner(program: CompiledGenome) -> Callable[[list[list[float]]], list
     return ns["_run"]  # type: ignore[return-value]
 
 
+# Loop bodies for the commonest activations, written out so the cycle loops avoid a Python call
+# per query; each is the same expression as neat's (or the authors') function: Python's
+# min(b, q) is "q if q < b else b" and max(b, q) is "q if q > b else b", NaN included.
+_CLIP60 = ["q = {z}", "q = q if q < 60.0 else 60.0", "q = q if q > -60.0 else -60.0"]
+_INLINE: dict[str, list[str]] = {
+    "identity": ["{n} = {z}"],
+    "abs": ["{n} = abs({z})"],
+    "neg_abs": ["{n} = -abs({z})"],
+    "sqrt_abs": ["{n} = sqrt(abs({z}))"],
+    "neg_sqrt_abs": ["{n} = -sqrt(abs({z}))"],
+    "sin": ["q = 5.0 * ({z})", *_CLIP60[1:], "{n} = sin(q)"],
+    "sigmoid": ["q = 5.0 * ({z})", *_CLIP60[1:], "{n} = 1.0 / (1.0 + exp(-q))"],
+    "tanh": ["q = 2.5 * ({z})", *_CLIP60[1:], "{n} = tanh(q)"],
+    "clamped": ["q = {z}", "q = q if q < 1.0 else 1.0", "{n} = q if q > -1.0 else -1.0"],
+    "relu": ["q = {z}", "{n} = q if q > 0.0 else 0.0"],
+}
+_LOOP_GLOBALS = {"sin": math.sin, "exp": math.exp, "tanh": math.tanh, "sqrt": math.sqrt}
+
+
+@lru_cache(maxsize=4096)
+def _compile_loop(source: str) -> object:
+    """Compiled code of a generated cycle loop; constants live in the namespace, so genomes of
+    the same shape share the code."""
+    return compile(source, "<cppn cycle loop>", "exec")
+
+
+def _sccs(program: CompiledGenome) -> list[list[CompiledNode]]:
+    """Strongly connected components of the evaluated nodes, sources before consumers."""
+    by_key = {nd.key: nd for nd in program.nodes}
+    index: dict[int, int] = {}
+    low: dict[int, int] = {}
+    on_stack: set[int] = set()
+    stack: list[int] = []
+    comps: list[list[CompiledNode]] = []
+
+    def visit(k: int) -> None:
+        index[k] = low[k] = len(index)
+        stack.append(k)
+        on_stack.add(k)
+        # edges point from a node to the nodes it reads (its dependencies)
+        for src in by_key[k].sources:
+            if src not in by_key:
+                continue
+            if src not in index:
+                visit(src)
+                low[k] = min(low[k], low[src])
+            elif src in on_stack:
+                low[k] = min(low[k], index[src])
+        if low[k] == index[k]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                comp.append(by_key[w])
+                if w == k:
+                    break
+            comps.append(sorted(comp, key=lambda nd: nd.key))
+
+    for nd in program.nodes:
+        if nd.key not in index:
+            visit(nd.key)
+    return comps  # dependencies are emitted first
+
+
+def _run_recurrent_scc(program: CompiledGenome, arr: np.ndarray) -> np.ndarray:
+    """Exact recurrent evaluation, vectorised over time wherever no cycle forces a loop.
+
+    A node outside any cycle depends only on inputs of the same query and on other nodes'
+    values one query earlier, all known once the components it reads are done: its sums are
+    numpy operations over all T queries (same operations, same order as neat's), its activation
+    the exact array form (``activations.EXACT``: the same libm calls). Only the
+    nodes of a cycle run a generated Python loop over the queries, with every term from outside
+    the cycle precomputed. Requires left-to-right float summation (Python < 3.12).
+    """
+    T = arr.shape[0]
+    zeros = np.zeros(T)
+    series: dict[int, np.ndarray] = {-(i + 1): np.ascontiguousarray(arr[:, i]) for i in range(arr.shape[1])}
+    for k in program.zero_nodes:
+        series[k] = zeros
+    delayed_cache: dict[int, np.ndarray] = {}
+
+    def source(key: int) -> np.ndarray:
+        """What a link from ``key`` reads at each query: inputs now, nodes one query earlier."""
+        if key < 0:
+            return series[key]
+        d = delayed_cache.get(key)
+        if d is None:
+            d = np.empty(T)
+            d[0] = 0.0
+            d[1:] = series[key][:-1]
+            delayed_cache[key] = d
+        return d
+
+    for comp in _sccs(program):
+        members = {nd.key for nd in comp}
+        if len(comp) == 1 and comp[0].key not in comp[0].sources:
+            nd = comp[0]
+            s = np.zeros(T)  # 0.0 + t0 + t1 + ... as Python's sum over floats
+            for src, w in zip(nd.sources, nd.weights):
+                s += source(src) * w
+            z = nd.bias + nd.response * s
+            series[nd.key] = EXACT[nd.activation](z)
+            continue
+        ns: dict[str, object] = {}
+        cols: list[str] = []
+        lines: list[str] = []
+        names = {nd.key: f"s{j}" for j, nd in enumerate(comp)}
+        for j, nd in enumerate(comp):
+            pairs = list(zip(nd.sources, nd.weights))
+            k0 = 0
+            while k0 < len(pairs) and pairs[k0][0] not in members:
+                k0 += 1
+            if k0:
+                pre = np.zeros(T)
+                for src, w in pairs[:k0]:
+                    pre += source(src) * w
+                ns[f"P{j}"] = pre.tolist()
+                cols.append(f"P{j}")
+                expr = f"p{j}"
+            else:
+                expr = "0.0"
+            for k, (src, w) in enumerate(pairs[k0:], start=k0):
+                if src in members:
+                    ns[f"W{j}_{k}"] = w
+                    expr += f" + {names[src]} * W{j}_{k}"
+                else:
+                    ns[f"E{j}_{k}"] = (source(src) * w).tolist()
+                    cols.append(f"E{j}_{k}")
+                    expr += f" + e{j}_{k}"
+            ns[f"B{j}"] = nd.bias
+            ns[f"R{j}"] = nd.response
+            z = f"B{j} + R{j} * ({expr})"
+            template = _INLINE.get(nd.activation)
+            if template is None:
+                ns[f"A{j}"] = SCALAR[nd.activation]
+                lines.append(f"        n{j} = A{j}({z})")
+            else:
+                lines += ["        " + ln.format(z=z, n=f"n{j}") for ln in template]
+        n = len(comp)
+        ns.update(_LOOP_GLOBALS)
+        params = sorted(ns)
+        code = [f"def _loop(T, {', '.join(params)}):"]
+        code += [f"    s{j} = 0.0" for j in range(n)]
+        code += [f"    o{j} = []" for j in range(n)]
+        code += [f"    a{j} = o{j}.append" for j in range(n)]
+        if cols:
+            code.append(f"    for {', '.join(c.lower() for c in cols)}, in zip({', '.join(cols)}):")
+        else:
+            code.append("    for _ in range(T):")
+        code += lines
+        code.append("        " + ", ".join(f"s{j}" for j in range(n)) + " = "
+                    + ", ".join(f"n{j}" for j in range(n)))
+        code += [f"        a{j}(s{j})" for j in range(n)]
+        code.append("    return " + ", ".join(f"o{j}" for j in range(n)) + ",")
+        env: dict[str, object] = {}
+        exec(_compile_loop("\n".join(code)), env)
+        outs = env["_loop"](T, *[ns[p] for p in params])  # type: ignore[operator]
+        for nd, o in zip(comp, outs):
+            series[nd.key] = np.array(o, dtype=np.float64)
+
+    out = np.empty((T, len(program.output_keys)))
+    for j, k in enumerate(program.output_keys):
+        out[:, j] = series.get(k, zeros)
+    return out
+
+
 def run_recurrent(program: CompiledGenome, inputs: np.ndarray) -> np.ndarray:
     """Query a recurrent program once per row of ``inputs`` (shape (T, num_inputs)), in order,
     from a zero state, carrying the state between queries. Returns (T, num_outputs) float64.
@@ -271,8 +439,16 @@ def run_recurrent(program: CompiledGenome, inputs: np.ndarray) -> np.ndarray:
         raise ValueError(
             f"inputs: expected shape (T, {program.num_inputs}), got {arr.shape}"
         )
-    cols = [arr[:, i].tolist() for i in range(arr.shape[1])]
     if arr.shape[0] == 0:
         return np.empty((0, len(program.output_keys)))
-    return np.array(_build_runner(program)(cols), dtype=np.float64)
+    if _SEQUENTIAL_SUM:
+        with np.errstate(all="ignore"):
+            return _run_recurrent_scc(program, arr)
+    return _run_recurrent_straight(program, arr)
+
+
+def _run_recurrent_straight(program: CompiledGenome, arr: np.ndarray) -> np.ndarray:
+    """Exact recurrent evaluation as one generated loop over all nodes (any Python version)."""
+    cols = [arr[:, i].tolist() for i in range(arr.shape[1])]
+    return np.array(_build_runner(program)(cols), dtype=np.float64).reshape(len(arr), -1)
 
