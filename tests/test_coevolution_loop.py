@@ -15,7 +15,6 @@ import pytest
 import yaml
 
 from softcoevo.coevolution.loop import (
-    CoevolutionSettings,
     expected_simulations,
     half_step_population,
     n_half_steps,
