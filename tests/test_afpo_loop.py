@@ -165,3 +165,33 @@ def test_sigkill_and_resume(tmp_path):
     done = subprocess.run(cmd(out), check=True, capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert "resuming after generation" in done.stderr
     _same(tmp_path / "ref", out)
+
+
+def test_one_generation_by_hand(tmp_path):
+    """Ages grow, each parent gets one mutated copy of its age, one newcomer of age 0, P survive."""
+    from softcoevo.afpo.loop import AfpoRun
+
+    run = AfpoRun(AfpoSettings.from_study_config(_config(pop=5), seed=3), tmp_path / "r", log=lambda s: None)
+    run._fresh()
+    run._step()
+    genes = lambda g: (tuple(map(str, g.nodes.values())), tuple(map(str, g.connections.values())))  # noqa: E731
+    parents = [(ind.id, ind.age, genes(ind.sam), genes(ind.controller)) for ind in run.population]
+    assert [p[1] for p in parents] == [0] * 5
+    pools = []
+    original = run._select
+    run._select = lambda pool: pools.append(list(pool)) or original(pool)
+    run._step()
+    pool = pools[0]
+    assert len(pool) == 11 and len(run.population) == 5
+    old, copies, newcomer = pool[:5], pool[5:10], pool[10]
+    assert [ind.id for ind in old] == [p[0] for p in parents] and all(ind.age == 1 for ind in old)
+    assert [ind.age for ind in copies] == [1] * 5 and newcomer.age == 0
+    assert [ind.id for ind in copies] == list(range(6, 11)) and newcomer.id == 11
+    assert all(ind.sam.key == ind.controller.key == ind.id for ind in pool)
+    # parents are untouched by the mutation of their copies; the copies are mutated descendants
+    assert [(ind.id, ind.age - 1, genes(ind.sam), genes(ind.controller)) for ind in old] == parents
+    assert sum(genes(c.sam) != p[2] or genes(c.controller) != p[3] for c, p in zip(copies, parents)) >= 4
+    for c, parent in zip(copies, old):
+        assert set(c.sam.nodes) & set(parent.sam.nodes) and set(c.controller.connections) & set(parent.controller.connections)
+    fit = [ind.fitness for ind in pool]
+    assert max(ind.fitness for ind in run.population) == max(fit)

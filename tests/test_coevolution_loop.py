@@ -239,3 +239,35 @@ def test_sigkill_and_resume_gives_the_same_files(tmp_path):
     assert_same_outputs(ref, killed)
     sessions = json.loads((killed / "run.json").read_text())["execution"]["sessions"]
     assert len(sessions) == kills + 1
+
+
+def test_initial_and_half_step_fitness_recomputed_by_hand(tmp_path):
+    """Half-step 0 is the arithmetic mean over all partners even with 'weighted'; half-step 1 uses the
+    top-n controllers of half-step 0 and the weighted rule; checked with direct decode + simulate."""
+    from softcoevo.coevolution.loop import CoevolutionRun, CoevolutionSettings
+    from softcoevo.encoding import decode_controller, decode_morphology
+    from softcoevo.physics import simulate
+
+    cfg = _config(pop=4, generations=1, aggregation="weighted")
+    run = CoevolutionRun(CoevolutionSettings.from_study_config(cfg, strategy="NF", n=2, seed=7), tmp_path / "r",
+                         log=lambda s: None)
+    run._fresh()
+
+    def direct(sam, ctrl):
+        m = decode_morphology(sam, run.sam_cfg, mode="feedforward")
+        return simulate(m, decode_controller(ctrl, run.ctrl_cfg, m, mode="feedforward"), run.params).displacement_z
+
+    sams = dict(run.sam.population)
+    ctrls = dict(run.ctrl.population)
+    run._initial()
+    table = {(s, c): direct(sams[s], ctrls[c]) for s in sams for c in ctrls}
+    for s in sams:
+        assert sams[s].fitness == pytest.approx(np.mean([table[s, c] for c in ctrls]), rel=1e-12, abs=1e-15)
+    for c in ctrls:
+        assert ctrls[c].fitness == pytest.approx(np.mean([table[s, c] for s in sams]), rel=1e-12, abs=1e-15)
+    top2 = sorted(ctrls, key=lambda c: (-ctrls[c].fitness, c))[:2]
+    run._half_step(1)
+    assert run.sam.generation == 1 and run.ctrl.generation == 0
+    for key, g in run.sam.population.items():
+        hi, lo = sorted((direct(g, ctrls[c]) for c in top2), reverse=True)
+        assert g.fitness == pytest.approx(0.6 * hi + 0.4 * lo, rel=1e-12, abs=1e-15)
