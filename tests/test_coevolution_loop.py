@@ -271,3 +271,17 @@ def test_initial_and_half_step_fitness_recomputed_by_hand(tmp_path):
     for key, g in run.sam.population.items():
         hi, lo = sorted((direct(g, ctrls[c]) for c in top2), reverse=True)
         assert g.fitness == pytest.approx(0.6 * hi + 0.4 * lo, rel=1e-12, abs=1e-15)
+
+
+def test_finished_run_rewrites_outputs_a_workflow_deleted(small_run, tmp_path):
+    import shutil
+
+    out, _, _ = small_run
+    copy_dir = tmp_path / "copy"
+    shutil.copytree(out, copy_dir)
+    for name in ("best.json", "generations.tsv", "genomes.pkl"):
+        (copy_dir / name).unlink()
+    lines = []
+    run_coevolution(_config(), copy_dir, strategy="NF", n=2, seed=0, threads=1, log=lines.append)
+    assert "writing them again" in lines[0] and len(lines) == 1
+    assert_same_outputs(out, copy_dir)

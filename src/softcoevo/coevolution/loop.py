@@ -284,7 +284,10 @@ class CoevolutionRun:
                 self.log(f"[{self.prefix}] finished run in {self.out}; nothing to do")
                 return runio.load_json(self.out / "run.json")
             runio.write_generations_tsv(self.out, self.rows)  # the TSV may lag the checkpoint by one row
-            self.log(f"[{self.prefix}] resuming after half-step {self.half_step}/{self.total}")
+            if self.finished:
+                self.log(f"[{self.prefix}] finished run with missing outputs: writing them again")
+            else:
+                self.log(f"[{self.prefix}] resuming after half-step {self.half_step}/{self.total}")
         session = {"start_half_step": self.half_step + 1, "threads": self.threads, "wall_s": 0.0, "pairs": 0, "simulations": 0}
         self.sessions.append(session)
         t_start = time.perf_counter()
