@@ -75,3 +75,15 @@ def test_summary_states_gaps(tmp_path):
     r = a.ranking[a.ranking.strategy == "NF"]
     assert dict(zip(r["n"], r["n_obs"])) == {1: 2, 2: 3}
     assert "| 1 | NF is the only strategy" in md
+
+
+def test_threshold_partial_strategies(tmp_path, monkeypatch):
+    # only NF and NFW run: NF reaching and NFW not cannot settle "NF is the only one" (NW, NR unknown)
+    cfg = syn.make_study(tmp_path / "a", seeds=(0, 1), generations=2, strategies=("NF", "NFW"), n_values=(1, 2), afpo_seeds=())
+    c = _claims(analyse(tmp_path / "a", config=cfg))
+    assert c["threshold"].verdict == NOT_TESTABLE and "no data for NW, NR" in c["threshold"].note
+    # ...but NF failing to reach it refutes the claim whatever the missing strategies do
+    monkeypatch.setattr(syn, "NF_FINALS", {1: 0.004, 2: 0.0045})
+    cfg = syn.make_study(tmp_path / "b", seeds=(0, 1), generations=2, strategies=("NF", "NFW"), n_values=(1, 2), afpo_seeds=())
+    c = _claims(analyse(tmp_path / "b", config=cfg))
+    assert c["threshold"].verdict == NOT_SUPPORTED and "NF does not reach the threshold" in c["threshold"].note

@@ -66,11 +66,16 @@ def claim_threshold(a: Analysis) -> Claim:
     numbers = f"threshold {_fmt(thr, ' m')} ({_fmt(thr / LATTICE_M)} voxel lengths); " + "; ".join(parts)
     seeds = sorted(set(t["n_seeds"].tolist())) if len(t) else []
     note = f"mean over {', '.join(map(str, seeds)) or 0} seeds per (strategy, n); descriptive rule, no test"
-    if missing:
+    others = [s for s in PAPER_STRATEGIES if s != "NF" and reach.get(s, False)]
+    if missing and reach.get("NF", False) and not others:
         return Claim("threshold", "NF is the only strategy reaching the displacement threshold", numbers, "—", NOT_TESTABLE,
                      f"no data for {', '.join(missing)}; " + note)
-    others = [s for s in PAPER_STRATEGIES if s != "NF" and reach[s]]
-    ok = reach["NF"] and not others
+    if missing and "NF" in missing:
+        return Claim("threshold", "NF is the only strategy reaching the displacement threshold", numbers, "—", NOT_TESTABLE,
+                     f"no data for {', '.join(missing)}; " + note)
+    if missing:
+        note = f"no data for {', '.join(missing)}, but the rest decides; " + note
+    ok = reach.get("NF", False) and not others
     if not reach["NF"]:
         note = "NF does not reach the threshold; " + note
     elif others:
