@@ -1,0 +1,163 @@
+// Body of a vectorised bond kernel, included by bonds_simd.cpp once per instruction set with
+// VW (lanes), VD (double vector type), VL (64-bit integer vector type), vsqrt() and KERNEL_NAME
+// defined. It evaluates VW consecutive bonds of one axis group in the common case: small-angle
+// bonds that stay small and are symmetric (MODEL.md 7.1-7.5). Each lane performs exactly the
+// operations of Simulation::bond_forces() in the same order; IEEE add, sub, mul, div and sqrt
+// are correctly rounded per lane, so the results are bit-identical to the scalar path.
+
+namespace {
+
+struct V3 {
+    VD x, y, z;
+};
+struct V4 {
+    VD w, x, y, z;
+};
+
+inline VD splat(double v) {
+    VD r;
+    for (int l = 0; l < VW; ++l) r[l] = v;
+    return r;
+}
+inline VD load(const double* p) {
+    VD r;
+    __builtin_memcpy(&r, p, sizeof(VD));
+    return r;
+}
+inline void store(double* p, VD v) { __builtin_memcpy(p, &v, sizeof(VD)); }
+inline int mask_bits(VL m) {
+    int bits = 0;
+    for (int l = 0; l < VW; ++l) bits |= (m[l] != 0) << l;
+    return bits;
+}
+inline VD vabs(VD a) { return (VD)((VL)a & splat_l(0x7fffffffffffffffLL)); }
+inline VD sel(VL m, VD a, VD b) { return (VD)((m & (VL)a) | (~m & (VL)b)); }
+inline V3 perm_to(int axis, const V3& v) {
+    if (axis == 0) return v;
+    if (axis == 1) return {v.y, -v.x, v.z};
+    return {v.z, v.y, -v.x};
+}
+inline V3 perm_from(int axis, const V3& v) {
+    if (axis == 0) return v;
+    if (axis == 1) return {-v.y, v.x, v.z};
+    return {-v.z, v.y, v.x};
+}
+inline V3 rot_inv4(const V4& q, const V3& f) {
+    const VD tw = q.x * f.x + q.y * f.y + q.z * f.z;
+    const VD tx = q.w * f.x - q.y * f.z + q.z * f.y;
+    const VD ty = q.w * f.y + q.x * f.z - q.z * f.x;
+    const VD tz = q.w * f.z - q.x * f.y + q.y * f.x;
+    return {tw * q.x + tx * q.w + ty * q.z - tz * q.y, tw * q.y - tx * q.z + ty * q.w + tz * q.x,
+            tw * q.z + tx * q.y - ty * q.x + tz * q.w};
+}
+inline V4 qmul4(const V4& a, const V4& b) {
+    return {a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z, a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
+            a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x, a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
+}
+
+}  // namespace
+
+int KERNEL_NAME(Simulation& sim, int k0, double dt_var, bool& diverged) {
+    const size_t k = size_t(k0);
+    int ok = 0;
+    for (int l = 0; l < VW; ++l)
+        if (sim.small_[k + size_t(l)] && sim.symmetric_[k + size_t(l)]) ok |= 1 << l;
+    if (ok == 0) return 0;
+    const int ax = sim.bonds_[k].axis;
+    const int* v1 = &sim.bv1_[k];
+    const int* v2 = &sim.bv2_[k];
+    const Vec3* pos = sim.pos_.data();
+    const Quat* quat = sim.quat_.data();
+    const double* scale = sim.scale_.data();
+    V3 p1, p2;
+    V4 q1, q2;
+    VD s1, s2;
+    for (int l = 0; l < VW; ++l) {
+        const Vec3& a = pos[v1[l]];
+        const Vec3& b = pos[v2[l]];
+        p1.x[l] = a.x; p1.y[l] = a.y; p1.z[l] = a.z;
+        p2.x[l] = b.x; p2.y[l] = b.y; p2.z[l] = b.z;
+        const Quat& qa = quat[v1[l]];
+        const Quat& qb = quat[v2[l]];
+        q1.w[l] = qa.w; q1.x[l] = qa.x; q1.y[l] = qa.y; q1.z[l] = qa.z;
+        q2.w[l] = qb.w; q2.x[l] = qb.x; q2.y[l] = qb.y; q2.z[l] = qb.z;
+        s1[l] = scale[v1[l]];
+        s2[l] = scale[v2[l]];
+    }
+    const V3 d = perm_to(ax, V3{p2.x - p1.x, p2.y - p1.y, p2.z - p1.z});
+    {
+        const V3 a1 = perm_to(ax, V3{q1.x, q1.y, q1.z});
+        const V3 a2 = perm_to(ax, V3{q2.x, q2.y, q2.z});
+        q1 = {q1.w, a1.x, a1.y, a1.z};
+        q2 = {q2.w, a2.x, a2.y, a2.z};
+    }
+    const V3 a = rot_inv4(q1, d);
+    const V4 q1c{q1.w, -q1.x, -q1.y, -q1.z};
+    const V4 qr = qmul4(q1c, q2);
+    const VD R = (s1 + s2) * 0.5;
+    const VD turn = (vabs(a.z) + vabs(a.y)) / a.x;
+    const VD ext = a.x / R;
+    static const double W2 = std::cos((1.1 * 0.01732) * 0.5);
+    // a lane leaving small mode (!(qr.w > W2) || turn > 0.055 || ext > 1.43) takes the scalar path
+    ok &= mask_bits((qr.w > W2) & ~((turn > 1.1 * 0.05) | (ext > 1.1 * 1.3)));
+    // rotvec(qr): with qr.w > W2, c = 1 - w*w is <= 0 or below the small threshold (sqrt branch)
+    const VD c = 1.0 - qr.w * qr.w;
+    ok &= mask_bits((c <= 0.0) | (c < kRotvecSmall));
+    if (ok == 0) return 0;
+    const VD wp = sel(qr.w < 1.0, qr.w, splat(1.0));
+    const VL zero_rot = c <= 0.0;
+    const VD fac = vsqrt((2.0 - 2.0 * wp) / c);
+    const VD zero = splat(0.0);
+    const V3 t1{zero, zero, zero};
+    const V3 t2{sel(zero_rot, zero, (qr.x * 2.0) * fac), sel(zero_rot, zero, (qr.y * 2.0) * fac),
+                sel(zero_rot, zero, (qr.z * 2.0) * fac)};
+    const V3 del{a.x - R, a.y, a.z};
+    const V4& T = q1c;
+
+    const double Ls = (sim.L_ + sim.L_) * 0.5;
+    const VD eps = del.x / Ls;
+    if ((~mask_bits(eps <= 100.0) & ok) != 0) diverged = true;
+    const VD sigma = load(sim.col(C_E1) + k) * eps;
+    const double A = Ls * Ls;
+    const VD b1 = load(sim.col(C_B1) + k), b2 = load(sim.col(C_B2) + k), b3 = load(sim.col(C_B3) + k);
+    const VD a2 = load(sim.col(C_A2) + k);
+    V3 F1{(sigma * (A + A)) / 2.0, b1 * del.y - b2 * (t1.z + t2.z), b1 * del.z + b2 * (t1.y + t2.y)};
+    V3 M1{a2 * (t1.x - t2.x), b2 * del.z + b3 * (2.0 * t1.y + t2.y), (-b2) * del.y + b3 * (2.0 * t1.z + t2.z)};
+    V3 M2{a2 * (t2.x - t1.x), b2 * del.z + b3 * (t1.y + 2.0 * t2.y), (-b2) * del.y + b3 * (t1.z + 2.0 * t2.z)};
+    if (dt_var != 0.0) {
+        const double zb = 0.5 * sim.p_.bond_damping_z;
+        const double r = 1.0 / dt_var;
+        const V3 dp{load(sim.col(S_DX) + k), load(sim.col(S_DY) + k), load(sim.col(S_DZ) + k)};
+        const V3 t1p{load(sim.col(S_T1X) + k), load(sim.col(S_T1Y) + k), load(sim.col(S_T1Z) + k)};
+        const V3 t2p{load(sim.col(S_T2X) + k), load(sim.col(S_T2Y) + k), load(sim.col(S_T2Z) + k)};
+        const V3 u{(del.x - dp.x) * r, (del.y - dp.y) * r, (del.z - dp.z) * r};
+        const V3 w1{(t1.x - t1p.x) * r, (t1.y - t1p.y) * r, (t1.z - t1p.z) * r};
+        const V3 w2{(t2.x - t2p.x) * r, (t2.y - t2p.y) * r, (t2.z - t2p.z) * r};
+        const VD cA1 = load(sim.col(C_CA1A) + k), cB1 = load(sim.col(C_CB1A) + k);
+        const VD cB2a = load(sim.col(C_CB2A) + k), cB2b = load(sim.col(C_CB2B) + k);
+        const VD cA2a = load(sim.col(C_CA2A) + k), cA2b = load(sim.col(C_CA2B) + k);
+        const VD cB3a = load(sim.col(C_CB3A) + k), cB3b = load(sim.col(C_CB3B) + k);
+        F1 = V3{F1.x + zb * (cA1 * u.x), F1.y + zb * (cB1 * u.y - cB2a * (w1.z + w2.z)),
+                F1.z + zb * (cB1 * u.z + cB2a * (w1.y + w2.y))};
+        const double zm = 0.5 * zb;
+        M1 = V3{M1.x + zm * (-cA2a * (w2.x - w1.x)), M1.y + zm * (cB2a * u.z + cB3a * (2.0 * w1.y + w2.y)),
+                M1.z + zm * (-cB2a * u.y + cB3a * (2.0 * w1.z + w2.z))};
+        M2 = V3{M2.x + zm * (cA2b * (w2.x - w1.x)), M2.y + zm * (cB2b * u.z + cB3b * (w1.y + 2.0 * w2.y)),
+                M2.z + zm * (-cB2b * u.y + cB3b * (w1.z + 2.0 * w2.z))};
+    }
+    const V3 F1w = perm_from(ax, rot_inv4(T, F1));
+    const V3 M1w = perm_from(ax, rot_inv4(T, M1));
+    const V3 M2w = perm_from(ax, rot_inv4(T, M2));
+    const VD outs[21] = {del.x, del.y, del.z, t1.x, t1.y, t1.z, t2.x, t2.y, t2.z,
+                         F1w.x, F1w.y, F1w.z, -F1w.x, -F1w.y, -F1w.z, M1w.x, M1w.y, M1w.z, M2w.x, M2w.y, M2w.z};
+    if (ok == (1 << VW) - 1) {
+        for (int o = 0; o < 21; ++o) store(sim.col(S_DX + o) + k, outs[o]);
+    } else {
+        for (int o = 0; o < 21; ++o) {
+            double* dst = sim.col(S_DX + o) + k;
+            for (int l = 0; l < VW; ++l)
+                if (ok >> l & 1) dst[l] = outs[o][l];
+        }
+    }
+    return ok;
+}

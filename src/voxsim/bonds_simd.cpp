@@ -1,0 +1,84 @@
+// Vectorised bond kernels: the body in bond_kernel.inc compiled for AVX2 (4 lanes) and AVX-512
+// (8 lanes), chosen at run time by detect_simd_width(). Without x86 SIMD support the engine uses
+// the scalar path only (simd width 1). -ffp-contract=off applies here too: no fused multiply-add.
+#include <cstdlib>
+#include <cstring>
+
+#include "model.hpp"
+
+#if defined(__GNUC__) && defined(__x86_64__) && !defined(VOXSIM_NO_SIMD)
+#define VOXSIM_HAVE_X86_SIMD 1
+#include <immintrin.h>
+#endif
+
+namespace voxsim {
+namespace detail {
+
+#ifdef VOXSIM_HAVE_X86_SIMD
+
+int detect_simd_width() {
+    const char* env = std::getenv("VOXSIM_SIMD");  // "0"/"1" scalar, "4" AVX2, "8" AVX-512 (if supported)
+    __builtin_cpu_init();
+    const bool avx2 = __builtin_cpu_supports("avx2");
+    const bool avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
+    int best = avx512 ? 8 : (avx2 ? 4 : 1);
+    if (env != nullptr && *env != '\0') {
+        const int want = std::atoi(env);
+        if (want <= 1) return 1;
+        if (want == 4 && avx2) return 4;
+        if (want == 8 && avx512) return 8;
+    }
+    return best;
+}
+
+#pragma GCC push_options
+#pragma GCC target("avx2")
+namespace avx2 {
+typedef double VD __attribute__((vector_size(32)));
+typedef long long VL __attribute__((vector_size(32)));
+#define VW 4
+inline VL splat_l(long long v) { return VL{v, v, v, v}; }
+inline VD vsqrt(VD a) { return (VD)_mm256_sqrt_pd((__m256d)a); }
+}  // namespace avx2
+#define KERNEL_NAME bond_kernel_avx2_impl
+namespace avx2 {
+#include "bond_kernel.inc"
+}  // namespace avx2
+#undef KERNEL_NAME
+#undef VW
+#pragma GCC pop_options
+
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512dq")
+namespace avx512 {
+typedef double VD __attribute__((vector_size(64)));
+typedef long long VL __attribute__((vector_size(64)));
+#define VW 8
+inline VL splat_l(long long v) { return VL{v, v, v, v, v, v, v, v}; }
+inline VD vsqrt(VD a) { return (VD)_mm512_sqrt_pd((__m512d)a); }
+}  // namespace avx512
+#define KERNEL_NAME bond_kernel_avx512_impl
+namespace avx512 {
+#include "bond_kernel.inc"
+}  // namespace avx512
+#undef KERNEL_NAME
+#undef VW
+#pragma GCC pop_options
+
+int bond_kernel_avx2(Simulation& sim, int k, double dt_var, bool& diverged) {
+    return avx2::bond_kernel_avx2_impl(sim, k, dt_var, diverged);
+}
+int bond_kernel_avx512(Simulation& sim, int k, double dt_var, bool& diverged) {
+    return avx512::bond_kernel_avx512_impl(sim, k, dt_var, diverged);
+}
+
+#else
+
+int detect_simd_width() { return 1; }
+int bond_kernel_avx2(Simulation&, int, double, bool&) { return 0; }
+int bond_kernel_avx512(Simulation&, int, double, bool&) { return 0; }
+
+#endif
+
+}  // namespace detail
+}  // namespace voxsim

@@ -1,0 +1,147 @@
+// Internal declarations of the engine: bond and pair records, bond geometry helpers and the
+// Simulation class (set-up in setup.cpp, collisions in collisions.cpp, bonds in bonds.cpp and
+// bonds_simd.cpp, time stepping in engine.cpp). Not part of the public interface (engine.hpp).
+#pragma once
+
+#include <cfloat>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "engine.hpp"
+#include "vecmath.hpp"
+
+namespace voxsim {
+namespace detail {
+
+inline constexpr int kFullyFixed = 63;
+inline constexpr double kPiDt = 3.1415926;             // pi as truncated in the stable-step formula
+inline constexpr double kPiLong = 3.14159265358979;    // pi of the floor slope and of align()
+inline constexpr double kSmallAngle = 0.01732;         // align() small-angle threshold (rad)
+inline constexpr double kRotvecSmall = 0.0023985599999999385;  // 1 - 0.9988^2
+
+// A lattice bond. Voxel 1 is the lower-index end; `axis` is its direction (0 x, 1 y, 2 z).
+struct Bond {
+    int v1, v2;
+    int axis;
+    bool homogeneous;
+    bool symmetric;  // sigma = E1*eps and F2w = -F1w bit for bit (see set-up)
+    double E1, E2;
+    double a1, a2, b1, b2, b3;
+    double cA1[2], cA2[2], cB1[2], cB2[2], cB3[2];
+};
+
+struct Pair {
+    int i, j;
+    double kc;
+};
+
+// rotation vector of a unit quaternion, no shortest-rotation flip (MODEL.md 7.2)
+inline Vec3 rotvec(const Quat& q) {
+    const double c = 1.0 - q.w * q.w;
+    const double w = q.w < 1.0 ? q.w : 1.0;
+    if (c <= 0.0) return {0.0, 0.0, 0.0};
+    const Vec3 v2{q.x * 2.0, q.y * 2.0, q.z * 2.0};
+    if (c < kRotvecSmall) return v2 * std::sqrt((2.0 - 2.0 * w) / c);
+    return (v2 * std::acos(w)) * (1.0 / std::sqrt(c));
+}
+
+// rotation that turns a onto +x (MODEL.md 7.2)
+inline Quat align(const Vec3& a) {
+    if (a.x == 0.0 && a.y == 0.0 && a.z == 0.0) return {1.0, 0.0, 0.0, 0.0};
+    const double ry = a.y / a.x;
+    const double rz = a.z / a.x;
+    if (std::fabs(ry) < kSmallAngle && std::fabs(rz) < kSmallAngle) {
+        const double y = 0.5 * rz;
+        const double z = -0.5 * ry;
+        const double w = 1.0 + 0.5 * ((-y) * y - z * z);
+        return {w, 0.0, y, z};
+    }
+    const Vec3 nv = a * (1.0 / length(a));
+    const double theta = std::acos(nv.x);
+    if (theta > kPiLong - 1e-7) return {0.0, 0.0, 1.0, 0.0};
+    const double k = 1.0 / std::sqrt(nv.z * nv.z + nv.y * nv.y);
+    const double h = 0.5 * theta;
+    const double sh = std::sin(h);
+    return {std::cos(h), 0.0, (nv.z * k) * sh, ((-nv.y) * k) * sh};
+}
+
+
+// Columns of the bond structure-of-arrays: constants, damping state (previous deformation) and
+// outputs (world-frame forces and moments on voxel 1 and voxel 2).
+enum BondCol : int {
+    C_E1, C_A2, C_B1, C_B2, C_B3, C_CA1A, C_CB1A, C_CB2A, C_CB2B, C_CA2A, C_CA2B, C_CB3A, C_CB3B,
+    S_DX, S_DY, S_DZ, S_T1X, S_T1Y, S_T1Z, S_T2X, S_T2Y, S_T2Z,
+    O_F1X, O_F1Y, O_F1Z, O_F2X, O_F2Y, O_F2Z, O_M1X, O_M1Y, O_M1Z, O_M2X, O_M2Y, O_M2Z,
+    NCOL
+};
+
+// Vectorised bond kernels (bonds_simd.cpp): evaluate bonds [k, k+W) when possible and return the
+// mask of lanes done. Lanes not done are left untouched for the scalar path.
+class Simulation;
+int bond_kernel_avx2(Simulation& sim, int k, double dt_var, bool& diverged);
+int bond_kernel_avx512(Simulation& sim, int k, double dt_var, bool& diverged);
+int detect_simd_width();
+
+class Simulation {
+public:
+    Simulation(const Body& body, const Params& p);
+
+    Result run(int64_t record_every, bool detailed);
+
+    // bond columns (structure of arrays in processing order, see BondCol)
+    double* col(int c) { return &bcol_[size_t(c) * size_t(nbp_)]; }
+    const double* col(int c) const { return &bcol_[size_t(c) * size_t(nbp_)]; }
+
+    // Internal class: the members are open to the vectorised kernels of bonds_simd.cpp.
+    bool setup(Result& r);
+    void build_collision_list();
+    bool nearby(int i, int j) const;
+    void bond_forces(int b, double dt_var, bool& diverged);
+    void all_bond_forces(double dt_var, bool& diverged);
+    int simd_width() const { return simd_width_; }
+    void update_voxel(int i, double t_prev);
+
+    const Body& body_;
+    const Params& p_;
+    double L_ = 0.05;
+    double dt_ = 0.0;
+
+    // voxels (simulator order), structure of small arrays
+    int n_ = 0;
+    std::vector<int> lattice_;
+    std::vector<Vec3> pos_, p0_, mom_, amom_, vel_;
+    std::vector<Quat> quat_;
+    std::vector<double> scale_;
+    std::vector<double> mass_, inertia_, m_inv_, i_inv_, c_slow_, k_ang_, E_, cte_, phi_, mus_, mud_;
+    std::vector<int> dof_;
+    std::vector<int> slot_;  // 6 per voxel: bond index or -1, order +x -x +y -y +z -z
+    std::vector<Bond> bonds_;          // constants, processing order (grouped by axis)
+    int axis_start_[4] = {0, 0, 0, 0};
+    int nbp_ = 0;                      // bond count rounded up to a multiple of 8
+    std::vector<double> bcol_;         // NCOL columns of nbp_ values
+    std::vector<int> bv1_, bv2_;       // voxel ends per bond
+    std::vector<unsigned char> small_, symmetric_;  // mode flag (state) and symmetric flag
+    int simd_width_ = 1;               // 1 scalar, 4 AVX2, 8 AVX-512
+
+    // collisions
+    std::vector<int> surface_;
+    std::vector<int> near_start_, near_list_;  // nearby lists of surface voxels (CSR, by voxel id)
+    std::vector<int> stamp_;
+    std::vector<int> coord_;  // lattice (x, y, z) per voxel
+    int hops_ = 3;
+    std::vector<Pair> pairs_;
+    std::vector<int> cell_of_, cell_start_, cell_items_, cell_fill_, found_;  // collision grid scratch
+    std::vector<Vec3> cell_pos_;
+    std::vector<Vec3> pair_f2_;
+    std::vector<int> contact_start_, contact_list_;  // per voxel: pair index*2 + (0 voxel 1, 1 voxel 2)
+    double col_acc_ = FLT_MAX;
+
+    // constants of the scale update
+    double A32_ = 0, T32_ = 0, P32_ = 0, s0_ = 0, tan_slope_ = 0;
+    std::vector<char> static_flag_;
+};
+
+
+}  // namespace detail
+}  // namespace voxsim

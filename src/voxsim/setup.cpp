@@ -1,0 +1,314 @@
+// Set-up of a simulation: voxels, regions, bonds and their constants, the time step, surface and
+// nearby relations (MODEL.md sections 1-5 and 8.2).
+#include <algorithm>
+#include <string>
+
+#include "model.hpp"
+
+namespace voxsim {
+namespace detail {
+
+Simulation::Simulation(const Body& body, const Params& p) : body_(body), p_(p) {
+    simd_width_ = detect_simd_width();
+}
+
+bool Simulation::setup(Result& r) {
+    const int nx = body_.nx, ny = body_.ny, nz = body_.nz;
+    L_ = p_.lattice_dim;
+    const double L = L_;
+    const int64_t nsites = int64_t(nx) * ny * nz;
+    std::vector<int> vox_of_site(size_t(nsites), -1);
+    for (int64_t s = 0; s < nsites; ++s) {
+        const int m = body_.materials[size_t(s)];
+        if (m == 0) continue;
+        vox_of_site[size_t(s)] = n_++;
+        lattice_.push_back(int(s));
+    }
+    if (n_ == 0) {
+        r.status = INVALID;
+        r.message = "body has no voxels";
+        return false;
+    }
+    pos_.resize(n_); p0_.resize(n_); mom_.resize(n_); amom_.resize(n_); vel_.resize(n_);
+    quat_.assign(n_, Quat{}); scale_.assign(n_, L);
+    mass_.resize(n_); inertia_.resize(n_); m_inv_.resize(n_); i_inv_.resize(n_); c_slow_.resize(n_);
+    k_ang_.resize(n_); E_.resize(n_); cte_.resize(n_); phi_.resize(n_); mus_.resize(n_); mud_.resize(n_);
+    dof_.assign(n_, 0); slot_.assign(size_t(n_) * 6, -1); static_flag_.assign(n_, 0);
+    std::vector<int> matid(n_);
+    std::vector<double> fm(n_), nu(n_);
+    const double W[3] = {L * nx, L * ny, L * nz};
+    const double dt_dummy = 0;
+    (void)dt_dummy;
+    for (int i = 0; i < n_; ++i) {
+        const int s = lattice_[i];
+        const int x = s % nx, y = (s / nx) % ny, z = s / (nx * ny);
+        const int m = body_.materials[size_t(s)];
+        matid[i] = m;
+        const Material& mat = p_.materials[size_t(m)];
+        p0_[i] = {L * (x + 0.5), L * (y + 0.5), L * (z + 0.5)};
+        pos_[i] = p0_[i];
+        const double E = f32(mat.elastic_modulus);
+        const double mass = ((L * L) * L) * mat.density;
+        const double I = (mass * (L * L)) / 6.0;
+        E_[i] = E;
+        mass_[i] = mass;
+        inertia_[i] = I;
+        fm[i] = (mass * L) / 2.0;
+        m_inv_[i] = 1.0 / mass;
+        i_inv_[i] = 1.0 / I;
+        c_slow_[i] = 2.0 * std::sqrt((mass * E) * L);
+        const double c_rot = 2.0 * std::sqrt((((I * E) * L) * L) * L);
+        cte_[i] = mat.cte;
+        nu[i] = mat.poisson;
+        mus_[i] = mat.mu_static;
+        mud_[i] = mat.mu_dynamic;
+        phi_[i] = f32(body_.phase_offsets[size_t(s)]);
+        (void)c_rot;
+        k_ang_[i] = c_rot;  // finished below, once dt is known
+        // boundary regions
+        const double c3[3] = {p0_[i].x, p0_[i].y, p0_[i].z};
+        for (const Region& reg : p_.regions) {
+            const double X[3] = {reg.x, reg.y, reg.z};
+            const double D[3] = {reg.dx, reg.dy, reg.dz};
+            bool touch = true;
+            for (int a = 0; a < 3 && touch; ++a) {
+                const double lo = c3[a] / W[a] + (L / 2.0) / W[a];
+                const double hi = c3[a] / W[a] - (L / 2.0) / W[a];
+                touch = lo > X[a] && hi < X[a] + D[a];
+            }
+            if (touch) dof_[i] |= reg.dof_fixed;
+        }
+    }
+    // bonds: +x, +y, +z neighbours in simulator order
+    const double Ls = (L + L) * 0.5;
+    const double A = Ls * Ls;
+    const double Iy = (((Ls * Ls) * Ls) * Ls) / 12.0;
+    const double J = ((Ls * Ls) * (Ls * Ls + Ls * Ls)) / 12.0;
+    std::vector<char> surface(n_, 0);
+    for (int i = 0; i < n_; ++i) {
+        const int s = lattice_[i];
+        const int x = s % nx, y = (s / nx) % ny, z = s / (nx * ny);
+        const int c[3] = {x, y, z};
+        const int dims[3] = {nx, ny, nz};
+        const int stride[3] = {1, nx, nx * ny};
+        for (int axis = 0; axis < 3; ++axis) {
+            if (c[axis] + 1 >= dims[axis]) continue;
+            const int j = vox_of_site[size_t(s + stride[axis])];
+            if (j < 0) continue;
+            if (dof_[i] == kFullyFixed && dof_[j] == kFullyFixed) continue;
+            Bond b{};
+            b.v1 = i;
+            b.v2 = j;
+            b.axis = axis;
+            b.E1 = E_[i];
+            b.E2 = E_[j];
+            b.homogeneous = matid[i] == matid[j] && E_[i] == E_[j];
+            const double Eb = ((E_[i] * E_[j]) / (E_[i] + E_[j])) * 2.0;
+            const double nub = (nu[i] == 0.0 && nu[j] == 0.0) ? 0.0 : ((nu[i] * nu[j]) / (nu[i] + nu[j])) * 2.0;
+            const double G = Eb / (2.0 * (1.0 + nub));
+            b.a1 = (Eb * A) / Ls;
+            b.a2 = (G * J) / Ls;
+            b.b1 = ((12.0 * Eb) * Iy) / ((Ls * Ls) * Ls);
+            b.b2 = ((6.0 * Eb) * Iy) / (Ls * Ls);
+            b.b3 = ((2.0 * Eb) * Iy) / Ls;
+            const int v[2] = {i, j};
+            for (int k = 0; k < 2; ++k) {
+                const int u = v[k];
+                b.cA1[k] = 2.0 * std::sqrt(b.a1 * mass_[u]);
+                b.cA2[k] = 2.0 * std::sqrt(b.a2 * inertia_[u]);
+                b.cB1[k] = 2.0 * std::sqrt(b.b1 * mass_[u]);
+                b.cB2[k] = 2.0 * std::sqrt(b.b2 * fm[u]);
+                b.cB3[k] = 2.0 * std::sqrt(b.b3 * inertia_[u]);
+            }
+            // A mixed bond whose two ends have equal modulus and equal damping coefficients gives
+            // sigma = E1*eps exactly (the balancing loop exits at once) and F2 = -F1 exactly (every
+            // term of its damping is the negation of F1's, and RotInv is odd in its vector), so it
+            // can take the homogeneous path without changing a bit.
+            b.symmetric = b.homogeneous ||
+                          (b.E1 == b.E2 && b.cA1[0] == b.cA1[1] && b.cB1[0] == b.cB1[1] && b.cB2[0] == b.cB2[1]);
+            const int idx = int(bonds_.size());
+            bonds_.push_back(b);
+            slot_[size_t(i) * 6 + size_t(2 * axis)] = idx;
+            slot_[size_t(j) * 6 + size_t(2 * axis + 1)] = idx;
+        }
+    }
+    for (int i = 0; i < n_; ++i)
+        for (int k = 0; k < 6; ++k)
+            if (slot_[size_t(i) * 6 + size_t(k)] < 0) surface[i] = 1;
+    // Processing order: grouped by axis (stable), so that a SIMD chunk shares one axis permutation.
+    // Each bond's forces depend only on its own state, so the order of evaluation changes nothing.
+    {
+        std::vector<Bond> sorted;
+        sorted.reserve(bonds_.size());
+        std::vector<int> new_index(bonds_.size());
+        for (int axis = 0; axis < 3; ++axis) {
+            axis_start_[axis] = int(sorted.size());
+            for (size_t k = 0; k < bonds_.size(); ++k)
+                if (bonds_[k].axis == axis) {
+                    new_index[k] = int(sorted.size());
+                    sorted.push_back(bonds_[k]);
+                }
+        }
+        axis_start_[3] = int(sorted.size());
+        bonds_.swap(sorted);
+        for (int& sl : slot_)
+            if (sl >= 0) sl = new_index[size_t(sl)];
+    }
+    const int nb = int(bonds_.size());
+    nbp_ = (nb + 7) / 8 * 8;
+    bcol_.assign(size_t(NCOL) * size_t(nbp_), 0.0);
+    bv1_.assign(size_t(nbp_), 0);
+    bv2_.assign(size_t(nbp_), 0);
+    small_.assign(size_t(nbp_), 1);
+    symmetric_.assign(size_t(nbp_), 0);
+    for (int k = 0; k < nb; ++k) {
+        const Bond& b = bonds_[size_t(k)];
+        bv1_[size_t(k)] = b.v1;
+        bv2_[size_t(k)] = b.v2;
+        symmetric_[size_t(k)] = b.symmetric;
+        const double vals[13] = {b.E1, b.a2, b.b1, b.b2, b.b3, b.cA1[0], b.cB1[0], b.cB2[0], b.cB2[1],
+                                 b.cA2[0], b.cA2[1], b.cB3[0], b.cB3[1]};
+        for (int c = 0; c < 13; ++c) col(c)[k] = vals[c];
+    }
+
+    // stable time step (MODEL.md 5)
+    double f2 = 0.0;
+    bool any = false;
+    for (const Bond& b : bonds_) {
+        const double r1 = b.a1 / mass_[b.v1], r2 = b.a1 / mass_[b.v2];
+        if (!any || r1 > f2) f2 = r1;
+        if (r2 > f2) f2 = r2;
+        any = true;
+    }
+    if (!any) {
+        for (int i = 0; i < n_; ++i) {
+            const double r1 = E_[i] / mass_[i];
+            if (i == 0 || r1 > f2) f2 = r1;
+        }
+    }
+    r.optimal_dt = 1.0 / ((std::sqrt(f2) * 2.0) * kPiDt);
+    dt_ = p_.dt_frac * r.optimal_dt;
+    r.dt = dt_;
+    if (!(dt_ > 0.0) || !std::isfinite(dt_)) {
+        r.status = INVALID;
+        r.message = "time step is not a positive finite number (check materials and dt_frac)";
+        return false;
+    }
+    if (p_.stop_time / dt_ > double(p_.max_steps)) {
+        r.status = INVALID;
+        r.message = "stop_time/dt = " + std::to_string(p_.stop_time / dt_) + " steps exceeds max_steps = " +
+                    std::to_string(p_.max_steps);
+        return false;
+    }
+    for (int i = 0; i < n_; ++i) {
+        const double c_rot = k_ang_[i];
+        k_ang_[i] = 1.0 - (((10.0 * p_.slow_damping_z) * i_inv_[i]) * c_rot) * dt_;
+    }
+
+    // collision structures: surface list and nearby lists (bond hops <= int(1.5 H))
+    if (p_.self_collisions) {
+        for (int i = 0; i < n_; ++i)
+            if (surface[i]) surface_.push_back(i);
+        hops_ = int(1.5 * p_.collision_horizon);
+        coord_.resize(size_t(n_) * 3);
+        for (int i = 0; i < n_; ++i) {
+            const int st = lattice_[i];
+            coord_[size_t(i) * 3] = st % nx;
+            coord_[size_t(i) * 3 + 1] = (st / nx) % ny;
+            coord_[size_t(i) * 3 + 2] = st / (nx * ny);
+        }
+        stamp_.assign(n_, -1);
+        if (hops_ > 3) {
+            // general horizon: explicit nearby lists by breadth-first search over the bonds
+            const int hops = hops_;
+            stamp_.assign(n_, -1);
+            near_start_.assign(n_ + 1, 0);
+            std::vector<int> frontier, next;
+            for (int i = 0; i < n_; ++i) {
+                near_start_[i] = int(near_list_.size());
+                if (!surface[i]) continue;
+                frontier.assign(1, i);
+                stamp_[i] = i;
+                near_list_.push_back(i);
+                for (int h = 0; h < hops && !frontier.empty(); ++h) {
+                    next.clear();
+                    for (int u : frontier)
+                        for (int k = 0; k < 6; ++k) {
+                            const int b = slot_[size_t(u) * 6 + size_t(k)];
+                            if (b < 0) continue;
+                            const int w = (k % 2 == 0) ? bonds_[b].v2 : bonds_[b].v1;
+                            if (stamp_[w] == i) continue;
+                            stamp_[w] = i;
+                            near_list_.push_back(w);
+                            next.push_back(w);
+                        }
+                    frontier.swap(next);
+                }
+            }
+            near_start_[n_] = int(near_list_.size());
+            stamp_.assign(n_, -1);
+        }
+    }
+
+    A32_ = f32(p_.temp_amplitude);
+    T32_ = f32(p_.temp_period);
+    P32_ = f32(2.0 * f32(kPiDt));
+    s0_ = f32(L);
+    tan_slope_ = std::tan((f32(p_.floor_slope_deg) * kPiLong) / 180.0);
+    return true;
+}
+
+// True if voxel j is in voxel i's nearby list: reachable through at most hops_ bonds (MODEL.md 4.2).
+// For hops_ <= 3 this is decided from the lattice: every bond joins lattice neighbours, so a walk of
+// length h between sites at Manhattan distance m has h >= m and h = m (mod 2). Hence m >= 2 needs a
+// monotone (shortest) walk, and m = 1 needs the direct bond or, for 3 hops, a detour i, i+e, j+e, j.
+bool Simulation::nearby(int i, int j) const {
+    if (i == j) return true;
+    if (hops_ > 3) {
+        for (int k = near_start_[i]; k < near_start_[i + 1]; ++k)
+            if (near_list_[k] == j) return true;
+        return false;
+    }
+    const int* ci = &coord_[size_t(i) * 3];
+    const int* cj = &coord_[size_t(j) * 3];
+    int steps[3];
+    int m = 0;
+    for (int a = 0; a < 3; ++a) {
+        int d = cj[a] - ci[a];
+        const int dir = 2 * a + (d < 0 ? 1 : 0);
+        if (d < 0) d = -d;
+        if (m + d > 3) return false;
+        for (int r = 0; r < d; ++r) steps[m++] = dir;
+    }
+    if (m > hops_) return false;
+    auto nb = [&](int v, int k) -> int {
+        const int b = slot_[size_t(v) * 6 + size_t(k)];
+        if (b < 0) return -1;
+        return (k % 2 == 0) ? bonds_[size_t(b)].v2 : bonds_[size_t(b)].v1;
+    };
+    if (m == 1) {
+        if (nb(i, steps[0]) == j) return true;
+        if (hops_ < 3) return false;
+        const int axis = steps[0] / 2;
+        for (int e = 0; e < 6; ++e) {
+            if (e / 2 == axis) continue;
+            const int a1 = nb(i, e);
+            if (a1 < 0) continue;
+            const int a2 = nb(a1, steps[0]);
+            if (a2 < 0) continue;
+            if (nb(a2, e ^ 1) == j) return true;
+        }
+        return false;
+    }
+    // m = 2 or 3: try every ordering of the steps
+    std::sort(steps, steps + m);
+    do {
+        int v = i;
+        for (int s = 0; s < m && v >= 0; ++s) v = nb(v, steps[s]);
+        if (v == j) return true;
+    } while (std::next_permutation(steps, steps + m));
+    return false;
+}
+
+}  // namespace detail
+}  // namespace voxsim
