@@ -30,7 +30,11 @@ def voxel_colours(materials: np.ndarray, *, passive_alpha: float = 0.08) -> tupl
 def draw_sam(ax, materials: np.ndarray, *, title: str = "", passive_alpha: float = 0.08) -> None:
     """Render one SAM into a 3-D Axes (x along the actuator, z up; the clamped end at x = 0)."""
     filled, colours = voxel_colours(materials, passive_alpha=passive_alpha)
-    ax.voxels(filled, facecolors=colours, edgecolor=(0, 0, 0, 0.08), linewidth=0.2)
+    active = np.isin(np.asarray(materials), list(ACTIVE_MATERIALS))
+    # two calls: matplotlib hides faces shared by two filled voxels, so one call would hide every
+    # active face that touches passive tissue (i.e. nearly all of them, inside the enclosure)
+    ax.voxels(filled & ~active, facecolors=colours, edgecolor=(0, 0, 0, 0.05), linewidth=0.2)
+    ax.voxels(active, facecolors=colours, edgecolor=(0, 0, 0, 0.25), linewidth=0.2)
     nx, ny, nz = materials.shape
     ax.set_box_aspect((nx, ny, nz))
     ax.set_xlabel("x", labelpad=-8)
