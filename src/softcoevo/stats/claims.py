@@ -239,6 +239,13 @@ def render_summary(a: Analysis, claims: list[Claim]) -> str:
         tag = "passes the threshold" if s in kept else "excluded by the threshold rule (shown for completeness)"
         kw = a.kruskal[a.kruskal["strategy"] == s].iloc[0]
         lines.append(f"- {s} ({tag}): {a.ranking_strings[s]}; Kruskal-Wallis H={_fmt(kw['H'])}, p={_p(kw['p'])}")
+    if a.robustness_summary is not None and len(a.robustness_summary):
+        k = a.config.get("robustness", {}).get("n_controllers")
+        lines += ["", f"## Robustness per SAM (same {k} random offset sets; metres)", "",
+                  "| SAM | role | metric | mean | median | min | max | diverged | Shapiro-Wilk p |", "|---|---|---|---|---|---|---|---|---|"]
+        for r in a.robustness_summary.itertuples():
+            lines.append(f"| {r.sam} | {a.sam_roles.get(r.sam, 'user')} | {r.metric} | {_fmt(r.mean)} | {_fmt(r.median)} | "
+                         f"{_fmt(r.min)} | {_fmt(r.max)} | {r.n_diverged} of {r.n_sets} | {_p(r.shapiro_p)} |")
     lines += ["", "## Gaps in the inputs", ""]
     if a.gaps:
         lines += [f"- {g}" for g in a.gaps]
