@@ -1,0 +1,196 @@
+"""softcoevo.physics.engine: argument checking, determinism, threads, record_every, robustness.
+
+Bad input must raise ValueError/TypeError naming the argument (never crash inside C++), random
+small bodies must never crash (hypothesis), and results must not depend on the thread count.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from softcoevo.physics import PhysicsParams, Region, simulate, simulate_many
+
+SHORT = PhysicsParams.paper().replace(stop_time=0.02)
+
+
+def body(nx=4, ny=2, nz=2, seed=0):
+    rng = np.random.default_rng(seed)
+    m = rng.choice(np.array([1, 3, 4], dtype=np.uint8), size=(nx, ny, nz))
+    o = rng.uniform(-1, 1, size=(nx, ny, nz))
+    return m, o
+
+
+# ---------------------------------------------------------------------------- bad input
+@pytest.mark.parametrize(
+    "materials, offsets, exc, words",
+    [
+        ([[[1]]], np.zeros((1, 1, 1)), TypeError, "materials"),
+        (np.ones((2, 2, 2), dtype=np.int64), np.zeros((2, 2, 2)), TypeError, "uint8"),
+        (np.ones((2, 2, 2), dtype=np.uint8), np.zeros((2, 2, 2), dtype=np.float32), TypeError, "float64"),
+        (np.ones((2, 2), dtype=np.uint8), np.zeros((2, 2)), ValueError, "3-D"),
+        (np.ones((2, 2, 2), dtype=np.uint8), np.zeros((2, 2, 3)), ValueError, "does not match"),
+        (np.full((2, 2, 2), 7, dtype=np.uint8), np.zeros((2, 2, 2)), ValueError, "[7]"),
+        (np.zeros((2, 2, 2), dtype=np.uint8), np.zeros((2, 2, 2)), ValueError, "empty body"),
+        (np.ones((2, 2, 2), dtype=np.uint8), np.full((2, 2, 2), np.nan), ValueError, "finite"),
+        (np.ones((2, 2, 2), dtype=np.uint8), np.full((2, 2, 2), np.inf), ValueError, "finite"),
+        (np.ones((0, 2, 2), dtype=np.uint8), np.zeros((0, 2, 2)), ValueError, "non-empty"),
+    ],
+)
+def test_bad_body_is_rejected_with_a_clear_message(materials, offsets, exc, words):
+    with pytest.raises(exc) as info:
+        simulate(materials, offsets, SHORT)
+    assert words in str(info.value)
+
+
+@pytest.mark.parametrize(
+    "changes, exc, words",
+    [
+        ({"dt_frac": 0.0}, ValueError, "dt_frac"),
+        ({"dt_frac": -0.5}, ValueError, "dt_frac"),
+        ({"stop_time": 0.0}, ValueError, "stop_time"),
+        ({"stop_time": -1.0}, ValueError, "stop_time"),
+        ({"stop_time": float("nan")}, ValueError, "stop_time"),
+        ({"temp_period": 0.0}, ValueError, "temp_period"),
+        ({"col_system": 7}, ValueError, "col_system"),
+        ({"self_collisions": 1}, TypeError, "self_collisions"),
+        ({"dt_frac": "0.9"}, TypeError, "dt_frac"),
+    ],
+)
+def test_bad_params_are_rejected(changes, exc, words):
+    with pytest.raises(exc) as info:
+        PhysicsParams.paper().replace(**changes)
+    assert words in str(info.value)
+
+
+def test_too_many_steps_is_refused_not_run():
+    m, o = body()
+    with pytest.raises(ValueError, match="max_steps"):
+        simulate(m, o, SHORT.replace(stop_time=1e6, max_steps=1000))
+
+
+def test_other_bad_arguments():
+    m, o = body()
+    with pytest.raises(TypeError, match="params"):
+        simulate(m, o, {"dt_frac": 0.9})
+    with pytest.raises(ValueError, match="record_every"):
+        simulate(m, o, SHORT, record_every=-1)
+    with pytest.raises(ValueError, match="lengths differ"):
+        simulate_many([m, m], [o], SHORT)
+    with pytest.raises(ValueError, match="threads"):
+        simulate_many([m], [o], SHORT, threads=0)
+    with pytest.raises(ValueError, match=r"materials\[1\]"):
+        simulate_many([m, np.zeros_like(m)], [o, o], SHORT)
+    assert simulate_many([], [], SHORT) == []
+
+
+# ---------------------------------------------------------------------------- determinism and threads
+def test_repeated_runs_and_thread_counts_are_bit_identical():
+    bodies = [body(5, 3, 3, seed=s) for s in range(5)]
+    ms, os_ = [b[0] for b in bodies], [b[1] for b in bodies]
+    serial = [simulate(m, o, SHORT) for m, o in bodies]
+    for threads in (1, 2, 3):
+        batch = simulate_many(ms, os_, SHORT, threads=threads)
+        for a, b in zip(serial, batch):
+            np.testing.assert_array_equal(a.trace, b.trace)
+            np.testing.assert_array_equal(a.final_positions, b.final_positions)
+            assert a.displacement_z == b.displacement_z or (np.isnan(a.displacement_z) and np.isnan(b.displacement_z))
+    again = simulate(ms[0], os_[0], SHORT)
+    np.testing.assert_array_equal(again.final_positions, serial[0].final_positions)
+
+
+def test_results_do_not_depend_on_input_memory_layout():
+    m, o = body(5, 3, 2, seed=3)
+    a = simulate(m, o, SHORT)
+    b = simulate(np.asfortranarray(m), np.asfortranarray(o), SHORT)
+    np.testing.assert_array_equal(a.final_positions, b.final_positions)
+
+
+# ---------------------------------------------------------------------------- result fields
+def test_record_every_returns_frames_of_every_voxel():
+    m, o = body(4, 2, 2, seed=1)
+    m[2, 1, 1] = 0
+    r = simulate(m, o, SHORT, record_every=2)
+    h = r.positions_history
+    assert h.shape == (1 + r.num_steps // 2, 4, 2, 2, 3)
+    # frame 0 is the nominal lattice: L*(i+1/2, j+1/2, k+1/2)
+    i, j, k = np.meshgrid(np.arange(4), np.arange(2), np.arange(2), indexing="ij")
+    nominal = 0.05 * (np.stack([i, j, k], axis=-1) + 0.5)
+    np.testing.assert_array_equal(h[0][m > 0], nominal[m > 0])
+    assert np.isnan(h[:, 2, 1, 1]).all()
+    # the free-end column of the history is the per-step free end at steps 2, 4, ...
+    fe = r.free_end_ijk
+    np.testing.assert_array_equal(h[1:, fe[0], fe[1], fe[2]], r.free_end_per_step[1::2][: len(h) - 1])
+    assert simulate(m, o, SHORT).positions_history is None
+
+
+def test_fields_of_a_normal_run():
+    m, o = body(4, 2, 2, seed=2)
+    m[3, 1, 1] = 0  # the free end is then the last non-empty site in flat order
+    r = simulate(m, o, SHORT)
+    assert r.free_end_ijk == (2, 1, 1)
+    assert r.final_positions.shape == (4, 2, 2, 3)
+    assert np.isnan(r.final_positions[3, 1, 1]).all()
+    assert not r.diverged
+    assert r.displacement_z == r.trace[-1, 3] - r.trace[0, 3]
+    assert r.displacement_yz == pytest.approx(np.hypot(r.trace[-1, 2] - r.trace[0, 2], r.trace[-1, 3] - r.trace[0, 3]))
+    # trace rows: first after step 1 (t = dt), then every >= 0.01 s
+    assert r.trace[0, 0] == r.dt
+    assert np.all(np.diff(r.trace[:, 0]) >= 0.01 - 1e-15)
+
+
+def test_divergence_is_reported_not_raised():
+    m = np.ones((3, 1, 1), dtype=np.uint8)
+    o = np.zeros((3, 1, 1))
+    # a step 40 times the stability limit makes the explicit integration blow up
+    r = simulate(m, o, PhysicsParams.paper().replace(dt_frac=40.0, stop_time=10.0, self_collisions=False,
+                                                         fixed_regions=(Region((0, 0, 0), (0.01, 1, 1), 63),),
+                                                         materials=(PhysicsParams.paper().material(1),),
+                                                         temp_enabled=False))
+    assert r.diverged
+    assert np.isnan(r.displacement_z) and np.isnan(r.displacement_yz)
+    assert r.num_steps < 10.0 / r.dt
+
+
+# ---------------------------------------------------------------------------- property-based
+@st.composite
+def random_case(draw):
+    nx, ny, nz = draw(st.integers(1, 4)), draw(st.integers(1, 3)), draw(st.integers(1, 3))
+    flat = draw(st.lists(st.sampled_from([0, 1, 2, 3, 4]), min_size=nx * ny * nz, max_size=nx * ny * nz))
+    if not any(flat):
+        flat[draw(st.integers(0, len(flat) - 1))] = draw(st.sampled_from([1, 2, 3, 4]))
+    materials = np.array(flat, dtype=np.uint8).reshape(nx, ny, nz)
+    offsets = np.array(draw(st.lists(st.floats(-10, 10), min_size=len(flat), max_size=len(flat)))).reshape(nx, ny, nz)
+    params = PhysicsParams.paper().replace(
+        dt_frac=draw(st.floats(0.05, 3.0)),
+        stop_time=draw(st.floats(0.001, 0.03)),
+        self_collisions=draw(st.booleans()),
+        col_system=draw(st.sampled_from([0, 1, 2, 3])),
+        collision_horizon=draw(st.floats(1.0, 4.0)),
+        temp_amplitude=draw(st.floats(0.0, 200.0)),
+        gravity_enabled=draw(st.booleans()),
+        gravity_acc=draw(st.floats(-50.0, 0.0)),
+        floor_enabled=draw(st.booleans()),
+        fixed_regions=draw(st.sampled_from([(), PhysicsParams.paper().fixed_regions])),
+        bond_damping_z=draw(st.floats(0.0, 2.0)),
+    )
+    return materials, offsets, params
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(random_case())
+def test_random_small_bodies_never_crash(case):
+    materials, offsets, params = case
+    r = simulate(materials, offsets, params, record_every=3)
+    assert r.num_steps >= 0
+    assert r.final_positions.shape == materials.shape + (3,)
+    occupied = materials > 0
+    assert np.isnan(r.final_positions[~occupied]).all()
+    if not r.diverged:
+        assert r.num_steps >= 1
+        assert r.final_time > params.stop_time
+    else:
+        assert np.isnan(r.displacement_z)
+    assert r.positions_history.shape[0] == 1 + r.num_steps // 3
