@@ -5,7 +5,7 @@ same evolved genomes (20 generations of random-fitness NEAT) are decoded by
   * neat: network create + one activate() per site in scan order + the thresholds/clamp in Python
     (what the authors' client does), and
   * ours: decode_morphology / decode_controller, one genome per call.
-Prints a table with the ratio. Usage: python benchmarks/encoding.py [--genomes N] [--repeat R]
+Each genome is timed best-of-R, neat and ours back to back. Prints a table with the ratio. Usage: python benchmarks/encoding.py [--genomes N] [--repeat R]
 """
 
 from __future__ import annotations
@@ -47,14 +47,23 @@ def neat_controller(g, config, mats, mode):
     return off
 
 
-def best_time(fn, items, repeat):
-    best = math.inf
-    for _ in range(repeat):
-        t = time.perf_counter()
-        for it in items:
-            fn(*it)
-        best = min(best, time.perf_counter() - t)
-    return best / len(items) * 1e6
+def per_body_times(ref_fn, our_fn, items, repeat):
+    """Mean over genomes of each genome's best-of-``repeat`` time (us), neat and ours measured
+    back to back per genome so that load on a shared machine hits both alike."""
+    t_ref = t_ours = 0.0
+    for it in items:
+        best_ref = best_ours = math.inf
+        for _ in range(repeat):
+            t = time.perf_counter()
+            ref_fn(*it)
+            t1 = time.perf_counter()
+            our_fn(*it)
+            t2 = time.perf_counter()
+            best_ref = min(best_ref, t1 - t)
+            best_ours = min(best_ours, t2 - t1)
+        t_ref += best_ref
+        t_ours += best_ours
+    return t_ref / len(items) * 1e6, t_ours / len(items) * 1e6
 
 
 def main() -> None:
@@ -80,8 +89,7 @@ def main() -> None:
              lambda g, c, mt, m: decode_controller(g, c, mt, m)),
         ]
         for body, items, ref_fn, our_fn in rows:
-            t_neat = best_time(ref_fn, items, max(1, args.repeat // 2))
-            t_ours = best_time(our_fn, items, args.repeat)
+            t_neat, t_ours = per_body_times(ref_fn, our_fn, items, args.repeat)
             print(f"{mode:12s} {body:11s} {t_neat:13.1f} {t_ours:13.1f} {t_neat / t_ours:6.1f}x  {len(items)}")
 
 

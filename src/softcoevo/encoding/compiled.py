@@ -168,39 +168,47 @@ def compile_genome(genome: object, genome_config: object, *, recurrent: bool) ->
 
 def evaluate_feedforward(program: CompiledGenome, inputs: Sequence[np.ndarray]) -> np.ndarray:
     """Evaluate a feed-forward program at many points: ``inputs[i]`` holds input i at every
-    point (float64, same shape). Returns an array of shape (num_outputs, *point_shape).
+    point; the arrays broadcast together (a grid can be given as (1, 1, nx), (1, ny, 1),
+    (nz, 1, 1) coordinate arrays, so a node that reads only x is computed once per x).
+    Returns an array of shape (num_outputs, *broadcast_shape).
 
-    Equals FeedForwardNetwork.activate point by point (to rounding of numpy's exp/tanh/log/pow);
-    overflow gives +-inf or NaN silently.
+    Equals FeedForwardNetwork.activate point by point (to the rounding of numpy's
+    exp/tanh/log/pow); overflow gives +-inf or NaN silently.
     """
     if program.recurrent:
         raise ValueError(f"genome {program.genome_key!r}: program was compiled as recurrent")
     if len(inputs) != program.num_inputs:
-        raise ValueError(
-            f"inputs: expected {program.num_inputs} arrays, got {len(inputs)}"
-        )
+        raise ValueError(f"inputs: expected {program.num_inputs} arrays, got {len(inputs)}")
     arrs = [np.asarray(a, dtype=np.float64) for a in inputs]
-    shape = arrs[0].shape
+    shape = np.broadcast_shapes(*(a.shape for a in arrs))
+    outs = _feedforward_outputs(program, [a if a.ndim else a.reshape(1) for a in arrs])
+    full = shape or (1,)
+    return np.stack([np.broadcast_to(o, full) for o in outs]).reshape(len(outs), *shape)
+
+
+def _feedforward_outputs(program: CompiledGenome, arrs: Sequence[np.ndarray]) -> list[np.ndarray]:
+    """Output arrays (each shaped by the inputs it depends on; broadcast them to the grid)."""
     values: dict[int, np.ndarray] = {-(i + 1): a for i, a in enumerate(arrs)}
+    one = (1,) * max((a.ndim for a in arrs), default=0)  # shape of an input-independent node
     with np.errstate(all="ignore"):
         for nd in program.nodes:
-            if nd.sources:
-                s = values[nd.sources[0]] * nd.weights[0]
-                if len(nd.sources) > 1:
-                    tmp = np.empty_like(s)
-                    for src, w in zip(nd.sources[1:], nd.weights[1:]):
-                        np.multiply(values[src], w, out=tmp)
-                        np.add(s, tmp, out=s)
+            srcs = nd.sources
+            if srcs:
+                ws = nd.weights
+                s = values[srcs[0]] * ws[0]
+                for j in range(1, len(srcs)):
+                    t = values[srcs[j]] * ws[j]
+                    if t.shape == s.shape:
+                        np.add(s, t, out=s)
+                    else:
+                        s = s + t
                 if nd.response != 1.0:
                     np.multiply(s, nd.response, out=s)
                 np.add(s, nd.bias, out=s)
             else:
-                s = np.full(shape, nd.bias + nd.response * 0.0)
+                s = np.full(one, nd.bias + nd.response * 0.0)
             values[nd.key] = VECTOR[nd.activation](s)
-        out = np.empty((len(program.output_keys), *shape))
-        for j, k in enumerate(program.output_keys):
-            out[j] = values[k]
-    return out
+        return [values[k] for k in program.output_keys]
 
 
 # -------------------------------------------------------------------------------------------

@@ -23,7 +23,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .compiled import compile_genome, evaluate_feedforward, run_recurrent
+from .compiled import _feedforward_outputs, compile_genome, run_recurrent
 
 __all__ = [
     "MODES",
@@ -91,12 +91,17 @@ def _sites(dims: tuple[int, int, int], shell: bool) -> tuple[np.ndarray, np.ndar
 
 
 @lru_cache(maxsize=32)
-def _columns(dims: tuple[int, int, int], shell: bool) -> tuple[np.ndarray, ...]:
-    coords = _sites(dims, shell)[0]
-    cols = tuple(np.ascontiguousarray(coords[:, i]) for i in range(3))
-    for c in cols:
+def _grid(dims: tuple[int, int, int], shell: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Raw x, y, z of the queried block as broadcastable arrays shaped (1, 1, nx'), (1, ny', 1),
+    (nz', 1, 1): their broadcast, raveled in C order, is the scan order z, y, x."""
+    lo = 1 if shell else 0
+    nx, ny, nz = dims
+    x = np.arange(lo, nx - lo, dtype=np.float64).reshape(1, 1, -1)
+    y = np.arange(lo, ny - lo, dtype=np.float64).reshape(1, -1, 1)
+    z = np.arange(lo, nz - lo, dtype=np.float64).reshape(-1, 1, 1)
+    for c in (x, y, z):
         c.flags.writeable = False
-    return cols
+    return x, y, z
 
 
 def query_sites(dims: Sequence[int] = PAPER_DIMS, *, shell: bool = True) -> tuple[np.ndarray, np.ndarray]:
@@ -124,25 +129,27 @@ def _require_counts(config: object, n_in: int, n_out: int, what: str) -> None:
 def materials_from_outputs(
     out0: np.ndarray, out1: np.ndarray, *, presence_threshold: float = 0.5, material_threshold: float = 0.5
 ) -> np.ndarray:
-    """The authors' thresholds: |out0| < t0 -> 0, else |out1| < t1 -> 1, else 3 (NaN -> 3)."""
+    """The authors' thresholds: |out0| < t0 -> 0, else |out1| < t1 -> 1, else 3 (NaN -> 3).
+
+    The two arrays broadcast together (the result has their broadcast shape).
+    """
     # code = 2*(|out0| < t0) + (|out1| < t1); comparisons with NaN are False (no warning)
-    code = np.less(np.abs(out0), presence_threshold).view(np.uint8) << 1
-    code |= np.less(np.abs(out1), material_threshold).view(np.uint8)
-    return _MATERIAL_LUT.take(code)
+    empty = np.less(np.abs(out0), presence_threshold).view(np.uint8)
+    passive = np.less(np.abs(out1), material_threshold).view(np.uint8)
+    return _MATERIAL_LUT.take(np.bitwise_or(empty << 1, passive))
 
 
 def offsets_from_outputs(out: np.ndarray, *, clamp: float = PHASE_CLAMP) -> np.ndarray:
     """Clamp to [-clamp, clamp] (values at or beyond the bound become the bound); NaN -> 0.0."""
-    o = np.asarray(out, dtype=np.float64)
-    with np.errstate(invalid="ignore"):
-        r = np.where(o >= clamp, clamp, np.where(o <= -clamp, -clamp, o))
-    r[np.isnan(r)] = 0.0
+    r = np.clip(np.asarray(out, dtype=np.float64), -clamp, clamp)  # keeps NaN
+    np.copyto(r, 0.0, where=np.isnan(r))
     return r
 
 
-def _to_xyz(flat: np.ndarray, dims: tuple[int, int, int]) -> np.ndarray:
+def _grid_shape(dims: tuple[int, int, int], shell: bool) -> tuple[int, int, int]:
+    lo = 2 if shell else 0
     nx, ny, nz = dims
-    return np.ascontiguousarray(flat.reshape(nz, ny, nx).transpose(2, 1, 0))
+    return (max(nz - lo, 0), max(ny - lo, 0), max(nx - lo, 0))
 
 
 def decode_morphology(
@@ -163,23 +170,26 @@ def decode_morphology(
     _check_mode(mode)
     _require_counts(config, 3, 2, "morphology")
     shell = bool(shell)
-    coords, _, pos = _sites(d, shell)
     program = compile_genome(genome, config.genome_config, recurrent=(mode == "authors"))
     if mode == "feedforward":
-        out = evaluate_feedforward(program, _columns(d, shell))
-        o0, o1 = out[0], out[1]
+        # outputs shaped by the coordinates they read; the codes broadcast onto the grid
+        o0, o1 = _feedforward_outputs(program, _grid(d, shell))
     else:
-        out = run_recurrent(program, coords)
-        o0, o1 = out[:, 0], out[:, 1]
-    result = np.full(d, PASSIVE, dtype=np.uint8)
-    result.reshape(-1)[pos] = materials_from_outputs(
+        out = run_recurrent(program, _sites(d, shell)[0])
+        gshape = _grid_shape(d, shell)
+        o0, o1 = out[:, 0].reshape(gshape), out[:, 1].reshape(gshape)
+    codes = materials_from_outputs(
         o0, o1, presence_threshold=presence_threshold, material_threshold=material_threshold
     )
+    result = np.full(d, PASSIVE, dtype=np.uint8)
+    lo = 1 if shell else 0
+    nx, ny, nz = d
+    result[lo:nx - lo, lo:ny - lo, lo:nz - lo] = codes.transpose(2, 1, 0)  # (z, y, x) -> [x, y, z]
     return result
 
 
 def _controller_columns(materials: np.ndarray, d: tuple[int, int, int]) -> tuple[np.ndarray, ...]:
-    """(x, y, z, material) columns, float64, in scan order, for every site."""
+    """(x, y, z, material) inputs as broadcastable (nz, ny, nx)-grid arrays, float64."""
     m = np.asarray(materials)
     if m.shape != d:
         raise ValueError(f"materials: expected shape {d}, got {m.shape}")
@@ -190,8 +200,7 @@ def _controller_columns(materials: np.ndarray, d: tuple[int, int, int]) -> tuple
             raise ValueError(
                 "materials: expected non-negative integer material ids (0 empty, 1 passive, 3 active)"
             )
-    mf = m.transpose(2, 1, 0).astype(np.float64).reshape(-1)
-    return (*_columns(d, False), mf)
+    return (*_grid(d, False), m.transpose(2, 1, 0).astype(np.float64))
 
 
 def decode_controller(
@@ -215,11 +224,15 @@ def decode_controller(
     d = _check_dims(m.shape)
     cols = _controller_columns(m, d)
     program = compile_genome(genome, config.genome_config, recurrent=(mode == "authors"))
+    nx, ny, nz = d
     if mode == "feedforward":
-        out = evaluate_feedforward(program, cols)[0]
+        out = _feedforward_outputs(program, cols)[0]  # shaped by the inputs it reads
     else:
-        out = run_recurrent(program, np.column_stack(cols))[:, 0]
-    return _to_xyz(offsets_from_outputs(out, clamp=clamp), d)
+        flat = np.column_stack([np.broadcast_to(c, (nz, ny, nx)).reshape(-1) for c in cols])
+        out = run_recurrent(program, flat)[:, 0].reshape(nz, ny, nx)
+    result = np.empty(d)
+    result[...] = offsets_from_outputs(out, clamp=clamp).transpose(2, 1, 0)
+    return result
 
 
 def decode_morphologies(
