@@ -30,6 +30,7 @@ def test_ranking_supported_with_many_runs(tmp_path):
     c = _claims(analyse(tmp_path, config=cfg))
     assert c["ranking"].verdict == SUPPORTED, c["ranking"]
     assert "n=2 (a) > n=" in c["ranking"].numbers
+    assert "medians ordered as claimed in 9 of 9" in c["ranking"].numbers
     # only NF was run: the threshold claim about four strategies cannot be checked
     assert c["threshold"].verdict == NOT_TESTABLE and "NW, NFW, NR" in c["threshold"].note
     assert c["robustness_afpo"].verdict == NOT_TESTABLE
@@ -40,6 +41,7 @@ def test_ranking_contradicted(tmp_path, monkeypatch):
     cfg = syn.make_study(tmp_path, seeds=tuple(range(40)), generations=2, strategies=("NF",), afpo_seeds=(), spread=1e-5)
     c = _claims(analyse(tmp_path, config=cfg))
     assert c["ranking"].verdict == NOT_SUPPORTED
+    assert "medians ordered as claimed in 2 of 9" in c["ranking"].numbers  # only 3>1 and 5>1 hold
     assert "2<10" in c["ranking"].note  # n=2 significantly worse than n=10
     assert c["ranking"].numbers.startswith("ours: n=10 (a) >")
 

@@ -127,10 +127,13 @@ def claim_ranking(a: Analysis, *, strategy: str = "NF", ranking: str = PAPER_RAN
             mismatched.append(f"{x}{want}{y} (ours {x}{got}{y})")
             if got != "=":
                 contradicted.append(f"{x}{got}{y}")
+    strict = [(x, y) for (x, y), want in rel.items() if want == ">"]
+    agree = sum(1 for x, y in strict if np.median(groups[x]) > np.median(groups[y]))
     sizes = {g: int(np.isfinite(groups[g]).sum()) for g in wanted}
     kw = a.kruskal[a.kruskal["strategy"] == strategy]
     kw_txt = f"Kruskal-Wallis H={_fmt(float(kw['H'].iloc[0]))}, p={_p(float(kw['p'].iloc[0]))}" if len(kw) else ""
-    numbers = f"ours: {ours}; letters: {letters}; runs per n: {sorted(set(sizes.values()))}"
+    numbers = (f"ours: {ours}; letters: {letters}; runs per n: {sorted(set(sizes.values()))}; medians ordered as "
+               f"claimed in {agree} of {len(strict)} claimed '>' pairs")
     pv = f"{kw_txt}; Dunn ({a.p_adjust}): " + "; ".join(pairs)
     note = "" if strategy in set(a.thresholds.loc[a.thresholds["reaches"], "strategy"]) else f"{strategy} does not reach the threshold; "
     if not mismatched:
