@@ -88,6 +88,12 @@ def test_compact_letters_hand_example():
     p = pd.DataFrame(1.0, index=order, columns=order)
     p.loc["a", "c"] = p.loc["c", "a"] = 0.01
     assert compact_letters(order, p, alpha=0.05) == {"a": "a", "b": "ab", "c": "b"}
+    # a chain: only a-c, a-d, b-d differ -> letter sets {a,b}, {b,c}, {c,d}
+    o4 = list("abcd")
+    p4 = pd.DataFrame(1.0, index=o4, columns=o4)
+    for x, y in [("a", "c"), ("a", "d"), ("b", "d")]:
+        p4.loc[x, y] = p4.loc[y, x] = 0.001
+    assert compact_letters(o4, p4, alpha=0.05) == {"a": "a", "b": "ab", "c": "bc", "d": "c"}
     # every pair significant -> three letters
     p2 = pd.DataFrame(0.001, index=order, columns=order)
     assert compact_letters(order, p2, alpha=0.05) == {"a": "a", "b": "b", "c": "c"}
