@@ -119,3 +119,31 @@ def test_json_rejects_missing_keys(tmp_path):
         runio.write_run_json(tmp_path, {"seed": 0})
     versions = runio.package_versions()
     assert versions["neat-python"] == "2.0.0"
+
+
+def test_progress_line_and_durations():
+    assert runio.format_duration(5) == "5s" and runio.format_duration(65) == "1m05s"
+    assert runio.format_duration(3 * 3600 + 61) == "3h01m01s" and runio.format_duration(float("inf")) == "?"
+    line = runio.progress_line("coevolve NF n=2 seed=0", _row(3), pairs_per_s=812.4, sims_per_s=600.2,
+                               eta_s=125, total_steps=401)
+    assert line.startswith("[coevolve NF n=2 seed=0] 3/401 sam gen 3: best 1.1 mean 0.001 ")
+    assert "600 sims/s (812 evals/s)" in line and line.endswith("ETA 2m05s")
+
+
+def test_best_record_flat_order():
+    import numpy as np
+
+    m = np.zeros((20, 8, 8), np.uint8)
+    m[19, 7, 7] = 3
+    m[1, 0, 0] = 1
+    o = np.zeros((20, 8, 8))
+    o[2, 1, 0] = 0.25
+
+    class R:
+        displacement_z, displacement_yz, diverged = float("nan"), float("nan"), True
+
+    rec = runio.best_record(method="afpo", strategy=None, n=None, seed=0, materials=m, offsets=o, fitness=0.0,
+                            resimulated=R, sam_genome_key=4, controller_genome_key=4, generation=2)
+    assert rec["materials"][1] == 1 and rec["materials"][19 + 20 * (7 + 8 * 7)] == 3 and sum(rec["materials"]) == 4
+    assert rec["phase_offsets"][2 + 20 * 1] == 0.25
+    assert rec["resimulated"] == {"displacement_z": None, "displacement_yz": None, "diverged": True}
