@@ -6,6 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import scikit_posthocs as sp
+from hypothesis import given, settings, strategies as st
 from scipy import stats as sps
 
 from softcoevo.stats.tests import (
@@ -137,3 +138,21 @@ def test_ideal_ranking_power_check():
     assert ideal_ranking_reproducible(tiers, {n: 40 for n in (1, 2, 3, 5, 10)}, p_adjust="holm", alpha=0.05)
     # two groups of 5 perfectly separated: raw Dunn p = 2*(1-Phi(5/sqrt(55/6*0.4))) < 0.05
     assert ideal_ranking_reproducible([[1], [2]], {1: 5, 2: 5}, p_adjust="none", alpha=0.05)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.integers(min_value=2, max_value=7).flatmap(lambda k: st.tuples(st.just(k), st.lists(st.booleans(), min_size=k * (k - 1) // 2, max_size=k * (k - 1) // 2))))
+def test_compact_letters_property(case):
+    """For any pattern of significant pairs: a pair shares a letter exactly when it does not differ."""
+    k, flags = case
+    order = list(range(k))
+    p = pd.DataFrame(1.0, index=order, columns=order)
+    pairs = [(i, j) for i in range(k) for j in range(i + 1, k)]
+    for (i, j), sig in zip(pairs, flags):
+        if sig:
+            p.loc[i, j] = p.loc[j, i] = 0.001
+    letters = compact_letters(order, p, alpha=0.05)
+    assert all(letters[g] for g in order)
+    for (i, j), sig in zip(pairs, flags):
+        shares = bool(set(letters[i]) & set(letters[j]))
+        assert shares == (not sig), (i, j, sig, letters)
