@@ -6,9 +6,12 @@
   point at once.
 * Recurrent (``neat.nn.RecurrentNetwork``, the authors' networks): every evaluated node reads the
   previous query's node values and the current inputs (two buffers), nodes without an enabled
-  incoming connection stay 0.0, and the state carries over from query to query. The queries are
-  inherently sequential, so the program is generated as straight-line Python over floats, calling
-  the very scalar activations neat uses -- bit-identical to querying RecurrentNetwork.
+  incoming connection stay 0.0, and the state carries over from query to query. A node outside
+  any cycle is computed for all queries at once (numpy sums in neat's order, activations through
+  the same libm calls: ``activations.EXACT``); only the nodes of a cycle (the output self-loops,
+  evolved recurrent links) run a generated Python loop over the queries. The result is
+  bit-identical to querying RecurrentNetwork in order; ``square``/``cube`` overflow gives +-inf
+  where neat raises OverflowError (study-setup.md section 4, "Hazard").
 
 Only the ``sum`` aggregation is supported (the study's configs use nothing else).
 """
@@ -17,8 +20,8 @@ from __future__ import annotations
 
 import math
 import sys
-from functools import lru_cache
 from collections.abc import Callable, Sequence
+from functools import lru_cache
 from dataclasses import dataclass
 from typing import NamedTuple
 
