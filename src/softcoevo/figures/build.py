@@ -45,7 +45,7 @@ def _sams_for_fig3(results_dir: Path, config: dict[str, Any], gaps: list[str]) -
         order = {"afpo": 0, "published": 1, "user": 2, "coevolution": 3}
         for label, info in sorted(data.items(), key=lambda kv: order.get(kv[1].get("role", "user"), 2)):
             m = validate_materials(flat_to_xyz(info["materials"], tuple(info.get("dims", (20, 8, 8)))), source=f"{sams_json}[{label}]")
-            out.append((_fig3_title(label, info.get("role", "user")), m))
+            out.append((_fig3_title(label, info.get("role", "user"), str(info.get("source", ""))), m))
         return out
     gaps.append(f"{sams_json}: missing; Fig. 3 uses the fittest best.json of each method instead")
     for method in ("afpo", "coevolution"):
@@ -54,12 +54,21 @@ def _sams_for_fig3(results_dir: Path, config: dict[str, Any], gaps: list[str]) -
             gaps.append(f"{results_dir}: no {method} best.json found for Fig. 3")
             continue
         sam = fittest(paths)
-        out.append((_fig3_title(sam.label, method), sam.materials))
+        out.append((_fig3_title(sam.label, method, sam.source), sam.materials))
     return out
 
 
-def _fig3_title(label: str, role: str) -> str:
-    return {"afpo": f"AFPO ({label})", "coevolution": f"coevolution ({label})", "published": f"authors' AFPO ({label})"}.get(role, label)
+def _fig3_title(label: str, role: str, source: str = "") -> str:
+    """Panel title: the method, and the run the SAM came from (e.g. ``coevolution NF/n2/seed3``)."""
+    parts = Path(source.split("#")[0]).parent.parts
+    run = ""
+    if role == "coevolution" and "coevolution" in parts:
+        run = "/".join(parts[parts.index("coevolution") + 1 :])
+    elif role == "afpo" and "afpo" in parts:
+        run = "/".join(parts[parts.index("afpo") + 1 :])
+    names = {"afpo": "AFPO", "coevolution": "coevolution", "published": f"authors' AFPO SAM ({label})"}
+    title = names.get(role, label)
+    return f"{title} {run}".strip()
 
 
 def build_figures(config: dict[str, Any], *, results: str | Path, out: str | Path, animate: bool = True) -> tuple[list[Path], list[str]]:
