@@ -57,6 +57,9 @@ inline V4 qmul4(const V4& a, const V4& b) {
 
 }  // namespace
 
+static_assert(sizeof(Vec3) == 3 * sizeof(double) && sizeof(Quat) == 4 * sizeof(double),
+              "the gathers index Vec3/Quat arrays as plain doubles");
+
 int KERNEL_NAME(Simulation& sim, int k0, double dt_var, bool& diverged) {
     const size_t k = size_t(k0);
     int ok = 0;
@@ -66,24 +69,17 @@ int KERNEL_NAME(Simulation& sim, int k0, double dt_var, bool& diverged) {
     const int ax = sim.bonds_[k].axis;
     const int* v1 = &sim.bv1_[k];
     const int* v2 = &sim.bv2_[k];
-    const Vec3* pos = sim.pos_.data();
-    const Quat* quat = sim.quat_.data();
+    const double* pos = &sim.pos_.data()->x;    // Vec3 = 3 doubles
+    const double* quat = &sim.quat_.data()->w;  // Quat = 4 doubles (w, x, y, z)
     const double* scale = sim.scale_.data();
-    V3 p1, p2;
-    V4 q1, q2;
-    VD s1, s2;
-    for (int l = 0; l < VW; ++l) {
-        const Vec3& a = pos[v1[l]];
-        const Vec3& b = pos[v2[l]];
-        p1.x[l] = a.x; p1.y[l] = a.y; p1.z[l] = a.z;
-        p2.x[l] = b.x; p2.y[l] = b.y; p2.z[l] = b.z;
-        const Quat& qa = quat[v1[l]];
-        const Quat& qb = quat[v2[l]];
-        q1.w[l] = qa.w; q1.x[l] = qa.x; q1.y[l] = qa.y; q1.z[l] = qa.z;
-        q2.w[l] = qb.w; q2.x[l] = qb.x; q2.y[l] = qb.y; q2.z[l] = qb.z;
-        s1[l] = scale[v1[l]];
-        s2[l] = scale[v2[l]];
-    }
+    const VI i1 = load_idx(v1), i2 = load_idx(v2);
+    const VI i1p = idx_mul_add(i1, 3, 0), i2p = idx_mul_add(i2, 3, 0);
+    const VI i1q = idx_mul_add(i1, 4, 0), i2q = idx_mul_add(i2, 4, 0);
+    const V3 p1{gather(pos, i1p), gather(pos + 1, i1p), gather(pos + 2, i1p)};
+    const V3 p2{gather(pos, i2p), gather(pos + 1, i2p), gather(pos + 2, i2p)};
+    V4 q1{gather(quat, i1q), gather(quat + 1, i1q), gather(quat + 2, i1q), gather(quat + 3, i1q)};
+    V4 q2{gather(quat, i2q), gather(quat + 1, i2q), gather(quat + 2, i2q), gather(quat + 3, i2q)};
+    const VD s1 = gather(scale, i1), s2 = gather(scale, i2);
     const V3 d = perm_to(ax, V3{p2.x - p1.x, p2.y - p1.y, p2.z - p1.z});
     {
         const V3 a1 = perm_to(ax, V3{q1.x, q1.y, q1.z});
@@ -153,11 +149,7 @@ int KERNEL_NAME(Simulation& sim, int k0, double dt_var, bool& diverged) {
     if (ok == (1 << VW) - 1) {
         for (int o = 0; o < 21; ++o) store(sim.col(S_DX + o) + k, outs[o]);
     } else {
-        for (int o = 0; o < 21; ++o) {
-            double* dst = sim.col(S_DX + o) + k;
-            for (int l = 0; l < VW; ++l)
-                if (ok >> l & 1) dst[l] = outs[o][l];
-        }
+        for (int o = 0; o < 21; ++o) store_mask(sim.col(S_DX + o) + k, outs[o], ok);
     }
     return ok;
 }

@@ -39,6 +39,14 @@ typedef long long VL __attribute__((vector_size(32)));
 #define VW 4
 inline VL splat_l(long long v) { return VL{v, v, v, v}; }
 inline VD vsqrt(VD a) { return (VD)_mm256_sqrt_pd((__m256d)a); }
+typedef __m128i VI;  // 4 x int32 lane indices
+inline VI load_idx(const int* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); }
+inline VI idx_mul_add(VI i, int m, int a) { return _mm_add_epi32(_mm_mullo_epi32(i, _mm_set1_epi32(m)), _mm_set1_epi32(a)); }
+inline VD gather(const double* base, VI idx) { return (VD)_mm256_i32gather_pd(base, idx, 8); }
+inline void store_mask(double* p, VD v, int bits) {
+    const __m256i m = _mm256_set_epi64x(bits & 8 ? -1 : 0, bits & 4 ? -1 : 0, bits & 2 ? -1 : 0, bits & 1 ? -1 : 0);
+    _mm256_maskstore_pd(p, m, (__m256d)v);
+}
 }  // namespace avx2
 #define KERNEL_NAME bond_kernel_avx2_impl
 namespace avx2 {
@@ -49,13 +57,18 @@ namespace avx2 {
 #pragma GCC pop_options
 
 #pragma GCC push_options
-#pragma GCC target("avx512f,avx512dq")
+#pragma GCC target("avx512f,avx512dq,avx2")
 namespace avx512 {
 typedef double VD __attribute__((vector_size(64)));
 typedef long long VL __attribute__((vector_size(64)));
 #define VW 8
 inline VL splat_l(long long v) { return VL{v, v, v, v, v, v, v, v}; }
 inline VD vsqrt(VD a) { return (VD)_mm512_sqrt_pd((__m512d)a); }
+typedef __m256i VI;  // 8 x int32 lane indices
+inline VI load_idx(const int* p) { return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)); }
+inline VI idx_mul_add(VI i, int m, int a) { return _mm256_add_epi32(_mm256_mullo_epi32(i, _mm256_set1_epi32(m)), _mm256_set1_epi32(a)); }
+inline VD gather(const double* base, VI idx) { return (VD)_mm512_i32gather_pd(idx, base, 8); }
+inline void store_mask(double* p, VD v, int bits) { _mm512_mask_storeu_pd(p, __mmask8(bits), (__m512d)v); }
 }  // namespace avx512
 #define KERNEL_NAME bond_kernel_avx512_impl
 namespace avx512 {

@@ -12,19 +12,15 @@ const char* version() { return "1.0.0"; }
 
 namespace detail {
 
-void Simulation::update_voxel(int i, double t) {
+// Total force and torque on free voxel i (MODEL.md 6.2, 6.3, 6.5), from this step's bond and
+// contact forces and the voxel's state at the end of the previous step.
+void Simulation::voxel_loads(int i) {
     const int dof = dof_[i];
     const double dt = dt_;
-    if (dof == kFullyFixed) {
-        mom_[i] = {0.0, 0.0, 0.0};
-        amom_[i] = {0.0, 0.0, 0.0};
-        pos_[i] = p0_[i] + Vec3{0.0, 0.0, 0.0};
-        quat_[i] = Quat{};
-    } else {
+    const int* sl = &slot_[size_t(i) * 6];
         const Vec3 v = vel_[i];
         const double zs = -p_.slow_damping_z;
         Vec3 F{(zs * v.x) * c_slow_[i], (zs * v.y) * c_slow_[i], (zs * v.z) * c_slow_[i]};
-        const int* sl = &slot_[size_t(i) * 6];
         for (int k = 0; k < 6; ++k) {
             const int b = sl[k];
             if (b < 0) continue;
@@ -70,14 +66,6 @@ void Simulation::update_voxel(int i, double t) {
             }
             static_flag_[i] = flag;
         }
-        Vec3& P = mom_[i];
-        P = P + F * dt;
-        Vec3& pos = pos_[i];
-        pos = pos + P * (dt * m_inv_[i]);
-        if (dof & 1) { pos.x = p0_[i].x + 0.0; P.x = 0.0; }
-        if (dof & 2) { pos.y = p0_[i].y + 0.0; P.y = 0.0; }
-        if (dof & 4) { pos.z = p0_[i].z + 0.0; P.z = 0.0; }
-
         Vec3 tau{0.0, 0.0, 0.0};
         for (int k = 0; k < 6; ++k) {
             const int b = sl[k];
@@ -88,8 +76,29 @@ void Simulation::update_voxel(int i, double t) {
         if (dof & 8) tau.x = 0.0;
         if (dof & 16) tau.y = 0.0;
         if (dof & 32) tau.z = 0.0;
+        force_[i] = F;
+        torque_[i] = tau;
+}
+
+// Step 6 of MODEL.md 6.0 for every voxel. The voxels are independent, so the update runs as
+// separate passes (loads, motion, fixed voxels, scale, velocity) to give the CPU independent work.
+void Simulation::update_voxels(double t) {
+    const double dt = dt_;
+    for (int i : free_) voxel_loads(i);
+    for (int i : free_) {
+        const int dof = dof_[i];
+        const Vec3 F = force_[i];
+        Vec3& P = mom_[i];
+        P = P + F * dt;
+        Vec3& pos = pos_[i];
+        pos = pos + P * (dt * m_inv_[i]);
+        if (dof & 7) {
+            if (dof & 1) { pos.x = p0_[i].x + 0.0; P.x = 0.0; }
+            if (dof & 2) { pos.y = p0_[i].y + 0.0; P.y = 0.0; }
+            if (dof & 4) { pos.z = p0_[i].z + 0.0; P.z = 0.0; }
+        }
         Vec3& Hm = amom_[i];
-        Hm = Hm + tau * dt;
+        Hm = Hm + torque_[i] * dt;
         Hm = Hm * k_ang_[i];
         const Vec3 w = Hm * i_inv_[i];
         Quat& q = quat_[i];
@@ -106,23 +115,33 @@ void Simulation::update_voxel(int i, double t) {
             Hm = {0.0, 0.0, 0.0};
         }
     }
+    for (int i : fixed_) {
+        mom_[i] = {0.0, 0.0, 0.0};
+        amom_[i] = {0.0, 0.0, 0.0};
+        pos_[i] = p0_[i] + Vec3{0.0, 0.0, 0.0};
+        quat_[i] = Quat{};
+    }
 
-    // scale (actuation), from the time at the start of the step
+    // scale (actuation, MODEL.md 6.7), from the time at the start of the step
     const double L = L_;
-    const double cte = t >= p_.actuation_start_time ? cte_[i] : 0.0;
-    double act = 0.0;
-    // (0*A)*sin(...) is +-0 and adds nothing to the scale, so passive voxels skip the sine
-    if (p_.temp_enabled && t >= p_.init_cm_time && cte * A32_ != 0.0)
-        act = (cte * A32_) * std::sin(P32_ * ((t / T32_ + phi_[i]) + 0.0));
+    const bool cte_on = t >= p_.actuation_start_time;
+    const bool act_on = p_.temp_enabled && t >= p_.init_cm_time;
     const double c = t >= 0.5 * p_.init_cm_time ? 1.0 : (2.0 * t) / p_.init_cm_time;
     const double pre = c * ((s0_ / L) - 1.0);
-    const double s_new = (act * L + ((1.0 + pre) * 1.0) * L) + 0.0 * L;
-    const double s_last = scale_[i];
+    const double base = ((1.0 + pre) * 1.0) * L;
     const double lower = p_.expand_only ? L : p_.min_temp_fact * L;
     const double upper = p_.contract_only ? L : 3.0 * L;
-    if (!((s_new < s_last && s_new < lower) || (s_new > s_last && s_new > upper))) scale_[i] = s_new;
-
-    vel_[i] = mom_[i] * m_inv_[i];
+    const double phase_t = t / T32_;
+    for (int i = 0; i < n_; ++i) {
+        const double cte = cte_on ? cte_[i] : 0.0;
+        double act = 0.0;
+        // (0*A)*sin(...) is +-0 and adds nothing to the scale, so passive voxels skip the sine
+        if (act_on && cte * A32_ != 0.0) act = (cte * A32_) * std::sin(P32_ * ((phase_t + phi_[i]) + 0.0));
+        const double s_new = (act * L + base) + 0.0 * L;
+        const double s_last = scale_[i];
+        if (!((s_new < s_last && s_new < lower) || (s_new > s_last && s_new > upper))) scale_[i] = s_new;
+    }
+    for (int i = 0; i < n_; ++i) vel_[i] = mom_[i] * m_inv_[i];
 }
 
 Result Simulation::run(int64_t record_every, bool detailed) {
@@ -133,6 +152,9 @@ Result Simulation::run(int64_t record_every, bool detailed) {
     r.num_bonds = int(bonds_.size());
     const int fe = n_ - 1;
     r.free_end = lattice_[size_t(fe)];
+    force_.assign(size_t(n_), Vec3{});
+    torque_.assign(size_t(n_), Vec3{});
+    for (int i = 0; i < n_; ++i) (dof_[i] == kFullyFixed ? fixed_ : free_).push_back(i);
     auto snapshot = [&]() {
         for (int i = 0; i < n_; ++i) {
             r.history.push_back(pos_[i].x);
@@ -177,7 +199,7 @@ Result Simulation::run(int64_t record_every, bool detailed) {
             pair_f2_[k] = o > 0.0 ? ((dv * (1.0 / len)) * pr.kc) * o : Vec3{0.0, 0.0, 0.0};
         }
         dt_var = dt_;
-        for (int i = 0; i < n_; ++i) update_voxel(i, t);
+        update_voxels(t);
         t = t + dt_;
         ++n;
         double v2max = 0.0;

@@ -100,7 +100,8 @@ public:
     void bond_forces(int b, double dt_var, bool& diverged);
     void all_bond_forces(double dt_var, bool& diverged);
     int simd_width() const { return simd_width_; }
-    void update_voxel(int i, double t_prev);
+    void voxel_loads(int i);
+    void update_voxels(double t_prev);
 
     const Body& body_;
     const Params& p_;
@@ -115,6 +116,8 @@ public:
     std::vector<double> scale_;
     std::vector<double> mass_, inertia_, m_inv_, i_inv_, c_slow_, k_ang_, E_, cte_, phi_, mus_, mud_;
     std::vector<int> dof_;
+    std::vector<int> free_, fixed_;     // voxels not fully fixed / fully fixed (DofFixed 63)
+    std::vector<Vec3> force_, torque_;  // this step's total load on each free voxel
     std::vector<int> slot_;  // 6 per voxel: bond index or -1, order +x -x +y -y +z -z
     std::vector<Bond> bonds_;          // constants, processing order (grouped by axis)
     int axis_start_[4] = {0, 0, 0, 0};
