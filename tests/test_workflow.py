@@ -163,6 +163,75 @@ def test_unchanged_config_writes_one_config_file(workdir: Path) -> None:
     assert len(list((workdir / "results/smoke/configs").glob("config-*.yaml"))) == 2
 
 
+def _comparable_outputs(run_dir: Path) -> dict[str, object]:
+    """A run's reproducible outputs (runio: everything but generations.tsv's wall_s column and
+    run.json's execution section)."""
+    rows = [line.split("\t") for line in (run_dir / "generations.tsv").read_text().splitlines()]
+    wall = rows[0].index("wall_s")
+    return {
+        "generations": [r[:wall] + r[wall + 1:] for r in rows],
+        "best.json": (run_dir / "best.json").read_bytes(),
+        "best.vxa": (run_dir / "best.vxa").read_bytes(),
+        "genomes.pkl": (run_dir / "genomes.pkl").read_bytes(),
+    }
+
+
+@pytest.mark.slow
+def test_interrupted_workflow_resumes_without_redoing_finished_runs(tmp_path: Path) -> None:
+    import signal
+    import time
+
+    dirs = {}
+    for name in ("reference", "interrupted"):
+        d = tmp_path / name
+        d.mkdir()
+        for link in ("Snakefile", "workflow", "config", "profiles"):
+            (d / link).symlink_to(REPO / link)
+        dirs[name] = d
+    data = yaml.safe_load((REPO / "config/smoke.yaml").read_text())
+    data["coevolution"].update(strategies=["NF"], n_values=[1, 5], seeds=[0], generations=6, population_size=20)
+    data["results_dir"] = "res"
+    targets = ["res/coevolution/NF/n1/seed0/best.json", "res/coevolution/NF/n5/seed0/best.json"]
+    args = ["--cores", "1", *targets, "--configfile", "test.yaml"]
+    for d in dirs.values():
+        write_config(d, data)
+
+    ref = snakemake(dirs["reference"], *args, timeout=600)
+    assert ref.returncode == 0, ref.stderr[-3000:]
+
+    # Interrupt (Ctrl-C) once the first run is finished and the second is half-way.
+    work = dirs["interrupted"]
+    proc = subprocess.Popen([*SNAKEMAKE, *args], cwd=work, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True, start_new_session=True)
+    first_done = second = None
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline and proc.poll() is None:
+        done = [t for t in targets if (work / t).exists()]
+        if len(done) == 1:
+            first_done = done[0]
+            second = Path(targets[1 - targets.index(first_done)]).parent
+            log = work / "res/logs/coevolution/NF" / second.parent.name / "seed0.log"
+            if log.exists() and re.search(r"\] [3-9]/13 ", log.read_text()):
+                break
+        time.sleep(0.05)
+    assert proc.poll() is None and first_done, "the workflow finished before it could be interrupted"
+    os.killpg(proc.pid, signal.SIGINT)
+    proc.communicate(timeout=120)
+    assert not (work / second / "best.json").exists() and (work / second / "checkpoint.pkl").exists()
+    first_mtime = (work / first_done).stat().st_mtime_ns
+
+    again = snakemake(work, *args, timeout=600)
+    out = again.stdout + again.stderr
+    assert again.returncode == 0, out[-3000:]
+    assert job_counts(out) == {"coevolution": 1}  # the finished run is not redone
+    assert (work / first_done).stat().st_mtime_ns == first_mtime
+    log = (work / "res/logs/coevolution/NF" / second.parent.name / "seed0.log").read_text()
+    assert "resuming the interrupted attempt" in log and "resuming after half-step" in log
+    for t in targets:
+        run = Path(t).parent
+        assert _comparable_outputs(work / run) == _comparable_outputs(dirs["reference"] / run), run
+
+
 def _submissions(workdir: Path) -> list[dict[str, str]]:
     rows = []
     for line in (workdir / ".cluster-generic-test/submissions.tsv").read_text().splitlines():
@@ -241,3 +310,24 @@ def test_lint_reports_only_the_declined_conda_advice(workdir: Path) -> None:
     res = snakemake(workdir, "--lint")
     findings = set(re.findall(r"^\s+\* (.+?):?$", res.stdout + res.stderr, re.M))
     assert findings == {"Specify a conda environment or container for each rule."}, findings
+
+
+def _schema_keys(props: dict, prefix: str = "") -> list[str]:
+    keys = []
+    for name, sub in props.items():
+        keys.append(prefix + name)
+        if sub.get("type") == "object" and "properties" in sub:
+            keys += _schema_keys(sub["properties"], prefix + name + ".")
+    return keys
+
+
+def test_config_readme_documents_every_schema_key() -> None:
+    schema = yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text(encoding="utf-8"))
+    readme = (REPO / "config/README.md").read_text(encoding="utf-8")
+    keys = _schema_keys(schema["properties"])
+    assert "coevolution.population_size" in keys and "resources.seconds_per_simulation" in keys
+    missing = [k for k in keys if f"`{k}`" not in readme]
+    assert not missing, f"config/README.md does not document {missing}"
+    for sub in [s for s in schema["properties"].values() if s.get("type") == "object"]:
+        for name, leaf in sub.get("properties", {}).items():
+            assert leaf.get("description"), f"schema key {name} has no description"

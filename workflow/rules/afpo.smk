@@ -1,4 +1,4 @@
-# One AFPO baseline run per seed; resumes from its checkpoint like the coevolution runs.
+# One AFPO baseline run per seed; checkpointed and resumed like the coevolution runs.
 
 
 rule afpo:
@@ -13,6 +13,8 @@ rule afpo:
         config=used_config,
         out=output_dir,
         settings=AFPO_SETTINGS,
+        attempt=attempt_digest(AFPO_SETTINGS),
+        runner=resumable_runner,
     log:
         f"{LOGS}/afpo/seed{{seed}}.log",
     benchmark:
@@ -22,7 +24,8 @@ rule afpo:
         mem_mb=1500,
         runtime=afpo_runtime,
     shell:
-        "softcoevo afpo --config {params.config} --seed {wildcards.seed} --out {params.out}"
+        "{params.runner} {params.out} {params.attempt}"
+        " softcoevo afpo --config {params.config} --seed {wildcards.seed} --out {params.out}"
         " --threads {threads} > {log} 2>&1"
 
 

@@ -1,6 +1,8 @@
-# One cooperative-coevolution run per (strategy, n, seed). The command resumes from the checkpoint
-# it keeps in its output directory (checkpoint.pkl is deliberately not a declared output, so that
-# Snakemake's removal of incomplete outputs before a rerun leaves it in place).
+# One cooperative-coevolution run per (strategy, n, seed). The command checkpoints after every
+# half-step into its output directory; checkpoint.pkl is deliberately not a declared output, so that
+# Snakemake's removal of incomplete outputs before a rerun leaves it in place, and
+# workflow/scripts/resumable.sh resumes it only when the previous attempt of the same job was
+# interrupted (a forced or settings-triggered rerun starts afresh).
 
 
 rule coevolution:
@@ -17,6 +19,8 @@ rule coevolution:
         config=used_config,
         out=output_dir,
         settings=COEVOLUTION_SETTINGS,
+        attempt=attempt_digest(COEVOLUTION_SETTINGS),
+        runner=resumable_runner,
     log:
         f"{LOGS}/coevolution/{{strategy}}/n{{n}}/seed{{seed}}.log",
     benchmark:
@@ -26,7 +30,8 @@ rule coevolution:
         mem_mb=1500,
         runtime=coevolution_runtime,
     shell:
-        "softcoevo coevolve --config {params.config} --strategy {wildcards.strategy} --n {wildcards.n}"
+        "{params.runner} {params.out} {params.attempt}"
+        " softcoevo coevolve --config {params.config} --strategy {wildcards.strategy} --n {wildcards.n}"
         " --seed {wildcards.seed} --out {params.out} --threads {threads} > {log} 2>&1"
 
 

@@ -175,6 +175,28 @@ def used_config(wildcards, input):
     return USED_CONFIG
 
 
+RESUMABLE = os.path.join(workflow.basedir, "workflow", "scripts", "resumable.sh")
+
+
+def resumable_runner(wildcards, input):
+    """The wrapper that decides between resuming and restarting a checkpointing command."""
+    return RESUMABLE
+
+
+def attempt_digest(settings):
+    """Params function: digest of a job's settings and the contents of its input files, which
+    resumable.sh compares to tell an interrupted attempt of the same job from a rerun."""
+
+    def digest(wildcards, input):
+        h = hashlib.sha256(settings.encode("utf-8"))
+        for path in input:
+            with open(path, "rb") as fh:
+                h.update(hashlib.sha256(fh.read()).digest())
+        return h.hexdigest()[:16]
+
+    return digest
+
+
 def output_dir(wildcards, output):
     """The directory of a job's first output (the run or result directory the command writes)."""
     return os.path.dirname(output[0])
