@@ -1,12 +1,12 @@
 """Microseconds per body: softcoevo.encoding decoders vs neat-python's per-point evaluation.
 
 For each mode (feedforward with config/neat/*.cfg, authors with config/neat/authors/*.cfg) the
-same evolved genomes (20 generations of random-fitness NEAT) are decoded by
+same evolved genomes (G generations of random-fitness NEAT, default 20) are decoded by
   * neat: network create + one activate() per site in scan order + the thresholds/clamp in Python
     (what the authors' client does), and
   * ours: decode_morphology / decode_controller, one genome per call.
 "ours" decodes all genomes back to back (best of R loops); "ours cold" times each decode right
-after neat's decode of the same genome (cold caches). Prints both with their ratio to neat. Usage: python benchmarks/encoding.py [--genomes N] [--repeat R]
+after neat's decode of the same genome (cold caches). Prints both with their ratio to neat. Usage: python benchmarks/encoding.py [--genomes N] [--repeat R] [--generations G]
 """
 
 from __future__ import annotations
@@ -80,13 +80,14 @@ def main() -> None:
     ap.add_argument("--genomes", type=int, default=100)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--generations", type=int, default=20, help="NEAT generations before sampling")
     args = ap.parse_args()
     print(f"{'mode':12s} {'body':11s} {'neat us/body':>13s} {'ours us/body':>13s} {'ratio':>7s}"
           f" {'ours cold us':>13s} {'ratio':>7s}  genomes")
     for mode in ("feedforward", "authors"):
         base = CFG / "authors" if mode == "authors" else CFG
-        mcfg, mgen = evolved_genomes(base / "morphology.cfg", n=args.genomes, generations=20, seed=args.seed)
-        ccfg, cgen = evolved_genomes(base / "controller.cfg", n=args.genomes, generations=20, seed=args.seed + 1)
+        mcfg, mgen = evolved_genomes(base / "morphology.cfg", n=args.genomes, generations=args.generations, seed=args.seed)
+        ccfg, cgen = evolved_genomes(base / "controller.cfg", n=args.genomes, generations=args.generations, seed=args.seed + 1)
         # the same genomes and warm caches for both; results must agree
         bodies = [decode_morphology(g, mcfg, mode) for g in mgen]
         for g, b in zip(mgen[:10], bodies):

@@ -94,25 +94,22 @@ def compile_genome(genome: object, genome_config: object, *, recurrent: bool) ->
             f"inputs (is it a genome of the other CPPN population?)",
         )
 
-    incoming: dict[int, list[tuple[int, float]]] = {}
-    for cg in connections.values():
-        i, o = cg.key
-        if i < -n_in:
-            raise _genome_error(
-                gkey,
-                f"connection {cg.key} reads input {i} but the config has {n_in} inputs "
-                f"(keys -1..-{n_in}); is it a genome of the other CPPN population?",
-            )
-        if i >= 0 and i not in nodes:
-            raise _genome_error(gkey, f"connection {cg.key} starts at node {i}, which the genome lacks")
-        if o not in nodes:
-            raise _genome_error(gkey, f"connection {cg.key} ends at {o}, which is not a node of the genome")
+    incoming: dict[int, tuple[list[int], list[float]]] = {}  # node -> (sources, weights)
+    for (i, o), cg in connections.items():
+        if i < -n_in or o not in nodes or (i >= 0 and i not in nodes):
+            raise _connection_error(gkey, (i, o), n_in, nodes)
         if cg.enabled:
-            incoming.setdefault(o, []).append((i, float(cg.weight)))
+            e = incoming.get(o)
+            if e is None:
+                incoming[o] = ([i], [cg.weight])
+            else:
+                e[0].append(i)
+                e[1].append(cg.weight)
 
     # Nodes that feed an output through enabled connections (neat evaluates the same set, or a
     # superset that cannot influence the outputs), in topological order by an iterative DFS;
     # meeting a node still on the stack means a cycle.
+    no_links: tuple[list[int], list[float]] = ([], [])
     order: list[int] = []
     state: dict[int, int] = {}
     cyclic: set[int] = set()
@@ -120,16 +117,16 @@ def compile_genome(genome: object, genome_config: object, *, recurrent: bool) ->
         if root in state:
             continue
         state[root] = 1
-        stack = [(root, iter(incoming.get(root, ())))]
+        stack = [(root, iter(incoming.get(root, no_links)[0]))]
         while stack:
             node, it = stack[-1]
-            for i, _ in it:
+            for i in it:
                 if i < 0:
                     continue
                 st = state.get(i)
                 if st is None:
                     state[i] = 1
-                    stack.append((i, iter(incoming.get(i, ()))))
+                    stack.append((i, iter(incoming.get(i, no_links)[0])))
                     break
                 if st == 1:
                     cyclic.add(i)
@@ -138,35 +135,44 @@ def compile_genome(genome: object, genome_config: object, *, recurrent: bool) ->
                 state[node] = 2
                 order.append(node)
 
-    def make(k: int) -> CompiledNode:
+    if recurrent:
+        keys = sorted(k for k in order if k in incoming)
+        zero = frozenset(k for k in order if k not in incoming)
+    else:
+        if cyclic:
+            raise _genome_error(
+                gkey,
+                f"has recurrent connections (through nodes {sorted(cyclic)}); feed-forward "
+                "evaluation is undefined (neat's FeedForwardNetwork would silently skip them): "
+                "use mode='authors'",
+            )
+        keys, zero = order, frozenset()
+    compiled = []
+    for k in keys:
         ng = nodes[k]
-        if ng.activation not in SCALAR:
-            raise _genome_error(gkey, f"node {k} has unknown activation {ng.activation!r}")
-        if ng.aggregation != "sum":
+        act = ng.activation
+        if act not in SCALAR or ng.aggregation != "sum":
+            if act not in SCALAR:
+                raise _genome_error(gkey, f"node {k} has unknown activation {act!r}")
             raise _genome_error(
                 gkey, f"node {k} has aggregation {ng.aggregation!r}; only 'sum' is supported"
             )
-        links = incoming.get(k, ())
-        return CompiledNode(
-            k,
-            ng.activation,
-            float(ng.bias),
-            float(ng.response),
-            tuple([i for i, _ in links]),
-            tuple([w for _, w in links]),
-        )
+        srcs, ws = incoming.get(k, no_links)
+        compiled.append(CompiledNode(k, act, ng.bias, ng.response, tuple(srcs), tuple(ws)))
+    return CompiledGenome(gkey, n_in, output_keys, tuple(compiled), recurrent, zero)
 
-    if recurrent:
-        evaluated = sorted(k for k in order if k in incoming)
-        zero = frozenset(k for k in order if k not in incoming)
-        return CompiledGenome(gkey, n_in, output_keys, tuple(make(k) for k in evaluated), True, zero)
-    if cyclic:
-        raise _genome_error(
+
+def _connection_error(gkey: object, key: tuple[int, int], n_in: int, nodes: object) -> ValueError:
+    i, o = key
+    if i < -n_in:
+        return _genome_error(
             gkey,
-            f"has recurrent connections (through nodes {sorted(cyclic)}); feed-forward evaluation "
-            "is undefined (neat's FeedForwardNetwork would silently skip them): use mode='authors'",
+            f"connection {key} reads input {i} but the config has {n_in} inputs "
+            f"(keys -1..-{n_in}); is it a genome of the other CPPN population?",
         )
-    return CompiledGenome(gkey, n_in, output_keys, tuple(make(k) for k in order), False)
+    if o not in nodes:  # type: ignore[operator]
+        return _genome_error(gkey, f"connection {key} ends at {o}, which is not a node of the genome")
+    return _genome_error(gkey, f"connection {key} starts at node {i}, which the genome lacks")
 
 
 def evaluate_feedforward(program: CompiledGenome, inputs: Sequence[np.ndarray]) -> np.ndarray:
@@ -189,10 +195,16 @@ def evaluate_feedforward(program: CompiledGenome, inputs: Sequence[np.ndarray]) 
     return np.stack([np.broadcast_to(o, full) for o in outs]).reshape(len(outs), *shape)
 
 
+# Arrays up to this size go through the scalar functions (a few Python calls beat a numpy
+# twin's several ufunc calls); nodes that read no input are plain Python floats throughout.
+_SMALL = 8
+
+
 def _feedforward_outputs(program: CompiledGenome, arrs: Sequence[np.ndarray]) -> list[np.ndarray]:
     """Output arrays (each shaped by the inputs it depends on; broadcast them to the grid)."""
-    values: dict[int, np.ndarray] = {-(i + 1): a for i, a in enumerate(arrs)}
-    one = (1,) * max((a.ndim for a in arrs), default=0)  # shape of an input-independent node
+    values: dict[int, object] = {-(i + 1): a for i, a in enumerate(arrs)}
+    one = (1,) * max((a.ndim for a in arrs), default=0)  # shape of an input-independent value
+    ndarray = np.ndarray
     with np.errstate(all="ignore"):
         for nd in program.nodes:
             srcs = nd.sources
@@ -201,17 +213,28 @@ def _feedforward_outputs(program: CompiledGenome, arrs: Sequence[np.ndarray]) ->
                 s = values[srcs[0]] * ws[0]
                 for j in range(1, len(srcs)):
                     t = values[srcs[j]] * ws[j]
-                    if t.shape == s.shape:
+                    if type(s) is ndarray and type(t) is ndarray and t.shape == s.shape:
                         np.add(s, t, out=s)
                     else:
                         s = s + t
-                if nd.response != 1.0:
-                    np.multiply(s, nd.response, out=s)
-                np.add(s, nd.bias, out=s)
             else:
-                s = np.full(one, nd.bias + nd.response * 0.0)
-            values[nd.key] = VECTOR[nd.activation](s)
-        return [values[k] for k in program.output_keys]
+                s = 0.0
+            if type(s) is not ndarray:  # depends on no input: neat's own scalar arithmetic
+                values[nd.key] = SCALAR[nd.activation](nd.bias + nd.response * s)
+                continue
+            if nd.response != 1.0:
+                np.multiply(s, nd.response, out=s)
+            np.add(s, nd.bias, out=s)
+            if s.size <= _SMALL:
+                f = SCALAR[nd.activation]
+                values[nd.key] = np.array([f(v) for v in s.ravel().tolist()]).reshape(s.shape)
+            else:
+                values[nd.key] = VECTOR[nd.activation](s)
+        outs = []
+        for k in program.output_keys:
+            v = values[k]
+            outs.append(v if type(v) is ndarray else np.full(one, v))
+        return outs
 
 
 # -------------------------------------------------------------------------------------------
