@@ -4,14 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from matplotlib.colors import to_rgba
 from PIL import Image
 
 import synthetic_results as syn
 from softcoevo.figures.animation import auto_factor, magnified, rest_positions
-from softcoevo.figures.common import ACTIVE_COLOUR, PASSIVE_COLOUR, plt
+from softcoevo.figures.common import plt
 from softcoevo.figures.convergence import plot_convergence
-from softcoevo.figures.morphology import plot_morphologies, voxel_colours
+from softcoevo.figures.morphology import exposed_faces, plot_morphologies
 from softcoevo.figures.phasemap import effective_phase, plot_phase_map
 from softcoevo.figures.violins import plot_robustness, violin_order
 from softcoevo.stats.groups import collect_runs
@@ -64,16 +63,25 @@ def test_fig3_colours_and_panels():
     m[0] = 1
     m[1] = 3
     m[2, 0, 0] = 4
-    filled, colours = voxel_colours(m, passive_alpha=0.1)
-    assert filled.sum() == 6 + 6 + 1
-    assert tuple(colours[1, 0, 0]) == to_rgba(ACTIVE_COLOUR, 1.0)
-    assert tuple(colours[2, 0, 0]) == to_rgba(ACTIVE_COLOUR, 1.0)
-    assert tuple(colours[0, 2, 1]) == to_rgba(PASSIVE_COLOUR, 0.1)
-    assert not filled[3].any()
-    fig, axes = plot_morphologies([("A", m), ("B", m[::-1])])
+    fig, axes = plot_morphologies([("A", m), ("B", m[::-1])], passive_alpha=0.1)
     assert len(axes) == 2 and axes[0].get_title().startswith("(a) A")
     assert "7 active, 6 passive, 11 empty" in axes[1].get_title()
-    assert len(axes[0].collections) == 13  # one Poly3DCollection per filled voxel
+    # two surfaces: passive and active, each one collection of its exposed faces
+    assert len(axes[0].collections) == 2
+    passive_fc, active_fc = (c.get_facecolor() for c in axes[0].collections)
+    # passive: the x=0 slab, a 1x3x2 box with 2*(3 + 2 + 6) = 22 unit faces (faces touching active
+    # voxels stay: they bound the passive surface); active: the same box at x=1 (22) plus the voxel
+    # (2,0,0), which adds 6 faces and hides 2 shared ones -> 26
+    assert len(passive_fc) == 22
+    assert len(active_fc) == 26
+    assert np.allclose(passive_fc[:, 3], 0.1) and np.all(passive_fc[:, 2] > passive_fc[:, 0])  # translucent blue
+    assert np.allclose(active_fc[:, 3], 1.0) and np.all(active_fc[:, 0] > active_fc[:, 2])  # opaque red
+    assert len(exposed_faces(np.ones((1, 1, 1), bool))) == 6
+    assert len(exposed_faces(np.ones((2, 1, 1), bool))) == 10  # the shared face is hidden
+    assert len(exposed_faces(np.ones((2, 2, 2), bool))) == 24
+    f = exposed_faces(np.ones((1, 1, 1), bool))
+    assert sorted(map(tuple, f.mean(axis=1))) == sorted(
+        [(0, .5, .5), (1, .5, .5), (.5, 0, .5), (.5, 1, .5), (.5, .5, 0), (.5, .5, 1)])
     plt.close(fig)
 
 

@@ -16,35 +16,61 @@ from softcoevo.figures.common import ACTIVE_COLOUR, PASSIVE_COLOUR, plt
 from matplotlib.colors import to_rgba
 
 
-def voxel_colours(materials: np.ndarray, *, passive_alpha: float = 0.08) -> tuple[np.ndarray, np.ndarray]:
-    """Filled mask and RGBA colours per voxel: red opaque for active, blue translucent for passive."""
-    m = np.asarray(materials)
-    active = np.isin(m, list(ACTIVE_MATERIALS))
-    passive = np.isin(m, list(PASSIVE_MATERIALS))
-    colours = np.zeros(m.shape + (4,), dtype=np.float64)
-    colours[active] = to_rgba(ACTIVE_COLOUR, 1.0)
-    colours[passive] = to_rgba(PASSIVE_COLOUR, passive_alpha)
-    return active | passive, colours
+def exposed_faces(mask: np.ndarray) -> np.ndarray:
+    """Unit-cube faces of the voxels in ``mask`` that do not touch another voxel of the mask.
+
+    Returns ``(F, 4, 3)`` quad corners in lattice units (voxel (i, j, k) spans [i, i+1] x ...).
+    One collection of these quads renders far faster than one artist per voxel.
+    """
+    m = np.asarray(mask, dtype=bool)
+    padded = np.pad(m, 1)
+    quads = []
+    square = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], dtype=np.float64)
+    for axis in range(3):
+        others = [a for a in range(3) if a != axis]
+        for sign in (-1, 1):
+            shift = [0, 0, 0]
+            shift[axis] = sign
+            neighbour = padded[tuple(slice(1 + d, padded.shape[i] - 1 + d) for i, d in enumerate(shift))]
+            idx = np.argwhere(m & ~neighbour).astype(np.float64)  # (V, 3)
+            if idx.size == 0:
+                continue
+            q = np.repeat(idx[:, None, :], 4, axis=1)
+            q[:, :, axis] += 1.0 if sign > 0 else 0.0
+            q[:, :, others[0]] += square[:, 0]
+            q[:, :, others[1]] += square[:, 1]
+            quads.append(q)
+    return np.concatenate(quads) if quads else np.zeros((0, 4, 3))
 
 
 def draw_sam(ax, materials: np.ndarray, *, title: str = "", passive_alpha: float = 0.08) -> None:
-    """Render one SAM into a 3-D Axes (x along the actuator, z up; the clamped end at x = 0)."""
-    filled, colours = voxel_colours(materials, passive_alpha=passive_alpha)
-    active = np.isin(np.asarray(materials), list(ACTIVE_MATERIALS))
-    # two calls: matplotlib hides faces shared by two filled voxels, so one call would hide every
-    # active face that touches passive tissue (i.e. nearly all of them, inside the enclosure)
-    ax.voxels(filled & ~active, facecolors=colours, edgecolor=(0, 0, 0, 0.05), linewidth=0.2)
-    ax.voxels(active, facecolors=colours, edgecolor=(0, 0, 0, 0.25), linewidth=0.2)
-    nx, ny, nz = materials.shape
+    """Render one SAM into a 3-D Axes (x along the actuator, z up; the clamped end at x = 0).
+
+    Active and passive tissue are separate surfaces, so active faces that touch passive voxels show
+    through the translucent passive tissue.
+    """
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    m = np.asarray(materials)
+    active = np.isin(m, list(ACTIVE_MATERIALS))
+    passive = np.isin(m, list(PASSIVE_MATERIALS))
+    for mask, colour, edge in ((passive, to_rgba(PASSIVE_COLOUR, passive_alpha), (0, 0, 0, 0.05)),
+                               (active, to_rgba(ACTIVE_COLOUR, 1.0), (0, 0, 0, 0.3))):
+        faces = exposed_faces(mask)
+        if len(faces):
+            ax.add_collection3d(Poly3DCollection(faces, facecolors=colour, edgecolors=edge, linewidths=0.2, shade=True))
+    nx, ny, nz = m.shape
+    ax.set_xlim(0, nx)
+    ax.set_ylim(0, ny)
+    ax.set_zlim(0, nz)
     ax.set_box_aspect((nx, ny, nz))
     ax.set_xlabel("x", labelpad=-8)
     ax.set_ylabel("y", labelpad=-8)
     ax.set_zlabel("z", labelpad=-8)
     ax.tick_params(labelsize=6, pad=-3)
     ax.view_init(elev=22, azim=-60)
-    m = np.asarray(materials)
-    n_act = int(np.isin(m, list(ACTIVE_MATERIALS)).sum())
-    n_pas = int(np.isin(m, list(PASSIVE_MATERIALS)).sum())
+    n_act = int(active.sum())
+    n_pas = int(passive.sum())
     ax.set_title(f"{title}\n{n_act} active, {n_pas} passive, {int((m == 0).sum())} empty", fontsize=9)
 
 
