@@ -95,6 +95,14 @@ def test_known_answer_small_canvas_without_shell():
     expect = np.array([[[0 if y == 1 else (1 if x <= 2 else 3) for z in range(2)]
                         for y in range(3)] for x in range(4)], dtype=np.uint8)
     np.testing.assert_array_equal(m, expect)
+    # with the shell on a (5, 4, 3) canvas only x 1..3, y 1..2, z == 1 are queried
+    m = decode_morphology(g, _cfg("morphology", "authors"), "authors", dims=(5, 4, 3),
+                          material_threshold=0.6)
+    expect = np.ones((5, 4, 3), dtype=np.uint8)
+    for x in range(1, 4):
+        for y in range(1, 3):
+            expect[x, y, 1] = 0 if y == 1 else (1 if x <= 2 else 3)
+    np.testing.assert_array_equal(m, expect)
 
 
 def test_threshold_and_nan_rules():

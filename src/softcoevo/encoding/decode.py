@@ -50,7 +50,7 @@ _MATERIAL_LUT = np.array([ACTIVE, PASSIVE, 0, 0], dtype=np.uint8)
 
 
 def _check_dims(dims: Sequence[int]) -> tuple[int, int, int]:
-    if dims == PAPER_DIMS:
+    if type(dims) is tuple and dims == PAPER_DIMS:
         return PAPER_DIMS
     try:
         d = tuple(int(v) for v in dims)
