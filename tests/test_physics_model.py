@@ -103,3 +103,20 @@ def test_contact_force_between_two_unbonded_voxels():
     np.testing.assert_allclose(r.free_end_per_step[0], [1.5 * L + step1, 0.5 * L, 1.5 * L + step1], rtol=0, atol=1e-15)
     off = simulate(m, np.zeros(m.shape), free_params(self_collisions=False, stop_time=0.01))
     np.testing.assert_array_equal(off.free_end_per_step[0], [1.5 * L, 0.5 * L, 1.5 * L])
+
+
+@pytest.mark.parametrize("ids, expected_dt", [((2, 2), 3.2029315e-4), ((1, 2), 2.2761105e-3), ((1, 1), 3.2029315e-3)])
+def test_time_step_of_hard_and_mixed_bonds(ids, expected_dt):
+    """MODEL.md 5: the stiffest bond sets dt; hard-hard 3.2029315e-4 s, hard-soft 2.2761105e-3 s."""
+    m = np.array(ids, dtype=np.uint8).reshape(2, 1, 1)
+    p = PhysicsParams.paper().replace(fixed_regions=(), stop_time=0.001)
+    r = simulate(m, np.zeros(m.shape), p)
+    assert r.dt == pytest.approx(expected_dt, rel=1e-7)
+
+
+def test_hard_soft_chain_stays_put_without_actuation():
+    """No load, no actuation: a free hard-soft chain only moves by the float32 prenatal term."""
+    m = np.array([2, 1, 2, 4], dtype=np.uint8).reshape(4, 1, 1)
+    p = free_params(materials=PhysicsParams.paper().materials, stop_time=0.01)
+    r = simulate(m, np.zeros(m.shape), p, record_every=1)
+    assert np.abs(r.final_positions - r.positions_history[0]).max() < 1e-8

@@ -1,7 +1,7 @@
 // Body of a vectorised bond kernel, included by bonds_simd.cpp once per instruction set with
 // VW (lanes), VD (double vector type), VL (64-bit integer vector type), vsqrt() and KERNEL_NAME
-// defined. It evaluates VW consecutive bonds of one axis group in the common case: small-angle
-// bonds that stay small and are symmetric (MODEL.md 7.1-7.5). Each lane performs exactly the
+// defined. It evaluates VW consecutive bonds of one axis group in the common case: symmetric bonds
+// whose mode (small or large angle) does not change in this step (MODEL.md 7.1-7.5). Each lane performs exactly the
 // operations of Simulation::bond_forces() in the same order; IEEE add, sub, mul, div and sqrt
 // are correctly rounded per lane, so the results are bit-identical to the scalar path.
 
@@ -55,6 +55,31 @@ inline V4 qmul4(const V4& a, const V4& b) {
             a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x, a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
 }
 
+// rotvec() of MODEL.md 7.2 for every lane; the acos branch calls the scalar libm per lane (only
+// for the lanes in `need`)
+inline V3 rotvec_v(const V4& q, int need) {
+    const VD c = 1.0 - q.w * q.w;
+    const VD w = sel(q.w < 1.0, q.w, splat(1.0));
+    const V3 v2{q.x * 2.0, q.y * 2.0, q.z * 2.0};
+    const VL none = c <= 0.0;
+    const VL small = c < kRotvecSmall;
+    const VD fs = vsqrt((2.0 - 2.0 * w) / c);
+    V3 r{v2.x * fs, v2.y * fs, v2.z * fs};
+    const int big = mask_bits(~none & ~small) & need;
+    if (big != 0) {
+        const VD inv = 1.0 / vsqrt(c);
+        for (int l = 0; l < VW; ++l) {
+            if (!(big >> l & 1)) continue;
+            const double ac = std::acos(w[l]);
+            r.x[l] = (v2.x[l] * ac) * inv[l];
+            r.y[l] = (v2.y[l] * ac) * inv[l];
+            r.z[l] = (v2.z[l] * ac) * inv[l];
+        }
+    }
+    const VD zero = splat(0.0);
+    return {sel(none, zero, r.x), sel(none, zero, r.y), sel(none, zero, r.z)};
+}
+
 }  // namespace
 
 static_assert(sizeof(Vec3) == 3 * sizeof(double) && sizeof(Quat) == 4 * sizeof(double),
@@ -62,9 +87,11 @@ static_assert(sizeof(Vec3) == 3 * sizeof(double) && sizeof(Quat) == 4 * sizeof(d
 
 int KERNEL_NAME(Simulation& sim, int k0, double dt_var, bool& diverged) {
     const size_t k = size_t(k0);
-    int ok = 0;
-    for (int l = 0; l < VW; ++l)
-        if (sim.small_[k + size_t(l)] && sim.symmetric_[k + size_t(l)]) ok |= 1 << l;
+    int ok = 0, small = 0;
+    for (int l = 0; l < VW; ++l) {
+        if (sim.symmetric_[k + size_t(l)]) ok |= 1 << l;
+        if (sim.small_[k + size_t(l)]) small |= 1 << l;
+    }
     if (ok == 0) return 0;
     const int ax = sim.bonds_[k].axis;
     const int* v1 = &sim.bv1_[k];
@@ -93,22 +120,64 @@ int KERNEL_NAME(Simulation& sim, int k0, double dt_var, bool& diverged) {
     const VD R = (s1 + s2) * 0.5;
     const VD turn = (vabs(a.z) + vabs(a.y)) / a.x;
     const VD ext = a.x / R;
+    static const double W1 = std::cos(0.01732 * 0.5);
     static const double W2 = std::cos((1.1 * 0.01732) * 0.5);
-    // a lane leaving small mode (!(qr.w > W2) || turn > 0.055 || ext > 1.43) takes the scalar path
-    ok &= mask_bits((qr.w > W2) & ~((turn > 1.1 * 0.05) | (ext > 1.1 * 1.3)));
-    // rotvec(qr): with qr.w > W2, c = 1 - w*w is <= 0 or below the small threshold (sqrt branch)
-    const VD c = 1.0 - qr.w * qr.w;
-    ok &= mask_bits((c <= 0.0) | (c < kRotvecSmall));
+    // a lane whose mode changes in this step (no damping, no stored state) takes the scalar path
+    const int leave_small = ~mask_bits((qr.w > W2) & ~((turn > 1.1 * 0.05) | (ext > 1.1 * 1.3)));
+    const int back_small = mask_bits((qr.w > W1) & (turn < 0.05) & (ext < 1.3));
+    ok &= ~((small & leave_small) | (~small & back_small));
+    const int large = ok & ~small;
     if (ok == 0) return 0;
-    const VD wp = sel(qr.w < 1.0, qr.w, splat(1.0));
-    const VL zero_rot = c <= 0.0;
-    const VD fac = vsqrt((2.0 - 2.0 * wp) / c);
+
+    // small-angle mode: theta1 = 0, theta2 = rotvec(qr), delta = (a.x - R, a.y, a.z), T = conj(q1)
     const VD zero = splat(0.0);
-    const V3 t1{zero, zero, zero};
-    const V3 t2{sel(zero_rot, zero, (qr.x * 2.0) * fac), sel(zero_rot, zero, (qr.y * 2.0) * fac),
-                sel(zero_rot, zero, (qr.z * 2.0) * fac)};
-    const V3 del{a.x - R, a.y, a.z};
-    const V4& T = q1c;
+    V3 t1{zero, zero, zero};
+    V3 t2 = rotvec_v(qr, ok & small);
+    V3 del{a.x - R, a.y, a.z};
+    V4 T = q1c;
+    if (large != 0) {
+        // large-angle mode: Pa = align(a), T = Pa conj(q1), delta = (|d| - R, 0, 0)
+        VL lm;
+        for (int l = 0; l < VW; ++l) lm[l] = (large >> l & 1) ? -1 : 0;
+        const VD ry = a.y / a.x, rz = a.z / a.x;
+        const VL near = (vabs(ry) < kSmallAngle) & (vabs(rz) < kSmallAngle);
+        const VD sy = 0.5 * rz, sz = -0.5 * ry;
+        V4 Pa{1.0 + 0.5 * ((-sy) * sy - sz * sz), zero, sy, sz};
+        const int far = large & ~mask_bits(near);
+        if (far != 0) {
+            const VD la = vsqrt(a.x * a.x + a.y * a.y + a.z * a.z);
+            const VD il = 1.0 / la;
+            const V3 nv{a.x * il, a.y * il, a.z * il};
+            const VD kk = 1.0 / vsqrt(nv.z * nv.z + nv.y * nv.y);
+            for (int l = 0; l < VW; ++l) {
+                if (!(far >> l & 1)) continue;
+                if (a.x[l] == 0.0 && a.y[l] == 0.0 && a.z[l] == 0.0) {
+                    ok &= ~(1 << l);  // align(0) is the identity: left to the scalar path
+                    continue;
+                }
+                const double theta = std::acos(nv.x[l]);
+                if (theta > kPiLong - 1e-7) {
+                    ok &= ~(1 << l);  // the antiparallel case: left to the scalar path
+                    continue;
+                }
+                const double h = 0.5 * theta;
+                const double sh = std::sin(h);
+                Pa.w[l] = std::cos(h);
+                Pa.x[l] = 0.0;
+                Pa.y[l] = (nv.z[l] * kk[l]) * sh;
+                Pa.z[l] = ((-nv.y[l]) * kk[l]) * sh;
+            }
+            if (ok == 0) return 0;
+        }
+        const V4 TL = qmul4(Pa, q1c);
+        const V3 t1L = rotvec_v(Pa, ok & large);
+        const V3 t2L = rotvec_v(qmul4(TL, q2), ok & large);
+        const VD dlen = vsqrt(d.x * d.x + d.y * d.y + d.z * d.z);
+        T = V4{sel(lm, TL.w, T.w), sel(lm, TL.x, T.x), sel(lm, TL.y, T.y), sel(lm, TL.z, T.z)};
+        t1 = V3{sel(lm, t1L.x, t1.x), sel(lm, t1L.y, t1.y), sel(lm, t1L.z, t1.z)};
+        t2 = V3{sel(lm, t2L.x, t2.x), sel(lm, t2L.y, t2.y), sel(lm, t2L.z, t2.z)};
+        del = V3{sel(lm, dlen - R, del.x), sel(lm, zero, del.y), sel(lm, zero, del.z)};
+    }
 
     const double Ls = (sim.L_ + sim.L_) * 0.5;
     const VD eps = del.x / Ls;
