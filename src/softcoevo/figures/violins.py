@@ -34,7 +34,8 @@ def plot_robustness(df: pd.DataFrame, *, roles: dict[str, str] | None = None, me
             raise ValueError(f"SAM {s!r} has no finite {metric} values to plot")
         data.append(ok * 1000.0)  # millimetres read better than 1e-3 m
         nd = int(len(sub) - ok.size)
-        ticks.append(f"{s}\n(K={len(sub)}" + (f", {nd} diverged)" if nd else ")"))
+        role = {"afpo": "our AFPO", "published": "authors' AFPO", "coevolution": "coevolution"}.get(roles.get(s, "user"), "user SAM")
+        ticks.append(f"{s}\n{role}, K={len(sub)}" + (f", {nd} diverged" if nd else ""))
     fig, ax = plt.subplots(figsize=(1.8 + 1.6 * len(labels), 4.2))
     pos = np.arange(1, len(labels) + 1)
     parts = ax.violinplot(data, positions=pos, showextrema=True, showmedians=True, widths=0.8)
