@@ -6,7 +6,61 @@
 namespace voxsim {
 namespace detail {
 
-void Simulation::build_collision_list() {
+// The first build (step 1) sees every voxel at its nominal centre with scale L. The candidate
+// test then only passes for lattice offsets o with |o| L < min(1.5 H, H) L (up to rounding), so the
+// pairs are found by visiting those offsets around each surface voxel instead of searching space.
+// The exact test of MODEL.md 8.2 is still applied to the real coordinates, in the same pair order.
+// Returns false (nothing built) when the state is not nominal.
+bool Simulation::build_collision_list_nominal() {
+    for (int i = 0; i < n_; ++i)
+        if (scale_[i] != L_ || pos_[i].x != p0_[i].x || pos_[i].y != p0_[i].y || pos_[i].z != p0_[i].z) return false;
+    pairs_.clear();
+    const double H = p_.collision_horizon;
+    const double cut = (H * 1.5) * L_;
+    const double cut2 = cut * cut;
+    const double Ls = (L_ + L_) * 0.5;
+    const double reach = std::fmin(1.5 * H, H) * (1.0 + 1e-6) + 1e-6;  // in lattice units, with margin
+    const int R = int(std::floor(reach));
+    if (R > 8) return false;
+    const int nx = body_.nx, ny = body_.ny, nz = body_.nz;
+    // offsets towards later sites in flat order (j > i), within the reach
+    std::vector<int>& offs = offsets_;  // (dx, dy, dz) triples
+    offs.clear();
+    for (int dz = 0; dz <= R; ++dz)
+        for (int dy = (dz == 0 ? 0 : -R); dy <= R; ++dy)
+            for (int dx = (dz == 0 && dy == 0 ? 1 : -R); dx <= R; ++dx)
+                if (double(dx * dx + dy * dy + dz * dz) <= reach * reach) {
+                    offs.push_back(dx);
+                    offs.push_back(dy);
+                    offs.push_back(dz);
+                }
+    const int n_offs = int(offs.size() / 3);
+    std::vector<int>& found = found_;
+    for (int i : surface_) {
+        const int* ci = &coord_[size_t(i) * 3];
+        const Vec3 pi = pos_[i];
+        const double r = (H * (scale_[i] + scale_[i])) * 0.5;
+        const double r2 = r * r;
+        found.clear();
+        for (int o = 0; o < n_offs; ++o) {
+            const int x = ci[0] + offs[size_t(3 * o)], y = ci[1] + offs[size_t(3 * o + 1)], z = ci[2] + offs[size_t(3 * o + 2)];
+            if (x < 0 || x >= nx || y < 0 || y >= ny || z >= nz) continue;
+            const int j = vox_of_site_[size_t(x + nx * (y + ny * z))];
+            if (j < 0 || !is_surface_[size_t(j)]) continue;
+            const double d2 = length2(pi - pos_[j]);
+            if (d2 < cut2 && d2 < r2 && !nearby(i, j)) found.push_back(j);
+        }
+        if (found.size() > 1) std::sort(found.begin(), found.end());
+        for (int j : found) {
+            const double Eb = ((E_[i] * E_[j]) / (E_[i] + E_[j])) * 2.0;
+            pairs_.push_back({i, j, (Eb * (Ls * Ls)) / Ls});
+        }
+    }
+    return true;
+}
+
+// General candidate search (MODEL.md 8.2) for any state of the body.
+void Simulation::search_collision_pairs() {
     pairs_.clear();
     const double H = p_.collision_horizon;
     const double cut = (H * 1.5) * L_;
@@ -109,6 +163,10 @@ void Simulation::build_collision_list() {
             for (int b : found) add_pair(i, surface_[b]);
         }
     }
+}
+
+void Simulation::build_collision_list() {
+    if (!build_collision_list_nominal()) search_collision_pairs();
     // per-voxel contact lists in candidate-list order
     contact_start_.assign(size_t(n_) + 1, 0);
     for (const Pair& pr : pairs_) {

@@ -96,6 +96,8 @@ public:
     // Internal class: the members are open to the vectorised kernels of bonds_simd.cpp.
     bool setup(Result& r);
     void build_collision_list();
+    bool build_collision_list_nominal();
+    void search_collision_pairs();
     bool nearby(int i, int j) const;
     void bond_forces(int b, double dt_var, bool& diverged);
     void all_bond_forces(double dt_var, bool& diverged);
@@ -132,10 +134,13 @@ public:
     std::vector<int> near_start_, near_list_;  // nearby lists of surface voxels (CSR, by voxel id)
     std::vector<int> stamp_;
     std::vector<int> coord_;  // lattice (x, y, z) per voxel
+    std::vector<int> vox_of_site_;  // voxel index per lattice site, -1 where empty
+    std::vector<unsigned char> is_surface_;
     int hops_ = 3;
     std::vector<Pair> pairs_;
     std::vector<int> cell_of_, cell_start_, cell_items_, cell_fill_, found_;  // collision grid scratch
     std::vector<Vec3> cell_pos_;
+    std::vector<int> offsets_;  // lattice offsets of the nominal first build
     std::vector<Vec3> pair_f2_;
     std::vector<int> contact_start_, contact_list_;  // per voxel: pair index*2 + (0 voxel 1, 1 voxel 2)
     double col_acc_ = FLT_MAX;

@@ -17,7 +17,8 @@ bool Simulation::setup(Result& r) {
     L_ = p_.lattice_dim;
     const double L = L_;
     const int64_t nsites = int64_t(nx) * ny * nz;
-    std::vector<int> vox_of_site(size_t(nsites), -1);
+    vox_of_site_.assign(size_t(nsites), -1);
+    std::vector<int>& vox_of_site = vox_of_site_;
     for (int64_t s = 0; s < nsites; ++s) {
         const int m = body_.materials[size_t(s)];
         if (m == 0) continue;
@@ -207,6 +208,7 @@ bool Simulation::setup(Result& r) {
 
     // collision structures: surface list and nearby lists (bond hops <= int(1.5 H))
     if (p_.self_collisions) {
+        is_surface_.assign(surface.begin(), surface.end());
         for (int i = 0; i < n_; ++i)
             if (surface[i]) surface_.push_back(i);
         hops_ = int(1.5 * p_.collision_horizon);
