@@ -135,9 +135,10 @@ def _clip(z: np.ndarray, lo: float, hi: float) -> np.ndarray:
 
 
 def v_sigmoid(z: np.ndarray) -> np.ndarray:
-    np.multiply(z, 5.0, out=z)
-    _clip(z, -60.0, 60.0)
-    np.negative(z, out=z)
+    # exp(-max(-60, min(60, 5z))) == exp(min(60, max(-60, -5z))) exactly, NaN -> exp(-60)
+    np.multiply(z, -5.0, out=z)
+    np.fmax(z, -60.0, out=z)
+    np.minimum(z, 60.0, out=z)
     np.exp(z, out=z)
     np.add(z, 1.0, out=z)
     return np.divide(1.0, z, out=z)
@@ -235,7 +236,12 @@ def v_neg_abs(z: np.ndarray) -> np.ndarray:
 
 
 def v_neg_square(z: np.ndarray) -> np.ndarray:
-    return np.where(np.abs(z) > NEG_SQUARE_GUARD, -z, -np.square(z))
+    r = np.square(z)
+    np.negative(r, out=r)
+    if np.fmax.reduce(np.abs(z), axis=None, initial=0.0) > NEG_SQUARE_GUARD:  # rare: the guard
+        big = np.abs(z) > NEG_SQUARE_GUARD
+        r[big] = -z[big]
+    return r
 
 
 def v_sqrt_abs(z: np.ndarray) -> np.ndarray:
