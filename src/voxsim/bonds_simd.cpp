@@ -42,7 +42,9 @@ inline VD vsqrt(VD a) { return (VD)_mm256_sqrt_pd((__m256d)a); }
 typedef __m128i VI;  // 4 x int32 lane indices
 inline VI load_idx(const int* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); }
 inline VI idx_mul_add(VI i, int m, int a) { return _mm_add_epi32(_mm_mullo_epi32(i, _mm_set1_epi32(m)), _mm_set1_epi32(a)); }
-inline VD gather(const double* base, VI idx) { return (VD)_mm256_i32gather_pd(base, idx, 8); }
+inline VD gather(const double* base, VI idx) {
+    return (VD)_mm256_mask_i32gather_pd(_mm256_setzero_pd(), base, idx, _mm256_castsi256_pd(_mm256_set1_epi64x(-1)), 8);
+}
 inline void store_mask(double* p, VD v, int bits) {
     const __m256i m = _mm256_set_epi64x(bits & 8 ? -1 : 0, bits & 4 ? -1 : 0, bits & 2 ? -1 : 0, bits & 1 ? -1 : 0);
     _mm256_maskstore_pd(p, m, (__m256d)v);
@@ -63,11 +65,11 @@ typedef double VD __attribute__((vector_size(64)));
 typedef long long VL __attribute__((vector_size(64)));
 #define VW 8
 inline VL splat_l(long long v) { return VL{v, v, v, v, v, v, v, v}; }
-inline VD vsqrt(VD a) { return (VD)_mm512_sqrt_pd((__m512d)a); }
+inline VD vsqrt(VD a) { return (VD)_mm512_maskz_sqrt_pd(0xFF, (__m512d)a); }
 typedef __m256i VI;  // 8 x int32 lane indices
 inline VI load_idx(const int* p) { return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)); }
 inline VI idx_mul_add(VI i, int m, int a) { return _mm256_add_epi32(_mm256_mullo_epi32(i, _mm256_set1_epi32(m)), _mm256_set1_epi32(a)); }
-inline VD gather(const double* base, VI idx) { return (VD)_mm512_i32gather_pd(idx, base, 8); }
+inline VD gather(const double* base, VI idx) { return (VD)_mm512_mask_i32gather_pd(_mm512_setzero_pd(), 0xFF, idx, base, 8); }
 inline void store_mask(double* p, VD v, int bits) { _mm512_mask_storeu_pd(p, __mmask8(bits), (__m512d)v); }
 }  // namespace avx512
 #define KERNEL_NAME bond_kernel_avx512_impl

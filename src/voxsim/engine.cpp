@@ -64,7 +64,6 @@ void Simulation::voxel_loads(int i) {
                 F.x = 0.0;
                 F.y = 0.0;
             }
-            static_flag_[i] = flag;
         }
         Vec3 tau{0.0, 0.0, 0.0};
         for (int k = 0; k < 6; ++k) {

@@ -147,7 +147,6 @@ public:
 
     // constants of the scale update
     double A32_ = 0, T32_ = 0, P32_ = 0, s0_ = 0, tan_slope_ = 0;
-    std::vector<char> static_flag_;
 };
 
 

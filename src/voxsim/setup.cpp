@@ -34,7 +34,7 @@ bool Simulation::setup(Result& r) {
     quat_.assign(n_, Quat{}); scale_.assign(n_, L);
     mass_.resize(n_); inertia_.resize(n_); m_inv_.resize(n_); i_inv_.resize(n_); c_slow_.resize(n_);
     k_ang_.resize(n_); E_.resize(n_); cte_.resize(n_); phi_.resize(n_); mus_.resize(n_); mud_.resize(n_);
-    dof_.assign(n_, 0); slot_.assign(size_t(n_) * 6, -1); static_flag_.assign(n_, 0);
+    dof_.assign(n_, 0); slot_.assign(size_t(n_) * 6, -1);
     std::vector<int> matid(n_);
     std::vector<double> fm(n_), nu(n_);
     const double W[3] = {L * nx, L * ny, L * nz};
