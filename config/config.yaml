@@ -1,5 +1,5 @@
 # Default study: the paper's shape (4 strategies x 5 n values, AFPO, robustness, statistics, every
-# figure) at a size that finishes on a 2-core machine in under 15 minutes: 2 seeds instead of 10,
+# figure) at a size that finishes on a 2-core machine in under 15 minutes: 3 seeds instead of 10,
 # 3 generations instead of 200, populations of 20, 100 random controllers instead of 1000.
 # Every key not named here takes the schema's default (workflow/schemas/config.schema.yaml);
 # config/README.md documents them all.
@@ -8,11 +8,11 @@ threads: 1
 coevolution:
   strategies: [NF, NW, NFW, NR]
   n_values: [1, 2, 3, 5, 10]
-  seeds: [0, 1]
+  seeds: [0, 1, 2]          # three runs per group: the smallest sample Shapiro-Wilk accepts
   generations: 3
   population_size: 20        # the smallest size that admits NFW with n = 10 (2n = 20 collaborators)
 afpo:
-  seeds: [0, 1]
+  seeds: [0, 1, 2]
   generations: 10
   population_size: 20
 robustness:

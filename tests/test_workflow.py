@@ -305,6 +305,14 @@ def test_smoke_study_runs_through_a_cluster_executor(workdir: Path) -> None:
     threads = snakemake(workdir, "-n", "--configfile", "config/smoke.yaml", "--config", "threads=2")
     assert "Nothing to be done" in threads.stdout + threads.stderr
 
+    # The HTML report holds every figure and the summary with the claims table.
+    rep = snakemake(workdir, "--configfile", "config/smoke.yaml", "--report", "report.html")
+    assert rep.returncode == 0, (rep.stdout + rep.stderr)[-3000:]
+    html = (workdir / "report.html").read_text(encoding="utf-8", errors="replace")
+    for name in ("fig1_convergence.png", "fig2_robustness.png", "fig3_morphologies.png",
+                 "best_sam_animation.gif", "best_sam_phase_map.png", "summary.md"):
+        assert name in html, name
+
 
 def test_lint_reports_only_the_declined_conda_advice(workdir: Path) -> None:
     res = snakemake(workdir, "--lint")
