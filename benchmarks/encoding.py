@@ -6,7 +6,8 @@ same evolved genomes (G generations of random-fitness NEAT, default 20) are deco
     (what the authors' client does), and
   * ours: decode_morphology / decode_controller, one genome per call.
 "ours" decodes all genomes back to back (best of R loops); "ours cold" times each decode right
-after neat's decode of the same genome (cold caches). Prints both with their ratio to neat. Usage: python benchmarks/encoding.py [--genomes N] [--repeat R] [--generations G]
+after neat's decode of the same genome (cold caches); "batch25" decodes them 25 at a time (one
+half-step) with decode_morphologies / decode_controllers. Prints each with its ratio to neat. Usage: python benchmarks/encoding.py [--genomes N] [--repeat R] [--generations G]
 """
 
 from __future__ import annotations
@@ -19,7 +20,12 @@ from pathlib import Path
 import neat
 import numpy as np
 
-from softcoevo.encoding.decode import decode_controller, decode_morphology
+from softcoevo.encoding.decode import (
+    decode_controller,
+    decode_controllers,
+    decode_morphologies,
+    decode_morphology,
+)
 from softcoevo.encoding.sample import evolved_genomes
 
 CFG = Path(__file__).parents[1] / "config" / "neat"
@@ -83,7 +89,7 @@ def main() -> None:
     ap.add_argument("--generations", type=int, default=20, help="NEAT generations before sampling")
     args = ap.parse_args()
     print(f"{'mode':12s} {'body':11s} {'neat us/body':>13s} {'ours us/body':>13s} {'ratio':>7s}"
-          f" {'ours cold us':>13s} {'ratio':>7s}  genomes")
+          f" {'ours cold us':>13s} {'ratio':>7s} {'batch25 us':>11s} {'ratio':>7s}  genomes")
     for mode in ("feedforward", "authors"):
         base = CFG / "authors" if mode == "authors" else CFG
         mcfg, mgen = evolved_genomes(base / "morphology.cfg", n=args.genomes, generations=args.generations, seed=args.seed)
@@ -93,18 +99,23 @@ def main() -> None:
         for g, b in zip(mgen[:10], bodies):
             assert np.array_equal(neat_morphology(g, mcfg, mode), b)
         mats = [bodies[i % len(bodies)] for i in range(len(cgen))]
+        chunks = range(0, len(mgen), 25)
         rows = [
             ("morphology", [(g, mcfg, mode) for g in mgen], neat_morphology,
-             lambda g, c, m: decode_morphology(g, c, m)),
+             lambda g, c, m: decode_morphology(g, c, m),
+             [(mgen[i:i + 25], mcfg, mode) for i in chunks], decode_morphologies),
             ("controller", [(g, ccfg, mt, mode) for g, mt in zip(cgen, mats)], neat_controller,
-             lambda g, c, mt, m: decode_controller(g, c, mt, m)),
+             lambda g, c, mt, m: decode_controller(g, c, mt, m),
+             [(cgen[i:i + 25], ccfg, mats[i:i + 25], mode) for i in chunks], decode_controllers),
         ]
-        for body, items, ref_fn, our_fn in rows:
+        for body, items, ref_fn, our_fn, batches, batch_fn in rows:
             t_neat = loop_time(ref_fn, items, max(1, args.repeat // 2))
             t_ours = loop_time(our_fn, items, args.repeat)
             t_cold = interleaved_time(ref_fn, our_fn, items, max(1, args.repeat // 2))
+            t_batch = loop_time(batch_fn, batches, args.repeat) * len(batches) / len(items)
             print(f"{mode:12s} {body:11s} {t_neat:13.1f} {t_ours:13.1f} {t_neat / t_ours:6.1f}x"
-                  f" {t_cold:13.1f} {t_neat / t_cold:6.1f}x  {len(items)}")
+                  f" {t_cold:13.1f} {t_neat / t_cold:6.1f}x {t_batch:11.1f} {t_neat / t_batch:6.1f}x"
+                  f"  {len(items)}")
 
 
 if __name__ == "__main__":

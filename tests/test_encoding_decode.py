@@ -95,6 +95,9 @@ def test_known_answer_small_canvas_without_shell():
     expect = np.array([[[0 if y == 1 else (1 if x <= 2 else 3) for z in range(2)]
                         for y in range(3)] for x in range(4)], dtype=np.uint8)
     np.testing.assert_array_equal(m, expect)
+    batch = decode_morphologies([g, g], _cfg("morphology", "feedforward"), dims=(4, 3, 2), shell=False,
+                                material_threshold=0.6)
+    np.testing.assert_array_equal(batch, np.stack([expect, expect]))
     # with the shell on a (5, 4, 3) canvas only x 1..3, y 1..2, z == 1 are queried
     m = decode_morphology(g, _cfg("morphology", "authors"), "authors", dims=(5, 4, 3),
                           material_threshold=0.6)
@@ -194,6 +197,7 @@ def test_decode_matches_per_point_reference(mode):
         np.testing.assert_allclose(off, ref, rtol=1e-12, atol=0, err_msg=f"genome {g.key}")
         if mode == "authors":
             assert np.array_equal(off, ref)
+        np.testing.assert_array_equal(decode_controller(g, ccfg, m, mode), off)
         n_clamped += int(np.sum(np.abs(off) == 2 * math.pi))
     assert n_clamped > 0
 

@@ -236,14 +236,45 @@ def decode_controller(
 
 
 def decode_morphologies(
-    genomes: Iterable[object], config: object, mode: str = "feedforward", **kwargs: object
+    genomes: Iterable[object],
+    config: object,
+    mode: str = "feedforward",
+    *,
+    dims: Sequence[int] = PAPER_DIMS,
+    shell: bool = True,
+    presence_threshold: float = 0.5,
+    material_threshold: float = 0.5,
 ) -> np.ndarray:
-    """decode_morphology for many genomes: array (N, nx, ny, nz) uint8 (keywords passed on)."""
-    arrs = [decode_morphology(g, config, mode, **kwargs) for g in genomes]  # type: ignore[arg-type]
-    if not arrs:
-        d = _check_dims(kwargs.get("dims", PAPER_DIMS))  # type: ignore[arg-type]
-        return np.empty((0, *d), dtype=np.uint8)
-    return np.stack(arrs)
+    """decode_morphology for many genomes at once: uint8 array (N, nx, ny, nz).
+
+    Equal to stacking decode_morphology results; in feed-forward mode the thresholds and the
+    canvas are applied to all genomes in one pass, which saves most of the per-body overhead.
+    """
+    d = _check_dims(dims)
+    _check_mode(mode)
+    gs = list(genomes)
+    if mode == "authors" or not gs:
+        arrs = [decode_morphology(g, config, mode, dims=d, shell=shell,
+                                  presence_threshold=presence_threshold,
+                                  material_threshold=material_threshold) for g in gs]
+        return np.stack(arrs) if arrs else np.empty((0, *d), dtype=np.uint8)
+    _require_counts(config, 3, 2, "morphology")
+    shell = bool(shell)
+    grid = _grid(d, shell)
+    gshape = _grid_shape(d, shell)
+    o0s = np.empty((len(gs), *gshape))
+    o1s = np.empty((len(gs), *gshape))
+    gc = config.genome_config  # type: ignore[attr-defined]
+    for i, g in enumerate(gs):
+        o0s[i], o1s[i] = _feedforward_outputs(compile_genome(g, gc, recurrent=False), grid)
+    codes = materials_from_outputs(
+        o0s, o1s, presence_threshold=presence_threshold, material_threshold=material_threshold
+    )
+    result = np.full((len(gs), *d), PASSIVE, dtype=np.uint8)
+    lo = 1 if shell else 0
+    nx, ny, nz = d
+    result[:, lo:nx - lo, lo:ny - lo, lo:nz - lo] = codes.transpose(0, 3, 2, 1)
+    return result
 
 
 def decode_controllers(
@@ -254,13 +285,21 @@ def decode_controllers(
     *,
     clamp: float = PHASE_CLAMP,
 ) -> np.ndarray:
-    """decode_controller for many (genome, materials) pairs: array (N, nx, ny, nz) float64."""
+    """decode_controller for many (genome, materials) pairs: float64 array (N, nx, ny, nz).
+
+    All materials arrays must have the same shape. (A loop over decode_controller: batching the
+    clamp was measured not to help, the per-genome outputs are mostly smaller than the body.)
+    """
     gs = list(genomes)
     if len(gs) != len(materials_list):
         raise ValueError(
             f"materials_list: expected one materials array per genome ({len(gs)}), got {len(materials_list)}"
         )
-    arrs = [decode_controller(g, config, m, mode, clamp=clamp) for g, m in zip(gs, materials_list)]
-    if not arrs:
+    _check_mode(mode)
+    if not gs:
         return np.empty((0, *PAPER_DIMS), dtype=np.float64)
-    return np.stack(arrs)
+    shapes = {np.shape(m) for m in materials_list}
+    if len(shapes) != 1:
+        raise ValueError(f"materials_list: all bodies must have the same shape, got {sorted(shapes)}")
+    return np.stack([decode_controller(g, config, m, mode, clamp=clamp)
+                     for g, m in zip(gs, materials_list)])
