@@ -11,6 +11,8 @@ from neat import activations as neat_act
 
 from softcoevo.encoding.activations import (
     AUTHORS_CUSTOM,
+    EXACT,
+    VECTOR_EXACT,
     SCALAR,
     VECTOR,
     cube_guarded,
@@ -96,6 +98,18 @@ def test_vector_twin_equals_scalar(name):
     np.testing.assert_array_equal(np.isnan(got), np.isnan(ref), err_msg=name)
     ok = ~np.isnan(ref)
     np.testing.assert_allclose(got[ok], ref[ok], rtol=1e-14, atol=0, err_msg=name)
+
+
+@pytest.mark.parametrize("name", sorted(SCALAR))
+def test_exact_forms_are_bit_identical(name):
+    zs = _sample()
+    ref = np.array([float(SCALAR[name](z)) for z in zs])
+    with np.errstate(all="ignore"):
+        got = EXACT[name](np.array(zs, dtype=np.float64))
+        twin = VECTOR[name](np.array(zs, dtype=np.float64))
+    assert np.array_equal(got, ref, equal_nan=True), name
+    if name in VECTOR_EXACT:
+        assert np.array_equal(twin, ref, equal_nan=True), name
 
 
 def test_neat_clamping_of_nan_is_reproduced():

@@ -15,6 +15,9 @@ Two families, one name space:
   (as in the evaluator) so that overflow gives +-inf/NaN without warnings. Transcendental
   functions may differ from the scalar ones by a few units in the last place (numpy's SIMD
   ``exp``/``tanh``/``log`` are not glibc's).
+* ``EXACT[name]`` -- array forms whose values equal ``SCALAR[name]`` bit for bit: IEEE-exact
+  numpy steps (``VECTOR_EXACT`` twins, clamps, +, *, /) around the same libm calls, run with
+  ``map(math.f, ...)``. The authors' recurrent mode uses them to vectorise over queries exactly.
 """
 
 from __future__ import annotations
