@@ -197,14 +197,15 @@ def test_random_small_bodies_never_crash(case):
 
 
 @pytest.mark.parametrize("width", ["4", "8"])
-def test_simd_kernels_equal_the_scalar_path_bit_for_bit(monkeypatch, width):
+@pytest.mark.parametrize("floor", [False, True])
+def test_simd_kernels_equal_the_scalar_path_bit_for_bit(monkeypatch, width, floor):
     """VOXSIM_SIMD selects the bond path (1 scalar, 4 AVX2, 8 AVX-512; unsupported widths fall back)."""
     rng = np.random.default_rng(7)
     m = rng.choice(np.array([0, 1, 2, 3, 4], dtype=np.uint8), p=[0.1, 0.3, 0.1, 0.3, 0.2], size=(8, 4, 4))
     m[-1, -1, -1] = 1
     o = rng.uniform(-6, 6, size=m.shape)
     params = PhysicsParams.paper().replace(stop_time=0.15, fixed_regions=(), gravity_enabled=True,
-                                           gravity_acc=-9.81, floor_enabled=True)
+                                           gravity_acc=-9.81, floor_enabled=floor)
     monkeypatch.setenv("VOXSIM_SIMD", "1")
     scalar = simulate(m, o, params)
     monkeypatch.setenv("VOXSIM_SIMD", width)

@@ -222,3 +222,87 @@ int KERNEL_NAME(Simulation& sim, int k0, double dt_var, bool& diverged) {
     }
     return ok;
 }
+
+// Loads and motion of VW free voxels (MODEL.md 6.2, 6.4, 6.5) for the common case: no fixed DOF
+// and no floor. Lane-wise the same operations as voxel_loads() followed by the motion update of
+// update_voxels(), in the same order; a lane's contact forces are added per lane, in list order.
+int VOXEL_KERNEL_NAME(Simulation& sim, const int* ids) {
+    int ok = 0;
+    for (int l = 0; l < VW; ++l)
+        if (sim.dof_[size_t(ids[l])] == 0) ok |= 1 << l;
+    if (ok == 0) return 0;
+    const double dt = sim.dt_;
+    const VI iv = load_idx(ids);
+    const VI i3 = idx_mul_add(iv, 3, 0), i4 = idx_mul_add(iv, 4, 0);
+    const double* vel = &sim.vel_.data()->x;
+    const V3 v{gather(vel, i3), gather(vel + 1, i3), gather(vel + 2, i3)};
+    const VD cs = gather(sim.c_slow_.data(), iv);
+    const double zs = -sim.p_.slow_damping_z;
+    V3 F{(zs * v.x) * cs, (zs * v.y) * cs, (zs * v.z) * cs};
+    V3 tau{splat(0.0), splat(0.0), splat(0.0)};
+    for (int k = 0; k < 6; ++k) {
+        int bidx[VW];
+        VL m;
+        for (int l = 0; l < VW; ++l) {
+            const int b = sim.slot_[size_t(ids[l]) * 6 + size_t(k)];
+            bidx[l] = b < 0 ? 0 : b;
+            m[l] = b < 0 ? 0 : -1;
+        }
+        const VI bi = load_idx(bidx);
+        const int cf = (k % 2 == 0) ? O_F1X : O_F2X;
+        const int cm = (k % 2 == 0) ? O_M1X : O_M2X;
+        const V3 f{gather(sim.col(cf), bi), gather(sim.col(cf + 1), bi), gather(sim.col(cf + 2), bi)};
+        const V3 mo{gather(sim.col(cm), bi), gather(sim.col(cm + 1), bi), gather(sim.col(cm + 2), bi)};
+        F = V3{sel(m, F.x + f.x, F.x), sel(m, F.y + f.y, F.y), sel(m, F.z + f.z, F.z)};
+        tau = V3{sel(m, tau.x - mo.x, tau.x), sel(m, tau.y - mo.y, tau.y), sel(m, tau.z - mo.z, tau.z)};
+    }
+    if (!sim.pairs_.empty()) {
+        for (int l = 0; l < VW; ++l) {
+            const int i = ids[l];
+            for (int c = sim.contact_start_[size_t(i)]; c < sim.contact_start_[size_t(i) + 1]; ++c) {
+                const int e = sim.contact_list_[size_t(c)];
+                const Vec3& f2 = sim.pair_f2_[size_t(e >> 1)];
+                const Vec3 f = (e & 1) ? f2 : -f2;
+                F.x[l] = F.x[l] + f.x;
+                F.y[l] = F.y[l] + f.y;
+                F.z[l] = F.z[l] + f.z;
+            }
+        }
+    }
+    if (sim.p_.gravity_enabled) F.z = F.z + gather(sim.mass_.data(), iv) * sim.p_.gravity_acc;
+
+    double* momp = &sim.mom_.data()->x;
+    double* posp = &sim.pos_.data()->x;
+    double* amomp = &sim.amom_.data()->x;
+    double* quatp = &sim.quat_.data()->w;
+    V3 P{gather(momp, i3), gather(momp + 1, i3), gather(momp + 2, i3)};
+    P = V3{P.x + F.x * dt, P.y + F.y * dt, P.z + F.z * dt};
+    const VD sdt = dt * gather(sim.m_inv_.data(), iv);
+    const V3 p0{gather(posp, i3), gather(posp + 1, i3), gather(posp + 2, i3)};
+    const V3 pos{p0.x + P.x * sdt, p0.y + P.y * sdt, p0.z + P.z * sdt};
+    V3 Hm{gather(amomp, i3), gather(amomp + 1, i3), gather(amomp + 2, i3)};
+    Hm = V3{Hm.x + tau.x * dt, Hm.y + tau.y * dt, Hm.z + tau.z * dt};
+    const VD ka = gather(sim.k_ang_.data(), iv);
+    Hm = V3{Hm.x * ka, Hm.y * ka, Hm.z * ka};
+    const VD ii = gather(sim.i_inv_.data(), iv);
+    const V3 w{Hm.x * ii, Hm.y * ii, Hm.z * ii};
+    V4 q{gather(quatp, i4), gather(quatp + 1, i4), gather(quatp + 2, i4), gather(quatp + 3, i4)};
+    const V4 spin = qmul4(V4{splat(0.0), 0.5 * w.x, 0.5 * w.y, 0.5 * w.z}, q);
+    q = V4{q.w + spin.w * dt, q.x + spin.x * dt, q.y + spin.y * dt, q.z + spin.z * dt};
+    const VD len = vsqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
+    const VL nz = len != 0.0;
+    const VD il = 1.0 / len;
+    q = V4{sel(nz, q.w * il, q.w), sel(nz, q.x * il, q.x), sel(nz, q.y * il, q.y), sel(nz, q.z * il, q.z)};
+    const VL ident = q.w >= 1.0;
+    const VD one = splat(1.0), zero = splat(0.0);
+    q = V4{sel(ident, one, q.w), sel(ident, zero, q.x), sel(ident, zero, q.y), sel(ident, zero, q.z)};
+    for (int l = 0; l < VW; ++l) {
+        if (!(ok >> l & 1)) continue;
+        const size_t i = size_t(ids[l]);
+        sim.mom_[i] = {P.x[l], P.y[l], P.z[l]};
+        sim.pos_[i] = {pos.x[l], pos.y[l], pos.z[l]};
+        sim.amom_[i] = {Hm.x[l], Hm.y[l], Hm.z[l]};
+        sim.quat_[i] = {q.w[l], q.x[l], q.y[l], q.z[l]};
+    }
+    return ok;
+}

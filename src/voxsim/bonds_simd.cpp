@@ -51,10 +51,12 @@ inline void store_mask(double* p, VD v, int bits) {
 }
 }  // namespace avx2
 #define KERNEL_NAME bond_kernel_avx2_impl
+#define VOXEL_KERNEL_NAME voxel_kernel_avx2_impl
 namespace avx2 {
 #include "bond_kernel.inc"
 }  // namespace avx2
 #undef KERNEL_NAME
+#undef VOXEL_KERNEL_NAME
 #undef VW
 #pragma GCC pop_options
 
@@ -73,10 +75,12 @@ inline VD gather(const double* base, VI idx) { return (VD)_mm512_mask_i32gather_
 inline void store_mask(double* p, VD v, int bits) { _mm512_mask_storeu_pd(p, __mmask8(bits), (__m512d)v); }
 }  // namespace avx512
 #define KERNEL_NAME bond_kernel_avx512_impl
+#define VOXEL_KERNEL_NAME voxel_kernel_avx512_impl
 namespace avx512 {
 #include "bond_kernel.inc"
 }  // namespace avx512
 #undef KERNEL_NAME
+#undef VOXEL_KERNEL_NAME
 #undef VW
 #pragma GCC pop_options
 
@@ -86,12 +90,16 @@ int bond_kernel_avx2(Simulation& sim, int k, double dt_var, bool& diverged) {
 int bond_kernel_avx512(Simulation& sim, int k, double dt_var, bool& diverged) {
     return avx512::bond_kernel_avx512_impl(sim, k, dt_var, diverged);
 }
+int voxel_kernel_avx2(Simulation& sim, const int* ids) { return avx2::voxel_kernel_avx2_impl(sim, ids); }
+int voxel_kernel_avx512(Simulation& sim, const int* ids) { return avx512::voxel_kernel_avx512_impl(sim, ids); }
 
 #else
 
 int detect_simd_width() { return 1; }
 int bond_kernel_avx2(Simulation&, int, double, bool&) { return 0; }
 int bond_kernel_avx512(Simulation&, int, double, bool&) { return 0; }
+int voxel_kernel_avx2(Simulation&, const int*) { return 0; }
+int voxel_kernel_avx512(Simulation&, const int*) { return 0; }
 
 #endif
 

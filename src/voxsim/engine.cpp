@@ -79,40 +79,62 @@ void Simulation::voxel_loads(int i) {
         torque_[i] = tau;
 }
 
-// Step 6 of MODEL.md 6.0 for every voxel. The voxels are independent, so the update runs as
-// separate passes (loads, motion, fixed voxels, scale, velocity) to give the CPU independent work.
-void Simulation::update_voxels(double t) {
+// Motion of free voxel i from its loads (MODEL.md 6.4, 6.5): semi-implicit Euler for P and p,
+// damped angular momentum and the quaternion update.
+void Simulation::voxel_motion(int i) {
     const double dt = dt_;
-    for (int i : free_) voxel_loads(i);
-    for (int i : free_) {
-        const int dof = dof_[i];
-        const Vec3 F = force_[i];
-        Vec3& P = mom_[i];
-        P = P + F * dt;
-        Vec3& pos = pos_[i];
-        pos = pos + P * (dt * m_inv_[i]);
-        if (dof & 7) {
-            if (dof & 1) { pos.x = p0_[i].x + 0.0; P.x = 0.0; }
-            if (dof & 2) { pos.y = p0_[i].y + 0.0; P.y = 0.0; }
-            if (dof & 4) { pos.z = p0_[i].z + 0.0; P.z = 0.0; }
+    const int dof = dof_[i];
+    const Vec3 F = force_[i];
+    Vec3& P = mom_[i];
+    P = P + F * dt;
+    Vec3& pos = pos_[i];
+    pos = pos + P * (dt * m_inv_[i]);
+    if (dof & 7) {
+        if (dof & 1) { pos.x = p0_[i].x + 0.0; P.x = 0.0; }
+        if (dof & 2) { pos.y = p0_[i].y + 0.0; P.y = 0.0; }
+        if (dof & 4) { pos.z = p0_[i].z + 0.0; P.z = 0.0; }
+    }
+    Vec3& Hm = amom_[i];
+    Hm = Hm + torque_[i] * dt;
+    Hm = Hm * k_ang_[i];
+    const Vec3 w = Hm * i_inv_[i];
+    Quat& q = quat_[i];
+    const Quat spin = Quat{0.0, 0.5 * w.x, 0.5 * w.y, 0.5 * w.z} * q;
+    q = Quat{q.w + spin.w * dt, q.x + spin.x * dt, q.y + spin.y * dt, q.z + spin.z * dt};
+    const double l = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
+    if (l != 0.0) {
+        const double il = 1.0 / l;
+        q = Quat{q.w * il, q.x * il, q.y * il, q.z * il};
+    }
+    if (q.w >= 1.0) q = Quat{};
+    if ((dof & 56) == 56) {
+        q = Quat{};
+        Hm = {0.0, 0.0, 0.0};
+    }
+}
+
+// Step 6 of MODEL.md 6.0 for every voxel. The voxels are independent, so the update runs as
+// separate passes (loads and motion, fixed voxels, scale, velocity), vectorised where possible.
+void Simulation::update_voxels(double t) {
+    // vectorised loads and motion where possible (no floor: its friction branches stay scalar)
+    size_t f = 0;
+    const int w = p_.floor_enabled ? 1 : simd_width_;
+    if (w > 1) {
+        const int full = (1 << w) - 1;
+        for (; f + size_t(w) <= free_.size(); f += size_t(w)) {
+            const int* ids = &free_[f];
+            const int done = w == 8 ? voxel_kernel_avx512(*this, ids) : voxel_kernel_avx2(*this, ids);
+            if (done != full)
+                for (int l = 0; l < w; ++l)
+                    if (!(done >> l & 1)) {
+                        voxel_loads(ids[l]);
+                        voxel_motion(ids[l]);
+                    }
         }
-        Vec3& Hm = amom_[i];
-        Hm = Hm + torque_[i] * dt;
-        Hm = Hm * k_ang_[i];
-        const Vec3 w = Hm * i_inv_[i];
-        Quat& q = quat_[i];
-        const Quat spin = Quat{0.0, 0.5 * w.x, 0.5 * w.y, 0.5 * w.z} * q;
-        q = Quat{q.w + spin.w * dt, q.x + spin.x * dt, q.y + spin.y * dt, q.z + spin.z * dt};
-        const double l = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
-        if (l != 0.0) {
-            const double il = 1.0 / l;
-            q = Quat{q.w * il, q.x * il, q.y * il, q.z * il};
-        }
-        if (q.w >= 1.0) q = Quat{};
-        if ((dof & 56) == 56) {
-            q = Quat{};
-            Hm = {0.0, 0.0, 0.0};
-        }
+    }
+    for (; f < free_.size(); ++f) {
+        voxel_loads(free_[f]);
+        voxel_motion(free_[f]);
     }
     for (int i : fixed_) {
         mom_[i] = {0.0, 0.0, 0.0};

@@ -81,6 +81,8 @@ enum BondCol : int {
 class Simulation;
 int bond_kernel_avx2(Simulation& sim, int k, double dt_var, bool& diverged);
 int bond_kernel_avx512(Simulation& sim, int k, double dt_var, bool& diverged);
+int voxel_kernel_avx2(Simulation& sim, const int* ids);
+int voxel_kernel_avx512(Simulation& sim, const int* ids);
 int detect_simd_width();
 
 class Simulation {
@@ -104,6 +106,7 @@ public:
     int simd_width() const { return simd_width_; }
     void voxel_loads(int i);
     void update_voxels(double t_prev);
+    void voxel_motion(int i);
 
     const Body& body_;
     const Params& p_;
