@@ -262,6 +262,21 @@ def test_smoke_study_runs_through_a_cluster_executor(workdir: Path) -> None:
     ]:
         assert (results / rel).stat().st_size > 0, rel
 
+    # The estimate counts every (SAM, controller) pair a run evaluates (simulated or cache hit) plus
+    # the resimulation of the best SAM: compare with the runs' own bookkeeping.
+    def evaluated(run_dir: Path) -> int:
+        rows = [line.split("\t") for line in (run_dir / "generations.tsv").read_text().splitlines()]
+        sims, hits = rows[0].index("n_simulations"), rows[0].index("n_cache_hits")
+        return sum(int(r[sims]) + int(r[hits]) for r in rows[1:])
+
+    for s in ("NF", "NFW"):
+        for n in (1, 2):
+            for k in (0, 1, 2):
+                assert evaluated(results / f"coevolution/{s}/n{n}/seed{k}") + 1 == estimate.coevolution_simulations(
+                    strategy=s, n=n, population_size=6, generations=1)
+    for k in (0, 1, 2):
+        assert evaluated(results / f"afpo/seed{k}") + 1 == estimate.afpo_simulations(population_size=6, generations=2)
+
     # Every rule ran as its own submitted job, with the threads and resources it declares.
     rows = _submissions(workdir)
     assert len({r["id"] for r in rows}) == len(rows)

@@ -181,10 +181,12 @@ properties:
       seconds_per_simulation:
         type: number
         exclusiveMinimum: 0
-        default: 0.05
+        default: 0.02
         description: >
-          CPU seconds assumed per simulation including decoding overhead (measure with
-          `softcoevo estimate`; about 0.01 s of engine time on a current x86 core).
+          CPU seconds assumed per simulation including decoding and NEAT overhead (measured here:
+          about 0.006 s per simulation in whole coevolution jobs, 0.007 s engine-only in
+          `softcoevo estimate`'s benchmark); with the safety factor this covers nodes several times
+          slower.
       runtime_safety_factor:
         type: number
         minimum: 1
