@@ -96,8 +96,6 @@ def compile_genome(genome: object, genome_config: object, *, recurrent: bool) ->
 
     incoming: dict[int, tuple[list[int], list[float]]] = {}  # node -> (sources, weights)
     for (i, o), cg in connections.items():
-        if i < -n_in or o not in nodes or (i >= 0 and i not in nodes):
-            raise _connection_error(gkey, (i, o), n_in, nodes)
         if cg.enabled:
             e = incoming.get(o)
             if e is None:
@@ -108,7 +106,8 @@ def compile_genome(genome: object, genome_config: object, *, recurrent: bool) ->
 
     # Nodes that feed an output through enabled connections (neat evaluates the same set, or a
     # superset that cannot influence the outputs), in topological order by an iterative DFS;
-    # meeting a node still on the stack means a cycle.
+    # meeting a node still on the stack means a cycle. The links met are validated on the way
+    # (links elsewhere cannot influence the outputs; neat ignores them too).
     no_links: tuple[list[int], list[float]] = ([], [])
     order: list[int] = []
     state: dict[int, int] = {}
@@ -122,9 +121,13 @@ def compile_genome(genome: object, genome_config: object, *, recurrent: bool) ->
             node, it = stack[-1]
             for i in it:
                 if i < 0:
+                    if i < -n_in:
+                        raise _connection_error(gkey, (i, node), n_in, nodes)
                     continue
                 st = state.get(i)
                 if st is None:
+                    if i not in nodes:
+                        raise _connection_error(gkey, (i, node), n_in, nodes)
                     state[i] = 1
                     stack.append((i, iter(incoming.get(i, no_links)[0])))
                     break
@@ -170,8 +173,6 @@ def _connection_error(gkey: object, key: tuple[int, int], n_in: int, nodes: obje
             f"connection {key} reads input {i} but the config has {n_in} inputs "
             f"(keys -1..-{n_in}); is it a genome of the other CPPN population?",
         )
-    if o not in nodes:  # type: ignore[operator]
-        return _genome_error(gkey, f"connection {key} ends at {o}, which is not a node of the genome")
     return _genome_error(gkey, f"connection {key} starts at node {i}, which the genome lacks")
 
 
