@@ -91,6 +91,19 @@ def _sites(dims: tuple[int, int, int], shell: bool) -> tuple[np.ndarray, np.ndar
 
 
 @lru_cache(maxsize=32)
+def _passive_block(dims: tuple[int, int, int]) -> np.ndarray:
+    block = np.full(dims, PASSIVE, dtype=np.uint8)
+    block.flags.writeable = False
+    return block
+
+
+@lru_cache(maxsize=32)
+def _interior(dims: tuple[int, int, int], shell: bool) -> tuple[slice, slice, slice]:
+    lo = 1 if shell else 0
+    return tuple(slice(lo, n - lo) for n in dims)  # type: ignore[return-value]
+
+
+@lru_cache(maxsize=32)
 def _grid(dims: tuple[int, int, int], shell: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Raw x, y, z of the queried block as broadcastable arrays shaped (1, 1, nx'), (1, ny', 1),
     (nz', 1, 1): their broadcast, raveled in C order, is the scan order z, y, x."""
@@ -178,13 +191,12 @@ def decode_morphology(
         out = run_recurrent(program, _sites(d, shell)[0])
         gshape = _grid_shape(d, shell)
         o0, o1 = out[:, 0].reshape(gshape), out[:, 1].reshape(gshape)
-    codes = materials_from_outputs(
-        o0, o1, presence_threshold=presence_threshold, material_threshold=material_threshold
-    )
-    result = np.full(d, PASSIVE, dtype=np.uint8)
-    lo = 1 if shell else 0
-    nx, ny, nz = d
-    result[lo:nx - lo, lo:ny - lo, lo:nz - lo] = codes.transpose(2, 1, 0)  # (z, y, x) -> [x, y, z]
+    # code 2*empty + passive, comparisons with NaN are False (materials_from_outputs, inlined)
+    empty = np.less(np.abs(o0), presence_threshold).view(np.uint8)
+    passive = np.less(np.abs(o1), material_threshold).view(np.uint8)
+    codes = _MATERIAL_LUT.take(np.bitwise_or(empty << 1, passive))
+    result = _passive_block(d).copy()
+    result[_interior(d, shell)] = codes.transpose(2, 1, 0)  # (z, y, x) -> [x, y, z]
     return result
 
 
@@ -271,9 +283,7 @@ def decode_morphologies(
         o0s, o1s, presence_threshold=presence_threshold, material_threshold=material_threshold
     )
     result = np.full((len(gs), *d), PASSIVE, dtype=np.uint8)
-    lo = 1 if shell else 0
-    nx, ny, nz = d
-    result[:, lo:nx - lo, lo:ny - lo, lo:nz - lo] = codes.transpose(0, 3, 2, 1)
+    result[(slice(None), *_interior(d, shell))] = codes.transpose(0, 3, 2, 1)
     return result
 
 
