@@ -86,6 +86,8 @@ bool Simulation::setup(Result& r) {
     const double Iy = (((Ls * Ls) * Ls) * Ls) / 12.0;
     const double J = ((Ls * Ls) * (Ls * Ls + Ls * Ls)) / 12.0;
     std::vector<char> surface(n_, 0);
+    std::vector<int> templ_key;
+    std::vector<Bond> templ;
     for (int i = 0; i < n_; ++i) {
         const int s = lattice_[i];
         const int x = s % nx, y = (s / nx) % ny, z = s / (nx * ny);
@@ -97,36 +99,48 @@ bool Simulation::setup(Result& r) {
             const int j = vox_of_site[size_t(s + stride[axis])];
             if (j < 0) continue;
             if (dof_[i] == kFullyFixed && dof_[j] == kFullyFixed) continue;
-            Bond b{};
+            // bond constants depend only on the two materials: computed once per ordered pair
+            const int key = matid[i] * 256 + matid[j];
+            size_t t = 0;
+            while (t < templ_key.size() && templ_key[t] != key) ++t;
+            if (t == templ_key.size()) {
+                Bond b{};
+                b.v1 = i;
+                b.v2 = j;
+                b.axis = axis;
+                b.E1 = E_[i];
+                b.E2 = E_[j];
+                b.homogeneous = matid[i] == matid[j] && E_[i] == E_[j];
+                const double Eb = ((E_[i] * E_[j]) / (E_[i] + E_[j])) * 2.0;
+                const double nub = (nu[i] == 0.0 && nu[j] == 0.0) ? 0.0 : ((nu[i] * nu[j]) / (nu[i] + nu[j])) * 2.0;
+                const double G = Eb / (2.0 * (1.0 + nub));
+                b.a1 = (Eb * A) / Ls;
+                b.a2 = (G * J) / Ls;
+                b.b1 = ((12.0 * Eb) * Iy) / ((Ls * Ls) * Ls);
+                b.b2 = ((6.0 * Eb) * Iy) / (Ls * Ls);
+                b.b3 = ((2.0 * Eb) * Iy) / Ls;
+                const int v[2] = {i, j};
+                for (int k = 0; k < 2; ++k) {
+                    const int u = v[k];
+                    b.cA1[k] = 2.0 * std::sqrt(b.a1 * mass_[u]);
+                    b.cA2[k] = 2.0 * std::sqrt(b.a2 * inertia_[u]);
+                    b.cB1[k] = 2.0 * std::sqrt(b.b1 * mass_[u]);
+                    b.cB2[k] = 2.0 * std::sqrt(b.b2 * fm[u]);
+                    b.cB3[k] = 2.0 * std::sqrt(b.b3 * inertia_[u]);
+                }
+                // A mixed bond whose two ends have equal modulus and equal damping coefficients gives
+                // sigma = E1*eps exactly (the balancing loop exits at once) and F2 = -F1 exactly (every
+                // term of its damping is the negation of F1's, and RotInv is odd in its vector), so it
+                // can take the homogeneous path without changing a bit.
+                b.symmetric = b.homogeneous ||
+                              (b.E1 == b.E2 && b.cA1[0] == b.cA1[1] && b.cB1[0] == b.cB1[1] && b.cB2[0] == b.cB2[1]);
+                templ_key.push_back(key);
+                templ.push_back(b);
+            }
+            Bond b = templ[t];
             b.v1 = i;
             b.v2 = j;
             b.axis = axis;
-            b.E1 = E_[i];
-            b.E2 = E_[j];
-            b.homogeneous = matid[i] == matid[j] && E_[i] == E_[j];
-            const double Eb = ((E_[i] * E_[j]) / (E_[i] + E_[j])) * 2.0;
-            const double nub = (nu[i] == 0.0 && nu[j] == 0.0) ? 0.0 : ((nu[i] * nu[j]) / (nu[i] + nu[j])) * 2.0;
-            const double G = Eb / (2.0 * (1.0 + nub));
-            b.a1 = (Eb * A) / Ls;
-            b.a2 = (G * J) / Ls;
-            b.b1 = ((12.0 * Eb) * Iy) / ((Ls * Ls) * Ls);
-            b.b2 = ((6.0 * Eb) * Iy) / (Ls * Ls);
-            b.b3 = ((2.0 * Eb) * Iy) / Ls;
-            const int v[2] = {i, j};
-            for (int k = 0; k < 2; ++k) {
-                const int u = v[k];
-                b.cA1[k] = 2.0 * std::sqrt(b.a1 * mass_[u]);
-                b.cA2[k] = 2.0 * std::sqrt(b.a2 * inertia_[u]);
-                b.cB1[k] = 2.0 * std::sqrt(b.b1 * mass_[u]);
-                b.cB2[k] = 2.0 * std::sqrt(b.b2 * fm[u]);
-                b.cB3[k] = 2.0 * std::sqrt(b.b3 * inertia_[u]);
-            }
-            // A mixed bond whose two ends have equal modulus and equal damping coefficients gives
-            // sigma = E1*eps exactly (the balancing loop exits at once) and F2 = -F1 exactly (every
-            // term of its damping is the negation of F1's, and RotInv is odd in its vector), so it
-            // can take the homogeneous path without changing a bit.
-            b.symmetric = b.homogeneous ||
-                          (b.E1 == b.E2 && b.cA1[0] == b.cA1[1] && b.cB1[0] == b.cB1[1] && b.cB2[0] == b.cB2[1]);
             const int idx = int(bonds_.size());
             bonds_.push_back(b);
             slot_[size_t(i) * 6 + size_t(2 * axis)] = idx;
@@ -302,13 +316,16 @@ bool Simulation::nearby(int i, int j) const {
         }
         return false;
     }
-    // m = 2 or 3: try every ordering of the steps
-    std::sort(steps, steps + m);
-    do {
+    // m = 2 or 3: try every ordering of the steps (repeated steps just repeat a walk)
+    static const int perm2[2][2] = {{0, 1}, {1, 0}};
+    static const int perm3[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+    const int np = m == 2 ? 2 : 6;
+    for (int p = 0; p < np; ++p) {
+        const int* order = m == 2 ? perm2[p] : perm3[p];
         int v = i;
-        for (int s = 0; s < m && v >= 0; ++s) v = nb(v, steps[s]);
+        for (int s = 0; s < m && v >= 0; ++s) v = nb(v, steps[order[s]]);
         if (v == j) return true;
-    } while (std::next_permutation(steps, steps + m));
+    }
     return false;
 }
 
