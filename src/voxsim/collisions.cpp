@@ -20,6 +20,7 @@ bool Simulation::build_collision_list_nominal() {
     const double cut2 = cut * cut;
     const double Ls = (L_ + L_) * 0.5;
     const double reach = std::fmin(1.5 * H, H) * (1.0 + 1e-6) + 1e-6;  // in lattice units, with margin
+    if (!(H > 0.0)) return false;
     const int R = int(std::floor(reach));
     if (R > 8) return false;
     const int nx = body_.nx, ny = body_.ny, nz = body_.nz;

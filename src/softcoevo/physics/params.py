@@ -118,8 +118,8 @@ class PhysicsParams:
     def __post_init__(self) -> None:
         object.__setattr__(self, "fixed_regions", tuple(self.fixed_regions))
         object.__setattr__(self, "materials", tuple(self.materials))
-        positive = ("lattice_dim", "dt_frac", "stop_time", "temp_period")
-        finite = ("bond_damping_z", "col_damping_z", "slow_damping_z", "collision_horizon", "init_cm_time",
+        positive = ("lattice_dim", "dt_frac", "stop_time", "temp_period", "collision_horizon")
+        finite = ("bond_damping_z", "col_damping_z", "slow_damping_z", "init_cm_time",
                   "actuation_start_time", "temp_base", "temp_amplitude", "min_temp_fact",
                   "time_between_traces", "gravity_acc", "floor_slope_deg")
         for name in positive + finite:
