@@ -65,6 +65,18 @@ def test_paper_config_plans_the_full_study(workdir: Path) -> None:
     }
 
 
+def test_slurm_profile_plans_the_paper_study_with_runtime_requests(workdir: Path) -> None:
+    res = snakemake(workdir, "-n", "--profile", "profiles/slurm", "--configfile", "config/paper.yaml")
+    out = res.stdout + res.stderr
+    assert res.returncode == 0, out[-3000:]
+    assert job_counts(out)["coevolution"] == 200
+    # NFW n=10: 25*25 + 401*25*20 + 1 = 201,126 simulations x 0.02 s x 3 / 60 = 201.13 -> 202 minutes
+    block = re.search(r"rule coevolution:\n(?:    .*\n)*?    wildcards: strategy=NFW, n=10, seed=3\n(?:    .*\n)*?"
+                      r"    resources: (.*)", out)
+    assert block, "no plan for NFW n=10 seed 3"
+    assert "runtime=202" in block.group(1) and "mem_mb=1500" in block.group(1)
+
+
 def test_plan_calls_the_cli_with_the_contract_forms(workdir: Path) -> None:
     res = snakemake(workdir, "-n", "-p", "--configfile", "config/smoke.yaml")
     assert res.returncode == 0, res.stderr

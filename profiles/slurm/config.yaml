@@ -6,12 +6,13 @@
 # Each rule becomes one sbatch job requesting the rule's declared threads (cpus_per_task), mem_mb
 # and runtime (minutes). Coevolution, AFPO and robustness runtimes are derived from the number of
 # simulations of each job (config key `resources`, see config/README.md); override any of them here
-# under set-resources. Adjust the account and partition to your site.
+# under set-resources. Set the account and partition of your site below if it has no defaults.
 executor: slurm
 jobs: 100                      # at most this many SLURM jobs queued or running at once
 default-resources:
-  slurm_account: "your_account"      # sacctmgr show associations user=$USER
-  slurm_partition: "your_partition"  # sinfo -s
+  # Uncomment where your site has no default account or partition:
+  # slurm_account: "my_account"      # sacctmgr show associations user=$USER
+  # slurm_partition: "my_partition"  # sinfo -s
   mem_mb: 1000
   runtime: 30
 # Per-rule overrides, e.g. when the runtime estimate is too tight on your nodes:
