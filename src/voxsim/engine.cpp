@@ -153,11 +153,14 @@ void Simulation::update_voxels(double t) {
     const double lower = p_.expand_only ? L : p_.min_temp_fact * L;
     const double upper = p_.contract_only ? L : 3.0 * L;
     const double phase_t = t / T32_;
+    // the sine depends on the voxel only through its float32 offset: once per distinct offset
+    if (act_on)
+        for (size_t u = 0; u < uphi_.size(); ++u) usin_[u] = std::sin(P32_ * ((phase_t + uphi_[u]) + 0.0));
     for (int i = 0; i < n_; ++i) {
         const double cte = cte_on ? cte_[i] : 0.0;
         double act = 0.0;
         // (0*A)*sin(...) is +-0 and adds nothing to the scale, so passive voxels skip the sine
-        if (act_on && cte * A32_ != 0.0) act = (cte * A32_) * std::sin(P32_ * ((phase_t + phi_[i]) + 0.0));
+        if (act_on && cte * A32_ != 0.0) act = (cte * A32_) * usin_[size_t(uidx_[i])];
         const double s_new = (act * L + base) + 0.0 * L;
         const double s_last = scale_[i];
         if (!((s_new < s_last && s_new < lower) || (s_new > s_last && s_new > upper))) scale_[i] = s_new;

@@ -150,6 +150,8 @@ public:
 
     // constants of the scale update
     double A32_ = 0, T32_ = 0, P32_ = 0, s0_ = 0, tan_slope_ = 0;
+    std::vector<double> uphi_, usin_;  // distinct float32 offsets of actuating voxels, their sines
+    std::vector<int> uidx_;            // per voxel: index into uphi_
 };
 
 

@@ -267,6 +267,16 @@ bool Simulation::setup(Result& r) {
     }
 
     A32_ = f32(p_.temp_amplitude);
+    // distinct offsets of the voxels that can actuate (CTE != 0)
+    uphi_.clear();
+    for (int i = 0; i < n_; ++i)
+        if (cte_[i] != 0.0) uphi_.push_back(phi_[i]);
+    std::sort(uphi_.begin(), uphi_.end());
+    uphi_.erase(std::unique(uphi_.begin(), uphi_.end()), uphi_.end());
+    uidx_.assign(size_t(n_), 0);
+    for (int i = 0; i < n_; ++i)
+        if (cte_[i] != 0.0) uidx_[size_t(i)] = int(std::lower_bound(uphi_.begin(), uphi_.end(), phi_[i]) - uphi_.begin());
+    usin_.assign(uphi_.size(), 0.0);
     T32_ = f32(p_.temp_period);
     P32_ = f32(2.0 * f32(kPiDt));
     s0_ = f32(L);
