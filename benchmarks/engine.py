@@ -13,6 +13,7 @@ import sys
 import time
 from pathlib import Path
 
+from softcoevo import _voxsim
 from softcoevo.physics import simulate, simulate_many
 from softcoevo.physics.refcase import load_refcase
 
@@ -38,7 +39,8 @@ def main(argv: list[str] | None = None) -> int:
     if not REF_DIR.is_dir():
         print(f"reference cases not found in {REF_DIR}", file=sys.stderr)
         return 1
-    print(f"cpus={os.cpu_count()} repeats={args.repeats} batch={args.batch} (best of repeats; shared machine)")
+    print(f"cpus={os.cpu_count()} simd_width={_voxsim.simd_width()} repeats={args.repeats} batch={args.batch} "
+          f"(best of repeats; shared machine)")
     for name in CASES:
         case = load_refcase(REF_DIR / f"{name}.json")
         m, o, p = case.materials, case.phase_offsets, case.params

@@ -75,6 +75,7 @@ nb::dict to_dict(voxsim::Result&& r) {
 NB_MODULE(_voxsim, m) {
     m.doc() = "Voxelyze-model engine (C++17); use softcoevo.physics instead of this module.";
     m.def("version", &voxsim::version);
+    m.def("simd_width", &voxsim::simd_width);
 
     nb::class_<voxsim::Material>(m, "Material")
         .def(nb::init<>())

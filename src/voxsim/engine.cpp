@@ -10,6 +10,8 @@ namespace voxsim {
 
 const char* version() { return "1.0.0"; }
 
+int simd_width() { return detail::detect_simd_width(); }
+
 namespace detail {
 
 // Total force and torque on free voxel i (MODEL.md 6.2, 6.3, 6.5), from this step's bond and

@@ -13,6 +13,10 @@ namespace voxsim {
 
 const char* version();
 
+// Lanes of the bond and voxel kernels this process uses: 8 (AVX-512), 4 (AVX2) or 1 (scalar).
+// The environment variable VOXSIM_SIMD=1|4|8 lowers it (for tests); results never depend on it.
+int simd_width();
+
 // One palette entry (linear material model). Ids index Params::materials.
 struct Material {
     bool defined = false;  // false: the id is not in the palette
