@@ -38,8 +38,6 @@ bool Simulation::setup(Result& r) {
     std::vector<int> matid(n_);
     std::vector<double> fm(n_), nu(n_);
     const double W[3] = {L * nx, L * ny, L * nz};
-    const double dt_dummy = 0;
-    (void)dt_dummy;
     for (int i = 0; i < n_; ++i) {
         const int s = lattice_[i];
         const int x = s % nx, y = (s / nx) % ny, z = s / (nx * ny);
@@ -64,8 +62,7 @@ bool Simulation::setup(Result& r) {
         mus_[i] = mat.mu_static;
         mud_[i] = mat.mu_dynamic;
         phi_[i] = f32(body_.phase_offsets[size_t(s)]);
-        (void)c_rot;
-        k_ang_[i] = c_rot;  // finished below, once dt is known
+        k_ang_[i] = c_rot;  // holds c_rot until dt is known (then k_ang, MODEL.md 6.5)
         // boundary regions
         const double c3[3] = {p0_[i].x, p0_[i].y, p0_[i].z};
         for (const Region& reg : p_.regions) {
