@@ -17,3 +17,4 @@ find_package(nanobind CONFIG REQUIRED)
 find_package(Eigen3 3.4 CONFIG REQUIRED)
 
 add_subdirectory(src/voxsim)
+add_subdirectory(src/cppn)

@@ -12,6 +12,8 @@
   evolved recurrent links) run a generated Python loop over the queries. The result is
   bit-identical to querying RecurrentNetwork in order; ``square``/``cube`` overflow gives +-inf
   where neat raises OverflowError (study-setup.md section 4, "Hazard").
+  ``run_recurrent`` hands the program to the native evaluator (``native.py``, same arithmetic in
+  C++) whenever it can run there, and takes the Python path described here otherwise.
 
 Only the ``sum`` aggregation is supported (the study's configs use nothing else).
 """
@@ -28,6 +30,8 @@ from typing import NamedTuple
 import numpy as np
 
 from .activations import EXACT, SCALAR, VECTOR
+from .native import to_native
+from .. import _cppn
 
 __all__ = ["CompiledGenome", "CompiledNode", "compile_genome", "evaluate_feedforward", "run_recurrent"]
 
@@ -465,7 +469,8 @@ def run_recurrent(program: CompiledGenome, inputs: np.ndarray) -> np.ndarray:
     from a zero state, carrying the state between queries. Returns (T, num_outputs) float64.
 
     Bit-identical to calling RecurrentNetwork.activate on the rows in order (square/cube
-    overflow gives inf instead of raising).
+    overflow gives inf instead of raising). Runs natively when ``native.to_native`` accepts the
+    program, in Python otherwise (other activations; Python >= 3.12's compensated sum).
     """
     if not program.recurrent:
         raise ValueError(f"genome {program.genome_key!r}: program was compiled as feed-forward")
@@ -476,6 +481,9 @@ def run_recurrent(program: CompiledGenome, inputs: np.ndarray) -> np.ndarray:
         )
     if arr.shape[0] == 0:
         return np.empty((0, len(program.output_keys)))
+    native = to_native(program)
+    if native is not None:
+        return _cppn.recurrent_rows(native, np.ascontiguousarray(arr))
     if _SEQUENTIAL_SUM:
         with np.errstate(all="ignore"):
             return _run_recurrent_scc(program, arr)

@@ -9,10 +9,15 @@ The mapping rules are the authors' (study-setup.md sections 1 and 2):
 * Controller: every site is queried with (x, y, z, material id as a float); the output is
   clamped to [-2pi, 2pi] and NaN becomes 0.0. The values are phase offsets in cycles.
 
-``mode="feedforward"`` evaluates the stateless network at all sites at once (numpy);
+``mode="feedforward"`` evaluates the stateless network at all sites at once;
 ``mode="authors"`` reproduces the authors' RecurrentNetwork queried in scan order z, then y,
 then x (x fastest): the morphology network is never reset within a body, the controller network
 starts from a zero state for each body and carries its state across all its sites.
+
+Both modes decode natively (``softcoevo._cppn``: evaluation, thresholds and clamp in C++, results
+bit-identical to neat's networks) whenever ``native.to_native`` accepts the compiled program;
+otherwise (activations outside the native table, authors mode on Python >= 3.12) the numpy /
+Python evaluators of ``compiled.py`` decode the body by the same rules.
 """
 
 from __future__ import annotations
@@ -23,7 +28,9 @@ from functools import lru_cache
 
 import numpy as np
 
-from .compiled import _feedforward_outputs, compile_genome, run_recurrent
+from .. import _cppn
+from .compiled import CompiledGenome, _feedforward_outputs, compile_genome, run_recurrent
+from .native import to_native
 
 __all__ = [
     "MODES",
@@ -165,6 +172,24 @@ def _grid_shape(dims: tuple[int, int, int], shell: bool) -> tuple[int, int, int]
     return (max(nz - lo, 0), max(ny - lo, 0), max(nx - lo, 0))
 
 
+def _morphology_python(program: CompiledGenome, d: tuple[int, int, int], shell: bool,
+                       presence_threshold: float, material_threshold: float) -> np.ndarray:
+    """The numpy / Python decode of a morphology program (when it cannot run natively)."""
+    if not program.recurrent:
+        # outputs shaped by the coordinates they read; the codes broadcast onto the grid
+        o0, o1 = _feedforward_outputs(program, _grid(d, shell))
+    else:
+        out = run_recurrent(program, _sites(d, shell)[0])
+        gshape = _grid_shape(d, shell)
+        o0, o1 = out[:, 0].reshape(gshape), out[:, 1].reshape(gshape)
+    codes = materials_from_outputs(
+        o0, o1, presence_threshold=presence_threshold, material_threshold=material_threshold
+    )
+    result = _passive_block(d).copy()
+    result[_interior(d, shell)] = codes.transpose(2, 1, 0)  # (z, y, x) -> [x, y, z]
+    return result
+
+
 def decode_morphology(
     genome: object,
     config: object,
@@ -183,36 +208,48 @@ def decode_morphology(
     _check_mode(mode)
     _require_counts(config, 3, 2, "morphology")
     shell = bool(shell)
-    program = compile_genome(genome, config.genome_config, recurrent=(mode == "authors"))
-    if mode == "feedforward":
-        # outputs shaped by the coordinates they read; the codes broadcast onto the grid
-        o0, o1 = _feedforward_outputs(program, _grid(d, shell))
-    else:
-        out = run_recurrent(program, _sites(d, shell)[0])
-        gshape = _grid_shape(d, shell)
-        o0, o1 = out[:, 0].reshape(gshape), out[:, 1].reshape(gshape)
-    # code 2*empty + passive, comparisons with NaN are False (materials_from_outputs, inlined)
-    empty = np.less(np.abs(o0), presence_threshold).view(np.uint8)
-    passive = np.less(np.abs(o1), material_threshold).view(np.uint8)
-    codes = _MATERIAL_LUT.take(np.bitwise_or(empty << 1, passive))
-    result = _passive_block(d).copy()
-    result[_interior(d, shell)] = codes.transpose(2, 1, 0)  # (z, y, x) -> [x, y, z]
-    return result
+    recurrent = mode == "authors"
+    program = compile_genome(genome, config.genome_config, recurrent=recurrent)  # type: ignore[attr-defined]
+    native = to_native(program)
+    if native is not None:
+        return _cppn.morphology(native, recurrent, d, shell, presence_threshold, material_threshold)
+    return _morphology_python(program, d, shell, presence_threshold, material_threshold)
 
 
-def _controller_columns(materials: np.ndarray, d: tuple[int, int, int]) -> tuple[np.ndarray, ...]:
-    """(x, y, z, material) inputs as broadcastable (nz, ny, nx)-grid arrays, float64."""
+def _checked_materials(materials: np.ndarray, d: tuple[int, int, int]) -> np.ndarray:
+    """``materials`` as a C-contiguous uint8 or float64 array of shape d (ids validated)."""
     m = np.asarray(materials)
     if m.shape != d:
         raise ValueError(f"materials: expected shape {d}, got {m.shape}")
-    if m.dtype != np.uint8:
-        if not (np.issubdtype(m.dtype, np.integer) or np.issubdtype(m.dtype, np.floating)):
-            raise TypeError(f"materials: expected an integer array of material ids, got dtype {m.dtype}")
-        if m.size and (not np.all(np.isfinite(m)) or np.any(m != np.round(m)) or m.min() < 0):
-            raise ValueError(
-                "materials: expected non-negative integer material ids (0 empty, 1 passive, 3 active)"
-            )
+    if m.dtype == np.uint8:
+        return np.ascontiguousarray(m)
+    if not (np.issubdtype(m.dtype, np.integer) or np.issubdtype(m.dtype, np.floating)):
+        raise TypeError(f"materials: expected an integer array of material ids, got dtype {m.dtype}")
+    if m.size and (not np.all(np.isfinite(m)) or np.any(m != np.round(m)) or m.min() < 0):
+        raise ValueError(
+            "materials: expected non-negative integer material ids (0 empty, 1 passive, 3 active)"
+        )
+    return np.ascontiguousarray(m, dtype=np.float64)
+
+
+def _controller_columns(m: np.ndarray, d: tuple[int, int, int]) -> tuple[np.ndarray, ...]:
+    """(x, y, z, material) inputs as broadcastable (nz, ny, nx)-grid arrays, float64."""
     return (*_grid(d, False), m.transpose(2, 1, 0).astype(np.float64))
+
+
+def _controller_python(program: CompiledGenome, m: np.ndarray, clamp: float) -> np.ndarray:
+    """The numpy / Python decode of a controller program (when it cannot run natively)."""
+    d = m.shape
+    cols = _controller_columns(m, d)
+    nx, ny, nz = d
+    if not program.recurrent:
+        out = _feedforward_outputs(program, cols)[0]  # shaped by the inputs it reads
+    else:
+        flat = np.column_stack([np.broadcast_to(c, (nz, ny, nx)).reshape(-1) for c in cols])
+        out = run_recurrent(program, flat)[:, 0].reshape(nz, ny, nx)
+    result = np.empty(d)
+    result[...] = offsets_from_outputs(out, clamp=clamp).transpose(2, 1, 0)
+    return result
 
 
 def decode_controller(
@@ -233,18 +270,13 @@ def decode_controller(
     m = np.asarray(materials)
     if m.ndim != 3:
         raise ValueError(f"materials: expected a 3-d array [x, y, z], got shape {m.shape}")
-    d = _check_dims(m.shape)
-    cols = _controller_columns(m, d)
-    program = compile_genome(genome, config.genome_config, recurrent=(mode == "authors"))
-    nx, ny, nz = d
-    if mode == "feedforward":
-        out = _feedforward_outputs(program, cols)[0]  # shaped by the inputs it reads
-    else:
-        flat = np.column_stack([np.broadcast_to(c, (nz, ny, nx)).reshape(-1) for c in cols])
-        out = run_recurrent(program, flat)[:, 0].reshape(nz, ny, nx)
-    result = np.empty(d)
-    result[...] = offsets_from_outputs(out, clamp=clamp).transpose(2, 1, 0)
-    return result
+    m = _checked_materials(m, _check_dims(m.shape))
+    recurrent = mode == "authors"
+    program = compile_genome(genome, config.genome_config, recurrent=recurrent)  # type: ignore[attr-defined]
+    native = to_native(program)
+    if native is not None:
+        return _cppn.controller(native, recurrent, m, float(clamp))
+    return _controller_python(program, m, float(clamp))
 
 
 def decode_morphologies(
@@ -259,32 +291,27 @@ def decode_morphologies(
 ) -> np.ndarray:
     """decode_morphology for many genomes at once: uint8 array (N, nx, ny, nz).
 
-    Equal to stacking decode_morphology results; in feed-forward mode the thresholds and the
-    canvas are applied to all genomes in one pass, which saves most of the per-body overhead.
+    Equal to stacking decode_morphology results; the genomes are decoded in one native call
+    when all of them can run natively.
     """
     d = _check_dims(dims)
     _check_mode(mode)
     gs = list(genomes)
-    if mode == "authors" or not gs:
-        arrs = [decode_morphology(g, config, mode, dims=d, shell=shell,
-                                  presence_threshold=presence_threshold,
-                                  material_threshold=material_threshold) for g in gs]
-        return np.stack(arrs) if arrs else np.empty((0, *d), dtype=np.uint8)
+    if not gs:
+        return np.empty((0, *d), dtype=np.uint8)
     _require_counts(config, 3, 2, "morphology")
     shell = bool(shell)
-    grid = _grid(d, shell)
-    gshape = _grid_shape(d, shell)
-    o0s = np.empty((len(gs), *gshape))
-    o1s = np.empty((len(gs), *gshape))
+    recurrent = mode == "authors"
     gc = config.genome_config  # type: ignore[attr-defined]
-    for i, g in enumerate(gs):
-        o0s[i], o1s[i] = _feedforward_outputs(compile_genome(g, gc, recurrent=False), grid)
-    codes = materials_from_outputs(
-        o0s, o1s, presence_threshold=presence_threshold, material_threshold=material_threshold
-    )
-    result = np.full((len(gs), *d), PASSIVE, dtype=np.uint8)
-    result[(slice(None), *_interior(d, shell))] = codes.transpose(0, 3, 2, 1)
-    return result
+    programs = [compile_genome(g, gc, recurrent=recurrent) for g in gs]
+    natives = [to_native(p) for p in programs]
+    if None not in natives:
+        return _cppn.morphologies(natives, recurrent, d, shell, presence_threshold, material_threshold)
+    return np.stack([
+        _cppn.morphology(n, recurrent, d, shell, presence_threshold, material_threshold) if n is not None
+        else _morphology_python(p, d, shell, presence_threshold, material_threshold)
+        for p, n in zip(programs, natives)
+    ])
 
 
 def decode_controllers(
@@ -297,8 +324,8 @@ def decode_controllers(
 ) -> np.ndarray:
     """decode_controller for many (genome, materials) pairs: float64 array (N, nx, ny, nz).
 
-    All materials arrays must have the same shape. (A loop over decode_controller: batching the
-    clamp was measured not to help, the per-genome outputs are mostly smaller than the body.)
+    All materials arrays must have the same shape. Equal to stacking decode_controller results;
+    the pairs are decoded in one native call when all programs can run natively.
     """
     gs = list(genomes)
     if len(gs) != len(materials_list):
@@ -311,5 +338,20 @@ def decode_controllers(
     shapes = {np.shape(m) for m in materials_list}
     if len(shapes) != 1:
         raise ValueError(f"materials_list: all bodies must have the same shape, got {sorted(shapes)}")
-    return np.stack([decode_controller(g, config, m, mode, clamp=clamp)
-                     for g, m in zip(gs, materials_list)])
+    _require_counts(config, 4, 1, "controller")
+    (shape,) = shapes
+    if len(shape) != 3:
+        raise ValueError(f"materials_list: expected 3-d arrays [x, y, z], got shape {shape}")
+    d = _check_dims(shape)
+    mats = [_checked_materials(m, d) for m in materials_list]
+    recurrent = mode == "authors"
+    gc = config.genome_config  # type: ignore[attr-defined]
+    programs = [compile_genome(g, gc, recurrent=recurrent) for g in gs]
+    natives = [to_native(p) for p in programs]
+    clamp = float(clamp)
+    if None not in natives:
+        return _cppn.controllers(natives, recurrent, mats, clamp)
+    return np.stack([
+        _cppn.controller(n, recurrent, m, clamp) if n is not None else _controller_python(p, m, clamp)
+        for p, n, m in zip(programs, natives, mats)
+    ])

@@ -1,0 +1,183 @@
+// nanobind module softcoevo._cppn: exact native evaluation of compiled CPPN programs
+// (softcoevo/encoding/native.py). Arguments are copied into C++ data while the GIL is held; the
+// evaluation runs with it released.
+#include <nanobind/nanobind.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/optional.h>
+#include <nanobind/stl/tuple.h>
+#include <nanobind/stl/vector.h>
+
+#include <optional>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "activations.hpp"
+#include "body.hpp"
+#include "program.hpp"
+
+namespace nb = nanobind;
+using namespace nb::literals;
+
+namespace {
+
+// (num_inputs, act, bias, response, start, src, weight, out): see cppn::Program
+using ProgramTuple = std::tuple<int32_t, std::vector<int32_t>, std::vector<double>, std::vector<double>,
+                                std::vector<int32_t>, std::vector<int32_t>, std::vector<double>,
+                                std::vector<int32_t>>;
+using AnyArray = nb::ndarray<nb::ndim<3>, nb::c_contig, nb::device::cpu>;
+using F64In = nb::ndarray<const double, nb::c_contig, nb::device::cpu>;
+
+cppn::Program make_program(ProgramTuple&& t, bool feed_forward, int num_inputs, int num_outputs,
+                           const char* what) {
+    cppn::Program p;
+    std::tie(p.num_inputs, p.act, p.bias, p.response, p.start, p.src, p.weight, p.out) = std::move(t);
+    p.validate(feed_forward);
+    if ((num_inputs >= 0 && p.num_inputs != num_inputs) ||
+        (num_outputs >= 0 && static_cast<int>(p.out.size()) != num_outputs))
+        throw std::invalid_argument(std::string("program: a ") + what + " program needs " +
+                                    std::to_string(num_inputs) + " inputs and " +
+                                    std::to_string(num_outputs) + " outputs");
+    return p;
+}
+
+template <class T>
+nb::ndarray<nb::numpy, T> new_array(std::initializer_list<size_t> shape) {
+    size_t n = 1;
+    for (size_t s : shape) n *= s;
+    T* data = new T[n > 0 ? n : 1];
+    nb::capsule owner(data, [](void* p) noexcept { delete[] static_cast<T*>(p); });
+    return nb::ndarray<nb::numpy, T>(data, shape, owner);
+}
+
+void check_dims(int nx, int ny, int nz) {
+    if (nx < 0 || ny < 0 || nz < 0) throw std::invalid_argument("dims: expected non-negative extents");
+}
+
+nb::ndarray<nb::numpy, uint8_t> morphologies(std::vector<ProgramTuple> programs, bool recurrent,
+                                             std::tuple<int, int, int> dims, bool shell,
+                                             double presence, double material) {
+    auto [nx, ny, nz] = dims;
+    check_dims(nx, ny, nz);
+    std::vector<cppn::Program> ps;
+    ps.reserve(programs.size());
+    for (auto& t : programs) ps.push_back(make_program(std::move(t), !recurrent, 3, 2, "morphology"));
+    auto out = new_array<uint8_t>({ps.size(), size_t(nx), size_t(ny), size_t(nz)});
+    const size_t body = size_t(nx) * ny * nz;
+    uint8_t* data = out.data();
+    {
+        nb::gil_scoped_release release;
+        for (size_t i = 0; i < ps.size(); ++i)
+            cppn::decode_morphology(ps[i], recurrent, nx, ny, nz, shell, presence, material, data + i * body);
+    }
+    return out;
+}
+
+nb::ndarray<nb::numpy, uint8_t> morphology(ProgramTuple program, bool recurrent, std::tuple<int, int, int> dims,
+                                           bool shell, double presence, double material) {
+    auto [nx, ny, nz] = dims;
+    check_dims(nx, ny, nz);
+    cppn::Program p = make_program(std::move(program), !recurrent, 3, 2, "morphology");
+    auto out = new_array<uint8_t>({size_t(nx), size_t(ny), size_t(nz)});
+    uint8_t* data = out.data();
+    {
+        nb::gil_scoped_release release;
+        cppn::decode_morphology(p, recurrent, nx, ny, nz, shell, presence, material, data);
+    }
+    return out;
+}
+
+// materials: uint8 or float64 arrays of one shape; returns float64 offsets (N, nx, ny, nz)
+nb::ndarray<nb::numpy, double> controllers(std::vector<ProgramTuple> programs, bool recurrent,
+                                           std::vector<AnyArray> materials, double clamp) {
+    if (materials.size() != programs.size())
+        throw std::invalid_argument("materials: expected one array per program");
+    std::vector<cppn::Program> ps;
+    ps.reserve(programs.size());
+    for (auto& t : programs) ps.push_back(make_program(std::move(t), !recurrent, 4, 1, "controller"));
+    size_t nx = 0, ny = 0, nz = 0;
+    for (size_t i = 0; i < materials.size(); ++i) {
+        const AnyArray& m = materials[i];
+        if (i == 0) {
+            nx = m.shape(0), ny = m.shape(1), nz = m.shape(2);
+        } else if (m.shape(0) != nx || m.shape(1) != ny || m.shape(2) != nz) {
+            throw std::invalid_argument("materials: all arrays must have the same shape");
+        }
+        if (m.dtype() != nb::dtype<uint8_t>() && m.dtype() != nb::dtype<double>())
+            throw nb::type_error("materials: expected uint8 or float64 arrays");
+    }
+    auto out = new_array<double>({ps.size(), nx, ny, nz});
+    const size_t body = nx * ny * nz;
+    double* data = out.data();
+    {
+        nb::gil_scoped_release release;
+        for (size_t i = 0; i < ps.size(); ++i) {
+            const AnyArray& m = materials[i];
+            if (m.dtype() == nb::dtype<uint8_t>())
+                cppn::decode_controller(ps[i], recurrent, int(nx), int(ny), int(nz),
+                                        static_cast<const uint8_t*>(m.data()), clamp, data + i * body);
+            else
+                cppn::decode_controller(ps[i], recurrent, int(nx), int(ny), int(nz),
+                                        static_cast<const double*>(m.data()), clamp, data + i * body);
+        }
+    }
+    return out;
+}
+
+nb::ndarray<nb::numpy, double> controller(ProgramTuple program, bool recurrent, AnyArray materials, double clamp) {
+    std::vector<ProgramTuple> ps;
+    ps.push_back(std::move(program));
+    auto all = controllers(std::move(ps), recurrent, {materials}, clamp);
+    // drop the leading axis of length 1 (same buffer, same owner)
+    return nb::ndarray<nb::numpy, double>(all.data(), {all.shape(1), all.shape(2), all.shape(3)}, nb::cast(all));
+}
+
+nb::ndarray<nb::numpy, double> feedforward_grid(ProgramTuple program, F64In xs, F64In ys, F64In zs,
+                                                std::optional<F64In> extra) {
+    if (xs.ndim() != 1 || ys.ndim() != 1 || zs.ndim() != 1)
+        throw std::invalid_argument("xs, ys, zs: expected 1-d arrays");
+    const size_t nx = xs.shape(0), ny = ys.shape(0), nz = zs.shape(0);
+    const int nin = extra ? 4 : 3;
+    cppn::Program p = make_program(std::move(program), true, nin, -1, "grid");
+    if (extra && (extra->ndim() != 3 || extra->shape(0) != nz || extra->shape(1) != ny || extra->shape(2) != nx))
+        throw std::invalid_argument("extra: expected shape (len(zs), len(ys), len(xs))");
+    auto out = new_array<double>({p.out.size(), nz, ny, nx});
+    double* data = out.data();
+    {
+        nb::gil_scoped_release release;
+        cppn::feedforward_grid(p, xs.data(), int(nx), ys.data(), int(ny), zs.data(), int(nz),
+                               extra ? extra->data() : nullptr, data);
+    }
+    return out;
+}
+
+nb::ndarray<nb::numpy, double> recurrent_rows(ProgramTuple program, F64In inputs) {
+    cppn::Program p = make_program(std::move(program), false, -1, -1, "recurrent");
+    if (inputs.ndim() != 2 || inputs.shape(1) != size_t(p.num_inputs))
+        throw std::invalid_argument("inputs: expected shape (T, " + std::to_string(p.num_inputs) + ")");
+    const size_t T = inputs.shape(0);
+    auto out = new_array<double>({T, p.out.size()});
+    double* data = out.data();
+    {
+        nb::gil_scoped_release release;
+        cppn::recurrent_rows(p, inputs.data(), T, data);
+    }
+    return out;
+}
+
+}  // namespace
+
+NB_MODULE(_cppn, m) {
+    m.doc() = "Exact native evaluation of compiled CPPN programs (neat-python semantics).";
+    nb::list names;
+    for (const char* n : cppn::kActivationNames) names.append(n);
+    m.attr("ACTIVATIONS") = nb::tuple(names);
+    m.attr("ZERO") = cppn::kZero;
+    m.def("morphology", &morphology, "program"_a, "recurrent"_a, "dims"_a, "shell"_a, "presence"_a, "material"_a);
+    m.def("morphologies", &morphologies, "programs"_a, "recurrent"_a, "dims"_a, "shell"_a, "presence"_a,
+          "material"_a);
+    m.def("controller", &controller, "program"_a, "recurrent"_a, "materials"_a, "clamp"_a);
+    m.def("controllers", &controllers, "programs"_a, "recurrent"_a, "materials"_a, "clamp"_a);
+    m.def("feedforward_grid", &feedforward_grid, "program"_a, "xs"_a, "ys"_a, "zs"_a, "extra"_a = nb::none());
+    m.def("recurrent_rows", &recurrent_rows, "program"_a, "inputs"_a);
+}

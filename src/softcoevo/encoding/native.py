@@ -1,0 +1,109 @@
+"""Bridge to the native CPPN evaluator (``softcoevo._cppn``, C++ in src/cppn).
+
+A compiled program (``compiled.CompiledGenome``) is flattened into slots -- inputs first, then
+the evaluated nodes in program order -- and handed to C++, which repeats neat-python's
+arithmetic operation by operation (links summed from 0.0 left to right, ``act(bias + response *
+sum)``, the same clamps and the same glibc calls as Python's math module). Its results are
+therefore bit-identical to neat's networks on Python < 3.12, for both network kinds.
+
+A program can run natively only when every activation is one the C++ table implements *and*
+the activation registered under that name is still the function the table reproduces; anything
+else (a user-registered or replaced activation) makes ``to_native`` return None, and the caller
+takes the Python path. Recurrent programs also need Python's plain left-to-right float ``sum``
+(Python >= 3.12 compensates it), so there they are not run natively either.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .. import _cppn
+from .activations import SCALAR
+
+if TYPE_CHECKING:
+    from .compiled import CompiledGenome
+
+__all__ = ["NativeProgram", "feedforward_grid", "recurrent_rows", "to_native"]
+
+#: (num_inputs, activation ids, biases, responses, link starts, link source slots, weights,
+#: output slots): the flat form the C++ module reads.
+NativeProgram = tuple[int, list[int], list[float], list[float], list[int], list[int], list[float], list[int]]
+
+#: Python's float sum is plain left-to-right addition before 3.12 (compensated from 3.12 on).
+SEQUENTIAL_SUM = sys.version_info < (3, 12)
+
+# The function each native activation reproduces, captured at import: SCALAR[name] must still be
+# this very object for the native id to be used.
+_NATIVE_ID: dict[Callable[[float], float], int] = {}
+for _i, _name in enumerate(_cppn.ACTIVATIONS):
+    if _name not in SCALAR:
+        raise ImportError(f"softcoevo._cppn implements activation {_name!r}, which activations.SCALAR lacks")
+    _NATIVE_ID[SCALAR[_name]] = _i
+del _i, _name
+
+
+def to_native(program: CompiledGenome) -> NativeProgram | None:
+    """The flat native form of ``program``, or None when it must run in Python (an activation
+    outside the native table, or a recurrent program on Python >= 3.12)."""
+    if program.recurrent and not SEQUENTIAL_SUM:
+        return None
+    n_in = program.num_inputs
+    nodes = program.nodes
+    slot = {nd.key: n_in + j for j, nd in enumerate(nodes)}
+    for j, k in enumerate(program.zero_nodes, start=n_in + len(nodes)):
+        slot[k] = j
+    acts, bias, resp, start, src, wts = [], [], [], [0], [], []
+    ids = _NATIVE_ID
+    for nd in nodes:
+        a = ids.get(SCALAR.get(nd.activation))  # type: ignore[arg-type]
+        if a is None:
+            return None
+        acts.append(a)
+        bias.append(nd.bias)
+        resp.append(nd.response)
+        src.extend([-s - 1 if s < 0 else slot[s] for s in nd.sources])
+        wts.extend(nd.weights)
+        start.append(len(src))
+    nz = len(program.zero_nodes)
+    if nz:  # never evaluated, 0.0 throughout (RecurrentNetwork's unfed nodes)
+        acts += [_cppn.ZERO] * nz
+        bias += [0.0] * nz
+        resp += [1.0] * nz
+        start += [len(src)] * nz
+    return (n_in, acts, bias, resp, start, src, wts, [slot[k] for k in program.output_keys])
+
+
+def _require(program: CompiledGenome) -> NativeProgram:
+    native = to_native(program)
+    if native is None:
+        raise ValueError(f"genome {program.genome_key!r}: program cannot run natively "
+                         "(an activation outside the native table, or recurrent on Python >= 3.12)")
+    return native
+
+
+def feedforward_grid(
+    program: CompiledGenome, xs: np.ndarray, ys: np.ndarray, zs: np.ndarray, *, extra: np.ndarray | None = None
+) -> np.ndarray:
+    """Feed-forward outputs at every grid point (x = xs[i], y = ys[j], z = zs[k] and, for a
+    4-input program, ``extra[k, j, i]``): float64 (num_outputs, len(zs), len(ys), len(xs)).
+
+    The decoders' native path; bit-identical to FeedForwardNetwork.activate point by point
+    (Python < 3.12). Raises ValueError when the program cannot run natively.
+    """
+    if program.recurrent:
+        raise ValueError(f"genome {program.genome_key!r}: program was compiled as recurrent")
+    cols = [np.ascontiguousarray(a, dtype=np.float64) for a in (xs, ys, zs)]
+    ext = None if extra is None else np.ascontiguousarray(extra, dtype=np.float64)
+    return _cppn.feedforward_grid(_require(program), *cols, ext)
+
+
+def recurrent_rows(program: CompiledGenome, inputs: np.ndarray) -> np.ndarray:
+    """RecurrentNetwork queried once per row of ``inputs`` (T, num_inputs) from a zero state,
+    natively: float64 (T, num_outputs). Raises ValueError when the program cannot run natively."""
+    if not program.recurrent:
+        raise ValueError(f"genome {program.genome_key!r}: program was compiled as feed-forward")
+    return _cppn.recurrent_rows(_require(program), np.ascontiguousarray(inputs, dtype=np.float64))
