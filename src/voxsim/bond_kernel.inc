@@ -226,7 +226,8 @@ int KERNEL_NAME(Simulation& sim, int k0, double dt_var, bool& diverged) {
 // Loads and motion of VW free voxels (MODEL.md 6.2, 6.4, 6.5) for the common case: no fixed DOF
 // and no floor. Lane-wise the same operations as voxel_loads() followed by the motion update of
 // update_voxels(), in the same order; a lane's contact forces are added per lane, in list order.
-int VOXEL_KERNEL_NAME(Simulation& sim, const int* ids) {
+int VOXEL_KERNEL_NAME(Simulation& sim, size_t f) {
+    const int* ids = &sim.free_[f];
     int ok = 0;
     for (int l = 0; l < VW; ++l)
         if (sim.dof_[size_t(ids[l])] == 0) ok |= 1 << l;
@@ -240,21 +241,15 @@ int VOXEL_KERNEL_NAME(Simulation& sim, const int* ids) {
     const double zs = -sim.p_.slow_damping_z;
     V3 F{(zs * v.x) * cs, (zs * v.y) * cs, (zs * v.z) * cs};
     V3 tau{splat(0.0), splat(0.0), splat(0.0)};
+    // a missing bond reads the dummy bond (F = -0.0, M = +0.0): x + (-0.0) == x and x - (+0.0) == x
+    // for every double x, so the sums equal the scalar path's, which skips the slot
+    const int* fs = &sim.fslot_[f];
     for (int k = 0; k < 6; ++k) {
-        int bidx[VW];
-        VL m;
-        for (int l = 0; l < VW; ++l) {
-            const int b = sim.slot_[size_t(ids[l]) * 6 + size_t(k)];
-            bidx[l] = b < 0 ? 0 : b;
-            m[l] = b < 0 ? 0 : -1;
-        }
-        const VI bi = load_idx(bidx);
+        const VI bi = load_idx(fs + size_t(k) * sim.nfp_);
         const int cf = (k % 2 == 0) ? O_F1X : O_F2X;
         const int cm = (k % 2 == 0) ? O_M1X : O_M2X;
-        const V3 f{gather(sim.col(cf), bi), gather(sim.col(cf + 1), bi), gather(sim.col(cf + 2), bi)};
-        const V3 mo{gather(sim.col(cm), bi), gather(sim.col(cm + 1), bi), gather(sim.col(cm + 2), bi)};
-        F = V3{sel(m, F.x + f.x, F.x), sel(m, F.y + f.y, F.y), sel(m, F.z + f.z, F.z)};
-        tau = V3{sel(m, tau.x - mo.x, tau.x), sel(m, tau.y - mo.y, tau.y), sel(m, tau.z - mo.z, tau.z)};
+        F = V3{F.x + gather(sim.col(cf), bi), F.y + gather(sim.col(cf + 1), bi), F.z + gather(sim.col(cf + 2), bi)};
+        tau = V3{tau.x - gather(sim.col(cm), bi), tau.y - gather(sim.col(cm + 1), bi), tau.z - gather(sim.col(cm + 2), bi)};
     }
     if (!sim.pairs_.empty()) {
         for (int l = 0; l < VW; ++l) {

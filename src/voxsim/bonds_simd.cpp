@@ -90,16 +90,16 @@ int bond_kernel_avx2(Simulation& sim, int k, double dt_var, bool& diverged) {
 int bond_kernel_avx512(Simulation& sim, int k, double dt_var, bool& diverged) {
     return avx512::bond_kernel_avx512_impl(sim, k, dt_var, diverged);
 }
-int voxel_kernel_avx2(Simulation& sim, const int* ids) { return avx2::voxel_kernel_avx2_impl(sim, ids); }
-int voxel_kernel_avx512(Simulation& sim, const int* ids) { return avx512::voxel_kernel_avx512_impl(sim, ids); }
+int voxel_kernel_avx2(Simulation& sim, size_t f) { return avx2::voxel_kernel_avx2_impl(sim, f); }
+int voxel_kernel_avx512(Simulation& sim, size_t f) { return avx512::voxel_kernel_avx512_impl(sim, f); }
 
 #else
 
 int detect_simd_width() { return 1; }
 int bond_kernel_avx2(Simulation&, int, double, bool&) { return 0; }
 int bond_kernel_avx512(Simulation&, int, double, bool&) { return 0; }
-int voxel_kernel_avx2(Simulation&, const int*) { return 0; }
-int voxel_kernel_avx512(Simulation&, const int*) { return 0; }
+int voxel_kernel_avx2(Simulation&, size_t) { return 0; }
+int voxel_kernel_avx512(Simulation&, size_t) { return 0; }
 
 #endif
 

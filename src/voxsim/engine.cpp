@@ -115,6 +115,20 @@ void Simulation::voxel_motion(int i) {
     }
 }
 
+void Simulation::build_free_slots() {
+    const int nb = int(bonds_.size());
+    // the dummy bond nb: its outputs are the identities of the voxel kernels' sums
+    for (int c = O_F1X; c <= O_F2Z; ++c) col(c)[nb] = -0.0;
+    for (int c = O_M1X; c <= O_M2Z; ++c) col(c)[nb] = 0.0;
+    nfp_ = (free_.size() + 7) / 8 * 8;
+    fslot_.assign(6 * nfp_, nb);
+    for (size_t f = 0; f < free_.size(); ++f)
+        for (int k = 0; k < 6; ++k) {
+            const int b = slot_[size_t(free_[f]) * 6 + size_t(k)];
+            if (b >= 0) fslot_[size_t(k) * nfp_ + f] = b;
+        }
+}
+
 // Step 6 of MODEL.md 6.0 for every voxel. The voxels are independent, so the update runs as
 // separate passes (loads and motion, fixed voxels, scale, velocity), vectorised where possible.
 void Simulation::update_voxels(double t) {
@@ -125,7 +139,7 @@ void Simulation::update_voxels(double t) {
         const int full = (1 << w) - 1;
         for (; f + size_t(w) <= free_.size(); f += size_t(w)) {
             const int* ids = &free_[f];
-            const int done = w == 8 ? voxel_kernel_avx512(*this, ids) : voxel_kernel_avx2(*this, ids);
+            const int done = w == 8 ? voxel_kernel_avx512(*this, f) : voxel_kernel_avx2(*this, f);
             if (done != full)
                 for (int l = 0; l < w; ++l)
                     if (!(done >> l & 1)) {
@@ -181,6 +195,7 @@ Result Simulation::run(int64_t record_every, bool detailed) {
     force_.assign(size_t(n_), Vec3{});
     torque_.assign(size_t(n_), Vec3{});
     for (int i = 0; i < n_; ++i) (dof_[i] == kFullyFixed ? fixed_ : free_).push_back(i);
+    build_free_slots();
     auto snapshot = [&]() {
         for (int i = 0; i < n_; ++i) {
             r.history.push_back(pos_[i].x);

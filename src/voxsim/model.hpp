@@ -81,8 +81,8 @@ enum BondCol : int {
 class Simulation;
 int bond_kernel_avx2(Simulation& sim, int k, double dt_var, bool& diverged);
 int bond_kernel_avx512(Simulation& sim, int k, double dt_var, bool& diverged);
-int voxel_kernel_avx2(Simulation& sim, const int* ids);
-int voxel_kernel_avx512(Simulation& sim, const int* ids);
+int voxel_kernel_avx2(Simulation& sim, size_t f);
+int voxel_kernel_avx512(Simulation& sim, size_t f);
 int detect_simd_width();
 
 class Simulation {
@@ -122,11 +122,17 @@ public:
     std::vector<double> mass_, inertia_, m_inv_, i_inv_, c_slow_, k_ang_, E_, cte_, phi_, mus_, mud_;
     std::vector<int> dof_;
     std::vector<int> free_, fixed_;     // voxels not fully fixed / fully fixed (DofFixed 63)
+    // slots of the free voxels for the voxel kernels: fslot_[k * nfp_ + f] is the bond in slot k of
+    // voxel free_[f], or the dummy bond nb (outputs F = -0.0, M = +0.0: adding -0.0 and subtracting
+    // +0.0 leave every double unchanged, so a missing bond needs no mask)
+    std::vector<int> fslot_;
+    size_t nfp_ = 0;
+    void build_free_slots();
     std::vector<Vec3> force_, torque_;  // this step's total load on each free voxel
     std::vector<int> slot_;  // 6 per voxel: bond index or -1, order +x -x +y -y +z -z
     std::vector<Bond> bonds_;          // constants, processing order (grouped by axis)
     int axis_start_[4] = {0, 0, 0, 0};
-    int nbp_ = 0;                      // bond count rounded up to a multiple of 8
+    int nbp_ = 0;                      // bond count + 1 (the dummy bond) rounded up to a multiple of 8
     std::vector<double> bcol_;         // NCOL columns of nbp_ values
     std::vector<int> bv1_, bv2_;       // voxel ends per bond
     std::vector<unsigned char> small_, symmetric_;  // mode flag (state) and symmetric flag

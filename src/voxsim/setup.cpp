@@ -167,7 +167,7 @@ bool Simulation::setup(Result& r) {
             if (sl >= 0) sl = new_index[size_t(sl)];
     }
     const int nb = int(bonds_.size());
-    nbp_ = (nb + 7) / 8 * 8;
+    nbp_ = (nb + 1 + 7) / 8 * 8;  // room for the dummy bond nb of the voxel kernels
     bcol_.assign(size_t(NCOL) * size_t(nbp_), 0.0);
     bv1_.assign(size_t(nbp_), 0);
     bv2_.assign(size_t(nbp_), 0);
