@@ -294,29 +294,70 @@ def test_flat_program_layout():
 
 
 def test_bad_programs_and_arrays_raise_value_errors():
+    xs, ys, zs = np.arange(3.0), np.arange(2.0), np.arange(2.0)
     good = (3, [9, 9], [0.0, 0.0], [1.0, 1.0], [0, 1, 2], [0, 1], [1.0, 1.0], [3, 4])
-    assert _cppn.morphology(good, False, (5, 4, 4), True, 0.5, 0.5).shape == (5, 4, 4)
+    out = _cppn.feedforward_grid(good, xs, ys, zs)
+    np.testing.assert_array_equal(out[0], np.broadcast_to(xs, (2, 2, 3)))
+    np.testing.assert_array_equal(out[1], np.broadcast_to(ys.reshape(-1, 1), (2, 2, 3)))
     bad = {
         "unknown activation": (3, [99, 9], [0.0, 0.0], [1.0, 1.0], [0, 1, 2], [0, 1], [1.0, 1.0], [3, 4]),
         "link count": (3, [9, 9], [0.0, 0.0], [1.0, 1.0], [0, 1, 3], [0, 1], [1.0, 1.0], [3, 4]),
         "source slot": (3, [9, 9], [0.0, 0.0], [1.0, 1.0], [0, 1, 2], [0, 7], [1.0, 1.0], [3, 4]),
         "later node": (3, [9, 9], [0.0, 0.0], [1.0, 1.0], [0, 1, 2], [4, 1], [1.0, 1.0], [3, 4]),
         "output slot": (3, [9, 9], [0.0, 0.0], [1.0, 1.0], [0, 1, 2], [0, 1], [1.0, 1.0], [3, 9]),
-        "outputs": (3, [9, 9], [0.0, 0.0], [1.0, 1.0], [0, 1, 2], [0, 1], [1.0, 1.0], [3]),
+        "bias length": (3, [9, 9], [0.0], [1.0, 1.0], [0, 1, 2], [0, 1], [1.0, 1.0], [3, 4]),
     }
     for what, prog in bad.items():
         with pytest.raises(ValueError, match="program"):
-            _cppn.morphology(prog, False, (5, 4, 4), True, 0.5, 0.5)
-    # a recurrent program may read later nodes
-    _cppn.morphology(bad["later node"], True, (5, 4, 4), True, 0.5, 0.5)
-    ctrl = (4, [9], [0.0], [1.0], [0, 1], [3], [1.0], [4])
-    with pytest.raises(ValueError, match="shape"):
-        _cppn.controllers([ctrl, ctrl], False, [np.zeros((2, 2, 2), np.uint8), np.zeros((2, 2, 3), np.uint8)], 1.0)
-    with pytest.raises(TypeError, match="uint8 or float64"):
-        _cppn.controller(ctrl, False, np.zeros((2, 2, 2), np.int32), 1.0)
+            _cppn.feedforward_grid(prog, xs, ys, zs)
+    # a recurrent program may read later nodes (the previous query's value)
+    rec = _cppn.recurrent_rows(bad["later node"], np.array([[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]]))
+    np.testing.assert_array_equal(rec, [[0.0, 2.0], [2.0, 5.0]])
     with pytest.raises(ValueError, match="inputs"):
         _cppn.recurrent_rows(good, np.zeros((4, 2)))
-    cfg = load_neat_config(CFG / "morphology.cfg")
-    g = _genome(13, {0: ("identity", 0.0), 1: ("identity", 0.0)}, [(-1, 0, 1.0), (-2, 1, 1.0)])
+    cfg = load_neat_config(CFG / "controller.cfg")
+    g = _genome(13, {0: ("identity", 0.0)}, [(-4, 0, 1.0)])
+    with pytest.raises(ValueError, match="shape"):
+        _cppn.controllers_from_genomes([g, g], False, [np.zeros((2, 2, 2), np.uint8), np.zeros((2, 2, 3), np.uint8)],
+                                       1.0, SCALAR, native.NATIVE_IDS)
+    with pytest.raises(TypeError, match="uint8 or float64"):
+        _cppn.controller_from_genome(g, False, np.zeros((2, 2, 2), np.int32), 1.0, SCALAR, native.NATIVE_IDS)
+    off = _cppn.controller_from_genome(g, False, np.full((2, 2, 2), 3, np.uint8), 1.0, SCALAR, native.NATIVE_IDS)
+    np.testing.assert_array_equal(off, np.ones((2, 2, 2)))  # material 3 clamped to 1.0
     with pytest.raises(ValueError, match="genome 13: program was compiled as feed-forward"):
-        recurrent_rows(compile_genome(g, cfg.genome_config, recurrent=False), np.zeros((2, 3)))
+        recurrent_rows(compile_genome(g, cfg.genome_config, recurrent=False), np.zeros((2, 4)))
+
+
+def test_genome_reader_rejects_what_python_must_judge():
+    """Invalid, cyclic (feed-forward) or non-native genomes come back as None (the decoders then
+    compile in Python, which raises the error naming the genome)."""
+    ids = native.NATIVE_IDS
+    ok = _genome(20, {0: ("sin", 0.0), 1: ("identity", 0.0)}, [(-1, 0, 1.0), (-2, 1, 1.0)])
+    assert _cppn.morphology_from_genome(ok, False, (20, 8, 8), True, 0.5, 0.5, SCALAR, ids) is not None
+    cases = {
+        "missing output": _genome(21, {0: ("sin", 0.0)}, [(-1, 0, 1.0)]),
+        "input out of range": _genome(22, {0: ("sin", 0.0), 1: ("identity", 0.0)}, [(-4, 0, 1.0)]),
+        "dangling source": _genome(23, {0: ("sin", 0.0), 1: ("identity", 0.0)}, [(9, 0, 1.0)]),
+        "cycle": _genome(24, {0: ("sin", 0.0), 1: ("identity", 0.0)}, [(-1, 0, 1.0), (0, 0, 0.5)]),
+        "unknown activation": _genome(25, {0: ("nope", 0.0), 1: ("identity", 0.0)}, [(-1, 0, 1.0)]),
+    }
+    agg = _genome(26, {0: ("sin", 0.0), 1: ("identity", 0.0)}, [(-1, 0, 1.0)])
+    agg.nodes[0].aggregation = "max"
+    cases["aggregation"] = agg
+    cfg = load_neat_config(CFG / "morphology.cfg")
+    for what, g in cases.items():
+        assert _cppn.morphology_from_genome(g, False, (20, 8, 8), True, 0.5, 0.5, SCALAR, ids) is None, what
+        with pytest.raises(ValueError, match=rf"genome {g.key}\b"):
+            decode_morphology(g, cfg)
+    bodies, rejected = _cppn.morphologies_from_genomes([ok, cases["cycle"], ok], False, (20, 8, 8), True,
+                                                       0.5, 0.5, SCALAR, ids)
+    assert list(rejected) == [1]
+    np.testing.assert_array_equal(bodies[0], decode_morphology(ok, cfg))
+    np.testing.assert_array_equal(bodies[2], bodies[0])
+    # the cycle is fine for a recurrent program; an unfed relevant node becomes a zero slot
+    rcfg = load_neat_config(CFG / "authors" / "morphology.cfg")
+    g = _genome(27, {0: ("sin", 0.0), 1: ("identity", 0.5), 4: ("tanh", 3.0)},
+                [(-1, 0, 1.0), (0, 0, 0.5), (4, 1, 2.0)])
+    body = _cppn.morphology_from_genome(g, True, (20, 8, 8), True, 0.5, 0.5, SCALAR, ids)
+    prog = compile_genome(g, rcfg.genome_config, recurrent=True)
+    np.testing.assert_array_equal(body, decode._morphology_python(prog, (20, 8, 8), True, 0.5, 0.5))

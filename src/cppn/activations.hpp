@@ -4,7 +4,7 @@
 // Each function repeats the Python definition operation by operation: Python's min(b, q) keeps b
 // unless q < b and max(b, q) keeps b unless q > b (so NaN gives b), `x if x > 0.0 else 0.0`
 // maps NaN and -0.0 to 0.0, and the transcendental calls are glibc's (the ones Python's math
-// module and float ** make). The target is built with -fno-builtin so that the compiler neither
+// module and float ** make). The target is built with -fno-builtin-{exp,sin,tanh,log,pow} so that the compiler neither
 // folds nor rewrites those calls (pow(z, 2.0) into z * z, exp(-60.0) into a constant), and with
 // -ffp-contract=off so that no multiply-add is fused.
 #pragma once

@@ -14,6 +14,7 @@
 
 #include "activations.hpp"
 #include "body.hpp"
+#include "genome.hpp"
 #include "program.hpp"
 
 namespace nb = nanobind;
@@ -54,84 +55,6 @@ void check_dims(int nx, int ny, int nz) {
     if (nx < 0 || ny < 0 || nz < 0) throw std::invalid_argument("dims: expected non-negative extents");
 }
 
-nb::ndarray<nb::numpy, uint8_t> morphologies(std::vector<ProgramTuple> programs, bool recurrent,
-                                             std::tuple<int, int, int> dims, bool shell,
-                                             double presence, double material) {
-    auto [nx, ny, nz] = dims;
-    check_dims(nx, ny, nz);
-    std::vector<cppn::Program> ps;
-    ps.reserve(programs.size());
-    for (auto& t : programs) ps.push_back(make_program(std::move(t), !recurrent, 3, 2, "morphology"));
-    auto out = new_array<uint8_t>({ps.size(), size_t(nx), size_t(ny), size_t(nz)});
-    const size_t body = size_t(nx) * ny * nz;
-    uint8_t* data = out.data();
-    {
-        nb::gil_scoped_release release;
-        for (size_t i = 0; i < ps.size(); ++i)
-            cppn::decode_morphology(ps[i], recurrent, nx, ny, nz, shell, presence, material, data + i * body);
-    }
-    return out;
-}
-
-nb::ndarray<nb::numpy, uint8_t> morphology(ProgramTuple program, bool recurrent, std::tuple<int, int, int> dims,
-                                           bool shell, double presence, double material) {
-    auto [nx, ny, nz] = dims;
-    check_dims(nx, ny, nz);
-    cppn::Program p = make_program(std::move(program), !recurrent, 3, 2, "morphology");
-    auto out = new_array<uint8_t>({size_t(nx), size_t(ny), size_t(nz)});
-    uint8_t* data = out.data();
-    {
-        nb::gil_scoped_release release;
-        cppn::decode_morphology(p, recurrent, nx, ny, nz, shell, presence, material, data);
-    }
-    return out;
-}
-
-// materials: uint8 or float64 arrays of one shape; returns float64 offsets (N, nx, ny, nz)
-nb::ndarray<nb::numpy, double> controllers(std::vector<ProgramTuple> programs, bool recurrent,
-                                           std::vector<AnyArray> materials, double clamp) {
-    if (materials.size() != programs.size())
-        throw std::invalid_argument("materials: expected one array per program");
-    std::vector<cppn::Program> ps;
-    ps.reserve(programs.size());
-    for (auto& t : programs) ps.push_back(make_program(std::move(t), !recurrent, 4, 1, "controller"));
-    size_t nx = 0, ny = 0, nz = 0;
-    for (size_t i = 0; i < materials.size(); ++i) {
-        const AnyArray& m = materials[i];
-        if (i == 0) {
-            nx = m.shape(0), ny = m.shape(1), nz = m.shape(2);
-        } else if (m.shape(0) != nx || m.shape(1) != ny || m.shape(2) != nz) {
-            throw std::invalid_argument("materials: all arrays must have the same shape");
-        }
-        if (m.dtype() != nb::dtype<uint8_t>() && m.dtype() != nb::dtype<double>())
-            throw nb::type_error("materials: expected uint8 or float64 arrays");
-    }
-    auto out = new_array<double>({ps.size(), nx, ny, nz});
-    const size_t body = nx * ny * nz;
-    double* data = out.data();
-    {
-        nb::gil_scoped_release release;
-        for (size_t i = 0; i < ps.size(); ++i) {
-            const AnyArray& m = materials[i];
-            if (m.dtype() == nb::dtype<uint8_t>())
-                cppn::decode_controller(ps[i], recurrent, int(nx), int(ny), int(nz),
-                                        static_cast<const uint8_t*>(m.data()), clamp, data + i * body);
-            else
-                cppn::decode_controller(ps[i], recurrent, int(nx), int(ny), int(nz),
-                                        static_cast<const double*>(m.data()), clamp, data + i * body);
-        }
-    }
-    return out;
-}
-
-nb::ndarray<nb::numpy, double> controller(ProgramTuple program, bool recurrent, AnyArray materials, double clamp) {
-    std::vector<ProgramTuple> ps;
-    ps.push_back(std::move(program));
-    auto all = controllers(std::move(ps), recurrent, {materials}, clamp);
-    // drop the leading axis of length 1 (same buffer, same owner)
-    return nb::ndarray<nb::numpy, double>(all.data(), {all.shape(1), all.shape(2), all.shape(3)}, nb::cast(all));
-}
-
 nb::ndarray<nb::numpy, double> feedforward_grid(ProgramTuple program, F64In xs, F64In ys, F64In zs,
                                                 std::optional<F64In> extra) {
     if (xs.ndim() != 1 || ys.ndim() != 1 || zs.ndim() != 1)
@@ -165,6 +88,119 @@ nb::ndarray<nb::numpy, double> recurrent_rows(ProgramTuple program, F64In inputs
     return out;
 }
 
+// --- genomes read directly (softcoevo.encoding.decode's fast path) -----------------------------
+// Each returns the bodies and the indices of the genomes that read_genome rejected (their
+// entries are left unset: the caller decodes those in Python, which also raises the errors).
+
+void check_controller_materials(const std::vector<AnyArray>& materials, size_t& nx, size_t& ny, size_t& nz) {
+    for (size_t i = 0; i < materials.size(); ++i) {
+        const AnyArray& m = materials[i];
+        if (i == 0) {
+            nx = m.shape(0), ny = m.shape(1), nz = m.shape(2);
+        } else if (m.shape(0) != nx || m.shape(1) != ny || m.shape(2) != nz) {
+            throw std::invalid_argument("materials: all arrays must have the same shape");
+        }
+        if (m.dtype() != nb::dtype<uint8_t>() && m.dtype() != nb::dtype<double>())
+            throw nb::type_error("materials: expected uint8 or float64 arrays");
+    }
+}
+
+std::vector<std::optional<cppn::Program>> read_all(nb::sequence genomes, int n_in, int n_out, bool recurrent,
+                                                   nb::dict scalar, nb::dict native_ids) {
+    std::vector<std::optional<cppn::Program>> ps;
+    const size_t n = nb::len(genomes);
+    ps.reserve(n);
+    for (size_t i = 0; i < n; ++i)
+        ps.push_back(cppn::read_genome(genomes[i].ptr(), n_in, n_out, recurrent, scalar.ptr(), native_ids.ptr()));
+    return ps;
+}
+
+nb::tuple morphologies_from_genomes(nb::sequence genomes, bool recurrent, std::tuple<int, int, int> dims,
+                                    bool shell, double presence, double material, nb::dict scalar,
+                                    nb::dict native_ids) {
+    auto [nx, ny, nz] = dims;
+    check_dims(nx, ny, nz);
+    auto ps = read_all(genomes, 3, 2, recurrent, scalar, native_ids);
+    auto out = new_array<uint8_t>({ps.size(), size_t(nx), size_t(ny), size_t(nz)});
+    const size_t body = size_t(nx) * ny * nz;
+    uint8_t* data = out.data();
+    nb::list rejected;
+    for (size_t i = 0; i < ps.size(); ++i)
+        if (!ps[i]) rejected.append(i);
+    {
+        nb::gil_scoped_release release;
+        for (size_t i = 0; i < ps.size(); ++i)
+            if (ps[i])
+                cppn::decode_morphology(*ps[i], recurrent, nx, ny, nz, shell, presence, material, data + i * body);
+    }
+    return nb::make_tuple(out, rejected);
+}
+
+nb::tuple controllers_from_genomes(nb::sequence genomes, bool recurrent, std::vector<AnyArray> materials,
+                                   double clamp, nb::dict scalar, nb::dict native_ids) {
+    if (materials.size() != nb::len(genomes))
+        throw std::invalid_argument("materials: expected one array per genome");
+    size_t nx = 0, ny = 0, nz = 0;
+    check_controller_materials(materials, nx, ny, nz);
+    auto ps = read_all(genomes, 4, 1, recurrent, scalar, native_ids);
+    auto out = new_array<double>({ps.size(), nx, ny, nz});
+    const size_t body = nx * ny * nz;
+    double* data = out.data();
+    nb::list rejected;
+    for (size_t i = 0; i < ps.size(); ++i)
+        if (!ps[i]) rejected.append(i);
+    {
+        nb::gil_scoped_release release;
+        for (size_t i = 0; i < ps.size(); ++i) {
+            if (!ps[i]) continue;
+            const AnyArray& m = materials[i];
+            if (m.dtype() == nb::dtype<uint8_t>())
+                cppn::decode_controller(*ps[i], recurrent, int(nx), int(ny), int(nz),
+                                        static_cast<const uint8_t*>(m.data()), clamp, data + i * body);
+            else
+                cppn::decode_controller(*ps[i], recurrent, int(nx), int(ny), int(nz),
+                                        static_cast<const double*>(m.data()), clamp, data + i * body);
+        }
+    }
+    return nb::make_tuple(out, rejected);
+}
+
+// One genome: the body, or None when read_genome rejects it.
+nb::object morphology_from_genome(nb::handle genome, bool recurrent, std::tuple<int, int, int> dims, bool shell,
+                                  double presence, double material, nb::dict scalar, nb::dict native_ids) {
+    auto [nx, ny, nz] = dims;
+    check_dims(nx, ny, nz);
+    auto p = cppn::read_genome(genome.ptr(), 3, 2, recurrent, scalar.ptr(), native_ids.ptr());
+    if (!p) return nb::none();
+    auto out = new_array<uint8_t>({size_t(nx), size_t(ny), size_t(nz)});
+    uint8_t* data = out.data();
+    {
+        nb::gil_scoped_release release;
+        cppn::decode_morphology(*p, recurrent, nx, ny, nz, shell, presence, material, data);
+    }
+    return nb::cast(out);
+}
+
+nb::object controller_from_genome(nb::handle genome, bool recurrent, AnyArray materials, double clamp,
+                                  nb::dict scalar, nb::dict native_ids) {
+    size_t nx = 0, ny = 0, nz = 0;
+    check_controller_materials({materials}, nx, ny, nz);
+    auto p = cppn::read_genome(genome.ptr(), 4, 1, recurrent, scalar.ptr(), native_ids.ptr());
+    if (!p) return nb::none();
+    auto out = new_array<double>({nx, ny, nz});
+    double* data = out.data();
+    {
+        nb::gil_scoped_release release;
+        if (materials.dtype() == nb::dtype<uint8_t>())
+            cppn::decode_controller(*p, recurrent, int(nx), int(ny), int(nz),
+                                    static_cast<const uint8_t*>(materials.data()), clamp, data);
+        else
+            cppn::decode_controller(*p, recurrent, int(nx), int(ny), int(nz),
+                                    static_cast<const double*>(materials.data()), clamp, data);
+    }
+    return nb::cast(out);
+}
+
 }  // namespace
 
 NB_MODULE(_cppn, m) {
@@ -173,11 +209,14 @@ NB_MODULE(_cppn, m) {
     for (const char* n : cppn::kActivationNames) names.append(n);
     m.attr("ACTIVATIONS") = nb::tuple(names);
     m.attr("ZERO") = cppn::kZero;
-    m.def("morphology", &morphology, "program"_a, "recurrent"_a, "dims"_a, "shell"_a, "presence"_a, "material"_a);
-    m.def("morphologies", &morphologies, "programs"_a, "recurrent"_a, "dims"_a, "shell"_a, "presence"_a,
-          "material"_a);
-    m.def("controller", &controller, "program"_a, "recurrent"_a, "materials"_a, "clamp"_a);
-    m.def("controllers", &controllers, "programs"_a, "recurrent"_a, "materials"_a, "clamp"_a);
     m.def("feedforward_grid", &feedforward_grid, "program"_a, "xs"_a, "ys"_a, "zs"_a, "extra"_a = nb::none());
     m.def("recurrent_rows", &recurrent_rows, "program"_a, "inputs"_a);
+    m.def("morphology_from_genome", &morphology_from_genome, "genome"_a, "recurrent"_a, "dims"_a, "shell"_a,
+          "presence"_a, "material"_a, "scalar"_a, "native_ids"_a);
+    m.def("morphologies_from_genomes", &morphologies_from_genomes, "genomes"_a, "recurrent"_a, "dims"_a,
+          "shell"_a, "presence"_a, "material"_a, "scalar"_a, "native_ids"_a);
+    m.def("controller_from_genome", &controller_from_genome, "genome"_a, "recurrent"_a, "materials"_a,
+          "clamp"_a, "scalar"_a, "native_ids"_a);
+    m.def("controllers_from_genomes", &controllers_from_genomes, "genomes"_a, "recurrent"_a, "materials"_a,
+          "clamp"_a, "scalar"_a, "native_ids"_a);
 }

@@ -29,8 +29,7 @@ void decode_morphology(const Program& p, bool recurrent, int nx, int ny, int nz,
     const int gx = nx - 2 * lo, gy = ny - 2 * lo, gz = nz - 2 * lo;
     if (gx <= 0 || gy <= 0 || gz <= 0) return;
     const size_t g = static_cast<size_t>(gx) * gy * gz;
-    thread_local std::vector<double> outs, rows, xs, ys, zs;
-    outs.resize(2 * g);
+    std::vector<double> outs(2 * g), rows, xs, ys, zs;
     if (recurrent) {
         rows.resize(3 * g);
         size_t t = 0;
@@ -51,15 +50,16 @@ void decode_morphology(const Program& p, bool recurrent, int nx, int ny, int nz,
         for (int i = 0; i < gz; ++i) zs[i] = i + lo;
         feedforward_grid(p, xs.data(), gx, ys.data(), gy, zs.data(), gz, nullptr, outs.data());  // (2, g)
     }
+    const double* o = outs.data();
+    const size_t step = recurrent ? 2 : 1, second = recurrent ? 1 : g;  // (g, 2) or (2, g)
     size_t t = 0;
     for (int z = 0; z < gz; ++z)
-        for (int y = 0; y < gy; ++y)
-            for (int x = 0; x < gx; ++x, ++t) {
-                const double o0 = recurrent ? outs[2 * t] : outs[t];
-                const double o1 = recurrent ? outs[2 * t + 1] : outs[g + t];
-                body[(static_cast<size_t>(x + lo) * ny + (y + lo)) * nz + (z + lo)] =
-                    material_code(o0, o1, presence, material);
-            }
+        for (int y = 0; y < gy; ++y) {
+            uint8_t* line = body + (static_cast<size_t>(lo) * ny + (y + lo)) * nz + (z + lo);
+            for (int x = 0; x < gx; ++x, ++t)
+                line[static_cast<size_t>(x) * ny * nz] =
+                    material_code(o[step * t], o[step * t + second], presence, material);
+        }
 }
 
 template <class M>
@@ -67,8 +67,7 @@ void decode_controller(const Program& p, bool recurrent, int nx, int ny, int nz,
                        double clamp, double* offsets) {
     const size_t total = static_cast<size_t>(nx) * ny * nz;
     if (total == 0) return;
-    thread_local std::vector<double> outs, rows, xs, ys, zs, mats;
-    outs.resize(total);
+    std::vector<double> outs(total), rows, xs, ys, zs, mats;
     auto site = [&](int x, int y, int z) { return (static_cast<size_t>(x) * ny + y) * nz + z; };
     if (recurrent) {
         rows.resize(4 * total);
@@ -96,10 +95,11 @@ void decode_controller(const Program& p, bool recurrent, int nx, int ny, int nz,
                 for (int x = 0; x < nx; ++x, ++t) mats[t] = static_cast<double>(materials[site(x, y, z)]);
         feedforward_grid(p, xs.data(), nx, ys.data(), ny, zs.data(), nz, mats.data(), outs.data());
     }
+    const double* o = outs.data();
     size_t t = 0;
     for (int z = 0; z < nz; ++z)
         for (int y = 0; y < ny; ++y)
-            for (int x = 0; x < nx; ++x, ++t) offsets[site(x, y, z)] = clamp_offset(outs[t], clamp);
+            for (int x = 0; x < nx; ++x, ++t) offsets[site(x, y, z)] = clamp_offset(o[t], clamp);
 }
 
 template void decode_controller<uint8_t>(const Program&, bool, int, int, int, const uint8_t*, double, double*);

@@ -73,7 +73,7 @@ void accumulate(double* acc, int mask, const Field& s, double w, int nx, int ny,
 
 void feedforward_grid(const Program& p, const double* xs, int nx, const double* ys, int ny,
                       const double* zs, int nz, const double* extra, double* out) {
-    thread_local std::vector<Field> fields;
+    std::vector<Field> fields;
     const size_t nin = static_cast<size_t>(p.num_inputs);
     fields.resize(p.num_slots());
     const double* axes[3] = {xs, ys, zs};
@@ -108,6 +108,7 @@ void feedforward_grid(const Program& p, const double* xs, int nx, const double* 
     for (size_t o = 0; o < p.out.size(); ++o) {
         double* dst = out + o * total;  // broadcast onto the grid
         const Field& s = fields[p.out[o]];
+        const double* v = s.v.data();
         const int sx = (s.mask & kAxisX) ? nx : 1, sy = (s.mask & kAxisY) ? ny : 1;
         const size_t stx = (s.mask & kAxisX) ? 1 : 0;
         const size_t sty = (s.mask & kAxisY) ? static_cast<size_t>(sx) : 0;
@@ -115,7 +116,10 @@ void feedforward_grid(const Program& p, const double* xs, int nx, const double* 
         size_t i = 0;
         for (int k = 0; k < nz; ++k)
             for (int jj = 0; jj < ny; ++jj)
-                for (int x = 0; x < nx; ++x, ++i) dst[i] = s.v[k * stz + jj * sty + x * stx];
+                {
+                const double* row = v + k * stz + jj * sty;
+                for (int x = 0; x < nx; ++x, ++i) dst[i] = row[x * stx];
+            }
     }
 }
 

@@ -14,10 +14,11 @@ The mapping rules are the authors' (study-setup.md sections 1 and 2):
 then x (x fastest): the morphology network is never reset within a body, the controller network
 starts from a zero state for each body and carries its state across all its sites.
 
-Both modes decode natively (``softcoevo._cppn``: evaluation, thresholds and clamp in C++, results
-bit-identical to neat's networks) whenever ``native.to_native`` accepts the compiled program;
-otherwise (activations outside the native table, authors mode on Python >= 3.12) the numpy /
-Python evaluators of ``compiled.py`` decode the body by the same rules.
+Both modes decode natively (``softcoevo._cppn`` reads the genome, evaluates it and applies the
+thresholds or the clamp in C++; results bit-identical to neat's networks) whenever the network
+can run there (``native.py``); otherwise (activations outside the native table, invalid genomes,
+authors mode on Python >= 3.12) the genome is compiled in Python (``compile_genome`` raises the
+errors) and decoded by the same rules with the numpy / Python evaluators of ``compiled.py``.
 """
 
 from __future__ import annotations
@@ -29,8 +30,9 @@ from functools import lru_cache
 import numpy as np
 
 from .. import _cppn
-from .compiled import CompiledGenome, _feedforward_outputs, compile_genome, run_recurrent
-from .native import to_native
+from . import native
+from .activations import SCALAR
+from .compiled import CompiledGenome, _feedforward_outputs, _run_recurrent_python, compile_genome
 
 __all__ = [
     "MODES",
@@ -174,12 +176,13 @@ def _grid_shape(dims: tuple[int, int, int], shell: bool) -> tuple[int, int, int]
 
 def _morphology_python(program: CompiledGenome, d: tuple[int, int, int], shell: bool,
                        presence_threshold: float, material_threshold: float) -> np.ndarray:
-    """The numpy / Python decode of a morphology program (when it cannot run natively)."""
+    """The numpy / Python decode of a morphology program (when it cannot run natively; also
+    the reference the native decode is tested against)."""
     if not program.recurrent:
         # outputs shaped by the coordinates they read; the codes broadcast onto the grid
         o0, o1 = _feedforward_outputs(program, _grid(d, shell))
     else:
-        out = run_recurrent(program, _sites(d, shell)[0])
+        out = _run_recurrent_python(program, _sites(d, shell)[0])
         gshape = _grid_shape(d, shell)
         o0, o1 = out[:, 0].reshape(gshape), out[:, 1].reshape(gshape)
     codes = materials_from_outputs(
@@ -209,10 +212,12 @@ def decode_morphology(
     _require_counts(config, 3, 2, "morphology")
     shell = bool(shell)
     recurrent = mode == "authors"
+    if native.native_mode(recurrent):
+        body = _cppn.morphology_from_genome(genome, recurrent, d, shell, presence_threshold,
+                                            material_threshold, SCALAR, native.NATIVE_IDS)
+        if body is not None:
+            return body
     program = compile_genome(genome, config.genome_config, recurrent=recurrent)  # type: ignore[attr-defined]
-    native = to_native(program)
-    if native is not None:
-        return _cppn.morphology(native, recurrent, d, shell, presence_threshold, material_threshold)
     return _morphology_python(program, d, shell, presence_threshold, material_threshold)
 
 
@@ -246,7 +251,7 @@ def _controller_python(program: CompiledGenome, m: np.ndarray, clamp: float) -> 
         out = _feedforward_outputs(program, cols)[0]  # shaped by the inputs it reads
     else:
         flat = np.column_stack([np.broadcast_to(c, (nz, ny, nx)).reshape(-1) for c in cols])
-        out = run_recurrent(program, flat)[:, 0].reshape(nz, ny, nx)
+        out = _run_recurrent_python(program, flat)[:, 0].reshape(nz, ny, nx)
     result = np.empty(d)
     result[...] = offsets_from_outputs(out, clamp=clamp).transpose(2, 1, 0)
     return result
@@ -272,11 +277,13 @@ def decode_controller(
         raise ValueError(f"materials: expected a 3-d array [x, y, z], got shape {m.shape}")
     m = _checked_materials(m, _check_dims(m.shape))
     recurrent = mode == "authors"
+    clamp = float(clamp)
+    if native.native_mode(recurrent):
+        off = _cppn.controller_from_genome(genome, recurrent, m, clamp, SCALAR, native.NATIVE_IDS)
+        if off is not None:
+            return off
     program = compile_genome(genome, config.genome_config, recurrent=recurrent)  # type: ignore[attr-defined]
-    native = to_native(program)
-    if native is not None:
-        return _cppn.controller(native, recurrent, m, float(clamp))
-    return _controller_python(program, m, float(clamp))
+    return _controller_python(program, m, clamp)
 
 
 def decode_morphologies(
@@ -291,8 +298,8 @@ def decode_morphologies(
 ) -> np.ndarray:
     """decode_morphology for many genomes at once: uint8 array (N, nx, ny, nz).
 
-    Equal to stacking decode_morphology results; the genomes are decoded in one native call
-    when all of them can run natively.
+    Equal to stacking decode_morphology results; one native call decodes every genome that can
+    run natively.
     """
     d = _check_dims(dims)
     _check_mode(mode)
@@ -302,16 +309,17 @@ def decode_morphologies(
     _require_counts(config, 3, 2, "morphology")
     shell = bool(shell)
     recurrent = mode == "authors"
+    if native.native_mode(recurrent):
+        bodies, rejected = _cppn.morphologies_from_genomes(
+            gs, recurrent, d, shell, presence_threshold, material_threshold, SCALAR, native.NATIVE_IDS
+        )
+    else:
+        bodies, rejected = np.empty((len(gs), *d), dtype=np.uint8), range(len(gs))
     gc = config.genome_config  # type: ignore[attr-defined]
-    programs = [compile_genome(g, gc, recurrent=recurrent) for g in gs]
-    natives = [to_native(p) for p in programs]
-    if None not in natives:
-        return _cppn.morphologies(natives, recurrent, d, shell, presence_threshold, material_threshold)
-    return np.stack([
-        _cppn.morphology(n, recurrent, d, shell, presence_threshold, material_threshold) if n is not None
-        else _morphology_python(p, d, shell, presence_threshold, material_threshold)
-        for p, n in zip(programs, natives)
-    ])
+    for i in rejected:
+        program = compile_genome(gs[i], gc, recurrent=recurrent)
+        bodies[i] = _morphology_python(program, d, shell, presence_threshold, material_threshold)
+    return bodies
 
 
 def decode_controllers(
@@ -325,7 +333,7 @@ def decode_controllers(
     """decode_controller for many (genome, materials) pairs: float64 array (N, nx, ny, nz).
 
     All materials arrays must have the same shape. Equal to stacking decode_controller results;
-    the pairs are decoded in one native call when all programs can run natively.
+    one native call decodes every pair whose genome can run natively.
     """
     gs = list(genomes)
     if len(gs) != len(materials_list):
@@ -345,13 +353,12 @@ def decode_controllers(
     d = _check_dims(shape)
     mats = [_checked_materials(m, d) for m in materials_list]
     recurrent = mode == "authors"
-    gc = config.genome_config  # type: ignore[attr-defined]
-    programs = [compile_genome(g, gc, recurrent=recurrent) for g in gs]
-    natives = [to_native(p) for p in programs]
     clamp = float(clamp)
-    if None not in natives:
-        return _cppn.controllers(natives, recurrent, mats, clamp)
-    return np.stack([
-        _cppn.controller(n, recurrent, m, clamp) if n is not None else _controller_python(p, m, clamp)
-        for p, n, m in zip(programs, natives, mats)
-    ])
+    if native.native_mode(recurrent):
+        offs, rejected = _cppn.controllers_from_genomes(gs, recurrent, mats, clamp, SCALAR, native.NATIVE_IDS)
+    else:
+        offs, rejected = np.empty((len(gs), *d)), range(len(gs))
+    gc = config.genome_config  # type: ignore[attr-defined]
+    for i in rejected:
+        offs[i] = _controller_python(compile_genome(gs[i], gc, recurrent=recurrent), mats[i], clamp)
+    return offs

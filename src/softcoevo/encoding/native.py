@@ -6,6 +6,11 @@ arithmetic operation by operation (links summed from 0.0 left to right, ``act(bi
 sum)``, the same clamps and the same glibc calls as Python's math module). Its results are
 therefore bit-identical to neat's networks on Python < 3.12, for both network kinds.
 
+The decoders hand the genomes themselves to C++ (``_cppn.*_from_genome(s)`` read the network
+the way ``compile_genome`` does, and reject whatever it would reject or cannot be run natively:
+the caller then compiles in Python, which raises the error or evaluates in numpy/Python);
+``to_native`` converts an already compiled program (``run_recurrent``, ``feedforward_grid``).
+
 A program can run natively only when every activation is one the C++ table implements *and*
 the activation registered under that name is still the function the table reproduces; anything
 else (a user-registered or replaced activation) makes ``to_native`` return None, and the caller
@@ -27,7 +32,8 @@ from .activations import SCALAR
 if TYPE_CHECKING:
     from .compiled import CompiledGenome
 
-__all__ = ["NativeProgram", "feedforward_grid", "recurrent_rows", "to_native"]
+__all__ = ["NATIVE_IDS", "NativeProgram", "SEQUENTIAL_SUM", "feedforward_grid", "native_mode", "recurrent_rows",
+           "to_native"]
 
 #: (num_inputs, activation ids, biases, responses, link starts, link source slots, weights,
 #: output slots): the flat form the C++ module reads.
@@ -36,20 +42,26 @@ NativeProgram = tuple[int, list[int], list[float], list[float], list[int], list[
 #: Python's float sum is plain left-to-right addition before 3.12 (compensated from 3.12 on).
 SEQUENTIAL_SUM = sys.version_info < (3, 12)
 
-# The function each native activation reproduces, captured at import: SCALAR[name] must still be
-# this very object for the native id to be used.
-_NATIVE_ID: dict[Callable[[float], float], int] = {}
+#: The function each native activation reproduces (captured at import) -> its native id: a node
+#: runs natively only while SCALAR[its activation] is still one of these very objects.
+NATIVE_IDS: dict[Callable[[float], float], int] = {}
 for _i, _name in enumerate(_cppn.ACTIVATIONS):
     if _name not in SCALAR:
         raise ImportError(f"softcoevo._cppn implements activation {_name!r}, which activations.SCALAR lacks")
-    _NATIVE_ID[SCALAR[_name]] = _i
+    NATIVE_IDS[SCALAR[_name]] = _i
 del _i, _name
+
+
+def native_mode(recurrent: bool) -> bool:
+    """Whether programs of this kind may run natively at all (recurrent ones need Python's
+    plain left-to-right float sum, i.e. Python < 3.12)."""
+    return SEQUENTIAL_SUM or not recurrent
 
 
 def to_native(program: CompiledGenome) -> NativeProgram | None:
     """The flat native form of ``program``, or None when it must run in Python (an activation
     outside the native table, or a recurrent program on Python >= 3.12)."""
-    if program.recurrent and not SEQUENTIAL_SUM:
+    if not native_mode(program.recurrent):
         return None
     n_in = program.num_inputs
     nodes = program.nodes
@@ -57,7 +69,7 @@ def to_native(program: CompiledGenome) -> NativeProgram | None:
     for j, k in enumerate(program.zero_nodes, start=n_in + len(nodes)):
         slot[k] = j
     acts, bias, resp, start, src, wts = [], [], [], [0], [], []
-    ids = _NATIVE_ID
+    ids = NATIVE_IDS
     for nd in nodes:
         a = ids.get(SCALAR.get(nd.activation))  # type: ignore[arg-type]
         if a is None:
