@@ -24,14 +24,12 @@ inline VD load(const double* p) {
     __builtin_memcpy(&r, p, sizeof(VD));
     return r;
 }
-inline void store(double* p, VD v) { __builtin_memcpy(p, &v, sizeof(VD)); }
-inline int mask_bits(VL m) {
-    int bits = 0;
-    for (int l = 0; l < VW; ++l) bits |= (m[l] != 0) << l;
-    return bits;
-}
+// a typed (double-vector) unaligned store: unlike memcpy it cannot alias the engine's pointers, so
+// the compiler need not reload them after every store
+typedef double VDU __attribute__((vector_size(sizeof(VD)), aligned(8)));
+inline void store(double* p, VD v) { *reinterpret_cast<VDU*>(p) = VDU(v); }
 inline VD vabs(VD a) { return (VD)((VL)a & splat_l(0x7fffffffffffffffLL)); }
-inline VD sel(VL m, VD a, VD b) { return (VD)((m & (VL)a) | (~m & (VL)b)); }
+inline VD sel(VL m, VD a, VD b) { return m ? a : b; }  // per lane: m all ones -> a, 0 -> b
 inline V3 perm_to(int axis, const V3& v) {
     if (axis == 0) return v;
     if (axis == 1) return {v.y, -v.x, v.z};
@@ -213,12 +211,22 @@ int KERNEL_NAME(Simulation& sim, int k0, double dt_var, bool& diverged) {
     const V3 F1w = perm_from(ax, rot_inv4(T, F1));
     const V3 M1w = perm_from(ax, rot_inv4(T, M1));
     const V3 M2w = perm_from(ax, rot_inv4(T, M2));
-    const VD outs[21] = {del.x, del.y, del.z, t1.x, t1.y, t1.z, t2.x, t2.y, t2.z,
-                         F1w.x, F1w.y, F1w.z, -F1w.x, -F1w.y, -F1w.z, M1w.x, M1w.y, M1w.z, M2w.x, M2w.y, M2w.z};
+    // state and outputs: columns S_DX .. O_M2Z, in that order
+    double* const out = sim.bcol_.data() + size_t(S_DX) * size_t(sim.nbp_) + k;
+    const size_t np = size_t(sim.nbp_);
     if (ok == (1 << VW) - 1) {
-        for (int o = 0; o < 21; ++o) store(sim.col(S_DX + o) + k, outs[o]);
+        double* o = out;
+        store(o, del.x); store(o += np, del.y); store(o += np, del.z);
+        store(o += np, t1.x); store(o += np, t1.y); store(o += np, t1.z);
+        store(o += np, t2.x); store(o += np, t2.y); store(o += np, t2.z);
+        store(o += np, F1w.x); store(o += np, F1w.y); store(o += np, F1w.z);
+        store(o += np, -F1w.x); store(o += np, -F1w.y); store(o += np, -F1w.z);
+        store(o += np, M1w.x); store(o += np, M1w.y); store(o += np, M1w.z);
+        store(o += np, M2w.x); store(o += np, M2w.y); store(o += np, M2w.z);
     } else {
-        for (int o = 0; o < 21; ++o) store_mask(sim.col(S_DX + o) + k, outs[o], ok);
+        const VD outs[21] = {del.x, del.y, del.z, t1.x, t1.y, t1.z, t2.x, t2.y, t2.z,
+                             F1w.x, F1w.y, F1w.z, -F1w.x, -F1w.y, -F1w.z, M1w.x, M1w.y, M1w.z, M2w.x, M2w.y, M2w.z};
+        for (int o = 0; o < 21; ++o) store_mask(out + size_t(o) * np, outs[o], ok);
     }
     return ok;
 }
