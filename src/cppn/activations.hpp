@@ -38,7 +38,7 @@ inline double py_clamp(double q, double lo, double hi) {
     return (q > lo) ? q : lo;
 }
 
-inline double activate(int32_t id, double z) {
+__attribute__((always_inline)) inline double activate(int32_t id, double z) {
     switch (id) {
         case kSigmoid: return 1.0 / (1.0 + ::exp(-py_clamp(5.0 * z, -60.0, 60.0)));
         case kTanh: return ::tanh(py_clamp(2.5 * z, -60.0, 60.0));

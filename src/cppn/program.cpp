@@ -1,6 +1,8 @@
 #include "program.hpp"
 
+#include <array>
 #include <string>
+#include <utility>
 
 #include "activations.hpp"
 
@@ -44,9 +46,20 @@ inline size_t extent(int mask, int nx, int ny, int nz) {
            static_cast<size_t>((mask & kAxisZ) ? nz : 1);
 }
 
-void apply_activation(int32_t id, double* a, size_t n) {
-    for (size_t i = 0; i < n; ++i) a[i] = activate(id, a[i]);
+// a[i] = act(bias + response * a[i]), with the activation fixed at compile time (one loop each)
+template <int32_t A>
+void apply_fixed(double* a, size_t n, double bias, double response) {
+    for (size_t i = 0; i < n; ++i) a[i] = activate(A, bias + response * a[i]);
 }
+
+using Apply = void (*)(double*, size_t, double, double);
+
+template <int32_t... A>
+constexpr std::array<Apply, sizeof...(A)> apply_table(std::integer_sequence<int32_t, A...>) {
+    return {&apply_fixed<A>...};
+}
+
+constexpr auto kApply = apply_table(std::make_integer_sequence<int32_t, kNumActivations>{});
 
 // acc[point] += src[point] * w over the node's grid (mask) with src broadcast (src mask within mask)
 void accumulate(double* acc, int mask, const Field& s, double w, int nx, int ny, int nz) {
@@ -99,10 +112,7 @@ void feedforward_grid(const Program& p, const double* xs, int nx, const double* 
         double* acc = f.v.data();
         for (int32_t l = p.start[j]; l < p.start[j + 1]; ++l)
             accumulate(acc, mask, fields[p.src[l]], p.weight[l], nx, ny, nz);
-        const size_t n = f.v.size();
-        const double b = p.bias[j], r = p.response[j];
-        for (size_t i = 0; i < n; ++i) acc[i] = b + r * acc[i];
-        apply_activation(p.act[j], acc, n);
+        kApply[p.act[j]](acc, f.v.size(), p.bias[j], p.response[j]);
     }
     const size_t total = static_cast<size_t>(nx) * ny * nz;
     for (size_t o = 0; o < p.out.size(); ++o) {
@@ -124,20 +134,27 @@ void feedforward_grid(const Program& p, const double* xs, int nx, const double* 
 }
 
 void recurrent_rows(const Program& p, const double* inputs, size_t T, double* out) {
-    const size_t nin = static_cast<size_t>(p.num_inputs), nout = p.out.size();
-    std::vector<double> prev(p.num_slots(), 0.0), cur(p.num_slots(), 0.0);
+    const size_t nin = static_cast<size_t>(p.num_inputs), nout = p.out.size(), slots = p.num_slots();
+    std::vector<int32_t> evaluated;  // nodes with an activation (kZero ones stay 0.0)
+    for (size_t j = 0; j < p.num_nodes(); ++j)
+        if (p.act[j] != kZero) evaluated.push_back(static_cast<int32_t>(j));
+    std::vector<double> buf(2 * slots, 0.0);
+    double* prev = buf.data();
+    double* cur = prev + slots;
+    const int32_t *src = p.src.data(), *start = p.start.data(), *act = p.act.data(), *outs = p.out.data();
+    const double *w = p.weight.data(), *bias = p.bias.data(), *resp = p.response.data();
     for (size_t t = 0; t < T; ++t) {
         // inputs are current in both buffers (neat writes them to both); nodes read the
         // previous query's values
-        for (size_t i = 0; i < nin; ++i) prev[i] = cur[i] = inputs[t * nin + i];
-        for (size_t j = 0; j < p.num_nodes(); ++j) {
-            if (p.act[j] == kZero) continue;
+        const double* in = inputs + t * nin;
+        for (size_t i = 0; i < nin; ++i) prev[i] = cur[i] = in[i];
+        for (int32_t j : evaluated) {
             double s = 0.0;
-            for (int32_t l = p.start[j]; l < p.start[j + 1]; ++l) s += prev[p.src[l]] * p.weight[l];
-            cur[nin + j] = activate(p.act[j], p.bias[j] + p.response[j] * s);
+            for (int32_t l = start[j]; l < start[j + 1]; ++l) s += prev[src[l]] * w[l];
+            cur[nin + j] = activate(act[j], bias[j] + resp[j] * s);
         }
-        for (size_t o = 0; o < nout; ++o) out[t * nout + o] = cur[p.out[o]];
-        prev.swap(cur);
+        for (size_t o = 0; o < nout; ++o) out[t * nout + o] = cur[outs[o]];
+        std::swap(prev, cur);
     }
 }
 
