@@ -123,6 +123,20 @@ def test_config_overrides_reach_the_commands(workdir: Path) -> None:
     assert job_counts(out)["coevolution"] == 2 * 2 * 1
 
 
+def test_configfile_replaces_the_default_config(workdir: Path) -> None:
+    name = write_config(workdir, {"results_dir": "only", "coevolution": {"strategies": ["NR"], "n_values": [2]},
+                                     "robustness": {"strategy": "NR"}})
+    res = snakemake(workdir, "-n", "-p", "--configfile", name)
+    assert res.returncode == 0, res.stderr
+    used = re.search(r"softcoevo coevolve --config (\S+) ", res.stdout + res.stderr).group(1)
+    received = yaml.safe_load((workdir / used).read_text(encoding="utf-8"))
+    # schema defaults (the paper's numbers), not config/config.yaml's small values
+    assert received["coevolution"]["generations"] == 200
+    assert received["coevolution"]["seeds"] == list(range(10))
+    assert received["afpo"]["population_size"] == 50
+    assert job_counts(res.stdout + res.stderr)["coevolution"] == 10
+
+
 def test_default_config_keeps_the_study_shape(workdir: Path) -> None:
     res = snakemake(workdir, "-n", "--quiet", "rules")
     assert res.returncode == 0, res.stderr

@@ -86,11 +86,11 @@ def _validate_config(cfg):
     except WorkflowError:
         error = jsonschema.exceptions.best_match(jsonschema.Draft202012Validator(schema).iter_errors(cfg))
         key = ".".join(str(p) for p in error.absolute_path) or "<top level>"
-        raise WorkflowError(f"invalid config ({source}): key '{key}': {error.message}") from None
+        raise WorkflowError(f"invalid config: {source}: key '{key}': {error.message}") from None
     try:
         check_study_config(cfg, source=source)
     except StudyConfigError as exc:
-        raise WorkflowError(f"invalid config ({exc})") from None
+        raise WorkflowError(f"invalid config: {exc}") from None
     return cfg
 
 
