@@ -1,4 +1,5 @@
 // Time stepping of one simulation (MODEL.md section 6, 8.3, 9, 11) and the public entry points.
+#include <atomic>
 #include <exception>
 #include <new>
 #include <string>
@@ -349,27 +350,33 @@ std::vector<Result> simulate_many(const std::vector<Body>& bodies, const Params&
     const size_t n = bodies.size();
     size_t nt = threads < 1 ? 1 : size_t(threads);
     if (nt > n) nt = n;
-    auto work = [&](size_t k) {
-        for (size_t i = k; i < n; i += nt) out[i] = simulate(bodies[i], params, 0, detailed);
-    };
     if (nt <= 1) {
-        work(0);
+        for (size_t i = 0; i < n; ++i) out[i] = simulate(bodies[i], params, 0, detailed);
         return out;
     }
+    // dynamic distribution: each thread takes the next unclaimed index (bodies of different sizes
+    // balance themselves); every result is written to its own slot, so the output does not depend
+    // on which thread ran what. The counter sits on its own cache line.
+    struct alignas(64) Counter {
+        std::atomic<size_t> next{0};
+    } counter;
+    auto work = [&]() {
+        for (;;) {
+            const size_t i = counter.next.fetch_add(1, std::memory_order_relaxed);
+            if (i >= n) break;
+            Result r = simulate(bodies[i], params, 0, detailed);
+            out[i] = std::move(r);
+        }
+    };
     std::vector<std::thread> pool;
     pool.reserve(nt - 1);
-    size_t started = 0;
     try {
-        for (size_t k = 1; k < nt; ++k) {
-            pool.emplace_back(work, k);
-            ++started;
-        }
+        for (size_t k = 1; k < nt; ++k) pool.emplace_back(work);
     } catch (...) {
-        // could not start a thread: its share runs on this thread instead
+        // could not start a thread: the threads that did start (and this one) take all the work
     }
-    work(0);
+    work();
     for (auto& th : pool) th.join();
-    for (size_t k = started + 1; k < nt; ++k) work(k);
     return out;
 }
 

@@ -97,8 +97,9 @@ struct Result {
 Result simulate(const Body& body, const Params& params, int64_t record_every = 0,
                 bool detailed = true);
 
-// Runs independent simulations on `threads` std::threads (interleaved static split: simulation i
-// runs on thread i % threads). Results are placed by index and are bit-identical to serial runs.
+// Runs independent simulations on `threads` std::threads (dynamic split: each thread takes the next
+// unclaimed index from an atomic counter). Results are placed by index and are bit-identical to
+// serial runs, whatever the thread count or the order in which threads finish.
 std::vector<Result> simulate_many(const std::vector<Body>& bodies, const Params& params, int threads,
                                   bool detailed = true);
 
