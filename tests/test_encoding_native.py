@@ -27,7 +27,7 @@ from softcoevo.encoding.decode import (
     decode_morphology,
     query_sites,
 )
-from softcoevo.encoding.native import feedforward_grid, recurrent_rows, to_native
+from softcoevo.encoding.native import feedforward_grid, to_native
 from softcoevo.encoding.neatconfig import load_neat_config
 from softcoevo.encoding.sample import evolved_genomes
 
@@ -57,6 +57,13 @@ def _same(a: np.ndarray, b: np.ndarray) -> bool:
     if a.shape != b.shape or not np.array_equal(a, b, equal_nan=True):
         return False
     return bool(np.array_equal(np.signbit(a[a == 0]), np.signbit(b[b == 0])))
+
+
+def recurrent_rows(prog, rows: np.ndarray) -> np.ndarray:
+    """The native recurrent evaluator itself (run_recurrent would fall back to Python)."""
+    native_prog = to_native(prog)
+    assert native_prog is not None
+    return _cppn.recurrent_rows(native_prog, np.ascontiguousarray(rows, dtype=np.float64))
 
 
 def _genome(key, nodes, conns):
@@ -325,7 +332,9 @@ def test_bad_programs_and_arrays_raise_value_errors():
     off = _cppn.controller_from_genome(g, False, np.full((2, 2, 2), 3, np.uint8), 1.0, SCALAR, native.NATIVE_IDS)
     np.testing.assert_array_equal(off, np.ones((2, 2, 2)))  # material 3 clamped to 1.0
     with pytest.raises(ValueError, match="genome 13: program was compiled as feed-forward"):
-        recurrent_rows(compile_genome(g, cfg.genome_config, recurrent=False), np.zeros((2, 4)))
+        run_recurrent(compile_genome(g, cfg.genome_config, recurrent=False), np.zeros((2, 4)))
+    with pytest.raises(ValueError, match="genome 13: program was compiled as recurrent"):
+        feedforward_grid(compile_genome(g, cfg.genome_config, recurrent=True), xs, ys, zs, extra=np.zeros((2, 2, 3)))
 
 
 def test_genome_reader_rejects_what_python_must_judge():

@@ -9,7 +9,8 @@ therefore bit-identical to neat's networks on Python < 3.12, for both network ki
 The decoders hand the genomes themselves to C++ (``_cppn.*_from_genome(s)`` read the network
 the way ``compile_genome`` does, and reject whatever it would reject or cannot be run natively:
 the caller then compiles in Python, which raises the error or evaluates in numpy/Python);
-``to_native`` converts an already compiled program (``run_recurrent``, ``feedforward_grid``).
+``to_native`` converts an already compiled program (``compiled.run_recurrent`` uses it whenever
+it can; ``feedforward_grid`` is the feed-forward counterpart on a grid).
 
 A program can run natively only when every activation is one the C++ table implements *and*
 the activation registered under that name is still the function the table reproduces; anything
@@ -32,8 +33,7 @@ from .activations import SCALAR
 if TYPE_CHECKING:
     from .compiled import CompiledGenome
 
-__all__ = ["NATIVE_IDS", "NativeProgram", "SEQUENTIAL_SUM", "feedforward_grid", "native_mode", "recurrent_rows",
-           "to_native"]
+__all__ = ["NATIVE_IDS", "SEQUENTIAL_SUM", "NativeProgram", "feedforward_grid", "native_mode", "to_native"]
 
 #: (num_inputs, activation ids, biases, responses, link starts, link source slots, weights,
 #: output slots): the flat form the C++ module reads.
@@ -89,33 +89,20 @@ def to_native(program: CompiledGenome) -> NativeProgram | None:
     return (n_in, acts, bias, resp, start, src, wts, [slot[k] for k in program.output_keys])
 
 
-def _require(program: CompiledGenome) -> NativeProgram:
-    native = to_native(program)
-    if native is None:
-        raise ValueError(f"genome {program.genome_key!r}: program cannot run natively "
-                         "(an activation outside the native table, or recurrent on Python >= 3.12)")
-    return native
-
-
 def feedforward_grid(
     program: CompiledGenome, xs: np.ndarray, ys: np.ndarray, zs: np.ndarray, *, extra: np.ndarray | None = None
 ) -> np.ndarray:
     """Feed-forward outputs at every grid point (x = xs[i], y = ys[j], z = zs[k] and, for a
     4-input program, ``extra[k, j, i]``): float64 (num_outputs, len(zs), len(ys), len(xs)).
 
-    The decoders' native path; bit-identical to FeedForwardNetwork.activate point by point
+    The evaluator the decoders run; bit-identical to FeedForwardNetwork.activate point by point
     (Python < 3.12). Raises ValueError when the program cannot run natively.
     """
     if program.recurrent:
         raise ValueError(f"genome {program.genome_key!r}: program was compiled as recurrent")
     cols = [np.ascontiguousarray(a, dtype=np.float64) for a in (xs, ys, zs)]
     ext = None if extra is None else np.ascontiguousarray(extra, dtype=np.float64)
-    return _cppn.feedforward_grid(_require(program), *cols, ext)
-
-
-def recurrent_rows(program: CompiledGenome, inputs: np.ndarray) -> np.ndarray:
-    """RecurrentNetwork queried once per row of ``inputs`` (T, num_inputs) from a zero state,
-    natively: float64 (T, num_outputs). Raises ValueError when the program cannot run natively."""
-    if not program.recurrent:
-        raise ValueError(f"genome {program.genome_key!r}: program was compiled as feed-forward")
-    return _cppn.recurrent_rows(_require(program), np.ascontiguousarray(inputs, dtype=np.float64))
+    native = to_native(program)
+    if native is None:
+        raise ValueError(f"genome {program.genome_key!r}: an activation is outside the native table")
+    return _cppn.feedforward_grid(native, *cols, ext)
