@@ -370,3 +370,23 @@ def test_genome_reader_rejects_what_python_must_judge():
     body = _cppn.morphology_from_genome(g, True, (20, 8, 8), True, 0.5, 0.5, SCALAR, ids)
     prog = compile_genome(g, rcfg.genome_config, recurrent=True)
     np.testing.assert_array_equal(body, decode._morphology_python(prog, (20, 8, 8), True, 0.5, 0.5))
+
+
+@pytest.mark.parametrize("mode", ["feedforward", "authors"])
+def test_materials_views_decode_like_plain_arrays(mode):
+    """Read-only, transposed and broadcast materials arrays are accepted (copied if needed)."""
+    ccfg = load_neat_config(CFG / ("authors/controller.cfg" if mode == "authors" else "controller.cfg"))
+    g = _genome(30, {0: ("sin", 0.1), 5: ("tanh", -0.2)}, [(-4, 5, 0.7), (-1, 5, 0.3), (5, 0, 1.5), (-2, 0, 0.2)])
+    plain = _mats(9)
+    ref = decode_controller(g, ccfg, plain, mode)
+    assert np.any(ref != ref.flat[0])
+    ro = plain.copy()
+    ro.flags.writeable = False
+    transposed = np.ascontiguousarray(plain.transpose(2, 1, 0)).transpose(2, 1, 0)
+    assert not transposed.flags.c_contiguous
+    for m in (ro, transposed, plain.astype(np.int64), plain.astype(np.float32)):
+        np.testing.assert_array_equal(decode_controller(g, ccfg, m, mode), ref)
+    np.testing.assert_array_equal(decode_controllers([g, g], ccfg, [ro, transposed], mode), np.stack([ref, ref]))
+    ones = np.broadcast_to(np.uint8(1), (20, 8, 8))  # read-only, zero strides
+    np.testing.assert_array_equal(decode_controller(g, ccfg, ones, mode),
+                                  decode_controller(g, ccfg, np.ones((20, 8, 8), np.uint8), mode))

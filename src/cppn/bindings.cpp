@@ -26,7 +26,7 @@ namespace {
 using ProgramTuple = std::tuple<int32_t, std::vector<int32_t>, std::vector<double>, std::vector<double>,
                                 std::vector<int32_t>, std::vector<int32_t>, std::vector<double>,
                                 std::vector<int32_t>>;
-using AnyArray = nb::ndarray<nb::ndim<3>, nb::c_contig, nb::device::cpu>;
+using AnyArray = nb::ndarray<nb::ro, nb::ndim<3>, nb::c_contig, nb::device::cpu>;  // read-only views too
 using F64In = nb::ndarray<const double, nb::c_contig, nb::device::cpu>;
 
 cppn::Program make_program(ProgramTuple&& t, bool feed_forward, int num_inputs, int num_outputs,
