@@ -126,6 +126,19 @@ def test_record_every_returns_frames_of_every_voxel():
     assert simulate(m, o, SHORT).positions_history is None
 
 
+def test_grids_of_scales_and_orientations():
+    m, o = body(4, 3, 2, seed=4)
+    m[1, 2, 0] = 0
+    r = simulate(m, o, SHORT)
+    occ = m > 0
+    assert r.final_scales.shape == (4, 3, 2) and r.final_orientations.shape == (4, 3, 2, 4)
+    assert np.isnan(r.final_scales[~occ]).all() and np.isnan(r.final_orientations[~occ]).all()
+    assert np.isfinite(r.final_scales[occ]).all() and (r.final_scales[occ] > 0).all()
+    np.testing.assert_allclose(np.linalg.norm(r.final_orientations[occ], axis=-1), 1.0, rtol=1e-12)
+    # the grids are views of one site-order (x fastest) layout: same voxel, same cell of each grid
+    assert np.isnan(r.final_positions[~occ]).all() and np.isfinite(r.final_positions[occ]).all()
+
+
 def test_fields_of_a_normal_run():
     m, o = body(4, 2, 2, seed=2)
     m[3, 1, 1] = 0  # the free end is then the last non-empty site in flat order

@@ -5,6 +5,7 @@
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/vector.h>
 
+#include <cmath>
 #include <cstring>
 #include <utility>
 
@@ -35,7 +36,22 @@ nb::object to_numpy(std::vector<T>&& v, std::initializer_list<size_t> shape) {
     return nb::cast(nb::ndarray<nb::numpy, T>(heap->data(), shape, owner));
 }
 
-nb::dict to_dict(voxsim::Result&& r) {
+// Per-voxel values (simulator order, `width` per voxel) spread onto the lattice: an array of shape
+// (nz, ny, nx, width) in flat site order, NaN where a site is empty.
+nb::object to_grid(const std::vector<double>& v, const std::vector<int>& site, size_t nsites, size_t width,
+                   size_t frames = 1) {
+    const size_t n = site.size();
+    std::vector<double> g(frames * nsites * width, std::nan(""));
+    for (size_t f = 0; f < frames; ++f) {
+        const double* src = v.data() + f * n * width;
+        double* dst = g.data() + f * nsites * width;
+        for (size_t i = 0; i < n; ++i)
+            for (size_t c = 0; c < width; ++c) dst[size_t(site[i]) * width + c] = src[i * width + c];
+    }
+    return to_numpy(std::move(g), {frames * nsites * width});
+}
+
+nb::dict to_dict(voxsim::Result&& r, int nx, int ny, int nz) {
     nb::dict d;
     d["status"] = r.status;
     d["message"] = r.message;
@@ -47,14 +63,14 @@ nb::dict to_dict(voxsim::Result&& r) {
     d["num_bonds"] = r.num_bonds;
     d["free_end"] = r.free_end;
     const size_t n = r.lattice_index.size();
+    const size_t nsites = size_t(nx) * size_t(ny) * size_t(nz);
     const size_t rows = r.trace.size() / 4;
     const size_t steps = r.step_free_end.size() / 3;
     d["trace"] = to_numpy(std::move(r.trace), {rows, 4});
-    d["lattice_index"] = to_numpy(std::move(r.lattice_index), {n});
-    d["dof_fixed"] = to_numpy(std::move(r.dof_fixed), {n});
-    d["final_pos"] = to_numpy(std::move(r.final_pos), {n, 3});
-    d["final_scale"] = to_numpy(std::move(r.final_scale), {n});
-    d["final_quat"] = to_numpy(std::move(r.final_quat), {n, 4});
+    // lattice grids (flat, site order; the Python side reshapes them to (nz, ny, nx, ...) views)
+    d["pos_grid"] = to_grid(r.final_pos, r.lattice_index, nsites, 3);
+    d["scale_grid"] = to_grid(r.final_scale, r.lattice_index, nsites, 1);
+    d["quat_grid"] = to_grid(r.final_quat, r.lattice_index, nsites, 4);
     d["step_free_end"] = to_numpy(std::move(r.step_free_end), {steps, 3});
     const size_t nsc = r.step_num_collisions.size();
     d["step_num_collisions"] = to_numpy(std::move(r.step_num_collisions), {nsc});
@@ -63,10 +79,12 @@ nb::dict to_dict(voxsim::Result&& r) {
     d["pairs_final"] = to_numpy(std::move(r.pairs_final), {pf, 2});
     if (r.record_every > 0 && n > 0) {
         const size_t frames = r.history.size() / (3 * n);
-        d["history"] = to_numpy(std::move(r.history), {frames, n, 3});
+        d["history_grid"] = to_grid(r.history, r.lattice_index, nsites, 3, frames);
+        d["history_frames"] = frames;
     } else {
-        d["history"] = nb::none();
+        d["history_grid"] = nb::none();
     }
+    d["lattice_index"] = to_numpy(std::move(r.lattice_index), {n});
     return d;
 }
 
@@ -135,7 +153,7 @@ NB_MODULE(_voxsim, m) {
                 nb::gil_scoped_release release;
                 r = voxsim::simulate(body, params, record_every, detailed);
             }
-            return to_dict(std::move(r));
+            return to_dict(std::move(r), nx, ny, nz);
         },
         "materials"_a, "offsets"_a, "nx"_a, "ny"_a, "nz"_a, "params"_a, "record_every"_a = 0,
         "detailed"_a = true);
@@ -156,7 +174,8 @@ NB_MODULE(_voxsim, m) {
                 rs = voxsim::simulate_many(bodies, params, threads, detailed);
             }
             nb::list out;
-            for (auto& r : rs) out.append(to_dict(std::move(r)));
+            for (size_t i = 0; i < rs.size(); ++i)
+                out.append(to_dict(std::move(rs[i]), dims[3 * i], dims[3 * i + 1], dims[3 * i + 2]));
             return out;
         },
         "materials"_a, "offsets"_a, "dims"_a, "params"_a, "threads"_a = 1, "detailed"_a = true);

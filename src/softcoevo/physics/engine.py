@@ -102,12 +102,13 @@ def _check_body(materials: object, phase_offsets: object, params: PhysicsParams,
         raise ValueError(f"materials{where} must be a non-empty 3-D array (nx, ny, nz), got shape {materials.shape}")
     if phase_offsets.shape != materials.shape:
         raise ValueError(f"phase_offsets{where} shape {phase_offsets.shape} does not match materials shape {materials.shape}")
-    ids = np.unique(materials)
-    unknown = sorted(int(i) for i in ids if i != 0 and int(i) not in params.material_ids)
-    if unknown:
+    valid = _palette_lut(params)[materials]  # one vectorised palette check (0 = empty is valid)
+    if not valid.all():
+        ids = np.unique(materials[~valid])
+        unknown = sorted(int(i) for i in ids)
         raise ValueError(f"materials{where} holds material ids {unknown} that are not in the palette "
                          f"(expected 0 or one of {sorted(params.material_ids)})")
-    if not (materials != 0).any():
+    if not materials.any():
         raise ValueError(f"materials{where} is an empty body (no non-zero voxel)")
     if not np.isfinite(phase_offsets).all():
         bad = np.argwhere(~np.isfinite(phase_offsets))[0]
@@ -118,11 +119,21 @@ def _check_body(materials: object, phase_offsets: object, params: PhysicsParams,
     return flat_m, flat_o, (nx, ny, nz)
 
 
-def _to_grid(values: np.ndarray, lattice_index: np.ndarray, dims: tuple[int, int, int], width: int) -> np.ndarray:
+@functools.lru_cache(maxsize=64)
+def _palette_lut(params: PhysicsParams) -> np.ndarray:
+    """Boolean table over uint8 ids: True for 0 (empty) and for the ids of the palette."""
+    lut = np.zeros(256, dtype=bool)
+    lut[0] = True
+    for i in params.material_ids:
+        if 0 <= int(i) < 256:
+            lut[int(i)] = True
+    return lut
+
+
+def _grid(flat: np.ndarray, dims: tuple[int, int, int], width: int) -> np.ndarray:
+    """(nx, ny, nz, width) view of a flat site-order grid (x fastest) built by the C++ binding."""
     nx, ny, nz = dims
-    grid = np.full((nx * ny * nz, width), np.nan)
-    grid[lattice_index] = values.reshape(len(lattice_index), width)
-    return grid.reshape(nz, ny, nx, width).transpose(2, 1, 0, 3)
+    return flat.reshape(nz, ny, nx, width).transpose(2, 1, 0, 3)
 
 
 def _result(raw: dict, dims: tuple[int, int, int], where: str = "") -> SimResult:
@@ -137,14 +148,11 @@ def _result(raw: dict, dims: tuple[int, int, int], where: str = "") -> SimResult
     else:
         dz = float(trace[-1, 3] - trace[0, 3])
         dyz = float(np.hypot(trace[-1, 2] - trace[0, 2], trace[-1, 3] - trace[0, 3]))
-    li = raw["lattice_index"]
     fe = int(raw["free_end"])
-    history = raw["history"]
+    history = raw["history_grid"]
     if history is not None:
-        frames = history.shape[0]
-        full = np.full((frames, nx * ny * nz, 3), np.nan)
-        full[:, li, :] = history
-        history = full.reshape(frames, nz, ny, nx, 3).transpose(0, 3, 2, 1, 4)
+        frames = int(raw["history_frames"])
+        history = history.reshape(frames, nz, ny, nx, 3).transpose(0, 3, 2, 1, 4)
     return SimResult(
         dt=float(raw["dt"]),
         num_steps=int(raw["num_steps"]),
@@ -152,15 +160,15 @@ def _result(raw: dict, dims: tuple[int, int, int], where: str = "") -> SimResult
         displacement_z=dz,
         displacement_yz=dyz,
         diverged=diverged,
-        final_positions=_to_grid(raw["final_pos"], li, dims, 3),
+        final_positions=_grid(raw["pos_grid"], dims, 3),
         free_end_ijk=(fe % nx, (fe // nx) % ny, fe // (nx * ny)),
         positions_history=history,
         optimal_dt=float(raw["optimal_dt"]),
         final_time=float(raw["final_time"]),
         num_voxels=int(raw["num_voxels"]),
         num_bonds=int(raw["num_bonds"]),
-        final_scales=_to_grid(raw["final_scale"], li, dims, 1)[..., 0],
-        final_orientations=_to_grid(raw["final_quat"], li, dims, 4),
+        final_scales=_grid(raw["scale_grid"], dims, 1)[..., 0],
+        final_orientations=_grid(raw["quat_grid"], dims, 4),
         free_end_per_step=raw["step_free_end"],
         collisions_per_step=raw["step_num_collisions"],
         collision_pairs_step1=raw["pairs_step1"],
