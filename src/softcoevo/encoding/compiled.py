@@ -479,11 +479,16 @@ def run_recurrent(program: CompiledGenome, inputs: np.ndarray) -> np.ndarray:
         raise ValueError(
             f"inputs: expected shape (T, {program.num_inputs}), got {arr.shape}"
         )
-    if arr.shape[0] == 0:
-        return np.empty((0, len(program.output_keys)))
     native = to_native(program)
     if native is not None:
         return _cppn.recurrent_rows(native, np.ascontiguousarray(arr))
+    return _run_recurrent_python(program, arr)
+
+
+def _run_recurrent_python(program: CompiledGenome, arr: np.ndarray) -> np.ndarray:
+    """run_recurrent in Python (numpy over time where no cycle forces a loop, see above)."""
+    if arr.shape[0] == 0:
+        return np.empty((0, len(program.output_keys)))
     if _SEQUENTIAL_SUM:
         with np.errstate(all="ignore"):
             return _run_recurrent_scc(program, arr)
