@@ -390,3 +390,57 @@ def test_materials_views_decode_like_plain_arrays(mode):
     ones = np.broadcast_to(np.uint8(1), (20, 8, 8))  # read-only, zero strides
     np.testing.assert_array_equal(decode_controller(g, ccfg, ones, mode),
                                   decode_controller(g, ccfg, np.ones((20, 8, 8), np.uint8), mode))
+
+
+def _random_genome(rng: np.random.Generator, key: int, n_in: int, n_out: int, *, cyclic: bool):
+    """A random network over every activation: hidden nodes, disabled links, weights up to 1e6
+    (so that states overflow), and (cyclic) self-loops and back links."""
+    names = sorted(SCALAR)
+    hidden = list(range(n_out, n_out + int(rng.integers(0, 5))))
+    nodes = {k: (names[int(rng.integers(len(names)))], float(rng.normal(0, 2))) for k in [*range(n_out), *hidden]}
+    order = [-i - 1 for i in range(n_in)] + hidden + list(range(n_out))  # feed-forward order
+    conns = {}
+    for _ in range(int(rng.integers(2, 14))):
+        a, b = sorted(rng.choice(len(order), size=2, replace=False))
+        src, dst = order[a], order[b]
+        if cyclic and dst >= 0 and rng.random() < 0.3:
+            src, dst = (dst, dst) if rng.random() < 0.5 else (dst, src if src >= 0 else dst)
+        if dst < 0:
+            continue
+        w = float(rng.normal(0, 1.5)) * (10.0 ** int(rng.integers(0, 7)) if rng.random() < 0.2 else 1.0)
+        conns[(src, dst)] = w
+    g = _genome(key, nodes, [(i, o, w) for (i, o), w in conns.items()])
+    for cg in g.connections.values():
+        cg.enabled = bool(rng.random() < 0.85)
+    for ng in g.nodes.values():
+        ng.response = float(rng.choice([1.0, -0.5, 2.5]))
+    return g
+
+
+@pytest.mark.parametrize("kind", ["morphology", "controller"])
+def test_random_networks_equal_neat_in_both_modes(kind):
+    rng = np.random.default_rng(17 if kind == "morphology" else 18)
+    mats = _mats(11)
+    n_in, n_out = (3, 2) if kind == "morphology" else (4, 1)
+    rows = _scan_rows(kind, mats)
+    grid = MORPH_GRID if kind == "morphology" else CTRL_GRID
+    extra = None if kind == "morphology" else mats.transpose(2, 1, 0).astype(np.float64)
+    ffcfg = load_neat_config(CFG / f"{kind}.cfg")
+    reccfg = load_neat_config(CFG / "authors" / f"{kind}.cfg")
+    n_nonfinite = 0
+    for key in range(40):
+        g = _random_genome(rng, key, n_in, n_out, cyclic=False)
+        prog = compile_genome(g, ffcfg.genome_config, recurrent=False)
+        ours = feedforward_grid(prog, *grid, extra=extra)
+        net = neat.nn.FeedForwardNetwork.create(g, ffcfg)
+        ref = np.array([net.activate(r) for r in rows.tolist()]).T.reshape(ours.shape)
+        if EXACT_SUM:
+            assert _same(ours, ref), f"feed-forward genome {key}"
+        g = _random_genome(rng, key, n_in, n_out, cyclic=True)
+        prog = compile_genome(g, reccfg.genome_config, recurrent=True)
+        net = neat.nn.RecurrentNetwork.create(g, reccfg)
+        ref = np.array([net.activate(r) for r in rows.tolist()])
+        got = run_recurrent(prog, rows)
+        assert _same(got, ref), f"recurrent genome {key}"
+        n_nonfinite += int(np.sum(~np.isfinite(got)))
+    assert n_nonfinite > 0  # overflow to inf/NaN happened somewhere and matched
