@@ -85,13 +85,17 @@ bool Simulation::setup(Result& r) {
     std::vector<char> surface(n_, 0);
     std::vector<int> templ_key;
     std::vector<Bond> templ;
-    for (int i = 0; i < n_; ++i) {
-        const int s = lattice_[i];
-        const int x = s % nx, y = (s / nx) % ny, z = s / (nx * ny);
-        const int c[3] = {x, y, z};
-        const int dims[3] = {nx, ny, nz};
-        const int stride[3] = {1, nx, nx * ny};
-        for (int axis = 0; axis < 3; ++axis) {
+    // Processing order: grouped by axis, simulator order within a group, so that a SIMD chunk shares
+    // one axis permutation. Each bond's forces depend only on its own state, so the order of
+    // evaluation changes nothing.
+    bonds_.reserve(size_t(3) * size_t(n_));
+    const int dims[3] = {nx, ny, nz};
+    const int stride[3] = {1, nx, nx * ny};
+    for (int axis = 0; axis < 3; ++axis) {
+        axis_start_[axis] = int(bonds_.size());
+        for (int i = 0; i < n_; ++i) {
+            const int s = lattice_[i];
+            const int c[3] = {s % nx, (s / nx) % ny, s / (nx * ny)};
             if (c[axis] + 1 >= dims[axis]) continue;
             const int j = vox_of_site[size_t(s + stride[axis])];
             if (j < 0) continue;
@@ -147,25 +151,7 @@ bool Simulation::setup(Result& r) {
     for (int i = 0; i < n_; ++i)
         for (int k = 0; k < 6; ++k)
             if (slot_[size_t(i) * 6 + size_t(k)] < 0) surface[i] = 1;
-    // Processing order: grouped by axis (stable), so that a SIMD chunk shares one axis permutation.
-    // Each bond's forces depend only on its own state, so the order of evaluation changes nothing.
-    {
-        std::vector<Bond> sorted;
-        sorted.reserve(bonds_.size());
-        std::vector<int> new_index(bonds_.size());
-        for (int axis = 0; axis < 3; ++axis) {
-            axis_start_[axis] = int(sorted.size());
-            for (size_t k = 0; k < bonds_.size(); ++k)
-                if (bonds_[k].axis == axis) {
-                    new_index[k] = int(sorted.size());
-                    sorted.push_back(bonds_[k]);
-                }
-        }
-        axis_start_[3] = int(sorted.size());
-        bonds_.swap(sorted);
-        for (int& sl : slot_)
-            if (sl >= 0) sl = new_index[size_t(sl)];
-    }
+    axis_start_[3] = int(bonds_.size());
     const int nb = int(bonds_.size());
     nbp_ = (nb + 1 + 7) / 8 * 8;  // room for the dummy bond nb of the voxel kernels
     bcol_.assign(size_t(NCOL) * size_t(nbp_), 0.0);
