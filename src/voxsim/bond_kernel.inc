@@ -1,7 +1,7 @@
 // Body of a vectorised bond kernel, included by bonds_simd.cpp once per instruction set with
 // VW (lanes), VD (double vector type), VL (64-bit integer vector type), vsqrt() and KERNEL_NAME
 // defined. It evaluates VW consecutive bonds of one axis group in the common case: symmetric bonds
-// whose mode (small or large angle) does not change in this step (MODEL.md 7.1-7.5). Each lane performs exactly the
+// (MODEL.md 7.1-7.5), including those whose mode (small or large angle) changes in this step. Each lane performs exactly the
 // operations of Simulation::bond_forces() in the same order; IEEE add, sub, mul, div and sqrt
 // are correctly rounded per lane, so the results are bit-identical to the scalar path.
 
@@ -120,17 +120,19 @@ int KERNEL_NAME(Simulation& sim, int k0, double dt_var, bool& diverged) {
     const VD ext = a.x / R;
     static const double W1 = std::cos(0.01732 * 0.5);
     static const double W2 = std::cos((1.1 * 0.01732) * 0.5);
-    // a lane whose mode changes in this step (no damping, no stored state) takes the scalar path
+    // mode switches with hysteresis (MODEL.md 7.1): a lane whose mode changes in this step uses its
+    // new mode, gets no damping and keeps its stored state (as bond_forces() does)
+    const int full = (1 << VW) - 1;
     const int leave_small = ~mask_bits((qr.w > W2) & ~((turn > 1.1 * 0.05) | (ext > 1.1 * 1.3)));
     const int back_small = mask_bits((qr.w > W1) & (turn < 0.05) & (ext < 1.3));
-    ok &= ~((small & leave_small) | (~small & back_small));
-    const int large = ok & ~small;
-    if (ok == 0) return 0;
+    const int changed = ((small & leave_small) | (~small & back_small)) & full;
+    const int mode = (small ^ changed) & full;  // lanes in small-angle mode in this step
+    const int large = ok & ~mode;
 
     // small-angle mode: theta1 = 0, theta2 = rotvec(qr), delta = (a.x - R, a.y, a.z), T = conj(q1)
     const VD zero = splat(0.0);
     V3 t1{zero, zero, zero};
-    V3 t2 = rotvec_v(qr, ok & small);
+    V3 t2 = rotvec_v(qr, ok & mode);
     V3 del{a.x - R, a.y, a.z};
     V4 T = q1c;
     if (large != 0) {
@@ -187,7 +189,8 @@ int KERNEL_NAME(Simulation& sim, int k0, double dt_var, bool& diverged) {
     V3 F1{(sigma * (A + A)) / 2.0, b1 * del.y - b2 * (t1.z + t2.z), b1 * del.z + b2 * (t1.y + t2.y)};
     V3 M1{a2 * (t1.x - t2.x), b2 * del.z + b3 * (2.0 * t1.y + t2.y), (-b2) * del.y + b3 * (2.0 * t1.z + t2.z)};
     V3 M2{a2 * (t2.x - t1.x), b2 * del.z + b3 * (t1.y + 2.0 * t2.y), (-b2) * del.y + b3 * (t1.z + 2.0 * t2.z)};
-    if (dt_var != 0.0) {
+    if (dt_var != 0.0 && (ok & ~changed) != 0) {
+        const V3 F1u = F1, M1u = M1, M2u = M2;  // undamped: kept by the lanes whose mode changed
         const double zb = 0.5 * sim.p_.bond_damping_z;
         const double r = 1.0 / dt_var;
         const V3 dp{load(sim.col(S_DX) + k), load(sim.col(S_DY) + k), load(sim.col(S_DZ) + k)};
@@ -207,6 +210,13 @@ int KERNEL_NAME(Simulation& sim, int k0, double dt_var, bool& diverged) {
                 M1.z + zm * (-cB2a * u.y + cB3a * (2.0 * w1.z + w2.z))};
         M2 = V3{M2.x + zm * (cA2b * (w2.x - w1.x)), M2.y + zm * (cB2b * u.z + cB3b * (w1.y + 2.0 * w2.y)),
                 M2.z + zm * (-cB2b * u.y + cB3b * (w1.z + 2.0 * w2.z))};
+        if (changed & ok) {
+            VL cm;
+            for (int l = 0; l < VW; ++l) cm[l] = (changed >> l & 1) ? -1 : 0;
+            F1 = V3{sel(cm, F1u.x, F1.x), sel(cm, F1u.y, F1.y), sel(cm, F1u.z, F1.z)};
+            M1 = V3{sel(cm, M1u.x, M1.x), sel(cm, M1u.y, M1.y), sel(cm, M1u.z, M1.z)};
+            M2 = V3{sel(cm, M2u.x, M2.x), sel(cm, M2u.y, M2.y), sel(cm, M2u.z, M2.z)};
+        }
     }
     const V3 F1w = perm_from(ax, rot_inv4(T, F1));
     const V3 M1w = perm_from(ax, rot_inv4(T, M1));
@@ -214,7 +224,7 @@ int KERNEL_NAME(Simulation& sim, int k0, double dt_var, bool& diverged) {
     // state and outputs: columns S_DX .. O_M2Z, in that order
     double* const out = sim.bcol_.data() + size_t(S_DX) * size_t(sim.nbp_) + k;
     const size_t np = size_t(sim.nbp_);
-    if (ok == (1 << VW) - 1) {
+    if (ok == full && changed == 0) {
         double* o = out;
         store(o, del.x); store(o += np, del.y); store(o += np, del.z);
         store(o += np, t1.x); store(o += np, t1.y); store(o += np, t1.z);
@@ -226,7 +236,11 @@ int KERNEL_NAME(Simulation& sim, int k0, double dt_var, bool& diverged) {
     } else {
         const VD outs[21] = {del.x, del.y, del.z, t1.x, t1.y, t1.z, t2.x, t2.y, t2.z,
                              F1w.x, F1w.y, F1w.z, -F1w.x, -F1w.y, -F1w.z, M1w.x, M1w.y, M1w.z, M2w.x, M2w.y, M2w.z};
-        for (int o = 0; o < 21; ++o) store_mask(out + size_t(o) * np, outs[o], ok);
+        const int keep = ok & ~changed;  // the state is stored only where the mode did not change
+        for (int o = 0; o < 9; ++o) store_mask(out + size_t(o) * np, outs[o], keep);
+        for (int o = 9; o < 21; ++o) store_mask(out + size_t(o) * np, outs[o], ok);
+        for (int l = 0; l < VW; ++l)
+            if (ok & changed & (1 << l)) sim.small_[k + size_t(l)] = (mode >> l) & 1;
     }
     return ok;
 }
