@@ -266,12 +266,21 @@ int VOXEL_KERNEL_NAME(Simulation& sim, size_t f) {
     // a missing bond reads the dummy bond (F = -0.0, M = +0.0): x + (-0.0) == x and x - (+0.0) == x
     // for every double x, so the sums equal the scalar path's, which skips the slot
     const int* fs = &sim.fslot_[f];
-    for (int k = 0; k < 6; ++k) {
-        const VI bi = load_idx(fs + size_t(k) * sim.nfp_);
-        const int cf = (k % 2 == 0) ? O_F1X : O_F2X;
-        const int cm = (k % 2 == 0) ? O_M1X : O_M2X;
-        F = V3{F.x + gather(sim.col(cf), bi), F.y + gather(sim.col(cf + 1), bi), F.z + gather(sim.col(cf + 2), bi)};
-        tau = V3{tau.x - gather(sim.col(cm), bi), tau.y - gather(sim.col(cm + 1), bi), tau.z - gather(sim.col(cm + 2), bi)};
+    const size_t nfp = sim.nfp_;
+    // slots in order +x -x +y -y +z -z: even slots hold the voxel's bonds as voxel 1 (F1, M1), odd
+    // slots as voxel 2 (F2, M2)
+    const double* const f1x = sim.col(O_F1X);
+    const double* const f2x = sim.col(O_F2X);
+    const double* const m1x = sim.col(O_M1X);
+    const double* const m2x = sim.col(O_M2X);
+    const size_t np = size_t(sim.nbp_);
+    for (int a = 0; a < 3; ++a) {
+        const VI b1 = load_idx(fs + size_t(2 * a) * nfp);
+        F = V3{F.x + gather(f1x, b1), F.y + gather(f1x + np, b1), F.z + gather(f1x + 2 * np, b1)};
+        tau = V3{tau.x - gather(m1x, b1), tau.y - gather(m1x + np, b1), tau.z - gather(m1x + 2 * np, b1)};
+        const VI b2 = load_idx(fs + size_t(2 * a + 1) * nfp);
+        F = V3{F.x + gather(f2x, b2), F.y + gather(f2x + np, b2), F.z + gather(f2x + 2 * np, b2)};
+        tau = V3{tau.x - gather(m2x, b2), tau.y - gather(m2x + np, b2), tau.z - gather(m2x + 2 * np, b2)};
     }
     if (!sim.pairs_.empty()) {
         for (int l = 0; l < VW; ++l) {
