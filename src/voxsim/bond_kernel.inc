@@ -28,6 +28,19 @@ inline VD load(const double* p) {
 // the compiler need not reload them after every store
 typedef double VDU __attribute__((vector_size(sizeof(VD)), aligned(8)));
 inline void store(double* p, VD v) { *reinterpret_cast<VDU*>(p) = VDU(v); }
+// bit l set where flag byte p[l] (0 or 1) is 1, l < VW: each byte is multiplied into the top byte
+// at its own bit (no carries: the partial sums stay below 256)
+inline int lane_bits(const unsigned char* p) {
+#if VW == 8
+    unsigned long long x;
+    __builtin_memcpy(&x, p, 8);
+    return int(((x & 0x0101010101010101ULL) * 0x0102040810204080ULL) >> 56);
+#else
+    unsigned int x;
+    __builtin_memcpy(&x, p, 4);
+    return int(((x & 0x01010101u) * 0x01020408u) >> 24);
+#endif
+}
 inline VD vabs(VD a) { return (VD)((VL)a & splat_l(0x7fffffffffffffffLL)); }
 inline VD sel(VL m, VD a, VD b) { return m ? a : b; }  // per lane: m all ones -> a, 0 -> b
 inline V3 perm_to(int axis, const V3& v) {
@@ -85,13 +98,9 @@ static_assert(sizeof(Vec3) == 3 * sizeof(double) && sizeof(Quat) == 4 * sizeof(d
 
 int KERNEL_NAME(Simulation& sim, int k0, double dt_var, bool& diverged) {
     const size_t k = size_t(k0);
-    int ok = 0, small = 0;
-    for (int l = 0; l < VW; ++l) {
-        if (sim.symmetric_[k + size_t(l)]) ok |= 1 << l;
-        if (sim.small_[k + size_t(l)]) small |= 1 << l;
-    }
+    int ok = lane_bits(&sim.symmetric_[k]), small = lane_bits(&sim.small_[k]);
     if (ok == 0) return 0;
-    const int ax = sim.bonds_[k].axis;
+    const int ax = k0 >= sim.axis_start_[2] ? 2 : (k0 >= sim.axis_start_[1] ? 1 : 0);
     const int* v1 = &sim.bv1_[k];
     const int* v2 = &sim.bv2_[k];
     const double* pos = &sim.pos_.data()->x;    // Vec3 = 3 doubles
