@@ -130,6 +130,7 @@ public:
     void build_free_slots();
     std::vector<Vec3> force_, torque_;  // this step's total load on each free voxel
     std::vector<int> slot_;  // 6 per voxel: bond index or -1, order +x -x +y -y +z -z
+    std::vector<int> nbr_;   // 6 per voxel: the voxel across that bond or -1 (walks of nearby())
     std::vector<Bond> bonds_;          // constants, processing order (grouped by axis)
     int axis_start_[4] = {0, 0, 0, 0};
     int nbp_ = 0;                      // bond count + 1 (the dummy bond) rounded up to a multiple of 8

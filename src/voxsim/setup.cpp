@@ -34,7 +34,7 @@ bool Simulation::setup(Result& r) {
     quat_.assign(n_, Quat{}); scale_.assign(n_, L);
     mass_.resize(n_); inertia_.resize(n_); m_inv_.resize(n_); i_inv_.resize(n_); c_slow_.resize(n_);
     k_ang_.resize(n_); E_.resize(n_); cte_.resize(n_); phi_.resize(n_); mus_.resize(n_); mud_.resize(n_);
-    dof_.assign(n_, 0); slot_.assign(size_t(n_) * 6, -1);
+    dof_.assign(n_, 0); slot_.assign(size_t(n_) * 6, -1); nbr_.assign(size_t(n_) * 6, -1);
     std::vector<int> matid(n_);
     std::vector<double> fm(n_), nu(n_);
     const double W[3] = {L * nx, L * ny, L * nz};
@@ -146,6 +146,8 @@ bool Simulation::setup(Result& r) {
             bonds_.push_back(b);
             slot_[size_t(i) * 6 + size_t(2 * axis)] = idx;
             slot_[size_t(j) * 6 + size_t(2 * axis + 1)] = idx;
+            nbr_[size_t(i) * 6 + size_t(2 * axis)] = j;
+            nbr_[size_t(j) * 6 + size_t(2 * axis + 1)] = i;
         }
     }
     for (int i = 0; i < n_; ++i)
@@ -290,11 +292,8 @@ bool Simulation::nearby(int i, int j) const {
         for (int r = 0; r < d; ++r) steps[m++] = dir;
     }
     if (m > hops_) return false;
-    auto nb = [&](int v, int k) -> int {
-        const int b = slot_[size_t(v) * 6 + size_t(k)];
-        if (b < 0) return -1;
-        return (k % 2 == 0) ? bonds_[size_t(b)].v2 : bonds_[size_t(b)].v1;
-    };
+    const int* const nbr = nbr_.data();
+    auto nb = [nbr](int v, int k) -> int { return nbr[size_t(v) * 6 + size_t(k)]; };
     if (m == 1) {
         if (nb(i, steps[0]) == j) return true;
         if (hops_ < 3) return false;
