@@ -134,7 +134,6 @@ def afpo_dir(seed):
     return f"{RESULTS}/afpo/seed{seed}"
 
 
-RUN_FILES = ["best.json", "generations.tsv", "best.vxa", "genomes.pkl", "run.json"]
 COEVOLUTION_RUNS = [(s, n, k) for s in COEV["strategies"] for n in COEV["n_values"] for k in COEV["seeds"]]
 COEVOLUTION_BEST = [f"{coevolution_dir(s, n, k)}/best.json" for s, n, k in COEVOLUTION_RUNS]
 COEVOLUTION_GENERATIONS = [f"{coevolution_dir(s, n, k)}/generations.tsv" for s, n, k in COEVOLUTION_RUNS]
