@@ -101,6 +101,24 @@ def test_repeated_runs_and_thread_counts_are_bit_identical():
     np.testing.assert_array_equal(again.final_positions, serial[0].final_positions)
 
 
+def test_results_do_not_depend_on_what_ran_before():
+    # each thread reuses its simulation arrays: bodies of other sizes run before must leave no trace
+    sizes = [(6, 4, 3), (2, 1, 1), (5, 3, 3), (3, 2, 2), (7, 2, 4)]
+    bodies = [body(*d, seed=10 + k) for k, d in enumerate(sizes)]
+    forward = [simulate(m, o, SHORT) for m, o in bodies]
+    backward = [simulate(m, o, SHORT) for m, o in reversed(bodies)][::-1]
+    ms, os_ = [b[0] for b in bodies], [b[1] for b in bodies]
+    mixed = simulate_many(ms[::-1] + ms, os_[::-1] + os_, SHORT, threads=2)
+    mixed = mixed[len(bodies):]
+    for a, b, c in zip(forward, backward, mixed):
+        for r in (b, c):
+            np.testing.assert_array_equal(a.trace, r.trace)
+            np.testing.assert_array_equal(a.final_positions, r.final_positions)
+            np.testing.assert_array_equal(a.final_orientations, r.final_orientations)
+            np.testing.assert_array_equal(a.collision_pairs_final, r.collision_pairs_final)
+            assert (a.num_steps, a.num_bonds) == (r.num_steps, r.num_bonds)
+
+
 def test_results_do_not_depend_on_input_memory_layout():
     m, o = body(5, 3, 2, seed=3)
     a = simulate(m, o, SHORT)

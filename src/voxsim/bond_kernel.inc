@@ -200,7 +200,7 @@ int KERNEL_NAME(Simulation& sim, int k0, double dt_var, bool& diverged) {
     V3 M2{a2 * (t2.x - t1.x), b2 * del.z + b3 * (t1.y + 2.0 * t2.y), (-b2) * del.y + b3 * (t1.z + 2.0 * t2.z)};
     if (dt_var != 0.0 && (ok & ~changed) != 0) {
         const V3 F1u = F1, M1u = M1, M2u = M2;  // undamped: kept by the lanes whose mode changed
-        const double zb = 0.5 * sim.p_.bond_damping_z;
+        const double zb = 0.5 * sim.p_->bond_damping_z;
         const double r = 1.0 / dt_var;
         const V3 dp{load(sim.col(S_DX) + k), load(sim.col(S_DY) + k), load(sim.col(S_DZ) + k)};
         const V3 t1p{load(sim.col(S_T1X) + k), load(sim.col(S_T1Y) + k), load(sim.col(S_T1Z) + k)};
@@ -269,7 +269,7 @@ int VOXEL_KERNEL_NAME(Simulation& sim, size_t f) {
     const double* vel = &sim.vel_.data()->x;
     const V3 v{gather(vel, i3), gather(vel + 1, i3), gather(vel + 2, i3)};
     const VD cs = gather(sim.c_slow_.data(), iv);
-    const double zs = -sim.p_.slow_damping_z;
+    const double zs = -sim.p_->slow_damping_z;
     V3 F{(zs * v.x) * cs, (zs * v.y) * cs, (zs * v.z) * cs};
     V3 tau{splat(0.0), splat(0.0), splat(0.0)};
     // a missing bond reads the dummy bond (F = -0.0, M = +0.0): x + (-0.0) == x and x - (+0.0) == x
@@ -304,7 +304,7 @@ int VOXEL_KERNEL_NAME(Simulation& sim, size_t f) {
             }
         }
     }
-    if (sim.p_.gravity_enabled) F.z = F.z + gather(sim.mass_.data(), iv) * sim.p_.gravity_acc;
+    if (sim.p_->gravity_enabled) F.z = F.z + gather(sim.mass_.data(), iv) * sim.p_->gravity_acc;
 
     double* momp = &sim.mom_.data()->x;
     double* posp = &sim.pos_.data()->x;

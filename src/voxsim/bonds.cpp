@@ -76,7 +76,7 @@ void Simulation::bond_forces(int bi, double dt_var, bool& diverged) {
 
     if (!changed) {
         if (dt_var != 0.0) {
-            const double zb = 0.5 * p_.bond_damping_z;
+            const double zb = 0.5 * p_->bond_damping_z;
             const double r = 1.0 / dt_var;
             const Vec3 d_prev{col(S_DX)[k], col(S_DY)[k], col(S_DZ)[k]};
             const Vec3 t1_prev{col(S_T1X)[k], col(S_T1Y)[k], col(S_T1Z)[k]};

@@ -15,7 +15,7 @@ bool Simulation::build_collision_list_nominal() {
     for (int i = 0; i < n_; ++i)
         if (scale_[i] != L_ || pos_[i].x != p0_[i].x || pos_[i].y != p0_[i].y || pos_[i].z != p0_[i].z) return false;
     pairs_.clear();
-    const double H = p_.collision_horizon;
+    const double H = p_->collision_horizon;
     const double cut = (H * 1.5) * L_;
     const double cut2 = cut * cut;
     const double Ls = (L_ + L_) * 0.5;
@@ -23,7 +23,7 @@ bool Simulation::build_collision_list_nominal() {
     if (!(H > 0.0)) return false;
     const int R = int(std::floor(reach));
     if (R > 8) return false;
-    const int nx = body_.nx, ny = body_.ny, nz = body_.nz;
+    const int nx = body_->nx, ny = body_->ny, nz = body_->nz;
     // offsets towards later sites in flat order (j > i), within the reach
     std::vector<int>& offs = offsets_;  // (dx, dy, dz) triples
     offs.clear();
@@ -63,7 +63,7 @@ bool Simulation::build_collision_list_nominal() {
 // General candidate search (MODEL.md 8.2) for any state of the body.
 void Simulation::search_collision_pairs() {
     pairs_.clear();
-    const double H = p_.collision_horizon;
+    const double H = p_->collision_horizon;
     const double cut = (H * 1.5) * L_;
     const double cut2 = cut * cut;
     const double Ls = (L_ + L_) * 0.5;

@@ -22,7 +22,7 @@ void Simulation::voxel_loads(int i) {
     const double dt = dt_;
     const int* sl = &slot_[size_t(i) * 6];
         const Vec3 v = vel_[i];
-        const double zs = -p_.slow_damping_z;
+        const double zs = -p_->slow_damping_z;
         Vec3 F{(zs * v.x) * c_slow_[i], (zs * v.y) * c_slow_[i], (zs * v.z) * c_slow_[i]};
         for (int k = 0; k < 6; ++k) {
             const int b = sl[k];
@@ -37,8 +37,8 @@ void Simulation::voxel_loads(int i) {
                 F = F + ((e & 1) ? f2 : -f2);
             }
         }
-        if (p_.gravity_enabled) F.z = F.z + mass_[i] * p_.gravity_acc;
-        if (p_.floor_enabled) {
+        if (p_->gravity_enabled) F.z = F.z + mass_[i] * p_->gravity_acc;
+        if (p_->floor_enabled) {
             bool flag = false;
             Vec3 Ff{0.0, 0.0, 0.0};
             const Vec3& p = pos_[i];
@@ -47,7 +47,7 @@ void Simulation::voxel_loads(int i) {
                 const double kf = (2.0 * E_[i]) * L_;
                 const double N = kf * pen;
                 Ff.z = Ff.z + N;
-                Ff.z = Ff.z - (p_.col_damping_z * c_slow_[i]) * v.z;
+                Ff.z = Ff.z - (p_->col_damping_z * c_slow_[i]) * v.z;
                 const double vs = std::sqrt(v.x * v.x + v.y * v.y);
                 const double ang = std::atan2(v.y, v.x);
                 const double Fs = std::sqrt(F.x * F.x + F.y * F.y);
@@ -135,7 +135,7 @@ void Simulation::build_free_slots() {
 void Simulation::update_voxels(double t) {
     // vectorised loads and motion where possible (no floor: its friction branches stay scalar)
     size_t f = 0;
-    const int w = p_.floor_enabled ? 1 : simd_width_;
+    const int w = p_->floor_enabled ? 1 : simd_width_;
     if (w > 1) {
         const int full = (1 << w) - 1;
         for (; f + size_t(w) <= free_.size(); f += size_t(w)) {
@@ -162,13 +162,13 @@ void Simulation::update_voxels(double t) {
 
     // scale (actuation, MODEL.md 6.7), from the time at the start of the step
     const double L = L_;
-    const bool cte_on = t >= p_.actuation_start_time;
-    const bool act_on = p_.temp_enabled && t >= p_.init_cm_time;
-    const double c = t >= 0.5 * p_.init_cm_time ? 1.0 : (2.0 * t) / p_.init_cm_time;
+    const bool cte_on = t >= p_->actuation_start_time;
+    const bool act_on = p_->temp_enabled && t >= p_->init_cm_time;
+    const double c = t >= 0.5 * p_->init_cm_time ? 1.0 : (2.0 * t) / p_->init_cm_time;
     const double pre = c * ((s0_ / L) - 1.0);
     const double base = ((1.0 + pre) * 1.0) * L;
-    const double lower = p_.expand_only ? L : p_.min_temp_fact * L;
-    const double upper = p_.contract_only ? L : 3.0 * L;
+    const double lower = p_->expand_only ? L : p_->min_temp_fact * L;
+    const double upper = p_->contract_only ? L : 3.0 * L;
     const double phase_t = t / T32_;
     // the sine depends on the voxel only through its float32 offset: once per distinct offset
     if (act_on)
@@ -210,16 +210,16 @@ Result Simulation::run(int64_t record_every, bool detailed) {
     bool have_row = false;
     double t_last_row = 0.0;
     int64_t n = 0;
-    while (!(t > p_.stop_time)) {
-        if (n >= p_.max_steps) {
+    while (!(t > p_->stop_time)) {
+        if (n >= p_->max_steps) {
             r.status = INVALID;
             r.message = "max_steps reached";
             break;
         }
-        if (p_.self_collisions) {
+        if (p_->self_collisions) {
             col_acc_ = col_acc_ + std::fabs((vmax * dt_var) / L_);
-            const bool rebuild = (p_.col_system == 2 || p_.col_system == 3)
-                                     ? col_acc_ > (p_.collision_horizon - 1.0) / 2.0
+            const bool rebuild = (p_->col_system == 2 || p_->col_system == 3)
+                                     ? col_acc_ > (p_->collision_horizon - 1.0) / 2.0
                                      : true;
             if (rebuild) {
                 build_collision_list();
@@ -250,8 +250,8 @@ Result Simulation::run(int64_t record_every, bool detailed) {
             if (v2 > v2max) v2max = v2;
         }
         vmax = std::sqrt(v2max);
-        if (p_.time_between_traces > 0.0 && t > p_.init_cm_time &&
-            (!have_row || t_last_row + p_.time_between_traces <= t)) {
+        if (p_->time_between_traces > 0.0 && t > p_->init_cm_time &&
+            (!have_row || t_last_row + p_->time_between_traces <= t)) {
             have_row = true;
             t_last_row = t;
             r.trace.push_back(t);
@@ -330,7 +330,9 @@ Result simulate(const Body& body, const Params& params, int64_t record_every, bo
             r.message = err;
             return r;
         }
-        detail::Simulation sim(body, params);
+        // one simulation object per thread, reused: its arrays keep their storage between runs
+        thread_local detail::Simulation sim(body, params);
+        sim.reuse(body, params);
         return sim.run(record_every, detailed);
     } catch (const std::bad_alloc&) {
         r = Result{};

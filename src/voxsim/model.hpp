@@ -89,6 +89,11 @@ class Simulation {
 public:
     Simulation(const Body& body, const Params& p);
 
+    // Prepares this object for a new simulation of `body`: every member as a fresh Simulation(body, p)
+    // has it, except that the arrays keep their heap storage (capacity) from earlier runs, so a
+    // thread that runs many simulations does not allocate and fault in new memory for each.
+    void reuse(const Body& body, const Params& p);
+
     Result run(int64_t record_every, bool detailed);
 
     // bond columns (structure of arrays in processing order, see BondCol)
@@ -108,8 +113,8 @@ public:
     void update_voxels(double t_prev);
     void voxel_motion(int i);
 
-    const Body& body_;
-    const Params& p_;
+    const Body* body_;
+    const Params* p_;
     double L_ = 0.05;
     double dt_ = 0.0;
 

@@ -8,19 +8,46 @@
 namespace voxsim {
 namespace detail {
 
-Simulation::Simulation(const Body& body, const Params& p) : body_(body), p_(p) {
+Simulation::Simulation(const Body& body, const Params& p) : body_(&body), p_(&p) {
     simd_width_ = detect_simd_width();
 }
 
+void Simulation::reuse(const Body& body, const Params& p) {
+    Simulation fresh(body, p);
+    // hand this object's arrays, emptied, to the fresh state (an array left off this list is merely
+    // not reused: fresh's own empty one is kept)
+    auto give = [](auto& from, auto& to) {
+        from.clear();
+        to.swap(from);
+    };
+    give(lattice_, fresh.lattice_); give(pos_, fresh.pos_); give(p0_, fresh.p0_); give(mom_, fresh.mom_);
+    give(amom_, fresh.amom_); give(vel_, fresh.vel_); give(quat_, fresh.quat_); give(scale_, fresh.scale_);
+    give(mass_, fresh.mass_); give(inertia_, fresh.inertia_); give(m_inv_, fresh.m_inv_);
+    give(i_inv_, fresh.i_inv_); give(c_slow_, fresh.c_slow_); give(k_ang_, fresh.k_ang_); give(E_, fresh.E_);
+    give(cte_, fresh.cte_); give(phi_, fresh.phi_); give(mus_, fresh.mus_); give(mud_, fresh.mud_);
+    give(dof_, fresh.dof_); give(free_, fresh.free_); give(fixed_, fresh.fixed_); give(force_, fresh.force_);
+    give(torque_, fresh.torque_); give(fslot_, fresh.fslot_); give(slot_, fresh.slot_); give(nbr_, fresh.nbr_);
+    give(bonds_, fresh.bonds_); give(bcol_, fresh.bcol_); give(bv1_, fresh.bv1_); give(bv2_, fresh.bv2_);
+    give(small_, fresh.small_); give(symmetric_, fresh.symmetric_); give(surface_, fresh.surface_);
+    give(near_start_, fresh.near_start_); give(near_list_, fresh.near_list_); give(stamp_, fresh.stamp_);
+    give(coord_, fresh.coord_); give(vox_of_site_, fresh.vox_of_site_); give(is_surface_, fresh.is_surface_);
+    give(pairs_, fresh.pairs_); give(cell_of_, fresh.cell_of_); give(cell_start_, fresh.cell_start_);
+    give(cell_items_, fresh.cell_items_); give(cell_fill_, fresh.cell_fill_); give(found_, fresh.found_);
+    give(cell_pos_, fresh.cell_pos_); give(offsets_, fresh.offsets_); give(pair_f2_, fresh.pair_f2_);
+    give(contact_start_, fresh.contact_start_); give(contact_list_, fresh.contact_list_);
+    give(uphi_, fresh.uphi_); give(usin_, fresh.usin_); give(uidx_, fresh.uidx_);
+    *this = std::move(fresh);
+}
+
 bool Simulation::setup(Result& r) {
-    const int nx = body_.nx, ny = body_.ny, nz = body_.nz;
-    L_ = p_.lattice_dim;
+    const int nx = body_->nx, ny = body_->ny, nz = body_->nz;
+    L_ = p_->lattice_dim;
     const double L = L_;
     const int64_t nsites = int64_t(nx) * ny * nz;
     vox_of_site_.assign(size_t(nsites), -1);
     std::vector<int>& vox_of_site = vox_of_site_;
     for (int64_t s = 0; s < nsites; ++s) {
-        const int m = body_.materials[size_t(s)];
+        const int m = body_->materials[size_t(s)];
         if (m == 0) continue;
         vox_of_site[size_t(s)] = n_++;
         lattice_.push_back(int(s));
@@ -41,9 +68,9 @@ bool Simulation::setup(Result& r) {
     for (int i = 0; i < n_; ++i) {
         const int s = lattice_[i];
         const int x = s % nx, y = (s / nx) % ny, z = s / (nx * ny);
-        const int m = body_.materials[size_t(s)];
+        const int m = body_->materials[size_t(s)];
         matid[i] = m;
-        const Material& mat = p_.materials[size_t(m)];
+        const Material& mat = p_->materials[size_t(m)];
         p0_[i] = {L * (x + 0.5), L * (y + 0.5), L * (z + 0.5)};
         pos_[i] = p0_[i];
         const double E = f32(mat.elastic_modulus);
@@ -61,11 +88,11 @@ bool Simulation::setup(Result& r) {
         nu[i] = mat.poisson;
         mus_[i] = mat.mu_static;
         mud_[i] = mat.mu_dynamic;
-        phi_[i] = f32(body_.phase_offsets[size_t(s)]);
+        phi_[i] = f32(body_->phase_offsets[size_t(s)]);
         k_ang_[i] = c_rot;  // holds c_rot until dt is known (then k_ang, MODEL.md 6.5)
         // boundary regions
         const double c3[3] = {p0_[i].x, p0_[i].y, p0_[i].z};
-        for (const Region& reg : p_.regions) {
+        for (const Region& reg : p_->regions) {
             const double X[3] = {reg.x, reg.y, reg.z};
             const double D[3] = {reg.dx, reg.dy, reg.dz};
             bool touch = true;
@@ -187,30 +214,30 @@ bool Simulation::setup(Result& r) {
         }
     }
     r.optimal_dt = 1.0 / ((std::sqrt(f2) * 2.0) * kPiDt);
-    dt_ = p_.dt_frac * r.optimal_dt;
+    dt_ = p_->dt_frac * r.optimal_dt;
     r.dt = dt_;
     if (!(dt_ > 0.0) || !std::isfinite(dt_)) {
         r.status = INVALID;
         r.message = "time step is not a positive finite number (check materials and dt_frac)";
         return false;
     }
-    if (p_.stop_time / dt_ > double(p_.max_steps)) {
+    if (p_->stop_time / dt_ > double(p_->max_steps)) {
         r.status = INVALID;
-        r.message = "stop_time/dt = " + std::to_string(p_.stop_time / dt_) + " steps exceeds max_steps = " +
-                    std::to_string(p_.max_steps);
+        r.message = "stop_time/dt = " + std::to_string(p_->stop_time / dt_) + " steps exceeds max_steps = " +
+                    std::to_string(p_->max_steps);
         return false;
     }
     for (int i = 0; i < n_; ++i) {
         const double c_rot = k_ang_[i];
-        k_ang_[i] = 1.0 - (((10.0 * p_.slow_damping_z) * i_inv_[i]) * c_rot) * dt_;
+        k_ang_[i] = 1.0 - (((10.0 * p_->slow_damping_z) * i_inv_[i]) * c_rot) * dt_;
     }
 
     // collision structures: surface list and nearby lists (bond hops <= int(1.5 H))
-    if (p_.self_collisions) {
+    if (p_->self_collisions) {
         is_surface_.assign(surface.begin(), surface.end());
         for (int i = 0; i < n_; ++i)
             if (surface[i]) surface_.push_back(i);
-        hops_ = int(1.5 * p_.collision_horizon);
+        hops_ = int(1.5 * p_->collision_horizon);
         coord_.resize(size_t(n_) * 3);
         for (int i = 0; i < n_; ++i) {
             const int st = lattice_[i];
@@ -251,7 +278,7 @@ bool Simulation::setup(Result& r) {
         }
     }
 
-    A32_ = f32(p_.temp_amplitude);
+    A32_ = f32(p_->temp_amplitude);
     // distinct offsets of the voxels that can actuate (CTE != 0)
     uphi_.clear();
     for (int i = 0; i < n_; ++i)
@@ -262,10 +289,10 @@ bool Simulation::setup(Result& r) {
     for (int i = 0; i < n_; ++i)
         if (cte_[i] != 0.0) uidx_[size_t(i)] = int(std::lower_bound(uphi_.begin(), uphi_.end(), phi_[i]) - uphi_.begin());
     usin_.assign(uphi_.size(), 0.0);
-    T32_ = f32(p_.temp_period);
+    T32_ = f32(p_->temp_period);
     P32_ = f32(2.0 * f32(kPiDt));
     s0_ = f32(L);
-    tan_slope_ = std::tan((f32(p_.floor_slope_deg) * kPiLong) / 180.0);
+    tan_slope_ = std::tan((f32(p_->floor_slope_deg) * kPiLong) / 180.0);
     return true;
 }
 
