@@ -1,8 +1,18 @@
 """Engine speed: ms per simulation and voxel-steps/s, single thread and simulate_many with 2 threads.
 
-Usage: python benchmarks/engine.py [--repeats N]
+Usage: python benchmarks/engine.py [--repeats N] [--batch B]
+       python benchmarks/engine.py --calls N    (instruction counting, see below)
 Cases: random_p50_s2 and authors_neat_fittest from ../shared/voxelyze_ref (20x8x8, 22 steps).
 Single-thread time includes set-up (lattice, bonds, collision lists) and the Python wrapper.
+Wall times are the best of the repeats; `cpu` is the process CPU time of the best single-thread call
+(less sensitive to other load on a shared machine than wall time, not immune to it).
+
+Instruction counts (repeatable where wall time is not): `--calls N` runs one warm-up simulate() per
+case, then N more per case, and prints nothing else; under valgrind,
+    VOXSIM_SIMD=4 valgrind --tool=callgrind python benchmarks/engine.py --calls 0
+    VOXSIM_SIMD=4 valgrind --tool=callgrind python benchmarks/engine.py --calls 20
+the difference of the two totals divided by 2 N is the count per simulate() call, Python wrapper
+included (valgrind has no AVX-512, hence the AVX2 kernels).
 """
 
 from __future__ import annotations
@@ -31,14 +41,36 @@ def _best_of(fn, repeats: int) -> float:
     return best
 
 
+def _best_of_cpu(fn, repeats: int) -> tuple[float, float]:
+    """(wall, cpu) seconds of the call with the least wall time over `repeats` calls."""
+    best = (float("inf"), float("inf"))
+    for _ in range(repeats):
+        c0, t0 = time.process_time(), time.perf_counter()
+        fn()
+        t1, c1 = time.perf_counter(), time.process_time()
+        if t1 - t0 < best[0]:
+            best = (t1 - t0, c1 - c0)
+    return best
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=20, help="timed repetitions (best is reported)")
     parser.add_argument("--batch", type=int, default=16, help="simulations per simulate_many call")
+    parser.add_argument("--calls", type=int, default=None,
+                        help="only run 1 + CALLS simulate() per case, untimed (for valgrind --tool=callgrind)")
     args = parser.parse_args(argv)
     if not REF_DIR.is_dir():
         print(f"reference cases not found in {REF_DIR}", file=sys.stderr)
         return 1
+    if args.calls is not None:
+        cases = [load_refcase(REF_DIR / f"{name}.json") for name in CASES]
+        for c in cases:
+            simulate(c.materials, c.phase_offsets, c.params)
+        for _ in range(args.calls):
+            for c in cases:
+                simulate(c.materials, c.phase_offsets, c.params)
+        return 0
     print(f"cpus={os.cpu_count()} simd_width={_voxsim.simd_width()} repeats={args.repeats} batch={args.batch} "
           f"(best of repeats; shared machine)")
     for name in CASES:
@@ -46,13 +78,13 @@ def main(argv: list[str] | None = None) -> int:
         m, o, p = case.materials, case.phase_offsets, case.params
         r = simulate(m, o, p)
         voxel_steps = r.num_voxels * r.num_steps
-        t1 = _best_of(lambda: simulate(m, o, p), args.repeats)
+        t1, c1 = _best_of_cpu(lambda: simulate(m, o, p), args.repeats)
         ms_list, os_list = [m] * args.batch, [o] * args.batch
         tb1 = _best_of(lambda: simulate_many(ms_list, os_list, p, threads=1), max(3, args.repeats // 4))
         tb2 = _best_of(lambda: simulate_many(ms_list, os_list, p, threads=2), max(3, args.repeats // 4))
         per1, per_b1, per_b2 = t1, tb1 / args.batch, tb2 / args.batch
         print(f"{name}: {r.num_voxels} voxels x {r.num_steps} steps; "
-              f"simulate 1 thread {per1 * 1e3:.3f} ms/sim ({voxel_steps / per1:.3g} voxel-steps/s); "
+              f"simulate 1 thread {per1 * 1e3:.3f} ms/sim (cpu {c1 * 1e3:.3f} ms; {voxel_steps / per1:.3g} voxel-steps/s); "
               f"simulate_many 1 thread {per_b1 * 1e3:.3f} ms/sim, 2 threads {per_b2 * 1e3:.3f} ms/sim "
               f"({voxel_steps / per_b2:.3g} voxel-steps/s); 2-thread throughput ratio {per_b1 / per_b2:.2f}x")
     return 0
