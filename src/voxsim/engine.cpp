@@ -132,7 +132,7 @@ void Simulation::build_free_slots() {
 
 // Step 6 of MODEL.md 6.0 for every voxel. The voxels are independent, so the update runs as
 // separate passes (loads and motion, fixed voxels, scale, velocity), vectorised where possible.
-void Simulation::update_voxels(double t) {
+double Simulation::update_voxels(double t) {
     // vectorised loads and motion where possible (no floor: its friction branches stay scalar)
     size_t f = 0;
     const int w = p_->floor_enabled ? 1 : simd_width_;
@@ -182,7 +182,14 @@ void Simulation::update_voxels(double t) {
         const double s_last = scale_[i];
         if (!((s_new < s_last && s_new < lower) || (s_new > s_last && s_new > upper))) scale_[i] = s_new;
     }
-    for (int i = 0; i < n_; ++i) vel_[i] = mom_[i] * m_inv_[i];
+    // velocities, and the largest squared speed (for the collision horizon) in the same pass
+    double v2max = 0.0;
+    for (int i = 0; i < n_; ++i) {
+        vel_[i] = mom_[i] * m_inv_[i];
+        const double v2 = length2(vel_[i]);
+        if (v2 > v2max) v2max = v2;
+    }
+    return v2max;
 }
 
 Result Simulation::run(int64_t record_every, bool detailed) {
@@ -241,14 +248,9 @@ Result Simulation::run(int64_t record_every, bool detailed) {
             pair_f2_[k] = o > 0.0 ? ((dv * (1.0 / len)) * pr.kc) * o : Vec3{0.0, 0.0, 0.0};
         }
         dt_var = dt_;
-        update_voxels(t);
+        const double v2max = update_voxels(t);
         t = t + dt_;
         ++n;
-        double v2max = 0.0;
-        for (int i = 0; i < n_; ++i) {
-            const double v2 = length2(vel_[i]);
-            if (v2 > v2max) v2max = v2;
-        }
         vmax = std::sqrt(v2max);
         if (p_->time_between_traces > 0.0 && t > p_->init_cm_time &&
             (!have_row || t_last_row + p_->time_between_traces <= t)) {

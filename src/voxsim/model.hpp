@@ -110,7 +110,7 @@ public:
     void all_bond_forces(double dt_var, bool& diverged);
     int simd_width() const { return simd_width_; }
     void voxel_loads(int i);
-    void update_voxels(double t_prev);
+    double update_voxels(double t_prev);  // returns the largest squared voxel speed
     void voxel_motion(int i);
 
     const Body* body_;
