@@ -91,6 +91,65 @@ inline V3 rotvec_v(const V4& q, int need) {
     return {sel(none, zero, r.x), sel(none, zero, r.y), sel(none, zero, r.z)};
 }
 
+// Lanes of VW consecutive voxels: array-of-structures <-> one vector per component, by shuffles
+// (moves of whole doubles, so the values are exactly those a gather or a per-lane store would give).
+inline VD sh(VD a, VD b, VL m) { return __builtin_shuffle(a, b, m); }
+#if VW == 8
+inline V3 load_v3(const double* p) {
+    const VD a0 = load(p), a1 = load(p + 8), a2 = load(p + 16);
+    return {sh(sh(a0, a1, VL{0, 3, 6, 9, 12, 15, 0, 0}), a2, VL{0, 1, 2, 3, 4, 5, 10, 13}),
+            sh(sh(a0, a1, VL{1, 4, 7, 10, 13, 0, 0, 0}), a2, VL{0, 1, 2, 3, 4, 8, 11, 14}),
+            sh(sh(a0, a1, VL{2, 5, 8, 11, 14, 0, 0, 0}), a2, VL{0, 1, 2, 3, 4, 9, 12, 15})};
+}
+inline void store_v3(double* p, const V3& v) {
+    store(p, sh(sh(v.x, v.y, VL{0, 8, 0, 1, 9, 0, 2, 10}), v.z, VL{0, 1, 8, 3, 4, 9, 6, 7}));
+    store(p + 8, sh(sh(v.x, v.y, VL{0, 3, 11, 0, 4, 12, 0, 5}), v.z, VL{10, 1, 2, 11, 4, 5, 12, 7}));
+    store(p + 16, sh(sh(v.x, v.y, VL{13, 0, 6, 14, 0, 7, 15, 0}), v.z, VL{0, 13, 2, 3, 14, 5, 6, 15}));
+}
+inline V4 load_v4(const double* p) {
+    const VD a0 = load(p), a1 = load(p + 8), a2 = load(p + 16), a3 = load(p + 24);
+    const VL lo{0, 4, 8, 12, 1, 5, 9, 13}, hi{2, 6, 10, 14, 3, 7, 11, 15};
+    const VL first{0, 1, 2, 3, 8, 9, 10, 11}, second{4, 5, 6, 7, 12, 13, 14, 15};
+    const VD s01 = sh(a0, a1, lo), s23 = sh(a2, a3, lo), u01 = sh(a0, a1, hi), u23 = sh(a2, a3, hi);
+    return {sh(s01, s23, first), sh(s01, s23, second), sh(u01, u23, first), sh(u01, u23, second)};
+}
+inline void store_v4(double* p, const V4& q) {
+    const VL lo{0, 4, 8, 12, 1, 5, 9, 13}, hi{2, 6, 10, 14, 3, 7, 11, 15};
+    const VL first{0, 1, 2, 3, 8, 9, 10, 11}, second{4, 5, 6, 7, 12, 13, 14, 15};
+    const VD s01 = sh(q.w, q.x, first), s23 = sh(q.w, q.x, second), u01 = sh(q.y, q.z, first), u23 = sh(q.y, q.z, second);
+    store(p, sh(s01, u01, lo));
+    store(p + 8, sh(s01, u01, hi));
+    store(p + 16, sh(s23, u23, lo));
+    store(p + 24, sh(s23, u23, hi));
+}
+#else
+inline V3 load_v3(const double* p) {
+    const VD a0 = load(p), a1 = load(p + 4), a2 = load(p + 8);
+    return {sh(sh(a0, a1, VL{0, 3, 6, 0}), a2, VL{0, 1, 2, 5}), sh(sh(a0, a1, VL{1, 4, 7, 0}), a2, VL{0, 1, 2, 6}),
+            sh(sh(a0, a1, VL{2, 5, 0, 0}), a2, VL{0, 1, 4, 7})};
+}
+inline void store_v3(double* p, const V3& v) {
+    store(p, sh(sh(v.x, v.y, VL{0, 4, 0, 1}), v.z, VL{0, 1, 4, 3}));
+    store(p + 4, sh(sh(v.x, v.y, VL{5, 0, 2, 6}), v.z, VL{0, 5, 2, 3}));
+    store(p + 8, sh(sh(v.x, v.y, VL{0, 3, 7, 0}), v.z, VL{6, 1, 2, 7}));
+}
+// 4x4 transpose (its own inverse)
+inline V4 transpose4(VD a0, VD a1, VD a2, VD a3) {
+    const VD t01 = sh(a0, a1, VL{0, 4, 1, 5}), t23 = sh(a2, a3, VL{0, 4, 1, 5});
+    const VD u01 = sh(a0, a1, VL{2, 6, 3, 7}), u23 = sh(a2, a3, VL{2, 6, 3, 7});
+    return {sh(t01, t23, VL{0, 1, 4, 5}), sh(t01, t23, VL{2, 3, 6, 7}), sh(u01, u23, VL{0, 1, 4, 5}),
+            sh(u01, u23, VL{2, 3, 6, 7})};
+}
+inline V4 load_v4(const double* p) { return transpose4(load(p), load(p + 4), load(p + 8), load(p + 12)); }
+inline void store_v4(double* p, const V4& q) {
+    const V4 t = transpose4(q.w, q.x, q.y, q.z);
+    store(p, t.w);
+    store(p + 4, t.x);
+    store(p + 8, t.y);
+    store(p + 12, t.z);
+}
+#endif
+
 }  // namespace
 
 static_assert(sizeof(Vec3) == 3 * sizeof(double) && sizeof(Quat) == 4 * sizeof(double),
@@ -264,11 +323,18 @@ int VOXEL_KERNEL_NAME(Simulation& sim, size_t f) {
         if (sim.dof_[size_t(ids[l])] == 0) ok |= 1 << l;
     if (ok == 0) return 0;
     const double dt = sim.dt_;
+    // VW consecutive voxels, all free: contiguous loads and stores instead of gathers and per-lane stores
+    const bool contig = ok == (1 << VW) - 1 && ids[VW - 1] - ids[0] == VW - 1;
+    const size_t i0 = size_t(ids[0]);
     const VI iv = load_idx(ids);
     const VI i3 = idx_mul_add(iv, 3, 0), i4 = idx_mul_add(iv, 4, 0);
+    auto get1 = [&](const double* a) { return contig ? load(a + i0) : gather(a, iv); };
+    auto get3 = [&](const double* a) {
+        return contig ? load_v3(a + 3 * i0) : V3{gather(a, i3), gather(a + 1, i3), gather(a + 2, i3)};
+    };
     const double* vel = &sim.vel_.data()->x;
-    const V3 v{gather(vel, i3), gather(vel + 1, i3), gather(vel + 2, i3)};
-    const VD cs = gather(sim.c_slow_.data(), iv);
+    const V3 v = get3(vel);
+    const VD cs = get1(sim.c_slow_.data());
     const double zs = -sim.p_->slow_damping_z;
     V3 F{(zs * v.x) * cs, (zs * v.y) * cs, (zs * v.z) * cs};
     V3 tau{splat(0.0), splat(0.0), splat(0.0)};
@@ -310,18 +376,19 @@ int VOXEL_KERNEL_NAME(Simulation& sim, size_t f) {
     double* posp = &sim.pos_.data()->x;
     double* amomp = &sim.amom_.data()->x;
     double* quatp = &sim.quat_.data()->w;
-    V3 P{gather(momp, i3), gather(momp + 1, i3), gather(momp + 2, i3)};
+    V3 P = get3(momp);
     P = V3{P.x + F.x * dt, P.y + F.y * dt, P.z + F.z * dt};
-    const VD sdt = dt * gather(sim.m_inv_.data(), iv);
-    const V3 p0{gather(posp, i3), gather(posp + 1, i3), gather(posp + 2, i3)};
+    const VD sdt = dt * get1(sim.m_inv_.data());
+    const V3 p0 = get3(posp);
     const V3 pos{p0.x + P.x * sdt, p0.y + P.y * sdt, p0.z + P.z * sdt};
-    V3 Hm{gather(amomp, i3), gather(amomp + 1, i3), gather(amomp + 2, i3)};
+    V3 Hm = get3(amomp);
     Hm = V3{Hm.x + tau.x * dt, Hm.y + tau.y * dt, Hm.z + tau.z * dt};
-    const VD ka = gather(sim.k_ang_.data(), iv);
+    const VD ka = get1(sim.k_ang_.data());
     Hm = V3{Hm.x * ka, Hm.y * ka, Hm.z * ka};
-    const VD ii = gather(sim.i_inv_.data(), iv);
+    const VD ii = get1(sim.i_inv_.data());
     const V3 w{Hm.x * ii, Hm.y * ii, Hm.z * ii};
-    V4 q{gather(quatp, i4), gather(quatp + 1, i4), gather(quatp + 2, i4), gather(quatp + 3, i4)};
+    V4 q = contig ? load_v4(quatp + 4 * i0)
+                  : V4{gather(quatp, i4), gather(quatp + 1, i4), gather(quatp + 2, i4), gather(quatp + 3, i4)};
     const V4 spin = qmul4(V4{splat(0.0), 0.5 * w.x, 0.5 * w.y, 0.5 * w.z}, q);
     q = V4{q.w + spin.w * dt, q.x + spin.x * dt, q.y + spin.y * dt, q.z + spin.z * dt};
     const VD len = vsqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
@@ -331,6 +398,13 @@ int VOXEL_KERNEL_NAME(Simulation& sim, size_t f) {
     const VL ident = q.w >= 1.0;
     const VD one = splat(1.0), zero = splat(0.0);
     q = V4{sel(ident, one, q.w), sel(ident, zero, q.x), sel(ident, zero, q.y), sel(ident, zero, q.z)};
+    if (contig) {
+        store_v3(momp + 3 * i0, P);
+        store_v3(posp + 3 * i0, pos);
+        store_v3(amomp + 3 * i0, Hm);
+        store_v4(quatp + 4 * i0, q);
+        return ok;
+    }
     for (int l = 0; l < VW; ++l) {
         if (!(ok >> l & 1)) continue;
         const size_t i = size_t(ids[l]);
