@@ -20,8 +20,6 @@ from __future__ import annotations
 import copy
 import hashlib
 import random
-import sys
-import time
 from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -32,9 +30,10 @@ from neat.innovation import InnovationTracker
 
 from softcoevo import runio
 from softcoevo.afpo.pareto import pareto_fronts, pareto_select
-from softcoevo.coevolution.loop import _get, load_population_config
+from softcoevo.coevolution.loop import _get
 from softcoevo.coevolution.neatpop import peek_count
-from softcoevo.evaluation import Evaluator, PairOutcome, physics_params_from_config
+from softcoevo.evaluation import physics_params_from_config
+from softcoevo.rundriver import CheckpointedRun
 
 ACTIVE_IDS = (3, 4)
 
@@ -104,26 +103,18 @@ class Individual:
     n_active: int | None = None
 
 
-class AfpoRun:
+class AfpoRun(CheckpointedRun):
     """One AFPO run, checkpointed after every generation."""
 
     method = "afpo"
+    step_key = "generation"
+    step_label = "generation"
 
     def __init__(self, settings: AfpoSettings, out_dir: str | Path, *, threads: int = 1,
                  log: Callable[[str], None] | None = None, study_config: Mapping[str, Any] | None = None) -> None:
-        self.s = settings
-        # The full study config goes into run.json; its top-level ``threads`` is execution detail.
-        self.study_config = None if study_config is None else {
-            k: copy.deepcopy(v) for k, v in study_config.items() if k != "threads"}
-        self.out = runio.prepare_run_dir(out_dir)
-        self.threads = int(threads)
-        self.log = log or (lambda line: print(line, file=sys.stderr, flush=True))
+        super().__init__(settings, out_dir, threads=threads, log=log, study_config=study_config)
+        self.total = settings.generations
         self.prefix = f"afpo seed={settings.seed}"
-        self.sam_cfg = load_population_config(settings.sam_neat_config, settings.population_size)
-        self.ctrl_cfg = load_population_config(settings.controller_neat_config, settings.population_size)
-        self.params = physics_params_from_config(settings.physics)
-        self.evaluator = Evaluator(self.sam_cfg, self.ctrl_cfg, params=self.params, mode=settings.mode,
-                                   threads=self.threads, diverged_fitness=settings.diverged_fitness)
 
     # -- state -------------------------------------------------------------------------------------
     def _fresh(self) -> None:
@@ -142,31 +133,18 @@ class AfpoRun:
         self.sam_cfg.genome_config.innovation_tracker = self.trackers["sam"]
         self.ctrl_cfg.genome_config.innovation_tracker = self.trackers["controller"]
 
-    def _save(self) -> None:
-        state = {
-            "identity": self.s.identity(),
-            "generation": self.generation,
-            "finished": self.finished,
+    def _state(self) -> dict[str, Any]:
+        return {
             "population": self.population,
             "next_id": self.next_id,
             "trackers": self.trackers,
             "node_indexers": {"sam": peek_count(self.sam_cfg.genome_config.node_indexer),
                               "controller": peek_count(self.ctrl_cfg.genome_config.node_indexer)},
-            "random_state": random.getstate(),
-            "rows": self.rows,
-            "best": self.best,
-            "evaluator": self.evaluator.get_state(),
-            "sessions": self.sessions,
         }
-        runio.save_checkpoint(self.out, state)
-        runio.write_generations_tsv(self.out, self.rows)
 
-    def _restore(self, state: Mapping[str, Any]) -> None:
+    def _restore_state(self, state: Mapping[str, Any]) -> None:
         from itertools import count
 
-        runio.check_resume_identity(state["identity"], self.s.identity(), path=self.out / runio.CHECKPOINT_NAME)
-        self.generation = state["generation"]
-        self.finished = state["finished"]
         self.population = list(state["population"])
         self.next_id = state["next_id"]
         self.trackers = state["trackers"]
@@ -174,11 +152,6 @@ class AfpoRun:
         for which, cfg in (("sam", self.sam_cfg), ("controller", self.ctrl_cfg)):
             nxt = state["node_indexers"][which]
             cfg.genome_config.node_indexer = None if nxt is None else count(nxt)
-        random.setstate(state["random_state"])
-        self.rows = list(state["rows"])
-        self.best = state["best"]
-        self.evaluator.set_state(state["evaluator"])
-        self.sessions = list(state["sessions"])
 
     # -- variation ---------------------------------------------------------------------------------
     def _new_id(self) -> int:
@@ -251,61 +224,21 @@ class AfpoRun:
             "n_diverged": stats.n_diverged, "wall_s": wall,
         }
 
-    # -- driver ------------------------------------------------------------------------------------
-    def run(self) -> dict[str, Any]:
-        """Run (or resume, or, when finished, leave alone) and return the run.json record."""
-        state = runio.load_checkpoint(self.out)
-        if state is None:
-            self._fresh()
-        else:
-            self._restore(state)
-            if self.finished and runio.outputs_complete(self.out):
-                self.log(f"[{self.prefix}] finished run in {self.out}; nothing to do")
-                return runio.load_json(self.out / "run.json")
-            runio.write_generations_tsv(self.out, self.rows)  # the TSV may lag the checkpoint by one row
-            if self.finished:
-                self.log(f"[{self.prefix}] finished run with missing outputs: writing them again")
-            else:
-                self.log(f"[{self.prefix}] resuming after generation {self.generation}/{self.s.generations}")
-        session = {"start_generation": self.generation + 1, "threads": self.threads, "wall_s": 0.0, "pairs": 0, "simulations": 0}
-        self.sessions.append(session)
-        t_start = time.perf_counter()
-        while self.generation < self.s.generations:
-            t0 = time.perf_counter()
-            stats = self._step()
-            row = self._row(stats, time.perf_counter() - t0)
-            self.rows.append(row)
-            session["wall_s"] = time.perf_counter() - t_start
-            session["pairs"] += stats.n_pairs
-            session["simulations"] += stats.n_simulations
-            session["end_generation"] = self.generation
-            self._save()
-            rate = session["pairs"] / max(session["wall_s"], 1e-9)
-            eta = (self.s.generations - self.generation) * (self.s.population_size + 1) / max(rate, 1e-9)
-            self.log(runio.progress_line(self.prefix, row, pairs_per_s=rate,
-                                         sims_per_s=session["simulations"] / max(session["wall_s"], 1e-9), eta_s=eta,
-                                         total_steps=self.s.generations))
-        info = self._finalize()
-        self.finished = True
-        self._save()
-        return info
+    # -- driver hooks ------------------------------------------------------------------------------
+    def _advance(self) -> tuple[Any, Callable[[float], dict[str, Any]]]:
+        stats = self._step()
+        return stats, lambda wall: self._row(stats, wall)
+
+    def _remaining_pairs(self, step: int) -> int:
+        return (self.s.generations - step) * (self.s.population_size + 1)
 
     def _finalize(self) -> dict[str, Any]:
-        from softcoevo.physics import simulate, write_vxa
-
         b = self.best
-        res = simulate(b["materials"], b["offsets"], self.params)
-        resim = PairOutcome(float(res.displacement_z), float(res.displacement_yz), bool(res.diverged))
-        if self.evaluator.fitness_of(resim) != b["fitness"]:
-            self.log(f"[{self.prefix}] warning: best individual re-simulated to {self.evaluator.fitness_of(resim)!r}, "
-                     f"evolution recorded {b['fitness']!r}")
-        record = runio.best_record(
-            method=self.method, strategy=None, n=None, seed=self.s.seed, materials=b["materials"],
-            offsets=b["offsets"], fitness=b["fitness"], resimulated=resim, sam_genome_key=b["id"],
-            controller_genome_key=b["id"], generation=b["generation"],
+        self._write_best(
+            b["materials"], b["offsets"], recorded=b["fitness"], what="best individual",
+            strategy=None, n=None, fitness=b["fitness"], sam_genome_key=b["id"], controller_genome_key=b["id"],
+            generation=b["generation"],
         )
-        runio.write_best_json(self.out, record)
-        write_vxa(self.out / "best.vxa", b["materials"], b["offsets"], self.params)
         runio.write_genomes_pkl(self.out, {
             "schema": "softcoevo/genomes/v1",
             "best_sam": b["sam"],
@@ -313,23 +246,8 @@ class AfpoRun:
             "population": [{"id": ind.id, "age": ind.age, "fitness": ind.fitness, "n_active": ind.n_active,
                             "sam": ind.sam, "controller": ind.controller} for ind in self.population],
         })
-        t = self.evaluator.totals
-        wall = sum(s["wall_s"] for s in self.sessions)
-        info = {
-            "schema": "softcoevo/run/v1",
-            "method": self.method, "strategy": None, "n": None, "seed": self.s.seed,
-            "settings": asdict(self.s),
-            "study_config": self.study_config,
-            "identity": self.s.identity(),
-            "versions": runio.package_versions(),
-            "counts": {"generations": self.s.generations, "pairs": t.n_pairs, "n_simulations": t.n_simulations,
-                       "n_cache_hits": t.n_cache_hits, "n_diverged": t.n_diverged},
-            "best_fitness": b["fitness"],
-            "execution": {"threads": self.threads, "wall_s": wall,
-                          "pairs_per_s": t.n_pairs / wall if wall > 0 else None, "sessions": self.sessions},
-        }
-        runio.write_run_json(self.out, info)
-        return info
+        return self._write_run_json(strategy=None, n=None, counts={"generations": self.s.generations},
+                                    best_fitness=b["fitness"])
 
 
 def run_afpo(study_config: Mapping[str, Any], out_dir: str | Path, *, seed: int, threads: int = 1,

@@ -16,12 +16,11 @@ holds a checkpoint resumes from it and gives the same files (runio describes whi
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import hashlib
 import random
-import sys
-import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -32,7 +31,8 @@ from softcoevo import runio
 from softcoevo.coevolution.aggregation import aggregate, check_aggregation
 from softcoevo.coevolution.collaborators import check_collaborators, choose_collaborators, collaborator_count
 from softcoevo.coevolution.neatpop import NeatPopulation
-from softcoevo.evaluation import Evaluator, PairOutcome, physics_params_from_config
+from softcoevo.evaluation import physics_params_from_config
+from softcoevo.rundriver import CheckpointedRun, load_population_config  # noqa: F401 (load_population_config: public here too)
 
 
 def n_half_steps(generations: int) -> int:
@@ -118,42 +118,24 @@ class CoevolutionSettings:
         return ident
 
 
-def load_population_config(path: str, population_size: int) -> Any:
-    """A NEAT config (custom activations registered) with pop_size overridden by the study config."""
-    from softcoevo.encoding import load_neat_config
-
-    cfg = load_neat_config(path)
-    cfg.pop_size = int(population_size)
-    return cfg
-
-
 def _stats(values: list[float]) -> tuple[float, float, float]:
     a = np.asarray(values, dtype=np.float64)
     return float(a.max()), float(a.mean()), float(np.median(a))
 
 
-class CoevolutionRun:
+class CoevolutionRun(CheckpointedRun):
     """One run: two populations, an evaluator and the bookkeeping, checkpointed after every half-step."""
 
     method = "coevolution"
+    step_key = "half_step"
+    step_label = "half-step"
 
     def __init__(self, settings: CoevolutionSettings, out_dir: str | Path, *, threads: int = 1,
                  log: Callable[[str], None] | None = None, study_config: Mapping[str, Any] | None = None) -> None:
-        self.s = settings
-        # The full study config goes into run.json; its top-level ``threads`` is execution detail.
-        self.study_config = None if study_config is None else {
-            k: copy.deepcopy(v) for k, v in study_config.items() if k != "threads"}
-        self.out = runio.prepare_run_dir(out_dir)
-        self.threads = int(threads)
-        self.log = log or (lambda line: print(line, file=sys.stderr, flush=True))
+        super().__init__(settings, out_dir, threads=threads, log=log, study_config=study_config)
         self.total = n_half_steps(settings.generations)
         self.k = collaborator_count(settings.strategy, settings.n)
         self.prefix = f"coevolve {settings.strategy} n={settings.n} seed={settings.seed}"
-        self.sam_cfg = load_population_config(settings.sam_neat_config, settings.population_size)
-        self.ctrl_cfg = load_population_config(settings.controller_neat_config, settings.population_size)
-        self.params = physics_params_from_config(settings.physics)
-        self.evaluator = Evaluator(self.sam_cfg, self.ctrl_cfg, params=self.params, mode=settings.mode,
-                                   threads=self.threads, diverged_fitness=settings.diverged_fitness)
 
     # -- state -------------------------------------------------------------------------------------
     def _fresh(self) -> None:
@@ -167,37 +149,20 @@ class CoevolutionRun:
         self.sessions: list[dict[str, Any]] = []
         self.finished = False
 
-    def _save(self) -> None:
-        state = {
-            "identity": self.s.identity(),
-            "half_step": self.half_step,
-            "finished": self.finished,
-            "sam": self.sam.get_state(),
-            "controller": self.ctrl.get_state(),
-            "random_state": random.getstate(),
-            "numpy_state": self.rng.bit_generator.state,
-            "rows": self.rows,
-            "best": self.best,
-            "evaluator": self.evaluator.get_state(),
-            "sessions": self.sessions,
-        }
-        with self.sam.counters_detached(), self.ctrl.counters_detached():
-            runio.save_checkpoint(self.out, state)
-        runio.write_generations_tsv(self.out, self.rows)
+    def _state(self) -> dict[str, Any]:
+        return {"sam": self.sam.get_state(), "controller": self.ctrl.get_state(),
+                "numpy_state": self.rng.bit_generator.state}
 
-    def _restore(self, state: Mapping[str, Any]) -> None:
-        runio.check_resume_identity(state["identity"], self.s.identity(), path=self.out / runio.CHECKPOINT_NAME)
+    @contextlib.contextmanager
+    def _pickling(self) -> Iterator[None]:
+        with self.sam.counters_detached(), self.ctrl.counters_detached():
+            yield
+
+    def _restore_state(self, state: Mapping[str, Any]) -> None:
         self.sam = NeatPopulation.from_state(self.sam_cfg, state["sam"])
         self.ctrl = NeatPopulation.from_state(self.ctrl_cfg, state["controller"])
-        random.setstate(state["random_state"])
         self.rng = np.random.default_rng()
         self.rng.bit_generator.state = state["numpy_state"]
-        self.half_step = state["half_step"]
-        self.rows = list(state["rows"])
-        self.best = state["best"]
-        self.evaluator.set_state(state["evaluator"])
-        self.sessions = list(state["sessions"])
-        self.finished = state["finished"]
 
     # -- bookkeeping -------------------------------------------------------------------------------
     def _update_best(self, which: str, genomes: list[Any], fitness: np.ndarray, pair_fitness: np.ndarray,
@@ -272,64 +237,22 @@ class CoevolutionRun:
         self._update_best(which, members, fit, m, res.materials, res.offsets, partners, evolving.generation)
         return {"which": which, "pop": evolving, "fitness": fit, "stats": res.stats}
 
-    # -- driver ------------------------------------------------------------------------------------
-    def run(self) -> dict[str, Any]:
-        """Run (or resume, or, when finished, leave alone) and return the run.json record."""
-        state = runio.load_checkpoint(self.out)
-        if state is None:
-            self._fresh()
-        else:
-            self._restore(state)
-            if self.finished and runio.outputs_complete(self.out):
-                self.log(f"[{self.prefix}] finished run in {self.out}; nothing to do")
-                return runio.load_json(self.out / "run.json")
-            runio.write_generations_tsv(self.out, self.rows)  # the TSV may lag the checkpoint by one row
-            if self.finished:
-                self.log(f"[{self.prefix}] finished run with missing outputs: writing them again")
-            else:
-                self.log(f"[{self.prefix}] resuming after half-step {self.half_step}/{self.total}")
-        session = {"start_half_step": self.half_step + 1, "threads": self.threads, "wall_s": 0.0, "pairs": 0, "simulations": 0}
-        self.sessions.append(session)
-        t_start = time.perf_counter()
-        remaining_pairs = lambda h: (self.total - h) * self.s.population_size * self.k  # noqa: E731
-        while self.half_step < self.total:
-            t0 = time.perf_counter()
-            h = self.half_step + 1
-            step = self._initial() if h == 0 else self._half_step(h)
-            wall = time.perf_counter() - t0
-            row = self._row(step["which"], step["pop"], step["fitness"], step["stats"], wall)
-            self.rows.append(row)
-            session["wall_s"] = time.perf_counter() - t_start
-            session["pairs"] += step["stats"].n_pairs
-            session["simulations"] += step["stats"].n_simulations
-            session["end_half_step"] = h
-            self._save()
-            rate = session["pairs"] / max(session["wall_s"], 1e-9)
-            self.log(runio.progress_line(self.prefix, row, pairs_per_s=rate,
-                                         sims_per_s=session["simulations"] / max(session["wall_s"], 1e-9),
-                                         eta_s=remaining_pairs(h) / max(rate, 1e-9), total_steps=self.total))
-        info = self._finalize()
-        self.finished = True
-        self._save()
-        return info
+    # -- driver hooks ------------------------------------------------------------------------------
+    def _advance(self) -> tuple[Any, Callable[[float], dict[str, Any]]]:
+        h = self.half_step + 1
+        step = self._initial() if h == 0 else self._half_step(h)
+        return step["stats"], lambda wall: self._row(step["which"], step["pop"], step["fitness"], step["stats"], wall)
+
+    def _remaining_pairs(self, step: int) -> int:
+        return (self.total - step) * self.s.population_size * self.k
 
     def _finalize(self) -> dict[str, Any]:
-        from softcoevo.physics import simulate, write_vxa
-
         b = self.best["sam"]
-        res = simulate(b["materials"], b["offsets"], self.params)
-        resim = PairOutcome(float(res.displacement_z), float(res.displacement_yz), bool(res.diverged))
-        best_pair = self.evaluator.fitness_of(resim)
-        if best_pair != b["pair_fitness"]:
-            self.log(f"[{self.prefix}] warning: best SAM pair re-simulated to {best_pair!r}, "
-                     f"evolution recorded {b['pair_fitness']!r}")
-        record = runio.best_record(
-            method=self.method, strategy=self.s.strategy, n=self.s.n, seed=self.s.seed,
-            materials=b["materials"], offsets=b["offsets"], fitness=b["fitness"], resimulated=resim,
-            sam_genome_key=b["genome"].key, controller_genome_key=b["partner_key"], generation=b["generation"],
+        self._write_best(
+            b["materials"], b["offsets"], recorded=b["pair_fitness"], what="best SAM pair",
+            strategy=self.s.strategy, n=self.s.n, fitness=b["fitness"], sam_genome_key=b["genome"].key,
+            controller_genome_key=b["partner_key"], generation=b["generation"],
         )
-        runio.write_best_json(self.out, record)
-        write_vxa(self.out / "best.vxa", b["materials"], b["offsets"], self.params)
         runio.write_genomes_pkl(self.out, {
             "schema": "softcoevo/genomes/v1",
             "best_sam": b["genome"],
@@ -337,24 +260,8 @@ class CoevolutionRun:
             "sam_population": {k: self.sam.population[k] for k in sorted(self.sam.population)},
             "controller_population": {k: self.ctrl.population[k] for k in sorted(self.ctrl.population)},
         })
-        t = self.evaluator.totals
-        wall = sum(s["wall_s"] for s in self.sessions)
-        info = {
-            "schema": "softcoevo/run/v1",
-            "method": self.method,
-            "strategy": self.s.strategy, "n": self.s.n, "seed": self.s.seed,
-            "settings": asdict(self.s),
-            "study_config": self.study_config,
-            "identity": self.s.identity(),
-            "versions": runio.package_versions(),
-            "counts": {"half_steps": self.total, "pairs": t.n_pairs, "n_simulations": t.n_simulations,
-                       "n_cache_hits": t.n_cache_hits, "n_diverged": t.n_diverged},
-            "best_fitness": b["fitness"],
-            "execution": {"threads": self.threads, "wall_s": wall,
-                          "pairs_per_s": t.n_pairs / wall if wall > 0 else None, "sessions": self.sessions},
-        }
-        runio.write_run_json(self.out, info)
-        return info
+        return self._write_run_json(strategy=self.s.strategy, n=self.s.n, counts={"half_steps": self.total},
+                                    best_fitness=b["fitness"])
 
 
 def run_coevolution(study_config: Mapping[str, Any], out_dir: str | Path, *, strategy: str, n: int, seed: int,

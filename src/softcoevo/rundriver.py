@@ -1,0 +1,194 @@
+"""The checkpointed driver shared by the coevolution and AFPO loops.
+
+A run advances one *step* at a time (a coevolution half-step, an AFPO generation), appends one
+generations.tsv row per step, checkpoints after every step and finally writes best.json, best.vxa,
+genomes.pkl and run.json (softcoevo.runio describes the files and what is reproducible).
+
+A subclass sets ``method``, ``step_key`` (the attribute holding the last completed step, -1 before the
+first; also the stem of the session keys ``start_<step_key>`` / ``end_<step_key>``), ``step_label``
+(how log lines name a step), ``prefix`` and ``total`` (the last step), and supplies ``_fresh``,
+``_state`` / ``_restore_state`` (its part of the checkpoint), ``_advance`` (one step), ``_remaining_pairs``
+(for the ETA) and ``_finalize``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import copy
+import random
+import sys
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+from softcoevo import runio
+from softcoevo.evaluation import Evaluator, PairOutcome, physics_params_from_config
+
+
+def load_population_config(path: str, population_size: int) -> Any:
+    """A NEAT config (custom activations registered) with pop_size overridden by the study config."""
+    from softcoevo.encoding import load_neat_config
+
+    cfg = load_neat_config(path)
+    cfg.pop_size = int(population_size)
+    return cfg
+
+
+class CheckpointedRun:
+    """Run / resume / leave-alone driver; see the module docstring for what a subclass supplies."""
+
+    method: str
+    step_key: str
+    step_label: str
+    prefix: str
+    total: int
+
+    def __init__(self, settings: Any, out_dir: str | Path, *, threads: int = 1,
+                 log: Callable[[str], None] | None = None, study_config: Mapping[str, Any] | None = None) -> None:
+        self.s = settings
+        # The full study config goes into run.json; its top-level ``threads`` is execution detail.
+        self.study_config = None if study_config is None else {
+            k: copy.deepcopy(v) for k, v in study_config.items() if k != "threads"}
+        self.out = runio.prepare_run_dir(out_dir)
+        self.threads = int(threads)
+        self.log = log or (lambda line: print(line, file=sys.stderr, flush=True))
+        self.sam_cfg = load_population_config(settings.sam_neat_config, settings.population_size)
+        self.ctrl_cfg = load_population_config(settings.controller_neat_config, settings.population_size)
+        self.params = physics_params_from_config(settings.physics)
+        self.evaluator = Evaluator(self.sam_cfg, self.ctrl_cfg, params=self.params, mode=settings.mode,
+                                   threads=self.threads, diverged_fitness=settings.diverged_fitness)
+
+    # -- hooks -------------------------------------------------------------------------------------
+    def _fresh(self) -> None:
+        raise NotImplementedError
+
+    def _state(self) -> dict[str, Any]:
+        """The subclass's own checkpoint entries."""
+        raise NotImplementedError
+
+    def _restore_state(self, state: Mapping[str, Any]) -> None:
+        """Restore the subclass's own entries (before the random state and the evaluator)."""
+        raise NotImplementedError
+
+    def _pickling(self) -> contextlib.AbstractContextManager:
+        """Context in which the checkpoint is pickled."""
+        return contextlib.nullcontext()
+
+    def _advance(self) -> tuple[Any, Callable[[float], dict[str, Any]]]:
+        """Do the next step; return its evaluation stats and a function of its wall time giving its row."""
+        raise NotImplementedError
+
+    def _remaining_pairs(self, step: int) -> int:
+        raise NotImplementedError
+
+    def _finalize(self) -> dict[str, Any]:
+        raise NotImplementedError
+
+    # -- checkpoint --------------------------------------------------------------------------------
+    def _save(self) -> None:
+        state = {
+            "identity": self.s.identity(),
+            self.step_key: getattr(self, self.step_key),
+            "finished": self.finished,
+            **self._state(),
+            "random_state": random.getstate(),
+            "rows": self.rows,
+            "best": self.best,
+            "evaluator": self.evaluator.get_state(),
+            "sessions": self.sessions,
+        }
+        with self._pickling():
+            runio.save_checkpoint(self.out, state)
+        runio.write_generations_tsv(self.out, self.rows)
+
+    def _restore(self, state: Mapping[str, Any]) -> None:
+        runio.check_resume_identity(state["identity"], self.s.identity(), path=self.out / runio.CHECKPOINT_NAME)
+        self._restore_state(state)
+        random.setstate(state["random_state"])
+        setattr(self, self.step_key, state[self.step_key])
+        self.finished = state["finished"]
+        self.rows = list(state["rows"])
+        self.best = state["best"]
+        self.evaluator.set_state(state["evaluator"])
+        self.sessions = list(state["sessions"])
+
+    # -- driver ------------------------------------------------------------------------------------
+    def run(self) -> dict[str, Any]:
+        """Run (or resume, or, when finished, leave alone) and return the run.json record."""
+        state = runio.load_checkpoint(self.out)
+        if state is None:
+            self._fresh()
+        else:
+            self._restore(state)
+            if self.finished and runio.outputs_complete(self.out):
+                self.log(f"[{self.prefix}] finished run in {self.out}; nothing to do")
+                return runio.load_json(self.out / "run.json")
+            runio.write_generations_tsv(self.out, self.rows)  # the TSV may lag the checkpoint by one row
+            if self.finished:
+                self.log(f"[{self.prefix}] finished run with missing outputs: writing them again")
+            else:
+                self.log(f"[{self.prefix}] resuming after {self.step_label} {getattr(self, self.step_key)}/{self.total}")
+        session = {f"start_{self.step_key}": getattr(self, self.step_key) + 1, "threads": self.threads,
+                   "wall_s": 0.0, "pairs": 0, "simulations": 0}
+        self.sessions.append(session)
+        t_start = time.perf_counter()
+        while getattr(self, self.step_key) < self.total:
+            t0 = time.perf_counter()
+            stats, make_row = self._advance()
+            row = make_row(time.perf_counter() - t0)
+            self.rows.append(row)
+            step = getattr(self, self.step_key)
+            session["wall_s"] = time.perf_counter() - t_start
+            session["pairs"] += stats.n_pairs
+            session["simulations"] += stats.n_simulations
+            session[f"end_{self.step_key}"] = step
+            self._save()
+            rate = session["pairs"] / max(session["wall_s"], 1e-9)
+            self.log(runio.progress_line(self.prefix, row, pairs_per_s=rate,
+                                         sims_per_s=session["simulations"] / max(session["wall_s"], 1e-9),
+                                         eta_s=self._remaining_pairs(step) / max(rate, 1e-9), total_steps=self.total))
+        info = self._finalize()
+        self.finished = True
+        self._save()
+        return info
+
+    # -- final outputs -----------------------------------------------------------------------------
+    def _write_best(self, materials: Any, offsets: Any, *, recorded: float, what: str,
+                    **record: Any) -> None:
+        """Re-simulate the best body (warn when it differs from ``recorded``), write best.json and best.vxa.
+
+        ``record`` holds the best_record arguments besides method, seed, materials, offsets, resimulated.
+        """
+        from softcoevo.physics import simulate, write_vxa
+
+        res = simulate(materials, offsets, self.params)
+        resim = PairOutcome(float(res.displacement_z), float(res.displacement_yz), bool(res.diverged))
+        refit = self.evaluator.fitness_of(resim)
+        if refit != recorded:
+            self.log(f"[{self.prefix}] warning: {what} re-simulated to {refit!r}, evolution recorded {recorded!r}")
+        runio.write_best_json(self.out, runio.best_record(
+            method=self.method, seed=self.s.seed, materials=materials, offsets=offsets, resimulated=resim, **record))
+        write_vxa(self.out / "best.vxa", materials, offsets, self.params)
+
+    def _write_run_json(self, *, strategy: str | None, n: int | None, counts: Mapping[str, Any],
+                        best_fitness: float) -> dict[str, Any]:
+        """run.json (``counts`` comes first, then the evaluator totals); returns the record."""
+        t = self.evaluator.totals
+        wall = sum(s["wall_s"] for s in self.sessions)
+        info = {
+            "schema": "softcoevo/run/v1",
+            "method": self.method, "strategy": strategy, "n": n, "seed": self.s.seed,
+            "settings": asdict(self.s),
+            "study_config": self.study_config,
+            "identity": self.s.identity(),
+            "versions": runio.package_versions(),
+            "counts": {**counts, "pairs": t.n_pairs, "n_simulations": t.n_simulations,
+                       "n_cache_hits": t.n_cache_hits, "n_diverged": t.n_diverged},
+            "best_fitness": best_fitness,
+            "execution": {"threads": self.threads, "wall_s": wall,
+                          "pairs_per_s": t.n_pairs / wall if wall > 0 else None, "sessions": self.sessions},
+        }
+        runio.write_run_json(self.out, info)
+        return info
