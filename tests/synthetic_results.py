@@ -7,20 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-COLUMNS = [
-    "half_step",
-    "population",
-    "generation",
-    "best_fitness",
-    "mean_fitness",
-    "median_fitness",
-    "best_ever_fitness",
-    "n_species",
-    "n_simulations",
-    "n_cache_hits",
-    "n_diverged",
-    "wall_s",
-]
+from softcoevo.runio import GENERATION_COLUMNS
 
 
 def curve(final: float, generations: int) -> np.ndarray:
@@ -32,7 +19,7 @@ def curve(final: float, generations: int) -> np.ndarray:
 def write_generations(path: Path, best_ever: np.ndarray, *, population: str = "sam", with_controller: bool = True) -> None:
     """A generations.tsv in the documented format; coevolution files alternate sam/controller rows."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    rows = ["\t".join(COLUMNS)]
+    rows = ["\t".join(GENERATION_COLUMNS)]
     half = 0
     for gen, v in enumerate(best_ever):
         rows.append("\t".join(map(str, [half, population, gen, v, v / 2, v / 2, v, 3, 25, 0, 0, 0.1])))

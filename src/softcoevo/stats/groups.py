@@ -15,21 +15,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats as sps
 
-GENERATION_COLUMNS: tuple[str, ...] = (
-    "half_step",
-    "population",
-    "generation",
-    "best_fitness",
-    "mean_fitness",
-    "median_fitness",
-    "best_ever_fitness",
-    "n_species",
-    "n_simulations",
-    "n_cache_hits",
-    "n_diverged",
-    "wall_s",
-)
-"""Columns of ``generations.tsv`` (docs/architecture.md); only the first seven are used here."""
+from softcoevo.runio import GENERATION_COLUMNS  # the generations.tsv columns; only the first seven are used here
 
 _NEEDED = ("population", "generation", "best_ever_fitness")
 
