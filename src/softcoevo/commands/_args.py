@@ -1,0 +1,32 @@
+"""Arguments and steps shared by the run subcommands (`coevolve`, `afpo`)."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+
+def add_config_argument(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--config", required=True, help="study config YAML (e.g. config/paper.yaml)")
+
+
+def add_run_arguments(p: argparse.ArgumentParser, *, seed_help: str, out_example: str) -> None:
+    """--seed, --out (a run directory) and --threads."""
+    p.add_argument("--seed", required=True, type=int, help=seed_help)
+    p.add_argument("--out", required=True, help=f"run directory (e.g. {out_example})")
+    p.add_argument("--threads", type=int, default=None, help="simulation threads (default: the config's threads)")
+
+
+def load_config_and_threads(args: argparse.Namespace) -> tuple[dict[str, Any], int]:
+    """The validated study config of --config and the thread count (--threads, else the config's)."""
+    from softcoevo.studyconfig import load_study_config
+
+    config = load_study_config(args.config)
+    threads = config["threads"] if args.threads is None else args.threads
+    if threads < 1:
+        raise ValueError(f"--threads: expected an integer >= 1, got {threads}")
+    return config, threads
+
+
+def print_run_summary(info: dict[str, Any], out: str) -> None:
+    print(f"best fitness {info['best_fitness']:.6g} m; outputs in {out}")
