@@ -40,6 +40,19 @@ def afpo_run_dir(results_dir: str | Path, seed: int) -> Path:
     return Path(results_dir) / "afpo" / f"seed{int(seed)}"
 
 
+def read_tsv(path: str | Path, **read_csv_kwargs) -> pd.DataFrame:
+    """``pd.read_csv(path, sep="\\t")``; FileNotFoundError / ValueError naming the file when it is missing or empty."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: file is missing")
+    if path.stat().st_size == 0:
+        raise ValueError(f"{path}: file is empty")
+    try:
+        return pd.read_csv(path, sep="\t", **read_csv_kwargs)
+    except pd.errors.EmptyDataError:
+        raise ValueError(f"{path}: file is empty") from None
+
+
 def read_generations(path: str | Path, *, population: str) -> pd.DataFrame:
     """Read one ``generations.tsv`` and return its ``population`` rows as (generation, best_ever_fitness).
 
@@ -48,14 +61,8 @@ def read_generations(path: str | Path, *, population: str) -> pd.DataFrame:
     column or has no row of that population.
     """
     path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"{path}: file is missing")
-    if path.stat().st_size == 0:
-        raise ValueError(f"{path}: file is empty")
     try:
-        df = pd.read_csv(path, sep="\t")
-    except pd.errors.EmptyDataError:
-        raise ValueError(f"{path}: file is empty") from None
+        df = read_tsv(path)
     except (pd.errors.ParserError, UnicodeDecodeError) as exc:
         raise ValueError(f"{path}: not a readable tab-separated file ({exc})") from None
     missing = [c for c in _NEEDED if c not in df.columns]

@@ -13,6 +13,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats as sps
 
+from softcoevo.stats.groups import read_tsv
 from softcoevo.stats.tests import shapiro
 
 ROBUSTNESS_COLUMNS: tuple[str, ...] = ("sam", "set_index", "displacement_z", "displacement_yz", "diverged")
@@ -22,14 +23,7 @@ METRICS: tuple[str, ...] = ("displacement_yz", "displacement_z")
 def read_robustness(path: str | Path) -> pd.DataFrame:
     """Read ``robustness.tsv``; ValueError/FileNotFoundError naming the file when missing or malformed."""
     path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"{path}: file is missing")
-    if path.stat().st_size == 0:
-        raise ValueError(f"{path}: file is empty")
-    try:
-        df = pd.read_csv(path, sep="\t", dtype={"sam": str})
-    except pd.errors.EmptyDataError:
-        raise ValueError(f"{path}: file is empty") from None
+    df = read_tsv(path, dtype={"sam": str})
     missing = [c for c in ROBUSTNESS_COLUMNS if c not in df.columns]
     if missing:
         raise ValueError(f"{path}: missing column(s) {missing}; expected {list(ROBUSTNESS_COLUMNS)}")
