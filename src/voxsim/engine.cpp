@@ -335,7 +335,10 @@ Result simulate(const Body& body, const Params& params, int64_t record_every, bo
         // one simulation object per thread, reused: its arrays keep their storage between runs
         thread_local detail::Simulation sim(body, params);
         sim.reuse(body, params);
-        return sim.run(record_every, detailed);
+        Result out = sim.run(record_every, detailed);
+        // a very large body's arrays are not kept for the thread's later (typically small) bodies
+        if (sim.bcol_.capacity() > (size_t(32) << 20) / sizeof(double)) sim = detail::Simulation(body, params);
+        return out;
     } catch (const std::bad_alloc&) {
         r = Result{};
         r.status = INVALID;
