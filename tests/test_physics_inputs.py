@@ -244,3 +244,21 @@ def test_simd_kernels_equal_the_scalar_path_bit_for_bit(monkeypatch, width, floo
     np.testing.assert_array_equal(scalar.final_positions, vector.final_positions)
     np.testing.assert_array_equal(scalar.final_orientations, vector.final_orientations)
     np.testing.assert_array_equal(scalar.trace, vector.trace)
+
+
+@pytest.mark.parametrize("width", ["4", "8"])
+def test_simd_kernels_with_fixed_voxels_and_holes(monkeypatch, width):
+    """Fixed voxels and holes split the kernels' chunks (gathered and contiguous lanes, scalar lanes)."""
+    rng = np.random.default_rng(11)
+    m = rng.choice(np.array([0, 1, 3, 4], dtype=np.uint8), p=[0.25, 0.25, 0.25, 0.25], size=(12, 5, 4))
+    m[:, :, 0] = 3  # a full bottom layer: long runs of consecutive voxels
+    m[-1, -1, -1] = 1
+    o = rng.uniform(-1, 1, size=m.shape)
+    params = PhysicsParams.paper().replace(stop_time=0.1)  # the paper's fixed region at x = 0
+    monkeypatch.setenv("VOXSIM_SIMD", "1")
+    scalar = simulate(m, o, params)
+    monkeypatch.setenv("VOXSIM_SIMD", width)
+    vector = simulate(m, o, params)
+    for name in ("final_positions", "final_orientations", "final_scales", "trace", "free_end_per_step",
+                 "collision_pairs_final"):
+        np.testing.assert_array_equal(getattr(scalar, name), getattr(vector, name))
