@@ -15,6 +15,8 @@ from softcoevo.encoding.decode import query_sites
 from softcoevo.encoding.neatconfig import load_neat_config
 from softcoevo.encoding.sample import evolved_genomes
 
+from genome_helpers import hand_genome
+
 CFG = Path(__file__).parents[1] / "config" / "neat"
 MORPH_OPTIONS = "sin neg_sin abs neg_abs square neg_square sqrt_abs neg_sqrt_abs sigmoid".split()
 CTRL_OPTIONS = MORPH_OPTIONS + (
@@ -89,16 +91,7 @@ def test_recurrent_parity_with_neat_in_scan_order(rec_sample):
 
 def _genome(config, key, nodes, conns):
     """Hand-built genome: nodes {key: (activation, bias)}, conns [(in, out, weight, enabled)]."""
-    g = neat.DefaultGenome(key)
-    for k, (act, bias) in nodes.items():
-        ng = neat.genes.DefaultNodeGene(k)
-        ng.activation, ng.aggregation, ng.bias, ng.response = act, "sum", bias, 1.0
-        g.nodes[k] = ng
-    for n, (i, o, w, en) in enumerate(conns):
-        cg = neat.genes.DefaultConnectionGene((i, o), innovation=n)
-        cg.weight, cg.enabled = w, en
-        g.connections[(i, o)] = cg
-    return g
+    return hand_genome(key, nodes, conns)
 
 
 def test_recurrent_square_overflow_gives_inf_not_exception():

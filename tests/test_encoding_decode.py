@@ -24,26 +24,14 @@ from softcoevo.encoding.decode import (
 from softcoevo.encoding.neatconfig import load_neat_config
 from softcoevo.encoding.sample import evolved_genomes
 
+from genome_helpers import hand_genome as _genome
+
 CFG = Path(__file__).parents[1] / "config" / "neat"
 MODES = ["feedforward", "authors"]
 
 
 def _cfg(kind: str, mode: str):
     return load_neat_config(CFG / (f"authors/{kind}.cfg" if mode == "authors" else f"{kind}.cfg"))
-
-
-def _genome(key, nodes, conns):
-    """Hand-built genome: nodes {key: (activation, bias)}, conns [(in, out, weight)]."""
-    g = neat.DefaultGenome(key)
-    for k, (act, bias) in nodes.items():
-        ng = neat.genes.DefaultNodeGene(k)
-        ng.activation, ng.aggregation, ng.bias, ng.response = act, "sum", bias, 1.0
-        g.nodes[k] = ng
-    for n, (i, o, w) in enumerate(conns):
-        cg = neat.genes.DefaultConnectionGene((i, o), innovation=n)
-        cg.weight, cg.enabled = w, True
-        g.connections[(i, o)] = cg
-    return g
 
 
 def _is_shell(x, y, z, dims=(20, 8, 8)):

@@ -31,6 +31,8 @@ from softcoevo.encoding.native import feedforward_grid, to_native
 from softcoevo.encoding.neatconfig import load_neat_config
 from softcoevo.encoding.sample import evolved_genomes
 
+from genome_helpers import hand_genome as _genome
+
 CFG = Path(__file__).parents[1] / "config" / "neat"
 EXACT_SUM = sys.version_info < (3, 12)  # neat's sum() is plain addition there
 MORPH_GRID = (np.arange(1.0, 19.0), np.arange(1.0, 7.0), np.arange(1.0, 7.0))
@@ -64,20 +66,6 @@ def recurrent_rows(prog, rows: np.ndarray) -> np.ndarray:
     native_prog = to_native(prog)
     assert native_prog is not None
     return _cppn.recurrent_rows(native_prog, np.ascontiguousarray(rows, dtype=np.float64))
-
-
-def _genome(key, nodes, conns):
-    """Hand-built genome: nodes {key: (activation, bias)}, conns [(in, out, weight)] (enabled)."""
-    g = neat.DefaultGenome(key)
-    for k, (act, bias) in nodes.items():
-        ng = neat.genes.DefaultNodeGene(k)
-        ng.activation, ng.aggregation, ng.bias, ng.response = act, "sum", bias, 1.0
-        g.nodes[k] = ng
-    for n, (i, o, w) in enumerate(conns):
-        cg = neat.genes.DefaultConnectionGene((i, o), innovation=n)
-        cg.weight, cg.enabled = w, True
-        g.connections[(i, o)] = cg
-    return g
 
 
 @pytest.fixture(scope="module", params=["morphology", "controller"])
