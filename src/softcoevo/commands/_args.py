@@ -1,4 +1,4 @@
-"""Arguments and steps shared by the run subcommands (`coevolve`, `afpo`)."""
+"""Arguments and steps shared by the run subcommands (`coevolve`, `afpo`) and the analysis ones (`stats`, `figures`)."""
 
 from __future__ import annotations
 
@@ -15,6 +15,13 @@ def add_run_arguments(p: argparse.ArgumentParser, *, seed_help: str, out_example
     p.add_argument("--seed", required=True, type=int, help=seed_help)
     p.add_argument("--out", required=True, help=f"run directory (e.g. {out_example})")
     p.add_argument("--threads", type=int, default=None, help="simulation threads (default: the config's threads)")
+
+
+def add_results_arguments(p: argparse.ArgumentParser, *, out_example: str) -> None:
+    """--config, --results (a results directory) and --out (an output directory) of the analysis subcommands."""
+    p.add_argument("--config", required=True, help="study config YAML")
+    p.add_argument("--results", required=True, help="results directory (coevolution/, afpo/, robustness/)")
+    p.add_argument("--out", required=True, help=f"output directory, e.g. {out_example}")
 
 
 def load_config_and_threads(args: argparse.Namespace) -> tuple[dict[str, Any], int]:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from softcoevo.commands._args import add_results_arguments
+
 
 def _main(args: argparse.Namespace) -> int:
     from softcoevo.figures.build import build_figures
@@ -20,7 +22,5 @@ def _main(args: argparse.Namespace) -> int:
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("figures", help="paper figures, animation and phase map from a results directory")
-    p.add_argument("--config", required=True, help="study config YAML")
-    p.add_argument("--results", required=True, help="results directory (coevolution/, afpo/, robustness/)")
-    p.add_argument("--out", required=True, help="output directory, e.g. RESULTS/figures")
+    add_results_arguments(p, out_example="RESULTS/figures")
     p.set_defaults(func=_main)

@@ -8,6 +8,8 @@ from typing import Any
 
 import pandas as pd
 
+from softcoevo.commands._args import add_results_arguments
+
 
 def run_stats(config: dict[str, Any], *, results: str | Path, out: str | Path) -> Path:
     """Analyse ``results`` and write ``out/*.tsv`` and ``out/summary.md``; returns the summary path."""
@@ -53,7 +55,5 @@ def _main(args: argparse.Namespace) -> int:
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("stats", help="statistics and the claims table from a results directory")
-    p.add_argument("--config", required=True, help="study config YAML")
-    p.add_argument("--results", required=True, help="results directory (coevolution/, afpo/, robustness/)")
-    p.add_argument("--out", required=True, help="output directory, e.g. RESULTS/stats")
+    add_results_arguments(p, out_example="RESULTS/stats")
     p.set_defaults(func=_main)
