@@ -6,17 +6,18 @@ namespace voxsim {
 namespace detail {
 
 void Simulation::bond_forces(int bi, double dt_var, bool& diverged) {
-    const Bond& b = bonds_[size_t(bi)];
+    const BondRef& br = bonds_[size_t(bi)];
+    const Bond& b = btempl_[size_t(br.t)];
     const size_t k = size_t(bi);
     bool small = small_[k] != 0;
-    const int ax = b.axis;
-    const Vec3 d = to_bond(ax, pos_[b.v2] - pos_[b.v1]);
-    const Quat q1 = to_bond(ax, quat_[b.v1]);
-    const Quat q2 = to_bond(ax, quat_[b.v2]);
+    const int ax = br.axis;
+    const Vec3 d = to_bond(ax, pos_[br.v2] - pos_[br.v1]);
+    const Quat q1 = to_bond(ax, quat_[br.v1]);
+    const Quat q2 = to_bond(ax, quat_[br.v2]);
     const Vec3 a = rot_inv(q1, d);
     const Quat q1c = conj(q1);
     const Quat qr = q1c * q2;
-    const double R = (scale_[b.v1] + scale_[b.v2]) * 0.5;
+    const double R = (scale_[br.v1] + scale_[br.v2]) * 0.5;
     const double turn = (std::fabs(a.z) + std::fabs(a.y)) / a.x;
     const double ext = a.x / R;
 

@@ -20,7 +20,8 @@ inline constexpr double kPiLong = 3.14159265358979;    // pi of the floor slope 
 inline constexpr double kSmallAngle = 0.01732;         // align() small-angle threshold (rad)
 inline constexpr double kRotvecSmall = 0.0023985599999999385;  // 1 - 0.9988^2
 
-// A lattice bond. Voxel 1 is the lower-index end; `axis` is its direction (0 x, 1 y, 2 z).
+// Constants of a lattice bond (per ordered material pair; v1, v2, axis: the first bond that created
+// it). Voxel 1 is the lower-index end; `axis` is its direction (0 x, 1 y, 2 z).
 struct Bond {
     int v1, v2;
     int axis;
@@ -29,6 +30,14 @@ struct Bond {
     double E1, E2;
     double a1, a2, b1, b2, b3;
     double cA1[2], cA2[2], cB1[2], cB2[2], cB3[2];
+};
+
+// A bond of the lattice: its two voxels, its axis and the index of its constants (a Bond record
+// shared by every bond between the same two materials).
+struct BondRef {
+    int v1, v2;
+    int axis;
+    int t;
 };
 
 struct Pair {
@@ -136,7 +145,8 @@ public:
     std::vector<Vec3> force_, torque_;  // this step's total load on each free voxel
     std::vector<int> slot_;  // 6 per voxel: bond index or -1, order +x -x +y -y +z -z
     std::vector<int> nbr_;   // 6 per voxel: the voxel across that bond or -1 (walks of nearby())
-    std::vector<Bond> bonds_;          // constants, processing order (grouped by axis)
+    std::vector<BondRef> bonds_;       // processing order (grouped by axis)
+    std::vector<Bond> btempl_;         // bond constants, indexed by BondRef::t
     int axis_start_[4] = {0, 0, 0, 0};
     int nbp_ = 0;                      // bond count + 1 (the dummy bond) rounded up to a multiple of 8
     std::vector<double> bcol_;         // NCOL columns of nbp_ values

@@ -27,7 +27,7 @@ void Simulation::reuse(const Body& body, const Params& p) {
     give(cte_, fresh.cte_); give(phi_, fresh.phi_); give(mus_, fresh.mus_); give(mud_, fresh.mud_);
     give(dof_, fresh.dof_); give(free_, fresh.free_); give(fixed_, fresh.fixed_); give(force_, fresh.force_);
     give(torque_, fresh.torque_); give(fslot_, fresh.fslot_); give(slot_, fresh.slot_); give(nbr_, fresh.nbr_);
-    give(bonds_, fresh.bonds_); give(bcol_, fresh.bcol_); give(bv1_, fresh.bv1_); give(bv2_, fresh.bv2_);
+    give(bonds_, fresh.bonds_); give(btempl_, fresh.btempl_); give(bcol_, fresh.bcol_); give(bv1_, fresh.bv1_); give(bv2_, fresh.bv2_);
     give(small_, fresh.small_); give(symmetric_, fresh.symmetric_); give(surface_, fresh.surface_);
     give(near_start_, fresh.near_start_); give(near_list_, fresh.near_list_); give(stamp_, fresh.stamp_);
     give(coord_, fresh.coord_); give(vox_of_site_, fresh.vox_of_site_); give(is_surface_, fresh.is_surface_);
@@ -111,7 +111,7 @@ bool Simulation::setup(Result& r) {
     const double J = ((Ls * Ls) * (Ls * Ls + Ls * Ls)) / 12.0;
     std::vector<char> surface(n_, 0);
     std::vector<int> templ_key;
-    std::vector<Bond> templ;
+    std::vector<Bond>& templ = btempl_;
     // Processing order: grouped by axis, simulator order within a group, so that a SIMD chunk shares
     // one axis permutation. Each bond's forces depend only on its own state, so the order of
     // evaluation changes nothing.
@@ -165,12 +165,8 @@ bool Simulation::setup(Result& r) {
                 templ_key.push_back(key);
                 templ.push_back(b);
             }
-            Bond b = templ[t];
-            b.v1 = i;
-            b.v2 = j;
-            b.axis = axis;
             const int idx = int(bonds_.size());
-            bonds_.push_back(b);
+            bonds_.push_back(BondRef{i, j, axis, int(t)});
             slot_[size_t(i) * 6 + size_t(2 * axis)] = idx;
             slot_[size_t(j) * 6 + size_t(2 * axis + 1)] = idx;
             nbr_[size_t(i) * 6 + size_t(2 * axis)] = j;
@@ -189,9 +185,10 @@ bool Simulation::setup(Result& r) {
     small_.assign(size_t(nbp_), 1);
     symmetric_.assign(size_t(nbp_), 0);
     for (int k = 0; k < nb; ++k) {
-        const Bond& b = bonds_[size_t(k)];
-        bv1_[size_t(k)] = b.v1;
-        bv2_[size_t(k)] = b.v2;
+        const BondRef& br = bonds_[size_t(k)];
+        const Bond& b = btempl_[size_t(br.t)];
+        bv1_[size_t(k)] = br.v1;
+        bv2_[size_t(k)] = br.v2;
         symmetric_[size_t(k)] = b.symmetric;
         const double vals[13] = {b.E1, b.a2, b.b1, b.b2, b.b3, b.cA1[0], b.cB1[0], b.cB2[0], b.cB2[1],
                                  b.cA2[0], b.cA2[1], b.cB3[0], b.cB3[1]};
@@ -201,8 +198,9 @@ bool Simulation::setup(Result& r) {
     // stable time step (MODEL.md 5)
     double f2 = 0.0;
     bool any = false;
-    for (const Bond& b : bonds_) {
-        const double r1 = b.a1 / mass_[b.v1], r2 = b.a1 / mass_[b.v2];
+    for (const BondRef& br : bonds_) {
+        const double a1 = btempl_[size_t(br.t)].a1;
+        const double r1 = a1 / mass_[br.v1], r2 = a1 / mass_[br.v2];
         if (!any || r1 > f2) f2 = r1;
         if (r2 > f2) f2 = r2;
         any = true;
@@ -262,9 +260,8 @@ bool Simulation::setup(Result& r) {
                     next.clear();
                     for (int u : frontier)
                         for (int k = 0; k < 6; ++k) {
-                            const int b = slot_[size_t(u) * 6 + size_t(k)];
-                            if (b < 0) continue;
-                            const int w = (k % 2 == 0) ? bonds_[b].v2 : bonds_[b].v1;
+                            const int w = nbr_[size_t(u) * 6 + size_t(k)];
+                            if (w < 0) continue;
                             if (stamp_[w] == i) continue;
                             stamp_[w] = i;
                             near_list_.push_back(w);
