@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import contextlib
 import copy
+import hashlib
 import random
 import sys
 import time
@@ -23,8 +24,58 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from softcoevo import runio
 from softcoevo.evaluation import Evaluator, PairOutcome, physics_params_from_config
+
+
+def config_get(cfg: Mapping[str, Any], dotted: str) -> Any:
+    """``cfg["a"]["b"]`` for ``"a.b"``; ValueError naming the key when it is missing."""
+    node: Any = cfg
+    for part in dotted.split("."):
+        if not isinstance(node, Mapping) or part not in node:
+            raise ValueError(f"study config: missing key '{dotted}'")
+        node = node[part]
+    return node
+
+
+def check_seed(seed: Any) -> None:
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ValueError(f"seed: expected an integer >= 0, got {seed!r}")
+
+
+def encoding_physics_settings(cfg: Mapping[str, Any]) -> dict[str, Any]:
+    """Validate encoding.mode, coevolution.diverged_fitness, the NEAT config files and the physics section
+    (ValueError naming the key); return them as the settings fields ``mode``, ``diverged_fitness``,
+    ``sam_neat_config``, ``controller_neat_config`` and ``physics``."""
+    mode = config_get(cfg, "encoding.mode")
+    if mode not in ("feedforward", "authors"):
+        raise ValueError(f"encoding.mode: unknown mode {mode!r}; allowed values: feedforward, authors")
+    diverged = config_get(cfg, "coevolution.diverged_fitness")
+    if isinstance(diverged, bool) or not isinstance(diverged, (int, float)) or not np.isfinite(diverged):
+        raise ValueError(f"coevolution.diverged_fitness: expected a finite number, got {diverged!r}")
+    paths = {}
+    for key in ("sam_neat_config", "controller_neat_config"):
+        p = config_get(cfg, f"encoding.{key}")
+        if not Path(p).is_file():
+            raise ValueError(f"encoding.{key}: NEAT config file {str(p)!r} does not exist")
+        paths[key] = str(p)
+    physics = dict(config_get(cfg, "physics"))
+    physics_params_from_config(physics)  # validates the preset/overrides
+    return {"diverged_fitness": float(diverged), "mode": mode, "physics": physics, **paths}
+
+
+class RunSettings:
+    """Mixin of the settings dataclasses (fields ``sam_neat_config`` and ``controller_neat_config`` included)."""
+
+    def identity(self) -> dict[str, Any]:
+        """What a checkpoint must match to be resumed: the settings plus the NEAT config contents."""
+        ident = asdict(self)
+        for key in ("sam_neat_config", "controller_neat_config"):
+            ident[key + "_sha256"] = hashlib.sha256(Path(ident[key]).read_bytes()).hexdigest()
+            del ident[key]
+        return ident
 
 
 def load_population_config(path: str, population_size: int) -> Any:

@@ -18,10 +18,9 @@ Checkpointing, resume and reproducibility are as for coevolution (see softcoevo.
 from __future__ import annotations
 
 import copy
-import hashlib
 import random
 from collections.abc import Callable, Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -30,16 +29,14 @@ from neat.innovation import InnovationTracker
 
 from softcoevo import runio
 from softcoevo.afpo.pareto import pareto_fronts, pareto_select
-from softcoevo.coevolution.loop import _get
 from softcoevo.coevolution.neatpop import peek_count
-from softcoevo.evaluation import physics_params_from_config
-from softcoevo.rundriver import CheckpointedRun
+from softcoevo.rundriver import CheckpointedRun, RunSettings, check_seed, config_get, encoding_physics_settings
 
 ACTIVE_IDS = (3, 4)
 
 
 @dataclass(frozen=True)
-class AfpoSettings:
+class AfpoSettings(RunSettings):
     """Everything that decides an AFPO run's numbers (threads excluded)."""
 
     seed: int
@@ -55,40 +52,18 @@ class AfpoSettings:
     @classmethod
     def from_study_config(cls, cfg: Mapping[str, Any], *, seed: int) -> "AfpoSettings":
         """Validate the study config's afpo section; raises ValueError naming the key."""
-        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-            raise ValueError(f"seed: expected an integer >= 0, got {seed!r}")
-        pop = _get(cfg, "afpo.population_size")
+        check_seed(seed)
+        pop = config_get(cfg, "afpo.population_size")
         if isinstance(pop, bool) or not isinstance(pop, int) or pop < 2:
             raise ValueError(f"afpo.population_size: expected an integer >= 2, got {pop!r}")
-        gens = _get(cfg, "afpo.generations")
+        gens = config_get(cfg, "afpo.generations")
         if isinstance(gens, bool) or not isinstance(gens, int) or gens < 0:
             raise ValueError(f"afpo.generations: expected an integer >= 0, got {gens!r}")
-        active = _get(cfg, "afpo.active_voxels_objective")
+        active = config_get(cfg, "afpo.active_voxels_objective")
         if not isinstance(active, bool):
             raise ValueError(f"afpo.active_voxels_objective: expected true or false, got {active!r}")
-        mode = _get(cfg, "encoding.mode")
-        if mode not in ("feedforward", "authors"):
-            raise ValueError(f"encoding.mode: unknown mode {mode!r}; allowed values: feedforward, authors")
-        diverged = _get(cfg, "coevolution.diverged_fitness")
-        if isinstance(diverged, bool) or not isinstance(diverged, (int, float)) or not np.isfinite(diverged):
-            raise ValueError(f"coevolution.diverged_fitness: expected a finite number, got {diverged!r}")
-        paths = {}
-        for key in ("sam_neat_config", "controller_neat_config"):
-            p = _get(cfg, f"encoding.{key}")
-            if not Path(p).is_file():
-                raise ValueError(f"encoding.{key}: NEAT config file {str(p)!r} does not exist")
-            paths[key] = str(p)
-        physics = dict(_get(cfg, "physics"))
-        physics_params_from_config(physics)
         return cls(seed=seed, generations=gens, population_size=pop, active_voxels_objective=active,
-                   diverged_fitness=float(diverged), mode=mode, physics=physics, **paths)
-
-    def identity(self) -> dict[str, Any]:
-        ident = asdict(self)
-        for key in ("sam_neat_config", "controller_neat_config"):
-            ident[key + "_sha256"] = hashlib.sha256(Path(ident[key]).read_bytes()).hexdigest()
-            del ident[key]
-        return ident
+                   **encoding_physics_settings(cfg))
 
 
 @dataclass

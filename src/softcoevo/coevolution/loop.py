@@ -18,10 +18,9 @@ from __future__ import annotations
 
 import contextlib
 import copy
-import hashlib
 import random
 from collections.abc import Callable, Iterator, Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -31,8 +30,14 @@ from softcoevo import runio
 from softcoevo.coevolution.aggregation import aggregate, check_aggregation
 from softcoevo.coevolution.collaborators import check_collaborators, choose_collaborators, collaborator_count
 from softcoevo.coevolution.neatpop import NeatPopulation
-from softcoevo.evaluation import physics_params_from_config
-from softcoevo.rundriver import CheckpointedRun, load_population_config  # noqa: F401 (load_population_config: public here too)
+from softcoevo.rundriver import (
+    CheckpointedRun,
+    RunSettings,
+    check_seed,
+    config_get,
+    encoding_physics_settings,
+    load_population_config,  # noqa: F401 (also importable from here)
+)
 
 
 def n_half_steps(generations: int) -> int:
@@ -54,17 +59,8 @@ def expected_simulations(strategy: str, n: int, population_size: int, generation
     return population_size**2 + n_half_steps(generations) * population_size * collaborator_count(strategy, n)
 
 
-def _get(cfg: Mapping[str, Any], dotted: str) -> Any:
-    node: Any = cfg
-    for part in dotted.split("."):
-        if not isinstance(node, Mapping) or part not in node:
-            raise ValueError(f"study config: missing key '{dotted}'")
-        node = node[part]
-    return node
-
-
 @dataclass(frozen=True)
-class CoevolutionSettings:
+class CoevolutionSettings(RunSettings):
     """Everything that decides a coevolution run's numbers (threads excluded: they never do)."""
 
     strategy: str
@@ -82,40 +78,17 @@ class CoevolutionSettings:
     @classmethod
     def from_study_config(cls, cfg: Mapping[str, Any], *, strategy: str, n: int, seed: int) -> "CoevolutionSettings":
         """Validate the CLI choices against the study config; raises ValueError naming the key."""
-        pop = _get(cfg, "coevolution.population_size")
+        pop = config_get(cfg, "coevolution.population_size")
         if isinstance(pop, bool) or not isinstance(pop, int) or pop < 2:
             raise ValueError(f"coevolution.population_size: expected an integer >= 2, got {pop!r}")
         check_collaborators(strategy, n, pop)
-        aggregation = _get(cfg, "coevolution.aggregation")
+        aggregation = config_get(cfg, "coevolution.aggregation")
         check_aggregation(aggregation, collaborator_count(strategy, n))
-        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-            raise ValueError(f"seed: expected an integer >= 0, got {seed!r}")
-        generations = _get(cfg, "coevolution.generations")
+        check_seed(seed)
+        generations = config_get(cfg, "coevolution.generations")
         n_half_steps(generations)
-        mode = _get(cfg, "encoding.mode")
-        if mode not in ("feedforward", "authors"):
-            raise ValueError(f"encoding.mode: unknown mode {mode!r}; allowed values: feedforward, authors")
-        diverged = _get(cfg, "coevolution.diverged_fitness")
-        if isinstance(diverged, bool) or not isinstance(diverged, (int, float)) or not np.isfinite(diverged):
-            raise ValueError(f"coevolution.diverged_fitness: expected a finite number, got {diverged!r}")
-        paths = {}
-        for key in ("sam_neat_config", "controller_neat_config"):
-            p = _get(cfg, f"encoding.{key}")
-            if not Path(p).is_file():
-                raise ValueError(f"encoding.{key}: NEAT config file {str(p)!r} does not exist")
-            paths[key] = str(p)
-        physics = dict(_get(cfg, "physics"))
-        physics_params_from_config(physics)  # validates the preset/overrides
         return cls(strategy=strategy, n=int(n), seed=int(seed), generations=int(generations), population_size=pop,
-                   aggregation=aggregation, diverged_fitness=float(diverged), mode=mode, physics=physics, **paths)
-
-    def identity(self) -> dict[str, Any]:
-        """What a checkpoint must match to be resumed: the settings plus the NEAT config contents."""
-        ident = asdict(self)
-        for key in ("sam_neat_config", "controller_neat_config"):
-            ident[key + "_sha256"] = hashlib.sha256(Path(ident[key]).read_bytes()).hexdigest()
-            del ident[key]
-        return ident
+                   aggregation=aggregation, **encoding_physics_settings(cfg))
 
 
 def _stats(values: list[float]) -> tuple[float, float, float]:
