@@ -6,7 +6,7 @@ genomes.pkl and run.json (softcoevo.runio describes the files and what is reprod
 
 A subclass sets ``method``, ``step_key`` (the attribute holding the last completed step, -1 before the
 first; also the stem of the session keys ``start_<step_key>`` / ``end_<step_key>``), ``step_label``
-(how log lines name a step), ``prefix`` and ``total`` (the last step), and supplies ``_fresh``,
+(how log lines name a step), ``prefix`` and ``total`` (the last step), and supplies ``_fresh_state``,
 ``_state`` / ``_restore_state`` (its part of the checkpoint), ``_advance`` (one step), ``_remaining_pairs``
 (for the ETA) and ``_finalize``.
 """
@@ -113,6 +113,16 @@ class CheckpointedRun:
 
     # -- hooks -------------------------------------------------------------------------------------
     def _fresh(self) -> None:
+        """A new run: Python's random seeded, the subclass's initial state, nothing evaluated yet."""
+        random.seed(self.s.seed)
+        self._fresh_state()
+        setattr(self, self.step_key, -1)
+        self.rows: list[dict[str, Any]] = []
+        self.sessions: list[dict[str, Any]] = []
+        self.finished = False
+
+    def _fresh_state(self) -> None:
+        """The subclass's own initial state (random already seeded), ``best`` included."""
         raise NotImplementedError
 
     def _state(self) -> dict[str, Any]:

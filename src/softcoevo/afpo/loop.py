@@ -18,7 +18,6 @@ Checkpointing, resume and reproducibility are as for coevolution (see softcoevo.
 from __future__ import annotations
 
 import copy
-import random
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -85,24 +84,23 @@ class AfpoRun(CheckpointedRun):
     step_key = "generation"
     step_label = "generation"
 
-    def __init__(self, settings: AfpoSettings, out_dir: str | Path, *, threads: int = 1,
-                 log: Callable[[str], None] | None = None, study_config: Mapping[str, Any] | None = None) -> None:
-        super().__init__(settings, out_dir, threads=threads, log=log, study_config=study_config)
-        self.total = settings.generations
-        self.prefix = f"afpo seed={settings.seed}"
+    s: AfpoSettings
+
+    @property
+    def total(self) -> int:
+        return self.s.generations
+
+    @property
+    def prefix(self) -> str:
+        return f"afpo seed={self.s.seed}"
 
     # -- state -------------------------------------------------------------------------------------
-    def _fresh(self) -> None:
-        random.seed(self.s.seed)
+    def _fresh_state(self) -> None:
         self.trackers = {"sam": InnovationTracker(), "controller": InnovationTracker()}
         self._attach_trackers()
         self.next_id = 1
-        self.generation = -1
         self.population: list[Individual] = []
-        self.rows: list[dict[str, Any]] = []
         self.best: dict[str, Any] | None = None
-        self.sessions: list[dict[str, Any]] = []
-        self.finished = False
 
     def _attach_trackers(self) -> None:
         self.sam_cfg.genome_config.innovation_tracker = self.trackers["sam"]

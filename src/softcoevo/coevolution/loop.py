@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import contextlib
 import copy
-import random
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -103,24 +102,22 @@ class CoevolutionRun(CheckpointedRun):
     step_key = "half_step"
     step_label = "half-step"
 
-    def __init__(self, settings: CoevolutionSettings, out_dir: str | Path, *, threads: int = 1,
-                 log: Callable[[str], None] | None = None, study_config: Mapping[str, Any] | None = None) -> None:
-        super().__init__(settings, out_dir, threads=threads, log=log, study_config=study_config)
-        self.total = n_half_steps(settings.generations)
-        self.k = collaborator_count(settings.strategy, settings.n)
-        self.prefix = f"coevolve {settings.strategy} n={settings.n} seed={settings.seed}"
+    s: CoevolutionSettings
+
+    @property
+    def total(self) -> int:
+        return n_half_steps(self.s.generations)
+
+    @property
+    def prefix(self) -> str:
+        return f"coevolve {self.s.strategy} n={self.s.n} seed={self.s.seed}"
 
     # -- state -------------------------------------------------------------------------------------
-    def _fresh(self) -> None:
-        random.seed(self.s.seed)
+    def _fresh_state(self) -> None:
         self.rng = np.random.default_rng(self.s.seed)
         self.sam = NeatPopulation(self.sam_cfg)
         self.ctrl = NeatPopulation(self.ctrl_cfg)
-        self.half_step = -1  # nothing evaluated yet
-        self.rows: list[dict[str, Any]] = []
         self.best: dict[str, dict[str, Any] | None] = {"sam": None, "controller": None}
-        self.sessions: list[dict[str, Any]] = []
-        self.finished = False
 
     def _state(self) -> dict[str, Any]:
         return {"sam": self.sam.get_state(), "controller": self.ctrl.get_state(),
@@ -217,7 +214,7 @@ class CoevolutionRun(CheckpointedRun):
         return step["stats"], lambda wall: self._row(step["which"], step["pop"], step["fitness"], step["stats"], wall)
 
     def _remaining_pairs(self, step: int) -> int:
-        return (self.total - step) * self.s.population_size * self.k
+        return (self.total - step) * self.s.population_size * collaborator_count(self.s.strategy, self.s.n)
 
     def _finalize(self) -> dict[str, Any]:
         b = self.best["sam"]
