@@ -145,3 +145,16 @@ def test_build_figures_partial_inputs(tmp_path):
     assert any(g.startswith("Fig. 2 skipped") and "robustness.tsv: file is missing" in g for g in gaps)
     assert any("no afpo best.json" in g for g in gaps)
     assert "fig3_morphologies.png" in names  # the coevolution SAM alone
+
+
+def test_saved_figures_are_byte_reproducible(tmp_path):
+    """The same figure saved twice gives identical PNG and PDF bytes (no creation date in the PDF)."""
+    from softcoevo.figures.common import save_figure
+
+    contents = []
+    for attempt in range(2):
+        fig, ax = plt.subplots()
+        ax.plot([0, 1, 2], [0.0, 0.004, 0.003])
+        paths = save_figure(fig, tmp_path / str(attempt), "fig")
+        contents.append([p.read_bytes() for p in paths])
+    assert contents[0] == contents[1]
