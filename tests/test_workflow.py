@@ -215,7 +215,9 @@ def test_interrupted_workflow_resumes_without_redoing_finished_runs(tmp_path: Pa
             (d / link).symlink_to(REPO / link)
         dirs[name] = d
     data = yaml.safe_load((REPO / "config/smoke.yaml").read_text())
-    data["coevolution"].update(strategies=["NF"], n_values=[1, 5], seeds=[0], generations=6, population_size=20)
+    # Enough half-steps (41) that the second run is still going when the interrupt arrives, however fast
+    # the engine is: it is interrupted between half-step 3 and 9.
+    data["coevolution"].update(strategies=["NF"], n_values=[1, 5], seeds=[0], generations=20, population_size=20)
     data["results_dir"] = "res"
     targets = ["res/coevolution/NF/n1/seed0/best.json", "res/coevolution/NF/n5/seed0/best.json"]
     args = ["--cores", "1", *targets, "--configfile", "test.yaml"]
@@ -237,7 +239,7 @@ def test_interrupted_workflow_resumes_without_redoing_finished_runs(tmp_path: Pa
             first_done = done[0]
             second = Path(targets[1 - targets.index(first_done)]).parent
             log = work / "res/logs/coevolution/NF" / second.parent.name / "seed0.log"
-            if log.exists() and re.search(r"\] [3-9]/13 ", log.read_text()):
+            if log.exists() and re.search(r"\] [3-9]/41 ", log.read_text()):
                 break
         time.sleep(0.05)
     assert proc.poll() is None and first_done, "the workflow finished before it could be interrupted"
