@@ -7,14 +7,12 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 
 find_package(Python 3.11 REQUIRED COMPONENTS Interpreter Development.Module)
 
-# nanobind and Eigen both come from Python wheels (build requirements), so nothing is needed from apt.
+# nanobind comes from its Python wheel (a build requirement), so nothing is needed from apt. The engine
+# uses no linear-algebra library: its small vector and quaternion types keep the model's exact
+# evaluation order, which the reference traces require bit for bit (docs/deviations.md, P4b).
 execute_process(COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
                 OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE nanobind_ROOT)
-execute_process(COMMAND "${Python_EXECUTABLE}" -m cmeel cmake
-                OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE CMEEL_PREFIX ERROR_QUIET)
-list(APPEND CMAKE_PREFIX_PATH "${CMEEL_PREFIX}")
 find_package(nanobind CONFIG REQUIRED)
-find_package(Eigen3 3.4 CONFIG REQUIRED)
 
 add_subdirectory(src/voxsim)
 add_subdirectory(src/cppn)
