@@ -22,7 +22,6 @@ import math
 import time
 from pathlib import Path
 
-import neat
 import numpy as np
 
 from softcoevo.encoding import decode
@@ -35,32 +34,10 @@ from softcoevo.encoding.decode import (
     decode_morphologies,
     decode_morphology,
 )
+from softcoevo.encoding.reference import neat_decode_controller, neat_decode_morphology
 from softcoevo.encoding.sample import evolved_genomes
 
 CFG = Path(__file__).parents[1] / "config" / "neat"
-
-
-def neat_morphology(g, config, mode):
-    net = (neat.nn.RecurrentNetwork if mode == "authors" else neat.nn.FeedForwardNetwork).create(g, config)
-    m = np.ones((20, 8, 8), dtype=np.uint8)
-    for z in range(1, 7):
-        for y in range(1, 7):
-            for x in range(1, 19):
-                o0, o1 = net.activate([float(x), float(y), float(z)])
-                m[x, y, z] = 0 if abs(o0) < 0.5 else (1 if abs(o1) < 0.5 else 3)
-    return m
-
-
-def neat_controller(g, config, mats, mode):
-    net = (neat.nn.RecurrentNetwork if mode == "authors" else neat.nn.FeedForwardNetwork).create(g, config)
-    off = np.zeros((20, 8, 8))
-    lim = 2 * math.pi
-    for z in range(8):
-        for y in range(8):
-            for x in range(20):
-                (v,) = net.activate([float(x), float(y), float(z), float(mats[x, y, z])])
-                off[x, y, z] = 0.0 if v != v else min(max(v, -lim), lim)
-    return off
 
 
 def python_morphology(g, config, mode):
@@ -117,15 +94,15 @@ def main() -> None:
         # the same genomes and warm caches for both; results must agree
         bodies = [decode_morphology(g, mcfg, mode) for g in mgen]
         for g, b in zip(mgen[:10], bodies):
-            assert np.array_equal(neat_morphology(g, mcfg, mode), b)
+            assert np.array_equal(neat_decode_morphology(g, mcfg, mode), b)
             assert np.array_equal(python_morphology(g, mcfg, mode), b)
         mats = [bodies[i % len(bodies)] for i in range(len(cgen))]
         chunks = range(0, len(mgen), 25)
         rows = [
-            ("morphology", [(g, mcfg, mode) for g in mgen], neat_morphology,
+            ("morphology", [(g, mcfg, mode) for g in mgen], neat_decode_morphology,
              lambda g, c, m: decode_morphology(g, c, m),
              [(mgen[i:i + 25], mcfg, mode) for i in chunks], decode_morphologies, python_morphology),
-            ("controller", [(g, ccfg, mt, mode) for g, mt in zip(cgen, mats)], neat_controller,
+            ("controller", [(g, ccfg, mt, mode) for g, mt in zip(cgen, mats)], neat_decode_controller,
              lambda g, c, mt, m: decode_controller(g, c, mt, m),
              [(cgen[i:i + 25], ccfg, mats[i:i + 25], mode) for i in chunks], decode_controllers,
              python_controller),

@@ -6,7 +6,6 @@ import math
 import warnings
 from pathlib import Path
 
-import neat
 import numpy as np
 import pytest
 
@@ -22,6 +21,7 @@ from softcoevo.encoding.decode import (
     query_sites,
 )
 from softcoevo.encoding.neatconfig import load_neat_config
+from softcoevo.encoding.reference import neat_decode_controller, neat_decode_morphology
 from softcoevo.encoding.sample import evolved_genomes
 
 from genome_helpers import hand_genome as _genome
@@ -144,28 +144,6 @@ def test_overflow_decodes_by_nan_rules_without_warnings(mode):
 
 
 # --- against a per-point reference decode written with neat's networks ----------------------
-def _reference_morphology(g, config, mode):
-    net = (neat.nn.RecurrentNetwork if mode == "authors" else neat.nn.FeedForwardNetwork).create(g, config)
-    m = np.ones((20, 8, 8), dtype=np.uint8)
-    for z in range(1, 7):
-        for y in range(1, 7):
-            for x in range(1, 19):
-                o0, o1 = net.activate([float(x), float(y), float(z)])
-                m[x, y, z] = 0 if abs(o0) < 0.5 else (1 if abs(o1) < 0.5 else 3)
-    return m
-
-
-def _reference_controller(g, config, mats, mode):
-    net = (neat.nn.RecurrentNetwork if mode == "authors" else neat.nn.FeedForwardNetwork).create(g, config)
-    off = np.zeros((20, 8, 8))
-    for z in range(8):
-        for y in range(8):
-            for x in range(20):
-                (v,) = net.activate([float(x), float(y), float(z), float(mats[x, y, z])])
-                off[x, y, z] = 0.0 if v != v else min(max(v, -2 * math.pi), 2 * math.pi)
-    return off
-
-
 @pytest.mark.parametrize("mode", MODES)
 def test_decode_matches_per_point_reference(mode):
     base = CFG / ("authors" if mode == "authors" else "")
@@ -174,14 +152,14 @@ def test_decode_matches_per_point_reference(mode):
     bodies = decode_morphologies(mgen, mcfg, mode)
     assert bodies.shape == (len(mgen), 20, 8, 8)
     for g, body in zip(mgen, bodies):
-        ref = _reference_morphology(g, mcfg, mode)
+        ref = neat_decode_morphology(g, mcfg, mode)
         np.testing.assert_array_equal(body, ref, err_msg=f"genome {g.key}")
         np.testing.assert_array_equal(decode_morphology(g, mcfg, mode), body)
     mats = [bodies[i % len(bodies)] for i in range(len(cgen))]
     offs = decode_controllers(cgen, ccfg, mats, mode)
     n_clamped = 0
     for g, m, off in zip(cgen, mats, offs):
-        ref = _reference_controller(g, ccfg, m, mode)
+        ref = neat_decode_controller(g, ccfg, m, mode)
         np.testing.assert_allclose(off, ref, rtol=1e-12, atol=0, err_msg=f"genome {g.key}")
         if mode == "authors":
             assert np.array_equal(off, ref)
