@@ -120,3 +120,17 @@ def test_hard_soft_chain_stays_put_without_actuation():
     p = free_params(materials=PhysicsParams.paper().materials, stop_time=0.01)
     r = simulate(m, np.zeros(m.shape), p, record_every=1)
     assert np.abs(r.final_positions - r.positions_history[0]).max() < 1e-8
+
+
+@pytest.mark.parametrize("shape", [(3, 1, 1), (4, 2, 2), (6, 3, 3)])
+def test_collision_search_with_negative_scales(shape):
+    """min_temp_fact <= 0 lets scales go negative; the candidate search (MODEL.md 8.2) must still
+    run safely (d2 < r*r holds for |r|) and give ordered, in-range pairs."""
+    m = np.full(shape, 3, np.uint8)
+    p = PhysicsParams.paper().replace(self_collisions=True, temp_amplitude=300.0, min_temp_fact=-3.0,
+                                      stop_time=0.1, temp_period=0.025)
+    r = simulate(m, np.zeros(shape), p)
+    for pairs in (r.collision_pairs_step1, r.collision_pairs_final):
+        pairs = np.asarray(pairs).reshape(-1, 2)
+        assert ((0 <= pairs) & (pairs < m.size)).all()
+        assert (pairs[:, 0] < pairs[:, 1]).all()

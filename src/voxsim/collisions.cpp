@@ -82,7 +82,9 @@ void Simulation::search_collision_pairs() {
     for (int a = 0; a < ns; ++a) {
         const int i = surface_[a];
         const double r = (H * (scale_[i] + scale_[i])) * 0.5;
-        if (r > rmax) rmax = r;
+        // |r|: the test is d2 < r*r, so a negative scale (min_temp_fact <= 0) still reaches |r|
+        const double ra = std::fabs(r);
+        if (ra > rmax) rmax = ra;
         const double c[3] = {pos_[i].x, pos_[i].y, pos_[i].z};
         for (int k = 0; k < 3; ++k) {
             if (!std::isfinite(c[k])) finite = false;
@@ -100,8 +102,8 @@ void Simulation::search_collision_pairs() {
             ncells = ncells > (int64_t(1) << 40) / dims[k] ? (int64_t(1) << 40) : ncells * dims[k];
         }
     }
-    if (!finite || ns == 0 || ncells > 8 * int64_t(ns) + 64) {
-        // degenerate spread (or non-finite positions): the plain all-pairs loop
+    if (!finite || ns == 0 || !(rmax > 0.0) || ncells > 8 * int64_t(ns) + 64) {
+        // degenerate spread, non-finite positions or no positive reach: the plain all-pairs loop
         for (int a = 0; a < ns; ++a) {
             const int i = surface_[a];
             const double r = (H * (scale_[i] + scale_[i])) * 0.5;
