@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from softcoevo.evaluation import Evaluator, body_digest, physics_params_from_config
+from softcoevo.evaluation import SAM_DIMS, Evaluator, physics_params_from_config
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -38,18 +38,6 @@ def setup():
     return sam_cfg, ctrl_cfg, _genomes(sam_cfg, 3, 1), _genomes(ctrl_cfg, 2, 101)
 
 
-def test_digest_depends_on_bytes_only():
-    m = np.ones((20, 8, 8), np.uint8)
-    o = np.zeros((20, 8, 8))
-    assert body_digest(m, o) == body_digest(m.copy(), o.copy())
-    o2 = o.copy()
-    o2[3, 4, 5] = 1e-12
-    m2 = m.copy()
-    m2[5, 5, 5] = 3
-    assert len({body_digest(m, o), body_digest(m, o2), body_digest(m2, o)}) == 3
-    assert body_digest(m.reshape(40, 4, 8), o.reshape(40, 4, 8)) != body_digest(m, o)
-
-
 def test_fitness_equals_direct_decode_and_simulate(setup):
     from softcoevo.encoding import decode_controller, decode_morphology
     from softcoevo.physics import PhysicsParams, simulate
@@ -80,6 +68,23 @@ def test_duplicates_in_one_batch_simulate_once(setup):
     res = ev.evaluate([(sams[0], ctrls[0])] * 3)
     assert res.stats.n_simulations == 1 and res.stats.n_cache_hits == 2
     assert len(set(res.fitness.tolist())) == 1
+
+
+def test_controllers_differing_only_on_passive_sites_cost_one_simulation(setup):
+    sam_cfg, ctrl_cfg, sams, ctrls = setup
+    body = np.ones(SAM_DIMS, np.uint8)
+    body[5:15, 2:6, 2:6] = 3
+
+    def offsets(genome, config, materials, mode):  # the controller's key shows on passive sites only
+        o = np.where(materials == 3, 0.125, 0.01 * genome.key)
+        return o
+
+    ev = Evaluator(sam_cfg, ctrl_cfg, threads=1, decode_morphology=lambda g, c, mode: body,
+                   decode_controller=offsets)
+    res = ev.evaluate([(sams[0], ctrls[0]), (sams[0], ctrls[1])])
+    assert res.stats.n_simulations == 1 and res.stats.n_cache_hits == 1
+    assert not np.array_equal(res.offsets[0], res.offsets[1])
+    assert res.fitness[0] == res.fitness[1]
 
 
 def test_threads_do_not_change_results(setup):

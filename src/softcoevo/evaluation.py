@@ -3,9 +3,10 @@
 A half-step evaluates every new individual with every collaborator. All pairs of a call go to
 ``softcoevo.physics.simulate_many`` in a single batch (the C++ threads share it), after the CPPNs are
 decoded (a SAM genome once per call, a controller once per SAM it is paired with). Results are
-cached under a digest of the bytes of (materials, phase offsets): an elite re-evaluated with the same
-collaborators, or two genomes that decode to the same body, cost no simulation. The engine is
-deterministic, so the cache changes costs, never results.
+cached under ``softcoevo.physics.key.result_key``: a digest of the materials and of the float32 offsets
+of the active voxels, exactly what the engine reads. An elite re-evaluated with the same collaborators,
+two genomes that decode to the same body, or two controllers that differ only on passive sites cost
+one simulation. The engine is deterministic, so the cache changes costs, never results.
 
 Fitness of a pair = ``displacement_z`` (free-end corner rise, metres). A diverged simulation gets
 ``diverged_fitness`` instead (the authors' random draw in [0.0025, 0.0045] is not reproduced: it
@@ -14,7 +15,6 @@ would make fitness depend on an extra random stream and reward numerically broke
 
 from __future__ import annotations
 
-import hashlib
 import math
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -22,6 +22,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+
+from softcoevo.physics.key import actuated_ids, result_key
+from softcoevo.physics.params import PhysicsParams
 
 SAM_DIMS = (20, 8, 8)
 
@@ -62,21 +65,8 @@ class BatchResult:
     stats: BatchStats = field(default_factory=BatchStats)
 
 
-def body_digest(materials: np.ndarray, offsets: np.ndarray) -> bytes:
-    """Cache key: a 128-bit BLAKE2b digest of the bytes of (uint8 materials, float64 offsets)."""
-    m = np.ascontiguousarray(materials, dtype=np.uint8)
-    o = np.ascontiguousarray(offsets, dtype=np.float64)
-    h = hashlib.blake2b(digest_size=16)
-    h.update(np.asarray(m.shape, dtype=np.int64).tobytes())
-    h.update(m.tobytes())
-    h.update(o.tobytes())
-    return h.digest()
-
-
 def physics_params_from_config(physics: Mapping[str, Any]) -> Any:
     """PhysicsParams for the study config's ``physics`` section (preset plus overrides)."""
-    from softcoevo.physics import PhysicsParams
-
     preset = physics.get("preset", "paper")
     if preset != "paper":
         raise ValueError(f"physics.preset: unknown preset {preset!r}; allowed values: paper")
@@ -127,6 +117,7 @@ class Evaluator:
         self._decode_controller = decode_controller
         self._simulate_many = simulate_many
         self.cache: dict[bytes, tuple[float, float, bool]] = {}
+        self._actuated = actuated_ids(params if params is not None else PhysicsParams.paper())
         self.totals = BatchStats()
         # Decoded bodies of the latest calls, keyed by genome key (genomes never change once made).
         self._materials: dict[int, np.ndarray] = {}
@@ -172,7 +163,7 @@ class Evaluator:
             used_o[(ctrl.key, sam.key)] = o
             mats.append(m)
             offs.append(o)
-            keys.append(body_digest(m, o))
+            keys.append(result_key(materials=m, offsets=o, actuated=self._actuated))
         # Keep only the bodies of this call: the next call's elites are looked up here.
         self._materials, self._offsets = used_m, used_o
         t1 = time.perf_counter()
