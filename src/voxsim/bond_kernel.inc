@@ -43,6 +43,27 @@ inline int lane_bits(const unsigned char* p) {
 }
 inline VD vabs(VD a) { return (VD)((VL)a & splat_l(0x7fffffffffffffffLL)); }
 inline VD sel(VL m, VD a, VD b) { return m ? a : b; }  // per lane: m all ones -> a, 0 -> b
+// all ones in lane l where bit l of `bits` is set
+inline VL lane_mask(int bits) {
+#if VW == 8
+    const VL iota{0, 1, 2, 3, 4, 5, 6, 7};
+#else
+    const VL iota{0, 1, 2, 3};
+#endif
+    return ((splat_l(bits) >> iota) & 1) != 0;
+}
+// The rare per-lane scalar paths (libm calls) read and write plain arrays: a vector whose lanes were
+// subscripted with a loop index would have its address taken, and GCC would then keep it in memory
+// for its whole life, including the common path.
+struct LaneArr {
+    alignas(64) double v[VW];
+};
+inline LaneArr arr(VD a) {
+    LaneArr r;
+    __builtin_memcpy(r.v, &a, sizeof(VD));
+    return r;
+}
+inline VD vec(const LaneArr& a) { return load(a.v); }
 inline V3 perm_to(int axis, const V3& v) {
     if (axis == 0) return v;
     if (axis == 1) return {v.y, -v.x, v.z};
@@ -66,6 +87,19 @@ inline V4 qmul4(const V4& a, const V4& b) {
             a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x, a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
 }
 
+// the acos branch of rotvec() for the lanes in `big`
+__attribute__((noinline)) void rotvec_acos_lanes(const LaneArr& w, const LaneArr& vx, const LaneArr& vy,
+                                                 const LaneArr& vz, const LaneArr& inv, int big, LaneArr& rx,
+                                                 LaneArr& ry, LaneArr& rz) {
+    for (int l = 0; l < VW; ++l) {
+        if (!(big >> l & 1)) continue;
+        const double ac = std::acos(w.v[l]);
+        rx.v[l] = (vx.v[l] * ac) * inv.v[l];
+        ry.v[l] = (vy.v[l] * ac) * inv.v[l];
+        rz.v[l] = (vz.v[l] * ac) * inv.v[l];
+    }
+}
+
 // rotvec() of MODEL.md 7.2 for every lane; the acos branch calls the scalar libm per lane (only
 // for the lanes in `need`)
 inline V3 rotvec_v(const V4& q, int need) {
@@ -78,14 +112,9 @@ inline V3 rotvec_v(const V4& q, int need) {
     V3 r{v2.x * fs, v2.y * fs, v2.z * fs};
     const int big = mask_bits(~none & ~small) & need;
     if (big != 0) {
-        const VD inv = 1.0 / vsqrt(c);
-        for (int l = 0; l < VW; ++l) {
-            if (!(big >> l & 1)) continue;
-            const double ac = std::acos(w[l]);
-            r.x[l] = (v2.x[l] * ac) * inv[l];
-            r.y[l] = (v2.y[l] * ac) * inv[l];
-            r.z[l] = (v2.z[l] * ac) * inv[l];
-        }
+        LaneArr rx = arr(r.x), ry = arr(r.y), rz = arr(r.z);
+        rotvec_acos_lanes(arr(w), arr(v2.x), arr(v2.y), arr(v2.z), arr(1.0 / vsqrt(c)), big, rx, ry, rz);
+        r = V3{vec(rx), vec(ry), vec(rz)};
     }
     const VD zero = splat(0.0);
     return {sel(none, zero, r.x), sel(none, zero, r.y), sel(none, zero, r.z)};
@@ -152,6 +181,38 @@ inline void store_v4(double* p, const V4& q) {
 
 }  // namespace
 
+namespace {
+
+// align() of MODEL.md 7.2 for the lanes in `far` (not near the x axis): Pa gets the rotation; returns
+// the lanes left to the scalar path (a = 0 and the antiparallel case)
+__attribute__((noinline)) int align_far_lanes(const LaneArr& ax, const LaneArr& ay, const LaneArr& az,
+                                              const LaneArr& nvx, const LaneArr& nvy, const LaneArr& nvz,
+                                              const LaneArr& kk, int far, LaneArr& pw, LaneArr& px, LaneArr& py,
+                                              LaneArr& pz) {
+    int left = 0;
+    for (int l = 0; l < VW; ++l) {
+        if (!(far >> l & 1)) continue;
+        if (ax.v[l] == 0.0 && ay.v[l] == 0.0 && az.v[l] == 0.0) {
+            left |= 1 << l;  // align(0) is the identity: left to the scalar path
+            continue;
+        }
+        const double theta = std::acos(nvx.v[l]);
+        if (theta > kPiLong - 1e-7) {
+            left |= 1 << l;  // the antiparallel case: left to the scalar path
+            continue;
+        }
+        const double h = 0.5 * theta;
+        const double sh = std::sin(h);
+        pw.v[l] = std::cos(h);
+        px.v[l] = 0.0;
+        py.v[l] = (nvz.v[l] * kk.v[l]) * sh;
+        pz.v[l] = ((-nvy.v[l]) * kk.v[l]) * sh;
+    }
+    return left;
+}
+
+}  // namespace
+
 static_assert(sizeof(Vec3) == 3 * sizeof(double) && sizeof(Quat) == 4 * sizeof(double),
               "the gathers index Vec3/Quat arrays as plain doubles");
 
@@ -165,14 +226,28 @@ int KERNEL_NAME(Simulation& sim, int k0, double dt_var, bool& diverged) {
     const double* pos = &sim.pos_.data()->x;    // Vec3 = 3 doubles
     const double* quat = &sim.quat_.data()->w;  // Quat = 4 doubles (w, x, y, z)
     const double* scale = sim.scale_.data();
-    const VI i1 = load_idx(v1), i2 = load_idx(v2);
-    const VI i1p = idx_mul_add(i1, 3, 0), i2p = idx_mul_add(i2, 3, 0);
-    const VI i1q = idx_mul_add(i1, 4, 0), i2q = idx_mul_add(i2, 4, 0);
-    const V3 p1{gather(pos, i1p), gather(pos + 1, i1p), gather(pos + 2, i1p)};
-    const V3 p2{gather(pos, i2p), gather(pos + 1, i2p), gather(pos + 2, i2p)};
-    V4 q1{gather(quat, i1q), gather(quat + 1, i1q), gather(quat + 2, i1q), gather(quat + 3, i1q)};
-    V4 q2{gather(quat, i2q), gather(quat + 1, i2q), gather(quat + 2, i2q), gather(quat + 3, i2q)};
-    const VD s1 = gather(scale, i1), s2 = gather(scale, i2);
+    // the voxels of one end: consecutive ones (the common case inside a body) by plain loads and
+    // shuffles, others by gathers. Within an axis group both ends increase strictly with the bond
+    // index, so equal end-to-end distance and lane count means consecutive voxels.
+    auto end_state = [&](const int* v, V3& p, V4& q, VD& s) {
+        const size_t v0 = size_t(v[0]);
+        if (v[VW - 1] - v[0] == VW - 1) {
+            p = load_v3(pos + 3 * v0);
+            q = load_v4(quat + 4 * v0);
+            s = load(scale + v0);
+            return;
+        }
+        const VI i = load_idx(v);
+        const VI ip = idx_mul_add(i, 3, 0), iq = idx_mul_add(i, 4, 0);
+        p = V3{gather(pos, ip), gather(pos + 1, ip), gather(pos + 2, ip)};
+        q = V4{gather(quat, iq), gather(quat + 1, iq), gather(quat + 2, iq), gather(quat + 3, iq)};
+        s = gather(scale, i);
+    };
+    V3 p1, p2;
+    V4 q1, q2;
+    VD s1, s2;
+    end_state(v1, p1, q1, s1);
+    end_state(v2, p2, q2, s2);
     const V3 d = perm_to(ax, V3{p2.x - p1.x, p2.y - p1.y, p2.z - p1.z});
     {
         const V3 a1 = perm_to(ax, V3{q1.x, q1.y, q1.z});
@@ -205,8 +280,7 @@ int KERNEL_NAME(Simulation& sim, int k0, double dt_var, bool& diverged) {
     V4 T = q1c;
     if (large != 0) {
         // large-angle mode: Pa = align(a), T = Pa conj(q1), delta = (|d| - R, 0, 0)
-        VL lm;
-        for (int l = 0; l < VW; ++l) lm[l] = (large >> l & 1) ? -1 : 0;
+        const VL lm = lane_mask(large);
         const VD ry = a.y / a.x, rz = a.z / a.x;
         const VL near = (vabs(ry) < kSmallAngle) & (vabs(rz) < kSmallAngle);
         const VD sy = 0.5 * rz, sz = -0.5 * ry;
@@ -217,24 +291,10 @@ int KERNEL_NAME(Simulation& sim, int k0, double dt_var, bool& diverged) {
             const VD il = 1.0 / la;
             const V3 nv{a.x * il, a.y * il, a.z * il};
             const VD kk = 1.0 / vsqrt(nv.z * nv.z + nv.y * nv.y);
-            for (int l = 0; l < VW; ++l) {
-                if (!(far >> l & 1)) continue;
-                if (a.x[l] == 0.0 && a.y[l] == 0.0 && a.z[l] == 0.0) {
-                    ok &= ~(1 << l);  // align(0) is the identity: left to the scalar path
-                    continue;
-                }
-                const double theta = std::acos(nv.x[l]);
-                if (theta > kPiLong - 1e-7) {
-                    ok &= ~(1 << l);  // the antiparallel case: left to the scalar path
-                    continue;
-                }
-                const double h = 0.5 * theta;
-                const double sh = std::sin(h);
-                Pa.w[l] = std::cos(h);
-                Pa.x[l] = 0.0;
-                Pa.y[l] = (nv.z[l] * kk[l]) * sh;
-                Pa.z[l] = ((-nv.y[l]) * kk[l]) * sh;
-            }
+            LaneArr pw = arr(Pa.w), px = arr(Pa.x), py = arr(Pa.y), pz = arr(Pa.z);
+            ok &= ~align_far_lanes(arr(a.x), arr(a.y), arr(a.z), arr(nv.x), arr(nv.y), arr(nv.z), arr(kk), far, pw,
+                                   px, py, pz);
+            Pa = V4{vec(pw), vec(px), vec(py), vec(pz)};
             if (ok == 0) return 0;
         }
         const V4 TL = qmul4(Pa, q1c);
@@ -279,8 +339,7 @@ int KERNEL_NAME(Simulation& sim, int k0, double dt_var, bool& diverged) {
         M2 = V3{M2.x + zm * (cA2b * (w2.x - w1.x)), M2.y + zm * (cB2b * u.z + cB3b * (w1.y + 2.0 * w2.y)),
                 M2.z + zm * (-cB2b * u.y + cB3b * (w1.z + 2.0 * w2.z))};
         if (changed & ok) {
-            VL cm;
-            for (int l = 0; l < VW; ++l) cm[l] = (changed >> l & 1) ? -1 : 0;
+            const VL cm = lane_mask(changed);
             F1 = V3{sel(cm, F1u.x, F1.x), sel(cm, F1u.y, F1.y), sel(cm, F1u.z, F1.z)};
             M1 = V3{sel(cm, M1u.x, M1.x), sel(cm, M1u.y, M1.y), sel(cm, M1u.z, M1.z)};
             M2 = V3{sel(cm, M2u.x, M2.x), sel(cm, M2u.y, M2.y), sel(cm, M2u.z, M2.z)};
@@ -302,16 +361,56 @@ int KERNEL_NAME(Simulation& sim, int k0, double dt_var, bool& diverged) {
         store(o += np, M1w.x); store(o += np, M1w.y); store(o += np, M1w.z);
         store(o += np, M2w.x); store(o += np, M2w.y); store(o += np, M2w.z);
     } else {
-        const VD outs[21] = {del.x, del.y, del.z, t1.x, t1.y, t1.z, t2.x, t2.y, t2.z,
-                             F1w.x, F1w.y, F1w.z, -F1w.x, -F1w.y, -F1w.z, M1w.x, M1w.y, M1w.z, M2w.x, M2w.y, M2w.z};
         const int keep = ok & ~changed;  // the state is stored only where the mode did not change
-        for (int o = 0; o < 9; ++o) store_mask(out + size_t(o) * np, outs[o], keep);
-        for (int o = 9; o < 21; ++o) store_mask(out + size_t(o) * np, outs[o], ok);
+        double* o = out;
+        store_mask(o, del.x, keep); store_mask(o += np, del.y, keep); store_mask(o += np, del.z, keep);
+        store_mask(o += np, t1.x, keep); store_mask(o += np, t1.y, keep); store_mask(o += np, t1.z, keep);
+        store_mask(o += np, t2.x, keep); store_mask(o += np, t2.y, keep); store_mask(o += np, t2.z, keep);
+        store_mask(o += np, F1w.x, ok); store_mask(o += np, F1w.y, ok); store_mask(o += np, F1w.z, ok);
+        store_mask(o += np, -F1w.x, ok); store_mask(o += np, -F1w.y, ok); store_mask(o += np, -F1w.z, ok);
+        store_mask(o += np, M1w.x, ok); store_mask(o += np, M1w.y, ok); store_mask(o += np, M1w.z, ok);
+        store_mask(o += np, M2w.x, ok); store_mask(o += np, M2w.y, ok); store_mask(o += np, M2w.z, ok);
         for (int l = 0; l < VW; ++l)
             if (ok & changed & (1 << l)) sim.small_[k + size_t(l)] = (mode >> l) & 1;
     }
     return ok;
 }
+
+namespace {
+
+// contact forces of the lanes in `touching`, added per lane in contact-list order
+__attribute__((noinline)) void add_contact_lanes(const Simulation& sim, const int* ids, int touching, LaneArr& fx,
+                                                 LaneArr& fy, LaneArr& fz) {
+    for (int l = 0; l < VW; ++l) {
+        if (!(touching >> l & 1)) continue;
+        const size_t i = size_t(ids[l]);
+        for (int c = sim.contact_start_[i]; c < sim.contact_start_[i + 1]; ++c) {
+            const int e = sim.contact_list_[size_t(c)];
+            const Vec3& f2 = sim.pair_f2_[size_t(e >> 1)];
+            const Vec3 f = (e & 1) ? f2 : -f2;
+            fx.v[l] = fx.v[l] + f.x;
+            fy.v[l] = fy.v[l] + f.y;
+            fz.v[l] = fz.v[l] + f.z;
+        }
+    }
+}
+
+// new state of the lanes in `ok` (voxels not consecutive): P, position, angular momentum, orientation
+struct VoxelLanes {
+    LaneArr px, py, pz, x, y, z, hx, hy, hz, qw, qx, qy, qz;
+};
+__attribute__((noinline)) void store_voxel_lanes(Simulation& sim, const int* ids, int ok, const VoxelLanes& s) {
+    for (int l = 0; l < VW; ++l) {
+        if (!(ok >> l & 1)) continue;
+        const size_t i = size_t(ids[l]);
+        sim.mom_[i] = {s.px.v[l], s.py.v[l], s.pz.v[l]};
+        sim.pos_[i] = {s.x.v[l], s.y.v[l], s.z.v[l]};
+        sim.amom_[i] = {s.hx.v[l], s.hy.v[l], s.hz.v[l]};
+        sim.quat_[i] = {s.qw.v[l], s.qx.v[l], s.qy.v[l], s.qz.v[l]};
+    }
+}
+
+}  // namespace
 
 // Loads and motion of VW free voxels (MODEL.md 6.2, 6.4, 6.5) for the common case: no fixed DOF
 // and no floor. Lane-wise the same operations as voxel_loads() followed by the motion update of
@@ -358,16 +457,13 @@ int VOXEL_KERNEL_NAME(Simulation& sim, size_t f) {
         tau = V3{tau.x - gather(m2x, b2), tau.y - gather(m2x + np, b2), tau.z - gather(m2x + 2 * np, b2)};
     }
     if (!sim.pairs_.empty()) {
-        for (int l = 0; l < VW; ++l) {
-            const int i = ids[l];
-            for (int c = sim.contact_start_[size_t(i)]; c < sim.contact_start_[size_t(i) + 1]; ++c) {
-                const int e = sim.contact_list_[size_t(c)];
-                const Vec3& f2 = sim.pair_f2_[size_t(e >> 1)];
-                const Vec3 f = (e & 1) ? f2 : -f2;
-                F.x[l] = F.x[l] + f.x;
-                F.y[l] = F.y[l] + f.y;
-                F.z[l] = F.z[l] + f.z;
-            }
+        int touching = 0;
+        for (int l = 0; l < VW; ++l)
+            if (sim.contact_start_[size_t(ids[l])] != sim.contact_start_[size_t(ids[l]) + 1]) touching |= 1 << l;
+        if (touching != 0) {
+            LaneArr fx = arr(F.x), fy = arr(F.y), fz = arr(F.z);
+            add_contact_lanes(sim, ids, touching, fx, fy, fz);
+            F = V3{vec(fx), vec(fy), vec(fz)};
         }
     }
     if (sim.p_->gravity_enabled) F.z = F.z + gather(sim.mass_.data(), iv) * sim.p_->gravity_acc;
@@ -405,13 +501,7 @@ int VOXEL_KERNEL_NAME(Simulation& sim, size_t f) {
         store_v4(quatp + 4 * i0, q);
         return ok;
     }
-    for (int l = 0; l < VW; ++l) {
-        if (!(ok >> l & 1)) continue;
-        const size_t i = size_t(ids[l]);
-        sim.mom_[i] = {P.x[l], P.y[l], P.z[l]};
-        sim.pos_[i] = {pos.x[l], pos.y[l], pos.z[l]};
-        sim.amom_[i] = {Hm.x[l], Hm.y[l], Hm.z[l]};
-        sim.quat_[i] = {q.w[l], q.x[l], q.y[l], q.z[l]};
-    }
+    store_voxel_lanes(sim, ids, ok, {arr(P.x), arr(P.y), arr(P.z), arr(pos.x), arr(pos.y), arr(pos.z), arr(Hm.x),
+                                     arr(Hm.y), arr(Hm.z), arr(q.w), arr(q.x), arr(q.y), arr(q.z)});
     return ok;
 }

@@ -40,13 +40,13 @@ def result_key(*, materials: np.ndarray, offsets: np.ndarray, actuated: np.ndarr
     h = hashlib.blake2b(digest_size=16)
     h.update(np.asarray(m.shape, dtype=np.int64).tobytes())
     h.update(m.tobytes())
-    if not np.isfinite(o[m != 0]).all():
+    if not np.isfinite(o).all() and not np.isfinite(o[m != 0]).all():
         h.update(b"raw")
         h.update(np.ascontiguousarray(o).tobytes())
         return h.digest()
-    active = np.isin(m, actuated)
-    with np.errstate(over="ignore"):  # |offset| > float32 max: inf, as the engine's conversion gives
-        o32 = np.where(active, o, 0.0).astype(np.float32)
-    o32[~active] = 0.0  # also turns -0.0 into +0.0
+    lut = np.zeros(256, dtype=bool)
+    lut[np.asarray(actuated, dtype=np.uint8)] = True
+    with np.errstate(over="ignore", invalid="ignore"):  # float32 overflow gives inf, as the engine's cast
+        o32 = np.where(lut[m], o, 0.0).astype(np.float32)  # +0.0 at every site that does not actuate
     h.update(o32.tobytes())
     return h.digest()
