@@ -1,18 +1,25 @@
 """Coevolution throughput: evaluations/s of full half-steps (decode, simulate, bookkeeping, checkpoint).
 
-Usage: python benchmarks/coevolution.py [--generations G] [--strategy NF] [--n 2] [--threads 1 2]
+Usage: python benchmarks/coevolution.py [--generations G] [--strategy NF] [--n 2] [--threads 1 2] [--concurrent K]
 
 Runs the real loop (paper physics, 25 + 25 individuals, the project's NEAT configs) into a temporary
 directory once per thread count and reports, separately for the initial 25 x 25 full evaluation and
 for the later half-steps: evaluations/s (pairs, cache hits included, as the paper's budget counts
-them), simulations/s (cache misses only) and where the time went. Ends with the projected wall time
-of the paper-scale experiment (4 strategies x n in {1,2,3,5,10} x 10 seeds, ~10.7 million evaluations).
+them), simulations/s (cache misses only) and where the time went.
+
+Then K runs (seeds 0..K-1, default K = 2) at once, one thread each, in separate processes: this is how
+`snakemake --cores 2` runs the study (config `threads: 1`, one job per core), and the machine's
+throughput is their sum (one run's Python work overlaps the other's simulations). Ends with the
+projected wall time of the paper-scale experiment (4 strategies x n in {1,2,3,5,10} x 10 seeds,
+~10.7 million evaluations) at the best of these rates.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
+import subprocess
 import sys
 import tempfile
 import time
@@ -24,19 +31,30 @@ from softcoevo.studyconfig import validate_study_config
 ROOT = Path(__file__).resolve().parents[1]
 
 
+PAPER_RUNS = [(s, n) for s in ("NF", "NW", "NFW", "NR") for n in (1, 2, 3, 5, 10) for _ in range(10)]
+INITIAL_PAIRS = 25 * 25
+
+
 def paper_evaluations() -> int:
     """Pair evaluations of the paper's experiment: 4 strategies x n in {1,2,3,5,10} x 10 seeds."""
-    return 10 * sum(expected_simulations(s, n, 25, 200) for s in ("NF", "NW", "NFW", "NR") for n in (1, 2, 3, 5, 10))
+    return sum(expected_simulations(s, n, 25, 200) for s, n in PAPER_RUNS)
 
 
-def measure(threads: int, *, strategy: str, n: int, generations: int) -> dict[str, float]:
+def paper_hours(initial_rate: float, half_step_rate: float) -> float:
+    """Projected paper wall time: every run's initial 25 x 25 evaluation at `initial_rate`, the rest
+    of its evaluations at `half_step_rate` (both evaluations/s of the whole machine)."""
+    initial = INITIAL_PAIRS * len(PAPER_RUNS)
+    return (initial / initial_rate + (paper_evaluations() - initial) / half_step_rate) / 3600
+
+
+def measure(threads: int, *, strategy: str, n: int, generations: int, seed: int = 0) -> dict[str, float]:
     cfg = validate_study_config({
         "encoding": {"sam_neat_config": str(ROOT / "config/neat/morphology.cfg"),
                      "controller_neat_config": str(ROOT / "config/neat/controller.cfg")},
         "coevolution": {"generations": generations, "n_values": [n], "strategies": [strategy]},
         "robustness": {"strategy": strategy},
     })
-    settings = CoevolutionSettings.from_study_config(cfg, strategy=strategy, n=n, seed=0)
+    settings = CoevolutionSettings.from_study_config(cfg, strategy=strategy, n=n, seed=seed)
     with tempfile.TemporaryDirectory() as tmp:
         run = CoevolutionRun(settings, Path(tmp) / "run", threads=threads, log=lambda s: None)
         t0 = time.perf_counter()
@@ -48,6 +66,9 @@ def measure(threads: int, *, strategy: str, n: int, generations: int) -> dict[st
     rest_sims = sum(r["n_simulations"] for r in rest)
     rest_wall = sum(r["wall_s"] for r in rest)
     return {
+        "pairs": ev.n_pairs,
+        "half_step_pairs": rest_pairs,
+        "half_step_wall_s": rest_wall,
         "initial_evals_per_s": (first["n_simulations"] + first["n_cache_hits"]) / first["wall_s"],
         "half_step_evals_per_s": rest_pairs / rest_wall if rest_wall > 0 else float("nan"),
         "half_step_sims_per_s": rest_sims / rest_wall if rest_wall > 0 else float("nan"),
@@ -59,29 +80,62 @@ def measure(threads: int, *, strategy: str, n: int, generations: int) -> dict[st
     }
 
 
+def concurrent(k: int, *, strategy: str, n: int, generations: int) -> dict[str, float]:
+    """K single-thread runs (seeds 0..K-1) in K processes started together; their summed rates."""
+    cmd = [sys.executable, __file__, "--worker", "--strategy", strategy, "--n", str(n),
+           "--generations", str(generations)]
+    t0 = time.perf_counter()
+    procs = [subprocess.Popen(cmd + ["--seed", str(seed)], stdout=subprocess.PIPE, text=True) for seed in range(k)]
+    outs = [p.communicate()[0] for p in procs]
+    span = time.perf_counter() - t0
+    if any(p.returncode != 0 for p in procs):
+        raise RuntimeError("a concurrent benchmark run failed")
+    runs = [json.loads(o.strip().splitlines()[-1]) for o in outs]
+    return {  # the runs have the same size and overlap for almost their whole length: rates add up
+        "initial_evals_per_s": sum(r["initial_evals_per_s"] for r in runs),
+        "half_step_evals_per_s": sum(r["half_step_evals_per_s"] for r in runs),
+        "overall_evals_per_s": sum(r["overall_evals_per_s"] for r in runs),
+        "cache_hit_fraction": sum(r["cache_hit_fraction"] for r in runs) / k,
+        "wall_s": span,
+    }
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--generations", type=int, default=4, help="generations per population (2G+1 half-steps)")
     parser.add_argument("--strategy", default="NF")
     parser.add_argument("--n", type=int, default=2)
     parser.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    parser.add_argument("--concurrent", type=int, default=2,
+                        help="single-thread runs at once in the last measurement (0: skip it)")
+    parser.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--seed", type=int, default=0, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    if args.worker:  # one single-thread run of the concurrent measurement: its figures as JSON
+        print(json.dumps(measure(1, strategy=args.strategy, n=args.n, generations=args.generations, seed=args.seed)))
+        return 0
     print(f"cpus={os.cpu_count()} strategy={args.strategy} n={args.n} generations={args.generations} "
           f"(paper physics, populations 25 + 25; shared machine: numbers vary with load)")
-    results = {}
+    rates = {}  # mode -> (initial, half-step) evaluations/s of the machine
     for t in args.threads:
         r = measure(t, strategy=args.strategy, n=args.n, generations=args.generations)
-        results[t] = r
+        rates[f"1 run x {t} thread{'s' if t > 1 else ''}"] = (r["initial_evals_per_s"], r["half_step_evals_per_s"])
         print(f"threads={t}: initial 25x25 {r['initial_evals_per_s']:.0f} evals/s | half-steps "
               f"{r['half_step_evals_per_s']:.0f} evals/s ({r['half_step_sims_per_s']:.0f} sims/s, "
               f"{100 * r['cache_hit_fraction']:.0f}% cache hits) | overall {r['overall_evals_per_s']:.0f} evals/s | "
               f"decode {100 * r['decode_fraction']:.0f}%, simulate {100 * r['simulate_fraction']:.0f}% of "
               f"{r['wall_s']:.1f} s", flush=True)
-    total = paper_evaluations()
-    best_t = max(results, key=lambda t: results[t]["overall_evals_per_s"])
-    rate = results[best_t]["overall_evals_per_s"]
-    print(f"paper-scale experiment: {total:,} evaluations -> {total / rate / 3600:.1f} h at {rate:.0f} evals/s "
-          f"(threads={best_t}; target 800 evals/s = {total / 800 / 3600:.1f} h)")
+    if args.concurrent > 0:
+        r = concurrent(args.concurrent, strategy=args.strategy, n=args.n, generations=args.generations)
+        rates[f"{args.concurrent} runs x 1 thread"] = (r["initial_evals_per_s"], r["half_step_evals_per_s"])
+        print(f"{args.concurrent} concurrent runs x 1 thread (seeds 0..{args.concurrent - 1}), summed: initial 25x25 "
+              f"{r['initial_evals_per_s']:.0f} evals/s | half-steps {r['half_step_evals_per_s']:.0f} evals/s "
+              f"({100 * r['cache_hit_fraction']:.0f}% cache hits) | overall {r['overall_evals_per_s']:.0f} evals/s "
+              f"({r['wall_s']:.1f} s)", flush=True)
+    hours = {mode: paper_hours(*rate) for mode, rate in rates.items()}
+    best = min(hours, key=hours.get)
+    print(f"paper-scale experiment: {paper_evaluations():,} evaluations -> {hours[best]:.1f} h with {best} "
+          f"(half-steps at {rates[best][1]:.0f} evals/s; target 800 evals/s = {paper_evaluations() / 800 / 3600:.1f} h)")
     return 0
 
 
