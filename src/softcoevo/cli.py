@@ -8,7 +8,14 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
+
+# Before numpy loads: its OpenBLAS starts a worker thread per core that spins after start-up. The
+# commands' numpy work is on small arrays, so these threads only take CPU from the engine's
+# simulation threads and from the other jobs Snakemake runs beside this one. A user's own setting
+# is kept.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 # Command name -> module under softcoevo.commands. Modules are imported lazily so that
 # `softcoevo simulate` does not pay for matplotlib, and a broken command cannot break the others.
