@@ -119,6 +119,79 @@ def test_results_do_not_depend_on_what_ran_before():
             assert (a.num_steps, a.num_bonds) == (r.num_steps, r.num_bonds)
 
 
+FIELDS = ("trace", "final_positions", "final_orientations", "final_scales", "free_end_per_step",
+          "collisions_per_step", "collision_pairs_step1", "collision_pairs_final")
+
+
+def _assert_same_run(a, b):
+    for name in FIELDS:
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+    assert (a.num_steps, a.num_bonds, a.dt, a.optimal_dt, a.diverged) == (b.num_steps, b.num_bonds, b.dt,
+                                                                         b.optimal_dt, b.diverged)
+
+
+def _holey_body(seed, shape=(10, 4, 4)):
+    rng = np.random.default_rng(seed)
+    m = rng.choice(np.array([0, 1, 2, 3, 4], np.uint8), p=[0.3, 0.2, 0.1, 0.25, 0.15], size=shape)
+    m[:, :, 0] = 3  # connected, with gaps above it: collision pairs from step 1
+    return m
+
+
+@pytest.mark.parametrize("params", [
+    PhysicsParams.paper(),
+    PhysicsParams.paper().replace(stop_time=0.1, gravity_enabled=True, gravity_acc=-9.81, floor_enabled=True),
+    PhysicsParams.paper().replace(self_collisions=False, temp_amplitude=60.0),
+])
+def test_a_body_with_the_last_runs_materials_runs_as_if_fresh(params):
+    # A thread's next body with the materials of its last one skips set-up (the engine rewinds the
+    # last run's state): its result must equal the run after a body of other materials (full set-up).
+    m = _holey_body(1)
+    other = _holey_body(2)
+    rng = np.random.default_rng(3)
+    offsets = [rng.uniform(-2, 2, m.shape) for _ in range(3)]
+    fresh = []
+    for o in offsets:
+        simulate(other, o, params)  # a body of other materials: the next run sets up from scratch
+        fresh.append(simulate(m, o, params))
+    simulate(m, offsets[-1], params)
+    rewound = [simulate(m, o, params) for o in offsets]  # each after a run of m itself
+    for a, b in zip(fresh, rewound):
+        _assert_same_run(a, b)
+    assert len(fresh[0].collision_pairs_step1) > 0 or not params.self_collisions
+
+
+def test_rewinding_checks_every_parameter_and_survives_a_diverged_run():
+    m = _holey_body(4, (6, 3, 3))
+    o = np.random.default_rng(5).uniform(-1, 1, m.shape)
+    base = PhysicsParams.paper()
+    blown = base.replace(dt_frac=40.0, stop_time=0.5)
+    assert simulate(m, o, blown).diverged
+    after_diverged = simulate(m, o, base)
+    for changed in (base.replace(collision_horizon=3.0), base.replace(dt_frac=0.5), base.replace(
+            materials=tuple(mat if mat.id != 1 else type(mat)(1, "stiffer", 6e6, 1e6, 0.35, 0.0, 1.0, 0.5)
+                            for mat in base.materials))):
+        simulate(m, o, base)
+        after_same_materials = simulate(m, o, changed)  # same materials, other parameters
+        simulate(_holey_body(6, (6, 3, 3)), o, base)
+        _assert_same_run(after_same_materials, simulate(m, o, changed))
+    simulate(_holey_body(6, (6, 3, 3)), o, base)
+    _assert_same_run(after_diverged, simulate(m, o, base))
+
+
+def test_simulate_many_groups_equal_bodies_and_keeps_the_input_order():
+    shapes = [_holey_body(s, (8, 3, 3)) for s in range(3)]
+    rng = np.random.default_rng(7)
+    ms = [shapes[k % 3] for k in range(14)]  # interleaved: the engine regroups them internally
+    os_ = [rng.uniform(-1, 1, m.shape) for m in ms]
+    fresh = []
+    for m, o in zip(ms, os_):
+        simulate(_holey_body(99, (5, 2, 2)), o[:5, :2, :2], SHORT)  # forces a full set-up next
+        fresh.append(simulate(m, o, SHORT))
+    for threads in (1, 2, 3):
+        for a, b in zip(fresh, simulate_many(ms, os_, SHORT, threads=threads)):
+            _assert_same_run(a, b)
+
+
 def test_results_do_not_depend_on_input_memory_layout():
     m, o = body(5, 3, 2, seed=3)
     a = simulate(m, o, SHORT)

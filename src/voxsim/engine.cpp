@@ -1,4 +1,5 @@
 // Time stepping of one simulation (MODEL.md section 6, 8.3, 9, 11) and the public entry points.
+#include <algorithm>
 #include <atomic>
 #include <exception>
 #include <new>
@@ -195,15 +196,42 @@ double Simulation::update_voxels(double t) {
 Result Simulation::run(int64_t record_every, bool detailed) {
     Result r;
     r.record_every = record_every;
+    rewindable_ = false;
+    have_first_list_ = false;
+    first_list_ready_ = false;
     if (!setup(r)) return r;
+    optimal_dt_ = r.optimal_dt;
+    for (int i = 0; i < n_; ++i) (dof_[i] == kFullyFixed ? fixed_ : free_).push_back(i);
+    build_free_slots();
+    last_materials_ = body_->materials;
+    last_nx_ = body_->nx;
+    last_ny_ = body_->ny;
+    last_nz_ = body_->nz;
+    last_params_ = *p_;
+    Result out = run_steps(std::move(r), record_every, detailed);
+    rewindable_ = true;  // only once the run is complete (an exception leaves the object unusable)
+    return out;
+}
+
+Result Simulation::run_again(int64_t record_every, bool detailed) {
+    Result r;
+    r.record_every = record_every;
+    r.optimal_dt = optimal_dt_;
+    r.dt = dt_;
+    rewindable_ = false;
+    Result out = run_steps(std::move(r), record_every, detailed);
+    rewindable_ = true;
+    return out;
+}
+
+// The time loop (MODEL.md 6.0) from the state set-up (or rewind) leaves, and the result.
+Result Simulation::run_steps(Result r, int64_t record_every, bool detailed) {
     r.num_voxels = n_;
     r.num_bonds = int(bonds_.size());
     const int fe = n_ - 1;
     r.free_end = lattice_[size_t(fe)];
     force_.assign(size_t(n_), Vec3{});
     torque_.assign(size_t(n_), Vec3{});
-    for (int i = 0; i < n_; ++i) (dof_[i] == kFullyFixed ? fixed_ : free_).push_back(i);
-    build_free_slots();
     auto snapshot = [&]() {
         for (int i = 0; i < n_; ++i) {
             r.history.push_back(pos_[i].x);
@@ -229,7 +257,17 @@ Result Simulation::run(int64_t record_every, bool detailed) {
                                      ? col_acc_ > (p_->collision_horizon - 1.0) / 2.0
                                      : true;
             if (rebuild) {
-                build_collision_list();
+                if (first_list_ready_) {
+                    first_list_ready_ = false;  // rewind() restored the step-1 list
+                } else {
+                    build_collision_list();
+                    if (!have_first_list_) {  // the step-1 list depends on the materials only
+                        pairs0_ = pairs_;
+                        contact_start0_ = contact_start_;
+                        contact_list0_ = contact_list_;
+                        have_first_list_ = true;
+                    }
+                }
                 col_acc_ = 0.0;
             }
         }
@@ -334,8 +372,14 @@ Result simulate(const Body& body, const Params& params, int64_t record_every, bo
         }
         // one simulation object per thread, reused: its arrays keep their storage between runs
         thread_local detail::Simulation sim(body, params);
-        sim.reuse(body, params);
-        Result out = sim.run(record_every, detailed);
+        Result out;
+        if (sim.can_rewind(body, params)) {
+            sim.rewind(body, params);
+            out = sim.run_again(record_every, detailed);
+        } else {
+            sim.reuse(body, params);
+            out = sim.run(record_every, detailed);
+        }
         // a very large body's arrays are not kept for the thread's later (typically small) bodies
         if (sim.bcol_.capacity() > (size_t(32) << 20) / sizeof(double)) sim = detail::Simulation(body, params);
         return out;
@@ -351,28 +395,74 @@ Result simulate(const Body& body, const Params& params, int64_t record_every, bo
     return r;
 }
 
+namespace {
+
+// The order in which simulate_many() runs its bodies: bodies with equal materials next to each
+// other (by a hash of dimensions and materials; a stable sort keeps the input order within a
+// group), so that a thread's consecutive simulations share their set-up (Simulation::rewind).
+std::vector<size_t> grouped_order(const std::vector<Body>& bodies) {
+    const size_t n = bodies.size();
+    std::vector<uint64_t> key(n);
+    for (size_t i = 0; i < n; ++i) {
+        const Body& b = bodies[i];
+        uint64_t h = 1469598103934665603ULL;  // FNV-1a
+        auto mix = [&h](uint64_t v) {
+            h ^= v;
+            h *= 1099511628211ULL;
+        };
+        mix(uint64_t(b.nx));
+        mix(uint64_t(b.ny));
+        mix(uint64_t(b.nz));
+        for (uint8_t m : b.materials) mix(m);
+        key[i] = h;
+    }
+    std::vector<size_t> order(n);
+    for (size_t i = 0; i < n; ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&key](size_t a, size_t b) { return key[a] < key[b]; });
+    return order;
+}
+
+}  // namespace
+
 std::vector<Result> simulate_many(const std::vector<Body>& bodies, const Params& params, int threads,
                                   bool detailed) {
     std::vector<Result> out(bodies.size());
     const size_t n = bodies.size();
     size_t nt = threads < 1 ? 1 : size_t(threads);
     if (nt > n) nt = n;
+    const std::vector<size_t> order = grouped_order(bodies);
     if (nt <= 1) {
-        for (size_t i = 0; i < n; ++i) out[i] = simulate(bodies[i], params, 0, detailed);
+        for (size_t k = 0; k < n; ++k) out[order[k]] = simulate(bodies[order[k]], params, 0, detailed);
         return out;
     }
-    // dynamic distribution: each thread takes the next unclaimed index (bodies of different sizes
-    // balance themselves); every result is written to its own slot, so the output does not depend
-    // on which thread ran what. The counter sits on its own cache line.
+    // dynamic distribution: each thread claims the next chunk of the grouped order, at most `chunk`
+    // bodies and never across a change of materials (bodies of different sizes balance themselves;
+    // a chunk keeps a group's set-up on one thread). Every result is written to its own slot, so the
+    // output does not depend on which thread ran what. The counter sits on its own cache line.
+    std::vector<size_t> starts;  // chunk boundaries in `order`
+    {
+        const size_t chunk = std::max<size_t>(1, (n + 4 * nt - 1) / (4 * nt));
+        auto same = [&](size_t a, size_t b) {
+            const Body& x = bodies[a];
+            const Body& y = bodies[b];
+            return x.nx == y.nx && x.ny == y.ny && x.nz == y.nz && x.materials == y.materials;
+        };
+        for (size_t k = 0; k < n; ++k)
+            if (k == 0 || k - starts.back() >= chunk || !same(order[k - 1], order[k])) starts.push_back(k);
+        starts.push_back(n);
+    }
+    const size_t nchunks = starts.size() - 1;
     struct alignas(64) Counter {
         std::atomic<size_t> next{0};
     } counter;
     auto work = [&]() {
         for (;;) {
-            const size_t i = counter.next.fetch_add(1, std::memory_order_relaxed);
-            if (i >= n) break;
-            Result r = simulate(bodies[i], params, 0, detailed);
-            out[i] = std::move(r);
+            const size_t c = counter.next.fetch_add(1, std::memory_order_relaxed);
+            if (c >= nchunks) break;
+            for (size_t k = starts[c]; k < starts[c + 1]; ++k) {
+                Result r = simulate(bodies[order[k]], params, 0, detailed);
+                out[order[k]] = std::move(r);
+            }
         }
     };
     std::vector<std::thread> pool;

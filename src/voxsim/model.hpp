@@ -105,6 +105,15 @@ public:
 
     Result run(int64_t record_every, bool detailed);
 
+    // Another body with the materials of the last run on this object, under equal parameters:
+    // everything set-up derives from the materials (lattice, bonds and their constants, time step,
+    // surface, the step-1 collision list) is still here, so rewind() resets only the state a run
+    // changes and takes the new phase offsets. rewind() + run_again() give the bits of a fresh
+    // Simulation's run() (tests/test_physics_inputs.py checks this).
+    bool can_rewind(const Body& body, const Params& p) const;
+    void rewind(const Body& body, const Params& p);
+    Result run_again(int64_t record_every, bool detailed);
+
     // bond columns (structure of arrays in processing order, see BondCol)
     double* col(int c) { return &bcol_[size_t(c) * size_t(nbp_)]; }
     const double* col(int c) const { return &bcol_[size_t(c) * size_t(nbp_)]; }
@@ -169,6 +178,19 @@ public:
     std::vector<Vec3> pair_f2_;
     std::vector<int> contact_start_, contact_list_;  // per voxel: pair index*2 + (0 voxel 1, 1 voxel 2)
     double col_acc_ = FLT_MAX;
+
+    // rewinding: the last body's materials and parameters, and what set-up and step 1 derived from them
+    bool rewindable_ = false;
+    std::vector<uint8_t> last_materials_;
+    int last_nx_ = 0, last_ny_ = 0, last_nz_ = 0;
+    Params last_params_;
+    double optimal_dt_ = 0.0;
+    bool have_first_list_ = false;  // pairs0_ etc. hold the step-1 collision list
+    bool first_list_ready_ = false;  // pairs_ etc. already hold it for this run's first build
+    std::vector<Pair> pairs0_;
+    std::vector<int> contact_start0_, contact_list0_;
+    void set_offsets();
+    Result run_steps(Result r, int64_t record_every, bool detailed);
 
     // constants of the scale update
     double A32_ = 0, T32_ = 0, P32_ = 0, s0_ = 0, tan_slope_ = 0;

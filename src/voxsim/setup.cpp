@@ -88,7 +88,6 @@ bool Simulation::setup(Result& r) {
         nu[i] = mat.poisson;
         mus_[i] = mat.mu_static;
         mud_[i] = mat.mu_dynamic;
-        phi_[i] = f32(body_->phase_offsets[size_t(s)]);
         k_ang_[i] = c_rot;  // holds c_rot until dt is known (then k_ang, MODEL.md 6.5)
         // boundary regions
         const double c3[3] = {p0_[i].x, p0_[i].y, p0_[i].z};
@@ -276,7 +275,18 @@ bool Simulation::setup(Result& r) {
     }
 
     A32_ = f32(p_->temp_amplitude);
-    // distinct offsets of the voxels that can actuate (CTE != 0)
+    set_offsets();
+    T32_ = f32(p_->temp_period);
+    P32_ = f32(2.0 * f32(kPiDt));
+    s0_ = f32(L);
+    tan_slope_ = std::tan((f32(p_->floor_slope_deg) * kPiLong) / 180.0);
+    return true;
+}
+
+// The phase offsets of body_ (float32, MODEL.md 10) and their distinct values on the voxels that can
+// actuate (CTE != 0): the only part of the set-up that depends on the offsets.
+void Simulation::set_offsets() {
+    for (int i = 0; i < n_; ++i) phi_[i] = f32(body_->phase_offsets[size_t(lattice_[i])]);
     uphi_.clear();
     for (int i = 0; i < n_; ++i)
         if (cte_[i] != 0.0) uphi_.push_back(phi_[i]);
@@ -286,11 +296,78 @@ bool Simulation::setup(Result& r) {
     for (int i = 0; i < n_; ++i)
         if (cte_[i] != 0.0) uidx_[size_t(i)] = int(std::lower_bound(uphi_.begin(), uphi_.end(), phi_[i]) - uphi_.begin());
     usin_.assign(uphi_.size(), 0.0);
-    T32_ = f32(p_->temp_period);
-    P32_ = f32(2.0 * f32(kPiDt));
-    s0_ = f32(L);
-    tan_slope_ = std::tan((f32(p_->floor_slope_deg) * kPiLong) / 180.0);
+}
+
+namespace {
+
+bool same_material(const Material& a, const Material& b) {
+    return a.defined == b.defined && a.elastic_modulus == b.elastic_modulus && a.density == b.density &&
+           a.poisson == b.poisson && a.cte == b.cte && a.mu_static == b.mu_static && a.mu_dynamic == b.mu_dynamic;
+}
+
+bool same_region(const Region& a, const Region& b) {
+    return a.x == b.x && a.y == b.y && a.z == b.z && a.dx == b.dx && a.dy == b.dy && a.dz == b.dz &&
+           a.dof_fixed == b.dof_fixed;
+}
+
+// Every field of Params (engine.hpp): a field added there must be compared here too.
+bool same_params(const Params& a, const Params& b) {
+    if (!(a.lattice_dim == b.lattice_dim && a.dt_frac == b.dt_frac && a.bond_damping_z == b.bond_damping_z &&
+          a.col_damping_z == b.col_damping_z && a.slow_damping_z == b.slow_damping_z &&
+          a.self_collisions == b.self_collisions && a.col_system == b.col_system &&
+          a.collision_horizon == b.collision_horizon && a.stop_time == b.stop_time &&
+          a.init_cm_time == b.init_cm_time && a.actuation_start_time == b.actuation_start_time &&
+          a.temp_enabled == b.temp_enabled && a.temp_amplitude == b.temp_amplitude &&
+          a.temp_period == b.temp_period && a.min_temp_fact == b.min_temp_fact &&
+          a.time_between_traces == b.time_between_traces && a.gravity_enabled == b.gravity_enabled &&
+          a.gravity_acc == b.gravity_acc && a.floor_enabled == b.floor_enabled &&
+          a.floor_slope_deg == b.floor_slope_deg && a.expand_only == b.expand_only &&
+          a.contract_only == b.contract_only && a.max_steps == b.max_steps))
+        return false;
+    if (a.regions.size() != b.regions.size() || a.materials.size() != b.materials.size()) return false;
+    for (size_t k = 0; k < a.regions.size(); ++k)
+        if (!same_region(a.regions[k], b.regions[k])) return false;
+    for (size_t k = 0; k < a.materials.size(); ++k)
+        if (!same_material(a.materials[k], b.materials[k])) return false;
     return true;
+}
+
+}  // namespace
+
+bool Simulation::can_rewind(const Body& body, const Params& p) const {
+    // (dimensions: the lattice is this object's; same materials bytes and same nx, ny, nz)
+    return rewindable_ && body.nx == last_nx_ && body.ny == last_ny_ && body.nz == last_nz_ &&
+           body.materials == last_materials_ && same_params(p, last_params_);
+}
+
+// The state of a fresh set-up (MODEL.md 3, 6.0) for a body with the last run's materials: what a
+// run changes is reset to the values setup() gives it, the offsets are the new body's.
+void Simulation::rewind(const Body& body, const Params& p) {
+    body_ = &body;
+    p_ = &p;
+    for (int i = 0; i < n_; ++i) {
+        pos_[i] = p0_[i];
+        mom_[i] = Vec3{};
+        amom_[i] = Vec3{};
+        vel_[i] = Vec3{};
+        quat_[i] = Quat{};
+        scale_[i] = L_;
+    }
+    for (int c = S_DX; c <= S_T2Z; ++c) std::fill(col(c), col(c) + nbp_, 0.0);
+    std::fill(small_.begin(), small_.end(), 1);
+    col_acc_ = FLT_MAX;
+    if (have_first_list_) {
+        pairs_ = pairs0_;
+        contact_start_ = contact_start0_;
+        contact_list_ = contact_list0_;
+    } else {
+        pairs_.clear();
+        contact_start_.clear();
+        contact_list_.clear();
+    }
+    pair_f2_.assign(pairs_.size(), Vec3{});
+    first_list_ready_ = have_first_list_;
+    set_offsets();
 }
 
 // True if voxel j is in voxel i's nearby list: reachable through at most hops_ bonds (MODEL.md 4.2).
