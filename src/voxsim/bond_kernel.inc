@@ -448,13 +448,22 @@ int VOXEL_KERNEL_NAME(Simulation& sim, size_t f) {
     const double* const m1x = sim.col(O_M1X);
     const double* const m2x = sim.col(O_M2X);
     const size_t np = size_t(sim.nbp_);
+    // one slot's bond outputs (columns fc, mc): consecutive bonds (the common case inside a body) by
+    // plain loads, others by gathers
+    auto add_slot = [&](const int* b, const double* fc, const double* mc) {
+        if (idx_run(b)) {
+            const size_t b0 = size_t(b[0]);
+            F = V3{F.x + load(fc + b0), F.y + load(fc + np + b0), F.z + load(fc + 2 * np + b0)};
+            tau = V3{tau.x - load(mc + b0), tau.y - load(mc + np + b0), tau.z - load(mc + 2 * np + b0)};
+            return;
+        }
+        const VI bi = load_idx(b);
+        F = V3{F.x + gather(fc, bi), F.y + gather(fc + np, bi), F.z + gather(fc + 2 * np, bi)};
+        tau = V3{tau.x - gather(mc, bi), tau.y - gather(mc + np, bi), tau.z - gather(mc + 2 * np, bi)};
+    };
     for (int a = 0; a < 3; ++a) {
-        const VI b1 = load_idx(fs + size_t(2 * a) * nfp);
-        F = V3{F.x + gather(f1x, b1), F.y + gather(f1x + np, b1), F.z + gather(f1x + 2 * np, b1)};
-        tau = V3{tau.x - gather(m1x, b1), tau.y - gather(m1x + np, b1), tau.z - gather(m1x + 2 * np, b1)};
-        const VI b2 = load_idx(fs + size_t(2 * a + 1) * nfp);
-        F = V3{F.x + gather(f2x, b2), F.y + gather(f2x + np, b2), F.z + gather(f2x + 2 * np, b2)};
-        tau = V3{tau.x - gather(m2x, b2), tau.y - gather(m2x + np, b2), tau.z - gather(m2x + 2 * np, b2)};
+        add_slot(fs + size_t(2 * a) * nfp, f1x, m1x);
+        add_slot(fs + size_t(2 * a + 1) * nfp, f2x, m2x);
     }
     if (!sim.pairs_.empty()) {
         int touching = 0;

@@ -46,6 +46,11 @@ inline VD gather(const double* base, VI idx) {
     return (VD)_mm256_mask_i32gather_pd(_mm256_setzero_pd(), base, idx, _mm256_castsi256_pd(_mm256_set1_epi64x(-1)), 8);
 }
 inline int mask_bits(VL m) { return _mm256_movemask_pd(_mm256_castsi256_pd((__m256i)m)); }
+// true if p[l] == p[0] + l in every lane
+inline bool idx_run(const int* p) {
+    const __m128i e = _mm_add_epi32(_mm_set1_epi32(p[0]), _mm_setr_epi32(0, 1, 2, 3));
+    return _mm_movemask_epi8(_mm_cmpeq_epi32(load_idx(p), e)) == 0xFFFF;
+}
 inline void store_mask(double* p, VD v, int bits) {
     const __m256i m = _mm256_set_epi64x(bits & 8 ? -1 : 0, bits & 4 ? -1 : 0, bits & 2 ? -1 : 0, bits & 1 ? -1 : 0);
     _mm256_maskstore_pd(p, m, (__m256d)v);
@@ -74,6 +79,11 @@ inline VI load_idx(const int* p) { return _mm256_loadu_si256(reinterpret_cast<co
 inline VI idx_mul_add(VI i, int m, int a) { return _mm256_add_epi32(_mm256_mullo_epi32(i, _mm256_set1_epi32(m)), _mm256_set1_epi32(a)); }
 inline VD gather(const double* base, VI idx) { return (VD)_mm512_mask_i32gather_pd(_mm512_setzero_pd(), 0xFF, idx, base, 8); }
 inline int mask_bits(VL m) { return int(_mm512_movepi64_mask((__m512i)m)); }
+// true if p[l] == p[0] + l in every lane
+inline bool idx_run(const int* p) {
+    const __m256i e = _mm256_add_epi32(_mm256_set1_epi32(p[0]), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+    return _mm256_movemask_epi8(_mm256_cmpeq_epi32(load_idx(p), e)) == -1;
+}
 inline void store_mask(double* p, VD v, int bits) { _mm512_mask_storeu_pd(p, __mmask8(bits), (__m512d)v); }
 }  // namespace avx512
 #define KERNEL_NAME bond_kernel_avx512_impl
