@@ -395,9 +395,10 @@ __attribute__((noinline)) void add_contact_lanes(const Simulation& sim, const in
     }
 }
 
-// new state of the lanes in `ok` (voxels not consecutive): P, position, angular momentum, orientation
+// new state of the lanes in `ok` (voxels not consecutive): P, position, angular momentum, orientation,
+// velocity
 struct VoxelLanes {
-    LaneArr px, py, pz, x, y, z, hx, hy, hz, qw, qx, qy, qz;
+    LaneArr px, py, pz, x, y, z, hx, hy, hz, qw, qx, qy, qz, vx, vy, vz;
 };
 __attribute__((noinline)) void store_voxel_lanes(Simulation& sim, const int* ids, int ok, const VoxelLanes& s) {
     for (int l = 0; l < VW; ++l) {
@@ -407,6 +408,7 @@ __attribute__((noinline)) void store_voxel_lanes(Simulation& sim, const int* ids
         sim.pos_[i] = {s.x.v[l], s.y.v[l], s.z.v[l]};
         sim.amom_[i] = {s.hx.v[l], s.hy.v[l], s.hz.v[l]};
         sim.quat_[i] = {s.qw.v[l], s.qx.v[l], s.qy.v[l], s.qz.v[l]};
+        sim.vel_[i] = {s.vx.v[l], s.vy.v[l], s.vz.v[l]};
     }
 }
 
@@ -483,7 +485,8 @@ int VOXEL_KERNEL_NAME(Simulation& sim, size_t f) {
     double* quatp = &sim.quat_.data()->w;
     V3 P = get3(momp);
     P = V3{P.x + F.x * dt, P.y + F.y * dt, P.z + F.z * dt};
-    const VD sdt = dt * get1(sim.m_inv_.data());
+    const VD minv = get1(sim.m_inv_.data());
+    const VD sdt = dt * minv;
     const V3 p0 = get3(posp);
     const V3 pos{p0.x + P.x * sdt, p0.y + P.y * sdt, p0.z + P.z * sdt};
     V3 Hm = get3(amomp);
@@ -503,14 +506,46 @@ int VOXEL_KERNEL_NAME(Simulation& sim, size_t f) {
     const VL ident = q.w >= 1.0;
     const VD one = splat(1.0), zero = splat(0.0);
     q = V4{sel(ident, one, q.w), sel(ident, zero, q.x), sel(ident, zero, q.y), sel(ident, zero, q.z)};
+    // the velocity of the new momentum (MODEL.md 6.4) and the largest squared speed of the lanes
+    const V3 v_new{P.x * minv, P.y * minv, P.z * minv};
+    const LaneArr v2 = arr(v_new.x * v_new.x + v_new.y * v_new.y + v_new.z * v_new.z);
+    for (int l = 0; l < VW; ++l)
+        if ((ok >> l & 1) && v2.v[l] > sim.v2max_) sim.v2max_ = v2.v[l];
     if (contig) {
         store_v3(momp + 3 * i0, P);
         store_v3(posp + 3 * i0, pos);
         store_v3(amomp + 3 * i0, Hm);
         store_v4(quatp + 4 * i0, q);
+        store_v3(&sim.vel_.data()->x + 3 * i0, v_new);
         return ok;
     }
     store_voxel_lanes(sim, ids, ok, {arr(P.x), arr(P.y), arr(P.z), arr(pos.x), arr(pos.y), arr(pos.z), arr(Hm.x),
-                                     arr(Hm.y), arr(Hm.z), arr(q.w), arr(q.x), arr(q.y), arr(q.z)});
+                                     arr(Hm.y), arr(Hm.z), arr(q.w), arr(q.x), arr(q.y), arr(q.z), arr(v_new.x),
+                                     arr(v_new.y), arr(v_new.z)});
     return ok;
+}
+
+// The scale update of MODEL.md 6.7 for the voxels [0, returned count), VW at a time (the caller does
+// the rest): per lane the operations of update_voxels(), in the same order. With no actuating voxel
+// (usin_ empty) no sine is read.
+size_t SCALE_KERNEL_NAME(Simulation& sim, bool cte_on, bool act_on, double base, double lower, double upper) {
+    const double L = sim.L_;
+    const double A32 = sim.A32_;
+    const bool sines = act_on && !sim.usin_.empty();
+    const size_t n = size_t(sim.n_);
+    size_t i = 0;
+    for (; i + VW <= n; i += VW) {
+        const VD cte = cte_on ? load(sim.cte_.data() + i) : splat(0.0);
+        const VD ca = cte * A32;
+        VD act = splat(0.0);
+        if (sines) {
+            const VD u = gather(sim.usin_.data(), load_idx(sim.uidx_.data() + i));
+            act = sel(ca != 0.0, ca * u, act);
+        }
+        const VD s_new = (act * L + base) + 0.0 * L;
+        const VD s_last = load(sim.scale_.data() + i);
+        const VL hold = ((s_new < s_last) & (s_new < lower)) | ((s_new > s_last) & (s_new > upper));
+        store(sim.scale_.data() + i, sel(hold, s_last, s_new));
+    }
+    return i;
 }

@@ -58,11 +58,13 @@ inline void store_mask(double* p, VD v, int bits) {
 }  // namespace avx2
 #define KERNEL_NAME bond_kernel_avx2_impl
 #define VOXEL_KERNEL_NAME voxel_kernel_avx2_impl
+#define SCALE_KERNEL_NAME scale_kernel_avx2_impl
 namespace avx2 {
 #include "bond_kernel.inc"
 }  // namespace avx2
 #undef KERNEL_NAME
 #undef VOXEL_KERNEL_NAME
+#undef SCALE_KERNEL_NAME
 #undef VW
 #pragma GCC pop_options
 
@@ -88,11 +90,13 @@ inline void store_mask(double* p, VD v, int bits) { _mm512_mask_storeu_pd(p, __m
 }  // namespace avx512
 #define KERNEL_NAME bond_kernel_avx512_impl
 #define VOXEL_KERNEL_NAME voxel_kernel_avx512_impl
+#define SCALE_KERNEL_NAME scale_kernel_avx512_impl
 namespace avx512 {
 #include "bond_kernel.inc"
 }  // namespace avx512
 #undef KERNEL_NAME
 #undef VOXEL_KERNEL_NAME
+#undef SCALE_KERNEL_NAME
 #undef VW
 #pragma GCC pop_options
 
@@ -104,6 +108,11 @@ int bond_kernel_avx512(Simulation& sim, int k, double dt_var, bool& diverged) {
 }
 int voxel_kernel_avx2(Simulation& sim, size_t f) { return avx2::voxel_kernel_avx2_impl(sim, f); }
 int voxel_kernel_avx512(Simulation& sim, size_t f) { return avx512::voxel_kernel_avx512_impl(sim, f); }
+size_t scale_kernel(Simulation& sim, bool cte_on, bool act_on, double base, double lower, double upper) {
+    if (sim.simd_width() == 8) return avx512::scale_kernel_avx512_impl(sim, cte_on, act_on, base, lower, upper);
+    if (sim.simd_width() == 4) return avx2::scale_kernel_avx2_impl(sim, cte_on, act_on, base, lower, upper);
+    return 0;
+}
 
 #else
 
@@ -112,6 +121,7 @@ int bond_kernel_avx2(Simulation&, int, double, bool&) { return 0; }
 int bond_kernel_avx512(Simulation&, int, double, bool&) { return 0; }
 int voxel_kernel_avx2(Simulation&, size_t) { return 0; }
 int voxel_kernel_avx512(Simulation&, size_t) { return 0; }
+size_t scale_kernel(Simulation&, bool, bool, double, double, double) { return 0; }
 
 #endif
 

@@ -135,6 +135,7 @@ void Simulation::build_free_slots() {
 // separate passes (loads and motion, fixed voxels, scale, velocity), vectorised where possible.
 double Simulation::update_voxels(double t) {
     // vectorised loads and motion where possible (no floor: its friction branches stay scalar)
+    v2max_ = 0.0;
     size_t f = 0;
     const int w = p_->floor_enabled ? 1 : simd_width_;
     if (w > 1) {
@@ -147,18 +148,21 @@ double Simulation::update_voxels(double t) {
                     if (!(done >> l & 1)) {
                         voxel_loads(ids[l]);
                         voxel_motion(ids[l]);
+                        voxel_velocity(ids[l]);
                     }
         }
     }
     for (; f < free_.size(); ++f) {
         voxel_loads(free_[f]);
         voxel_motion(free_[f]);
+        voxel_velocity(free_[f]);
     }
     for (int i : fixed_) {
         mom_[i] = {0.0, 0.0, 0.0};
         amom_[i] = {0.0, 0.0, 0.0};
         pos_[i] = p0_[i] + Vec3{0.0, 0.0, 0.0};
         quat_[i] = Quat{};
+        voxel_velocity(i);
     }
 
     // scale (actuation, MODEL.md 6.7), from the time at the start of the step
@@ -174,7 +178,7 @@ double Simulation::update_voxels(double t) {
     // the sine depends on the voxel only through its float32 offset: once per distinct offset
     if (act_on)
         for (size_t u = 0; u < uphi_.size(); ++u) usin_[u] = std::sin(P32_ * ((phase_t + uphi_[u]) + 0.0));
-    for (int i = 0; i < n_; ++i) {
+    for (int i = int(scale_kernel(*this, cte_on, act_on, base, lower, upper)); i < n_; ++i) {
         const double cte = cte_on ? cte_[i] : 0.0;
         double act = 0.0;
         // (0*A)*sin(...) is +-0 and adds nothing to the scale, so passive voxels skip the sine
@@ -183,14 +187,15 @@ double Simulation::update_voxels(double t) {
         const double s_last = scale_[i];
         if (!((s_new < s_last && s_new < lower) || (s_new > s_last && s_new > upper))) scale_[i] = s_new;
     }
-    // velocities, and the largest squared speed (for the collision horizon) in the same pass
-    double v2max = 0.0;
-    for (int i = 0; i < n_; ++i) {
-        vel_[i] = mom_[i] * m_inv_[i];
-        const double v2 = length2(vel_[i]);
-        if (v2 > v2max) v2max = v2;
-    }
-    return v2max;
+    // the velocities came with the motion, every voxel's once; their largest squared speed does not
+    // depend on the order (a maximum of non-negative numbers, NaN never taken)
+    return v2max_;
+}
+
+void Simulation::voxel_velocity(int i) {
+    vel_[i] = mom_[i] * m_inv_[i];
+    const double v2 = length2(vel_[i]);
+    if (v2 > v2max_) v2max_ = v2;
 }
 
 Result Simulation::run(int64_t record_every, bool detailed) {

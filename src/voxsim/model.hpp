@@ -92,6 +92,8 @@ int bond_kernel_avx2(Simulation& sim, int k, double dt_var, bool& diverged);
 int bond_kernel_avx512(Simulation& sim, int k, double dt_var, bool& diverged);
 int voxel_kernel_avx2(Simulation& sim, size_t f);
 int voxel_kernel_avx512(Simulation& sim, size_t f);
+// scale update of the voxels [0, returned count) (a vectorised prefix; 0 at the scalar width)
+size_t scale_kernel(Simulation& sim, bool cte_on, bool act_on, double base, double lower, double upper);
 int detect_simd_width();
 
 class Simulation {
@@ -130,6 +132,7 @@ public:
     void voxel_loads(int i);
     double update_voxels(double t_prev);  // returns the largest squared voxel speed
     void voxel_motion(int i);
+    void voxel_velocity(int i);  // velocity from the momentum; raises v2max_
 
     const Body* body_;
     const Params* p_;
@@ -194,6 +197,7 @@ public:
 
     // constants of the scale update
     double A32_ = 0, T32_ = 0, P32_ = 0, s0_ = 0, tan_slope_ = 0;
+    double v2max_ = 0.0;  // this step's largest squared voxel speed (update_voxels)
     std::vector<double> uphi_, usin_;  // distinct float32 offsets of actuating voxels, their sines
     std::vector<int> uidx_;            // per voxel: index into uphi_
 };
