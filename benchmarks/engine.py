@@ -3,12 +3,15 @@
 Usage: python benchmarks/engine.py [--repeats N] [--batch B]
        python benchmarks/engine.py --calls N    (instruction counting, see below)
 Cases: random_p50_s2 and authors_neat_fittest from ../shared/voxelyze_ref (20x8x8, 22 steps).
-Single-thread time includes set-up (lattice, bonds, collision lists) and the Python wrapper.
-Wall times are the best of the repeats; `cpu` is the process CPU time of the best single-thread call
-(less sensitive to other load on a shared machine than wall time, not immune to it).
+Two single-thread figures per case, Python wrapper included: "set-up" runs the case right after the
+other case (other materials: the engine sets the body up from scratch), "rewound" runs it right after
+itself with other phase offsets (same materials: the engine rewinds its last run instead, as for a SAM
+evaluated with several controllers). Wall times are the best of the repeats; `cpu` is the process
+CPU time of the best set-up call (less sensitive to other load on a shared machine than wall time,
+not immune to it). simulate_many gets B bodies, half of each case.
 
 Instruction counts (repeatable where wall time is not): `--calls N` runs one warm-up simulate() per
-case, then N more per case, and prints nothing else; under valgrind,
+case, then N more per case (alternating: every call sets up), and prints nothing else; under valgrind,
     VOXSIM_SIMD=4 valgrind --tool=callgrind python benchmarks/engine.py --calls 0
     VOXSIM_SIMD=4 valgrind --tool=callgrind python benchmarks/engine.py --calls 20
 the difference of the two totals divided by 2 N is the count per simulate() call, Python wrapper
@@ -22,6 +25,8 @@ import os
 import sys
 import time
 from pathlib import Path
+
+import numpy as np
 
 from softcoevo import _voxsim
 from softcoevo.physics import simulate, simulate_many
@@ -38,18 +43,6 @@ def _best_of(fn, repeats: int) -> float:
         t0 = time.perf_counter()
         fn()
         best = min(best, time.perf_counter() - t0)
-    return best
-
-
-def _best_of_cpu(fn, repeats: int) -> tuple[float, float]:
-    """(wall, cpu) seconds of the call with the least wall time over `repeats` calls."""
-    best = (float("inf"), float("inf"))
-    for _ in range(repeats):
-        c0, t0 = time.process_time(), time.perf_counter()
-        fn()
-        t1, c1 = time.perf_counter(), time.process_time()
-        if t1 - t0 < best[0]:
-            best = (t1 - t0, c1 - c0)
     return best
 
 
@@ -73,20 +66,38 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     print(f"cpus={os.cpu_count()} simd_width={_voxsim.simd_width()} repeats={args.repeats} batch={args.batch} "
           f"(best of repeats; shared machine)")
-    for name in CASES:
-        case = load_refcase(REF_DIR / f"{name}.json")
+    cases = {name: load_refcase(REF_DIR / f"{name}.json") for name in CASES}
+    for name, case in cases.items():
         m, o, p = case.materials, case.phase_offsets, case.params
+        other = next(c for n, c in cases.items() if n != name)
+        o2 = np.roll(o, 1)  # other offsets on the same body
         r = simulate(m, o, p)
         voxel_steps = r.num_voxels * r.num_steps
-        t1, c1 = _best_of_cpu(lambda: simulate(m, o, p), args.repeats)
-        ms_list, os_list = [m] * args.batch, [o] * args.batch
+
+        def fresh():  # the other case first: this call sets the body up from scratch
+            simulate(other.materials, other.phase_offsets, other.params)
+            c0, t0 = time.process_time(), time.perf_counter()
+            simulate(m, o, p)
+            return time.perf_counter() - t0, time.process_time() - c0
+
+        def rewound():  # the same materials first: this call rewinds
+            simulate(m, o2, p)
+            t0 = time.perf_counter()
+            simulate(m, o, p)
+            return time.perf_counter() - t0
+
+        t1, c1 = min(fresh() for _ in range(args.repeats))
+        tr = min(rewound() for _ in range(args.repeats))
+        ms_list = [m if k % 2 == 0 else other.materials for k in range(args.batch)]
+        os_list = [o if k % 2 == 0 else other.phase_offsets for k in range(args.batch)]
         tb1 = _best_of(lambda: simulate_many(ms_list, os_list, p, threads=1), max(3, args.repeats // 4))
         tb2 = _best_of(lambda: simulate_many(ms_list, os_list, p, threads=2), max(3, args.repeats // 4))
-        per1, per_b1, per_b2 = t1, tb1 / args.batch, tb2 / args.batch
+        per_b1, per_b2 = tb1 / args.batch, tb2 / args.batch
         print(f"{name}: {r.num_voxels} voxels x {r.num_steps} steps; "
-              f"simulate 1 thread {per1 * 1e3:.3f} ms/sim (cpu {c1 * 1e3:.3f} ms; {voxel_steps / per1:.3g} voxel-steps/s); "
-              f"simulate_many 1 thread {per_b1 * 1e3:.3f} ms/sim, 2 threads {per_b2 * 1e3:.3f} ms/sim "
-              f"({voxel_steps / per_b2:.3g} voxel-steps/s); 2-thread throughput ratio {per_b1 / per_b2:.2f}x")
+              f"simulate 1 thread {t1 * 1e3:.3f} ms/sim with set-up (cpu {c1 * 1e3:.3f} ms; "
+              f"{voxel_steps / t1:.3g} voxel-steps/s), {tr * 1e3:.3f} ms rewound ({t1 / tr:.2f}x); "
+              f"simulate_many (both cases) 1 thread {per_b1 * 1e3:.3f} ms/sim, 2 threads {per_b2 * 1e3:.3f} ms/sim; "
+              f"2-thread throughput ratio {per_b1 / per_b2:.2f}x")
     return 0
 
 
