@@ -7,9 +7,10 @@ directory once per thread count and reports, separately for the initial 25 x 25 
 for the later half-steps: evaluations/s (pairs, cache hits included, as the paper's budget counts
 them), simulations/s (cache misses only) and where the time went.
 
-Then K runs (seeds 0..K-1, default K = 2) at once, one thread each, in separate processes: this is how
-`snakemake --cores 2` runs the study (config `threads: 1`, one job per core), and the machine's
-throughput is their sum (one run's Python work overlaps the other's simulations). Ends with the
+Then K copies of the same run (default K = 2) at once, one thread each, in separate processes: this is
+how `snakemake --cores 2` runs the study (config `threads: 1`, one job per core), and the machine's
+throughput is their sum (one run's Python work overlaps the other's simulations). The copies do the
+work of the single-run lines exactly, so the figures compare. Ends with the
 projected wall time of the paper-scale experiment (4 strategies x n in {1,2,3,5,10} x 10 seeds,
 ~10.7 million evaluations) at the best of these rates.
 """
@@ -25,8 +26,10 @@ import tempfile
 import time
 from pathlib import Path
 
-from softcoevo.coevolution.loop import CoevolutionRun, CoevolutionSettings, expected_simulations
-from softcoevo.studyconfig import validate_study_config
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # as the CLI (softcoevo/cli.py): before numpy loads
+
+from softcoevo.coevolution.loop import CoevolutionRun, CoevolutionSettings, expected_simulations  # noqa: E402
+from softcoevo.studyconfig import validate_study_config  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -81,11 +84,11 @@ def measure(threads: int, *, strategy: str, n: int, generations: int, seed: int 
 
 
 def concurrent(k: int, *, strategy: str, n: int, generations: int) -> dict[str, float]:
-    """K single-thread runs (seeds 0..K-1) in K processes started together; their summed rates."""
+    """K copies of the single-thread run (seed 0) in K processes started together; their summed rates."""
     cmd = [sys.executable, __file__, "--worker", "--strategy", strategy, "--n", str(n),
            "--generations", str(generations)]
     t0 = time.perf_counter()
-    procs = [subprocess.Popen(cmd + ["--seed", str(seed)], stdout=subprocess.PIPE, text=True) for seed in range(k)]
+    procs = [subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True) for _ in range(k)]
     outs = [p.communicate()[0] for p in procs]
     span = time.perf_counter() - t0
     if any(p.returncode != 0 for p in procs):
@@ -127,8 +130,8 @@ def main(argv: list[str] | None = None) -> int:
               f"{r['wall_s']:.1f} s", flush=True)
     if args.concurrent > 0:
         r = concurrent(args.concurrent, strategy=args.strategy, n=args.n, generations=args.generations)
-        rates[f"{args.concurrent} runs x 1 thread"] = (r["initial_evals_per_s"], r["half_step_evals_per_s"])
-        print(f"{args.concurrent} concurrent runs x 1 thread (seeds 0..{args.concurrent - 1}), summed: initial 25x25 "
+        rates[f"{args.concurrent} runs x 1 thread at once"] = (r["initial_evals_per_s"], r["half_step_evals_per_s"])
+        print(f"{args.concurrent} concurrent copies x 1 thread, summed: initial 25x25 "
               f"{r['initial_evals_per_s']:.0f} evals/s | half-steps {r['half_step_evals_per_s']:.0f} evals/s "
               f"({100 * r['cache_hit_fraction']:.0f}% cache hits) | overall {r['overall_evals_per_s']:.0f} evals/s "
               f"({r['wall_s']:.1f} s)", flush=True)
