@@ -446,7 +446,9 @@ std::vector<Result> simulate_many(const std::vector<Body>& bodies, const Params&
     // output does not depend on which thread ran what. The counter sits on its own cache line.
     std::vector<size_t> starts;  // chunk boundaries in `order`
     {
-        const size_t chunk = std::max<size_t>(1, (n + 4 * nt - 1) / (4 * nt));
+        // small chunks keep the threads' last claims short (little waiting at the end of a batch); two
+        // or more let a group of two (a SAM with two collaborators) share one set-up
+        const size_t chunk = std::min<size_t>(8, std::max<size_t>(2, (n + 8 * nt - 1) / (8 * nt)));
         auto same = [&](size_t a, size_t b) {
             const Body& x = bodies[a];
             const Body& y = bodies[b];
