@@ -160,6 +160,16 @@ def test_a_body_with_the_last_runs_materials_runs_as_if_fresh(params):
     assert len(fresh[0].collision_pairs_step1) > 0 or not params.self_collisions
 
 
+def test_a_rewound_run_records_the_same_history():
+    m, other = _holey_body(8, (6, 3, 3)), _holey_body(9, (6, 3, 3))
+    o = np.random.default_rng(10).uniform(-1, 1, m.shape)
+    simulate(other, o, SHORT)
+    fresh = simulate(m, o, SHORT, record_every=2)
+    rewound = simulate(m, o, SHORT, record_every=2)
+    np.testing.assert_array_equal(fresh.positions_history, rewound.positions_history)
+    _assert_same_run(fresh, rewound)
+
+
 def test_rewinding_checks_every_parameter_and_survives_a_diverged_run():
     m = _holey_body(4, (6, 3, 3))
     o = np.random.default_rng(5).uniform(-1, 1, m.shape)
