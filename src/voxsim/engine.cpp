@@ -132,7 +132,7 @@ void Simulation::build_free_slots() {
 }
 
 // Step 6 of MODEL.md 6.0 for every voxel. The voxels are independent, so the update runs as
-// separate passes (loads and motion, fixed voxels, scale, velocity), vectorised where possible.
+// separate passes (loads, motion and velocity; fixed voxels; scale), vectorised where possible.
 double Simulation::update_voxels(double t) {
     // vectorised loads and motion where possible (no floor: its friction branches stay scalar)
     v2max_ = 0.0;
