@@ -310,6 +310,21 @@ def test_random_small_bodies_never_crash(case):
     assert r.positions_history.shape[0] == 1 + r.num_steps // 3
 
 
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(random_case(), st.integers(0, 2**31 - 1))
+def test_random_bodies_rewound_equal_fresh(case, seed):
+    # any body, parameters and a second offset set: the run after a run of the same materials
+    # (rewound) equals the run after a run of other materials (full set-up)
+    materials, offsets, params = case
+    other_offsets = np.random.default_rng(seed).uniform(-10, 10, materials.shape)
+    simulate(np.ones((2, 1, 1), np.uint8), np.zeros((2, 1, 1)), params)
+    fresh = simulate(materials, offsets, params, record_every=3)
+    simulate(materials, other_offsets, params)
+    rewound = simulate(materials, offsets, params, record_every=3)
+    _assert_same_run(fresh, rewound)
+    np.testing.assert_array_equal(fresh.positions_history, rewound.positions_history)
+
+
 @pytest.mark.parametrize("width", ["4", "8"])
 @pytest.mark.parametrize("floor", [False, True])
 def test_simd_kernels_equal_the_scalar_path_bit_for_bit(monkeypatch, width, floor):
