@@ -35,6 +35,8 @@ struct Region {
     int dof_fixed = 0;
 };
 
+// A field added here must also be compared in same_params() (setup.cpp): equal parameters and
+// materials let a thread rewind its last run instead of setting the body up again.
 struct Params {
     double lattice_dim = 0.05;
     double dt_frac = 0.9;
