@@ -52,9 +52,9 @@ inline VL lane_mask(int bits) {
 #endif
     return ((splat_l(bits) >> iota) & 1) != 0;
 }
-// The rare per-lane scalar paths (libm calls) read and write plain arrays: a vector whose lanes were
-// subscripted with a loop index would have its address taken, and GCC would then keep it in memory
-// for its whole life, including the common path.
+// The rare per-lane scalar paths (libm calls) read and write plain arrays instead of subscripting
+// vectors with a loop index, which takes a vector's address and makes GCC keep it in memory (about
+// half the kernels' stack traffic went with this change).
 struct LaneArr {
     alignas(64) double v[VW];
 };
