@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 
-from softcoevo.runio import GENERATION_COLUMNS
+from softcoevo.runio import GENERATION_COLUMNS, best_record
 
 
 def curve(final: float, generations: int) -> np.ndarray:
@@ -47,22 +48,11 @@ def write_best(path: Path, *, method: str, fitness: float, strategy: str | None 
     m = body(seed=seed) if materials is None else materials
     rng = np.random.default_rng(seed + 100)
     offsets = rng.uniform(-1, 1, size=m.shape)
-    data = {
-        "schema": "softcoevo/best/v1",
-        "method": method,
-        "strategy": strategy,
-        "n": n,
-        "seed": seed,
-        "dims": list(m.shape),
-        "flat_order": "x + nx*(y + ny*z)",
-        "materials": m.transpose(2, 1, 0).ravel().astype(int).tolist(),
-        "phase_offsets": offsets.transpose(2, 1, 0).ravel().tolist(),
-        "fitness": fitness,
-        "resimulated": {"displacement_z": fitness, "displacement_yz": fitness, "diverged": False},
-        "sam_genome_key": 1,
-        "controller_genome_key": 2 if method == "coevolution" else None,
-        "generation": 10,
-    }
+    data = best_record(method=method, strategy=strategy, n=n, seed=seed, materials=m, offsets=offsets,
+                       fitness=fitness,
+                       resimulated=SimpleNamespace(displacement_z=fitness, displacement_yz=fitness, diverged=False),
+                       sam_genome_key=1, controller_genome_key=2 if method == "coevolution" else None,
+                       generation=10)
     path.write_text(json.dumps(data), encoding="utf-8")
     return m
 
