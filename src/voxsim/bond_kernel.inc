@@ -179,6 +179,26 @@ inline void store_v4(double* p, const V4& q) {
 }
 #endif
 
+// Per-voxel values of VW voxels (indices ids[0..VW)): consecutive voxels, the common case inside a
+// body, by plain loads and shuffles, others by gathers; both give the same values.
+struct Lanes {
+    const int* ids;
+    size_t i0;
+    bool run;  // ids[l] == ids[0] + l for every lane
+};
+inline Lanes lanes_of(const int* ids) { return {ids, size_t(ids[0]), idx_run(ids)}; }
+inline VD get1(const Lanes& v, const double* a) { return v.run ? load(a + v.i0) : gather(a, load_idx(v.ids)); }
+inline V3 get3(const Lanes& v, const double* a) {
+    if (v.run) return load_v3(a + 3 * v.i0);
+    const VI i = idx_mul_add(load_idx(v.ids), 3, 0);
+    return {gather(a, i), gather(a + 1, i), gather(a + 2, i)};
+}
+inline V4 get4(const Lanes& v, const double* a) {
+    if (v.run) return load_v4(a + 4 * v.i0);
+    const VI i = idx_mul_add(load_idx(v.ids), 4, 0);
+    return {gather(a, i), gather(a + 1, i), gather(a + 2, i), gather(a + 3, i)};
+}
+
 }  // namespace
 
 namespace {
@@ -226,28 +246,10 @@ int KERNEL_NAME(Simulation& sim, int k0, double dt_var, bool& diverged) {
     const double* pos = &sim.pos_.data()->x;    // Vec3 = 3 doubles
     const double* quat = &sim.quat_.data()->w;  // Quat = 4 doubles (w, x, y, z)
     const double* scale = sim.scale_.data();
-    // the voxels of one end: consecutive ones (the common case inside a body) by plain loads and
-    // shuffles, others by gathers. Within an axis group both ends increase strictly with the bond
-    // index, so equal end-to-end distance and lane count means consecutive voxels.
-    auto end_state = [&](const int* v, V3& p, V4& q, VD& s) {
-        const size_t v0 = size_t(v[0]);
-        if (v[VW - 1] - v[0] == VW - 1) {
-            p = load_v3(pos + 3 * v0);
-            q = load_v4(quat + 4 * v0);
-            s = load(scale + v0);
-            return;
-        }
-        const VI i = load_idx(v);
-        const VI ip = idx_mul_add(i, 3, 0), iq = idx_mul_add(i, 4, 0);
-        p = V3{gather(pos, ip), gather(pos + 1, ip), gather(pos + 2, ip)};
-        q = V4{gather(quat, iq), gather(quat + 1, iq), gather(quat + 2, iq), gather(quat + 3, iq)};
-        s = gather(scale, i);
-    };
-    V3 p1, p2;
-    V4 q1, q2;
-    VD s1, s2;
-    end_state(v1, p1, q1, s1);
-    end_state(v2, p2, q2, s2);
+    const Lanes e1 = lanes_of(v1), e2 = lanes_of(v2);  // the voxels at either end
+    const V3 p1 = get3(e1, pos), p2 = get3(e2, pos);
+    V4 q1 = get4(e1, quat), q2 = get4(e2, quat);
+    const VD s1 = get1(e1, scale), s2 = get1(e2, scale);
     const V3 d = perm_to(ax, V3{p2.x - p1.x, p2.y - p1.y, p2.z - p1.z});
     {
         const V3 a1 = perm_to(ax, V3{q1.x, q1.y, q1.z});
@@ -424,18 +426,13 @@ int VOXEL_KERNEL_NAME(Simulation& sim, size_t f) {
         if (sim.dof_[size_t(ids[l])] == 0) ok |= 1 << l;
     if (ok == 0) return 0;
     const double dt = sim.dt_;
-    // VW consecutive voxels, all free: contiguous loads and stores instead of gathers and per-lane stores
-    const bool contig = ok == (1 << VW) - 1 && ids[VW - 1] - ids[0] == VW - 1;
-    const size_t i0 = size_t(ids[0]);
-    const VI iv = load_idx(ids);
-    const VI i3 = idx_mul_add(iv, 3, 0), i4 = idx_mul_add(iv, 4, 0);
-    auto get1 = [&](const double* a) { return contig ? load(a + i0) : gather(a, iv); };
-    auto get3 = [&](const double* a) {
-        return contig ? load_v3(a + 3 * i0) : V3{gather(a, i3), gather(a + 1, i3), gather(a + 2, i3)};
-    };
+    const Lanes vox = lanes_of(ids);
+    // VW consecutive voxels, all free: contiguous stores instead of per-lane stores
+    const bool contig = ok == (1 << VW) - 1 && vox.run;
+    const size_t i0 = vox.i0;
     const double* vel = &sim.vel_.data()->x;
-    const V3 v = get3(vel);
-    const VD cs = get1(sim.c_slow_.data());
+    const V3 v = get3(vox, vel);
+    const VD cs = get1(vox, sim.c_slow_.data());
     const double zs = -sim.p_->slow_damping_z;
     V3 F{(zs * v.x) * cs, (zs * v.y) * cs, (zs * v.z) * cs};
     V3 tau{splat(0.0), splat(0.0), splat(0.0)};
@@ -477,26 +474,25 @@ int VOXEL_KERNEL_NAME(Simulation& sim, size_t f) {
             F = V3{vec(fx), vec(fy), vec(fz)};
         }
     }
-    if (sim.p_->gravity_enabled) F.z = F.z + gather(sim.mass_.data(), iv) * sim.p_->gravity_acc;
+    if (sim.p_->gravity_enabled) F.z = F.z + get1(vox, sim.mass_.data()) * sim.p_->gravity_acc;
 
     double* momp = &sim.mom_.data()->x;
     double* posp = &sim.pos_.data()->x;
     double* amomp = &sim.amom_.data()->x;
     double* quatp = &sim.quat_.data()->w;
-    V3 P = get3(momp);
+    V3 P = get3(vox, momp);
     P = V3{P.x + F.x * dt, P.y + F.y * dt, P.z + F.z * dt};
-    const VD minv = get1(sim.m_inv_.data());
+    const VD minv = get1(vox, sim.m_inv_.data());
     const VD sdt = dt * minv;
-    const V3 p0 = get3(posp);
+    const V3 p0 = get3(vox, posp);
     const V3 pos{p0.x + P.x * sdt, p0.y + P.y * sdt, p0.z + P.z * sdt};
-    V3 Hm = get3(amomp);
+    V3 Hm = get3(vox, amomp);
     Hm = V3{Hm.x + tau.x * dt, Hm.y + tau.y * dt, Hm.z + tau.z * dt};
-    const VD ka = get1(sim.k_ang_.data());
+    const VD ka = get1(vox, sim.k_ang_.data());
     Hm = V3{Hm.x * ka, Hm.y * ka, Hm.z * ka};
-    const VD ii = get1(sim.i_inv_.data());
+    const VD ii = get1(vox, sim.i_inv_.data());
     const V3 w{Hm.x * ii, Hm.y * ii, Hm.z * ii};
-    V4 q = contig ? load_v4(quatp + 4 * i0)
-                  : V4{gather(quatp, i4), gather(quatp + 1, i4), gather(quatp + 2, i4), gather(quatp + 3, i4)};
+    V4 q = get4(vox, quatp);
     const V4 spin = qmul4(V4{splat(0.0), 0.5 * w.x, 0.5 * w.y, 0.5 * w.z}, q);
     q = V4{q.w + spin.w * dt, q.x + spin.x * dt, q.y + spin.y * dt, q.z + spin.z * dt};
     const VD len = vsqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
