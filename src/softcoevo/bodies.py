@@ -104,12 +104,14 @@ def _flat_field(values, *, source: str, key: str, dims: tuple[int, int, int]) ->
 
 
 def _read_json(path: Path) -> dict:
-    if not path.is_file():
+    """A JSON object from ``path`` or its ``.gz`` (a published folder)."""
+    from softcoevo.published import locate, read_text
+
+    if locate(path) is None:
         raise FileNotFoundError(f"SAM file {str(path)!r} does not exist")
     try:
-        with open(path, encoding="utf-8") as fh:
-            data = json.load(fh)
-    except json.JSONDecodeError as exc:
+        data = json.loads(read_text(path))
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise ValueError(f"{path}: not valid JSON ({exc})") from None
     if not isinstance(data, dict):
         raise ValueError(f"{path}: expected a JSON object, got {type(data).__name__}")

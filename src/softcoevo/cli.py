@@ -27,6 +27,8 @@ COMMANDS: dict[str, str] = {
     "stats": "stats",
     "figures": "figures",
     "estimate": "estimate",
+    "publish": "publish",
+    "regenerate": "regenerate",
 }
 
 

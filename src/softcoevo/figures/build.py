@@ -11,6 +11,7 @@ from typing import Any
 
 from softcoevo.bodies import LoadedSam, fittest, flat_to_xyz, validate_materials
 from softcoevo.figures.common import save_figure
+from softcoevo.published import locate
 from softcoevo.stats.groups import afpo_run_dir, coevolution_run_dir, collect_runs, threshold_metres
 
 
@@ -31,7 +32,7 @@ def best_json_paths(results_dir: str | Path, config: dict[str, Any], *, method: 
         paths = [afpo_run_dir(results_dir, s) / "best.json" for s in config["afpo"]["seeds"]]
     else:
         raise ValueError(f"method must be 'coevolution' or 'afpo', got {method!r}")
-    return [p for p in paths if p.is_file()]
+    return [p for p in paths if locate(p) is not None]
 
 
 def _sams_for_fig3(results_dir: Path, config: dict[str, Any], gaps: list[str]) -> list[tuple[str, object]]:

@@ -15,6 +15,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats as sps
 
+from softcoevo.published import locate
 from softcoevo.runio import GENERATION_COLUMNS  # the generations.tsv columns; only the first seven are used here
 
 _NEEDED = ("population", "generation", "best_ever_fitness")
@@ -41,14 +42,16 @@ def afpo_run_dir(results_dir: str | Path, seed: int) -> Path:
 
 
 def read_tsv(path: str | Path, **read_csv_kwargs) -> pd.DataFrame:
-    """``pd.read_csv(path, sep="\\t")``; FileNotFoundError / ValueError naming the file when it is missing or empty."""
+    """``pd.read_csv(path, sep="\\t")`` of ``path`` or its ``.gz`` (a published folder); FileNotFoundError /
+    ValueError naming the file when it is missing or empty."""
     path = Path(path)
-    if not path.is_file():
+    found = locate(path)
+    if found is None:
         raise FileNotFoundError(f"{path}: file is missing")
-    if path.stat().st_size == 0:
+    if found.stat().st_size == 0:
         raise ValueError(f"{path}: file is empty")
     try:
-        return pd.read_csv(path, sep="\t", **read_csv_kwargs)
+        return pd.read_csv(found, sep="\t", **read_csv_kwargs)
     except pd.errors.EmptyDataError:
         raise ValueError(f"{path}: file is empty") from None
 

@@ -1,0 +1,181 @@
+"""Published results folders (``reproduction/<study>/``): what a study keeps in the repository.
+
+A published folder has the layout of a results directory (docs/architecture.md) but holds only what the
+statistics, the figures and the determinism check need, so that it stays small enough to track:
+
+- per run: ``generations.tsv.gz``, ``best.json.gz``, ``run.json.gz`` (gzip of the run's own files,
+  byte for byte once decompressed); no checkpoint, no ``genomes.pkl``;
+- ``robustness/robustness.tsv.gz`` and ``robustness/sams.json``, and ``best.vxa.gz`` of every run whose
+  SAM the robustness test used (the offset sets are left out: they are drawn again from
+  ``robustness.seed`` by ``softcoevo robustness``);
+- ``stats/`` and ``figures/`` (PNG and the GIF), rebuilt from the files above by :func:`regenerate`.
+
+Every reader of run files resolves a name through :func:`locate`, which falls back to ``NAME.gz``, so
+``softcoevo stats`` and ``softcoevo figures`` read a published folder as they read a results directory.
+Gzip streams are written with ``mtime=0``: publishing the same results twice gives the same bytes.
+"""
+
+from __future__ import annotations
+
+import gzip
+import json
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from softcoevo.runio import atomic_write_bytes, outputs_complete
+
+MANIFEST = "published.json"
+"""The folder's manifest: which config made it and the matplotlib version its PNG files come from."""
+MANIFEST_SCHEMA = "softcoevo/published/v1"
+
+RUN_FILES: tuple[str, ...] = ("generations.tsv", "best.json", "run.json")
+"""The files of a run that a published folder keeps (compressed)."""
+
+FIGURE_SUFFIXES: tuple[str, ...] = (".png",)
+"""Figure formats kept in a published folder (PDFs and the animation are rebuilt on demand by `softcoevo figures`)."""
+
+
+def locate(path: str | Path) -> Path | None:
+    """``path`` if it is a file, else ``path.gz`` if that is a file, else None."""
+    path = Path(path)
+    if path.is_file():
+        return path
+    packed = path.with_name(path.name + ".gz")
+    return packed if packed.is_file() else None
+
+
+def read_bytes(path: str | Path) -> bytes:
+    """The content of ``path`` or of its ``.gz`` sibling, decompressed; FileNotFoundError naming it."""
+    found = locate(path)
+    if found is None:
+        raise FileNotFoundError(f"{path}: file is missing (nor is there {Path(path).name}.gz)")
+    data = found.read_bytes()
+    if found.suffix == ".gz" and Path(path).suffix != ".gz":
+        try:
+            return gzip.decompress(data)
+        except (OSError, EOFError) as exc:
+            raise ValueError(f"{found}: not a readable gzip file ({exc})") from None
+    return data
+
+
+def read_text(path: str | Path) -> str:
+    """:func:`read_bytes` as UTF-8 text."""
+    return read_bytes(path).decode("utf-8")
+
+
+def write_gzip(path: str | Path, data: bytes) -> None:
+    """Write ``data`` gzip-compressed to ``path`` atomically, with no timestamp in the stream."""
+    atomic_write_bytes(path, gzip.compress(data, compresslevel=9, mtime=0))
+
+
+def write_manifest(out: str | Path, *, config_path: str) -> None:
+    """Record the study config (a path relative to the checkout) and the plotting library's version."""
+    import matplotlib
+
+    data = {"schema": MANIFEST_SCHEMA, "config": str(config_path), "matplotlib": matplotlib.__version__}
+    atomic_write_bytes(Path(out) / MANIFEST, (json.dumps(data, indent=1) + "\n").encode("utf-8"))
+
+
+def read_manifest(folder: str | Path) -> dict[str, str]:
+    """The manifest of a published folder; ValueError naming the file when it is missing or malformed."""
+    path = Path(folder) / MANIFEST
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ValueError(f"{path}: missing; {folder} is not a published folder (see `softcoevo publish`)") from None
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{path}: not valid JSON ({exc})") from None
+    if not isinstance(data, dict) or data.get("schema") != MANIFEST_SCHEMA or not isinstance(data.get("config"), str):
+        raise ValueError(f"{path}: expected a {MANIFEST_SCHEMA} object with a 'config' path")
+    return data
+
+
+@dataclass(frozen=True)
+class PublishReport:
+    """What :func:`publish_runs` copied and what it found incomplete."""
+
+    runs: int
+    incomplete: list[str]
+    robustness: bool
+
+
+def expected_run_dirs(config: dict[str, Any], results: str | Path) -> list[Path]:
+    """Every run directory the study config plans: coevolution (strategy, n, seed), then AFPO seeds."""
+    from softcoevo.stats.groups import afpo_run_dir, coevolution_run_dir
+
+    coev = config["coevolution"]
+    dirs = [coevolution_run_dir(results, s, n, k) for s in coev["strategies"] for n in coev["n_values"] for k in coev["seeds"]]
+    return dirs + [afpo_run_dir(results, k) for k in config["afpo"]["seeds"]]
+
+
+def publish_runs(config: dict[str, Any], *, results: str | Path, out: str | Path) -> PublishReport:
+    """Copy the finished runs and the robustness test of ``results`` into the published folder ``out``.
+
+    A run is copied only once all its outputs exist (a run still in progress is listed as incomplete
+    and left out); runs already in ``out`` are rewritten from ``results`` when present there.
+    """
+    results, out = Path(results), Path(out)
+    copied, incomplete = 0, []
+    for run_dir in expected_run_dirs(config, results):
+        if not outputs_complete(run_dir):
+            incomplete.append(str(run_dir.relative_to(results)))
+            continue
+        target = out / run_dir.relative_to(results)
+        target.mkdir(parents=True, exist_ok=True)
+        for name in RUN_FILES:
+            write_gzip(target / f"{name}.gz", (run_dir / name).read_bytes())
+        copied += 1
+    rob = results / "robustness"
+    has_rob = (rob / "robustness.tsv").is_file() and (rob / "sams.json").is_file()
+    if has_rob:
+        (out / "robustness").mkdir(parents=True, exist_ok=True)
+        write_gzip(out / "robustness" / "robustness.tsv.gz", (rob / "robustness.tsv").read_bytes())
+        atomic_write_bytes(out / "robustness" / "sams.json", (rob / "sams.json").read_bytes())
+        for vxa in _robustness_vxa(rob / "sams.json", results):
+            write_gzip(out / vxa.relative_to(results).with_suffix(".vxa.gz"), vxa.read_bytes())
+    return PublishReport(runs=copied, incomplete=incomplete, robustness=has_rob)
+
+
+def _robustness_vxa(sams_json: Path, results: Path) -> list[Path]:
+    """The ``best.vxa`` beside each run's best.json that the robustness test used."""
+    sams = json.loads(sams_json.read_text(encoding="utf-8"))
+    found = []
+    for info in sams.values():
+        source = Path(str(info.get("source", "")).split("#")[0])
+        vxa = source.with_name("best.vxa")
+        if source.name == "best.json" and vxa.is_file() and results.resolve() in vxa.resolve().parents:
+            found.append(Path(results) / vxa.resolve().relative_to(results.resolve()))
+    return found
+
+
+def regenerate(config: dict[str, Any], *, published: str | Path, out: str | Path | None = None) -> list[Path]:
+    """Rebuild ``stats/`` and the PNG/GIF figures from a published folder, without evolving anything.
+
+    ``out`` defaults to the folder itself. Only the animation simulates (its one SAM, for one
+    actuation period); no evolution run and no robustness simulation is repeated. Returns the files
+    written.
+    """
+    from softcoevo.commands.stats import run_stats
+    from softcoevo.figures.build import build_figures
+
+    published = Path(published)
+    out = published if out is None else Path(out)
+    stats_dir = out / "stats"
+    summary = run_stats(config, results=published, out=stats_dir)
+    figures_dir = out / "figures"
+    staging = out / ".figures-staging"
+    shutil.rmtree(staging, ignore_errors=True)
+    written, gaps = build_figures(config, results=published, out=staging, animate=False)
+    for gap in gaps:
+        print(f"softcoevo regenerate: warning: {gap}")
+    figures_dir.mkdir(parents=True, exist_ok=True)
+    kept = []
+    for path in written:
+        if path.suffix in FIGURE_SUFFIXES:
+            target = figures_dir / path.name
+            atomic_write_bytes(target, path.read_bytes())
+            kept.append(target)
+    shutil.rmtree(staging, ignore_errors=True)
+    return [summary, *sorted(stats_dir.glob("*.tsv")), *kept]
