@@ -169,6 +169,21 @@ properties:
         exclusiveMaximum: 1
         default: 0.05
         description: Significance level of every test.
+      samples:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          type: string
+          enum: [final, pooled, auc]
+        description: >
+          Readings of the paper's "all the data collected" under which the n-group claims (normality,
+          Dunn ranking) are tested, one verdict column each in summary.md: `final` (one value per run:
+          the best-ever fitness at the last generation), `pooled` (every generation's best-ever value of
+          every run; pseudo-replicated), `auc` (one value per run: its mean best-ever fitness over
+          generations). The first one gives claims.tsv and the table's numbers. Absent means [final]; it
+          has no schema default because a filled-in key would change the study config that every
+          existing run records in its run.json.
   resources:
     type: object
     default: {}

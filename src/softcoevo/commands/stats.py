@@ -14,7 +14,7 @@ from softcoevo.commands._args import add_results_arguments
 def run_stats(config: dict[str, Any], *, results: str | Path, out: str | Path) -> Path:
     """Analyse ``results`` and write ``out/*.tsv`` and ``out/summary.md``; returns the summary path."""
     from softcoevo.stats.analysis import analyse
-    from softcoevo.stats.claims import all_claims, claims_frame, render_summary
+    from softcoevo.stats.claims import all_claims, claims_by_reading, claims_frame, primary_reading, render_summary
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -31,6 +31,14 @@ def run_stats(config: dict[str, Any], *, results: str | Path, out: str | Path) -
         "robustness_tests": a.robustness_tests,
         "claims": claims_frame(claims),
     }
+    # the other readings of stats.samples: their own tables beside the final reading's (docs/statistics.md)
+    for reading, claims_r in claims_by_reading(a).items():
+        t = a.readings[reading]
+        if reading != "final":
+            tables |= {f"shapiro_{reading}": t.shapiro, f"kruskal_{reading}": t.kruskal, f"dunn_{reading}": t.dunn,
+                       f"ranking_{reading}": t.ranking}
+        if reading != primary_reading(a):
+            tables[f"claims_{reading}"] = claims_frame(claims_r)
     for name, df in tables.items():
         path = out / f"{name}.tsv"
         if df is None:

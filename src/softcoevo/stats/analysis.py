@@ -3,6 +3,10 @@
 Reads every run the config expects and the robustness output, applies the threshold rule, tests the
 n values of each strategy that passes it, and the robustness pairs. What cannot be computed (missing
 files, too few runs) is recorded in ``gaps`` rather than raised, so a partial study still gets a report.
+
+The n-group tests run once per *reading* of the paper's "all the data collected" (``stats.samples``,
+docs/statistics.md): ``final`` (one value per run, the default), ``pooled`` (every generation of every
+run, pseudo-replicated) and ``auc`` (one value per run, its mean best-ever fitness over generations).
 """
 
 from __future__ import annotations
@@ -18,6 +22,100 @@ import pandas as pd
 from softcoevo.stats.groups import Collected, collect_runs, strategies_reaching, threshold_metres, threshold_table
 from softcoevo.stats.robust import pairwise_table, read_robustness, summary_table
 from softcoevo.stats.tests import kruskal, pairwise_long, rank_groups, shapiro_table, dunn
+
+
+READINGS: tuple[str, ...] = ("final", "pooled", "auc")
+"""The readings of "all the data collected" that ``stats.samples`` can ask for."""
+
+DEFAULT_READINGS: tuple[str, ...] = ("final",)
+"""Readings when ``stats.samples`` is absent. Not a schema default: a filled-in key would change the study
+config recorded in every run's run.json, and with it every existing run's bytes."""
+
+
+def reading_values(collected: Collected, reading: str) -> pd.DataFrame:
+    """One row per value the reading tests: method, strategy, n, seed, generation (-1 for per-run values), value.
+
+    - ``final``: best-ever fitness at the run's last generation;
+    - ``pooled``: best-ever fitness at every generation of every run (values of one run are not independent);
+    - ``auc``: the run's mean best-ever fitness over its generations (the area under its best-ever curve
+      divided by the number of generations, in metres).
+    """
+    keys = ["method", "strategy", "n", "seed"]
+    if reading == "final":
+        df = collected.finals[keys + ["final_best_fitness"]].rename(columns={"final_best_fitness": "value"})
+        return df.assign(generation=-1)[keys + ["generation", "value"]]
+    curves = collected.curves
+    usable = curves.merge(collected.finals[keys], on=keys)  # runs the final reading keeps (finite last value)
+    if reading == "pooled":
+        return usable.rename(columns={"best_ever_fitness": "value"})[keys + ["generation", "value"]].reset_index(drop=True)
+    if reading == "auc":
+        df = usable.groupby(keys, sort=False)["best_ever_fitness"].mean().rename("value").reset_index()
+        return df.assign(generation=-1)[keys + ["generation", "value"]]
+    raise ValueError(f"stats.samples: unknown reading {reading!r}; expected one of {list(READINGS)}")
+
+
+@dataclass
+class GroupTests:
+    """The n-group tests of every strategy under one reading."""
+
+    reading: str
+    values: pd.DataFrame  # reading_values()
+    shapiro: pd.DataFrame
+    kruskal: pd.DataFrame
+    dunn: pd.DataFrame  # strategy group_a group_b p_raw p_adjusted p_adjust
+    ranking: pd.DataFrame  # strategy position n n_obs median mean letters passes_threshold
+    ranking_strings: dict[str, str]
+    groups: dict[str, dict[int, np.ndarray]]  # strategy -> n -> values
+    dunn_matrices: dict[str, pd.DataFrame]
+    gaps: list[str] = field(default_factory=list)
+
+
+def group_tests(values: pd.DataFrame, *, reading: str, strategies: list[str], n_values: list[int], kept: set[str],
+                alpha: float, p_adjust: str) -> GroupTests:
+    """Shapiro-Wilk per group, Kruskal-Wallis, Dunn and the ranking of the n values of each strategy."""
+    shap = shapiro_table(values, group_cols=["method", "strategy", "n"], value_col="value", alpha=alpha) if len(values) else pd.DataFrame()
+    kw_rows, dunn_rows, rank_rows, gaps = [], [], [], []
+    ranking_strings: dict[str, str] = {}
+    groups_by: dict[str, dict[int, np.ndarray]] = {}
+    matrices: dict[str, pd.DataFrame] = {}
+    coev = values[values["method"] == "coevolution"]
+    for strategy in strategies:
+        sub = coev[coev["strategy"] == strategy]
+        groups = {int(n): g["value"].to_numpy(np.float64) for n, g in sub.groupby("n", sort=True)}
+        groups_by[strategy] = groups
+        absent = [n for n in n_values if int(n) not in groups]
+        if absent:
+            gaps.append(f"{strategy}: no usable run for n = {absent}; they are left out of its tests")
+        h, p, dof = kruskal(groups)
+        kw_rows.append(
+            {
+                "strategy": strategy,
+                "n_groups": len(groups),
+                "n_obs": int(sum(len(v) for v in groups.values())),
+                "H": h,
+                "dof": dof,
+                "p": p,
+                "significant": (None if not np.isfinite(p) else bool(p < alpha)),
+                "passes_threshold": strategy in kept,
+            }
+        )
+        if len(groups) < 2:
+            gaps.append(f"{strategy}: fewer than 2 n values with data; no Dunn test or ranking")
+            continue
+        table, pmat, ranking = rank_groups(groups, p_adjust=p_adjust, alpha=alpha)
+        raw = dunn({g: groups[g] for g in pmat.index}, p_adjust="none")
+        matrices[strategy] = pmat
+        dunn_rows.append(pairwise_long(pmat, raw).assign(strategy=strategy, p_adjust=p_adjust))
+        rank_rows.append(table.rename(columns={"group": "n"}).assign(strategy=strategy, passes_threshold=strategy in kept))
+        ranking_strings[strategy] = ranking
+    dunn_df = pd.concat(dunn_rows, ignore_index=True) if dunn_rows else pd.DataFrame(columns=["strategy", "group_a", "group_b", "p_adjusted", "p_raw", "p_adjust"])
+    if len(dunn_df):
+        dunn_df = dunn_df[["strategy", "group_a", "group_b", "p_raw", "p_adjusted", "p_adjust"]]
+    ranking_df = pd.concat(rank_rows, ignore_index=True) if rank_rows else pd.DataFrame(columns=["strategy", "n", "n_obs", "median", "mean", "letters", "position", "passes_threshold"])
+    if len(ranking_df):
+        ranking_df = ranking_df[["strategy", "position", "n", "n_obs", "median", "mean", "letters", "passes_threshold"]]
+    return GroupTests(reading=reading, values=values, shapiro=shap, kruskal=pd.DataFrame(kw_rows), dunn=dunn_df,
+                      ranking=ranking_df, ranking_strings=ranking_strings, groups=groups_by, dunn_matrices=matrices, gaps=gaps)
 
 
 @dataclass
@@ -42,6 +140,7 @@ class Analysis:
     robustness_summary: pd.DataFrame | None
     robustness_tests: pd.DataFrame | None
     sam_roles: dict[str, str]  # label -> coevolution | afpo | published | user
+    readings: dict[str, GroupTests] = field(default_factory=dict)  # stats.samples, in the config's order
     gaps: list[str] = field(default_factory=list)
 
 
@@ -75,52 +174,17 @@ def analyse(results_dir: str | Path, *, config: dict[str, Any]) -> Analysis:
     )
     gaps = list(collected.gaps)
     thresholds = threshold_table(collected.curves, threshold_m=thr)
-    finals = collected.finals
-    shap = shapiro_table(finals, group_cols=["method", "strategy", "n"], value_col="final_best_fitness", alpha=alpha) if len(finals) else pd.DataFrame()
-    kw_rows, dunn_rows, rank_rows = [], [], []
-    ranking_strings: dict[str, str] = {}
-    groups_by: dict[str, dict[int, np.ndarray]] = {}
-    matrices: dict[str, pd.DataFrame] = {}
     kept = set(strategies_reaching(thresholds))
-    coev_finals = finals[finals["method"] == "coevolution"]
-    for strategy in coev["strategies"]:
-        sub = coev_finals[coev_finals["strategy"] == strategy]
-        groups = {int(n): g["final_best_fitness"].to_numpy(np.float64) for n, g in sub.groupby("n", sort=True)}
-        groups_by[strategy] = groups
-        absent = [n for n in coev["n_values"] if int(n) not in groups]
-        if absent:
-            gaps.append(f"{strategy}: no usable run for n = {absent}; they are left out of its tests")
-        h, p, dof = kruskal(groups)
-        kw_rows.append(
-            {
-                "strategy": strategy,
-                "n_groups": len(groups),
-                "n_obs": int(sum(len(v) for v in groups.values())),
-                "H": h,
-                "dof": dof,
-                "p": p,
-                "significant": (None if not np.isfinite(p) else bool(p < alpha)),
-                "passes_threshold": strategy in kept,
-            }
-        )
-        if len(groups) < 2:
-            gaps.append(f"{strategy}: fewer than 2 n values with data; no Dunn test or ranking")
-            continue
-        table, pmat, ranking = rank_groups(groups, p_adjust=p_adjust, alpha=alpha)
-        raw = dunn({g: groups[g] for g in pmat.index}, p_adjust="none")
-        matrices[strategy] = pmat
-        long = pairwise_long(pmat, raw).assign(strategy=strategy, p_adjust=p_adjust)
-        dunn_rows.append(long)
-        table = table.rename(columns={"group": "n"}).assign(strategy=strategy, passes_threshold=strategy in kept)
-        rank_rows.append(table)
-        ranking_strings[strategy] = ranking
-    kw = pd.DataFrame(kw_rows)
-    dunn_df = pd.concat(dunn_rows, ignore_index=True) if dunn_rows else pd.DataFrame(columns=["strategy", "group_a", "group_b", "p_adjusted", "p_raw", "p_adjust"])
-    if len(dunn_df):
-        dunn_df = dunn_df[["strategy", "group_a", "group_b", "p_raw", "p_adjusted", "p_adjust"]]
-    ranking_df = pd.concat(rank_rows, ignore_index=True) if rank_rows else pd.DataFrame(columns=["strategy", "n", "n_obs", "median", "mean", "letters", "position", "passes_threshold"])
-    if len(ranking_df):
-        ranking_df = ranking_df[["strategy", "position", "n", "n_obs", "median", "mean", "letters", "passes_threshold"]]
+    wanted = list(dict.fromkeys(["final", *st.get("samples", DEFAULT_READINGS)]))
+    readings = {
+        r: group_tests(reading_values(collected, r), reading=r, strategies=list(coev["strategies"]), n_values=list(coev["n_values"]),
+                       kept=kept, alpha=alpha, p_adjust=p_adjust)
+        for r in wanted
+    }
+    final = readings["final"]
+    gaps += final.gaps
+    if "final" not in st.get("samples", DEFAULT_READINGS):
+        del readings["final"]
 
     rob_dir = results_dir / "robustness"
     rob = rob_sum = rob_tests = None
@@ -150,16 +214,17 @@ def analyse(results_dir: str | Path, *, config: dict[str, Any]) -> Analysis:
         p_adjust=p_adjust,
         collected=collected,
         thresholds=thresholds,
-        shapiro_final=shap,
-        kruskal=kw,
-        dunn=dunn_df,
-        ranking=ranking_df,
-        ranking_strings=ranking_strings,
-        groups=groups_by,
-        dunn_matrices=matrices,
+        shapiro_final=final.shapiro,
+        kruskal=final.kruskal,
+        dunn=final.dunn,
+        ranking=final.ranking,
+        ranking_strings=final.ranking_strings,
+        groups=final.groups,
+        dunn_matrices=final.dunn_matrices,
         robustness=rob,
         robustness_summary=rob_sum,
         robustness_tests=rob_tests,
         sam_roles=roles,
+        readings=readings,
         gaps=gaps,
     )

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from softcoevo.stats.analysis import Analysis
+from softcoevo.stats.analysis import Analysis, GroupTests
 from softcoevo.stats.groups import LATTICE_M
 from softcoevo.stats.tests import expected_relations, ideal_ranking_reproducible, observed_relation, parse_ranking
 
@@ -23,6 +23,23 @@ NOT_TESTABLE = "not testable at this scale"
 PAPER_STRATEGIES: tuple[str, ...] = ("NF", "NW", "NFW", "NR")
 PAPER_RANKING = "2 > 3 = 5 > 1 > 10"
 """NF ranking of the paper: n=2 > (n=3 = n=5) > n=1 > n=10 (Dunn, p < 0.05)."""
+
+VALUE_NAMES: dict[str, str] = {
+    "final": "final best fitness",
+    "pooled": "best-ever fitness of every generation pooled over runs",
+    "auc": "mean best-ever fitness over generations",
+}
+"""What the n-group claims test under each reading of "all the data collected" (stats.samples)."""
+
+READING_INDEPENDENT: frozenset[str] = frozenset({"threshold", "normality_robustness"})
+"""Claims whose verdict does not depend on the reading (with every ``robustness_*`` claim): the threshold rule
+reads the mean best-ever curve, which every reading shares, and the robustness claims read robustness.tsv."""
+
+READING_TITLES: dict[str, str] = {
+    "final": "final",
+    "pooled": "pooled (pseudo-replicated)",
+    "auc": "auc",
+}
 
 
 @dataclass(frozen=True)
@@ -84,39 +101,74 @@ def claim_threshold(a: Analysis) -> Claim:
                  SUPPORTED if ok else NOT_SUPPORTED, note)
 
 
-def claim_normality_final(a: Analysis, *, strategy: str = "NF") -> Claim:
-    """Final best fitness values are not normal (Shapiro-Wilk p < alpha) for the NF groups."""
-    sh = a.shapiro_final
-    text = f"{strategy} final best fitness is not normally distributed (Shapiro-Wilk p < {a.alpha})"
+def _reading_key(base: str, reading: str) -> str:
+    """Claim keys of the final reading keep their names; other readings add theirs (``ranking_pooled``)."""
+    if reading == "final":
+        return "normality_final" if base == "normality" else base
+    return f"{base}_{reading}"
+
+
+def _pseudo_note(t: GroupTests, strategy: str) -> str:
+    """The pooled reading's warning: its values are not independent, so its p-values are too small."""
+    if t.reading != "pooled":
+        return ""
+    sub = t.values[(t.values["method"] == "coevolution") & (t.values["strategy"] == strategy)]
+    runs = sub.groupby("n")["seed"].nunique()
+    per = sorted(set(sub.groupby("n").size().tolist()))
+    return (f"pseudo-replicated: {per} values per group from {sorted(set(runs.tolist()))} runs, treated as independent "
+            "although the generations of one run are not; ")
+
+
+def claim_normality(a: Analysis, t: GroupTests, *, strategy: str = "NF") -> Claim:
+    """The NF group values are not normal (Shapiro-Wilk p < alpha) under the reading ``t``."""
+    sh = t.shapiro
+    key = _reading_key("normality", t.reading)
+    text = f"{strategy} {VALUE_NAMES[t.reading]} is not normally distributed (Shapiro-Wilk p < {a.alpha})"
     if sh is None or sh.empty:
-        return Claim("normality_final", text, "no runs", "—", NOT_TESTABLE, "no final fitness values")
+        return Claim(key, text, "no runs", "—", NOT_TESTABLE, "no final fitness values")
     sub = sh[(sh["method"] == "coevolution") & (sh["strategy"] == strategy)]
     testable = sub[np.isfinite(sub["p"].astype(float))]
     if testable.empty:
-        return Claim("normality_final", text, f"{len(sub)} groups, each under 3 distinct values", "—", NOT_TESTABLE,
+        return Claim(key, text, f"{len(sub)} groups, each under 3 distinct values", "—", NOT_TESTABLE,
                      "Shapiro-Wilk needs at least 3 non-identical values per group")
     rej = int(testable["normality_rejected"].astype(bool).sum())
     ps = "; ".join(f"n={int(r.n)}: {_p(r.p)}" for r in testable.itertuples())
     verdict = SUPPORTED if rej == len(sub) else NOT_SUPPORTED
     if len(testable) < len(sub):
         verdict = NOT_TESTABLE if rej == len(testable) else NOT_SUPPORTED
-    return Claim("normality_final", text, f"normality rejected in {rej} of {len(testable)} testable groups ({len(sub)} groups)",
-                 ps, verdict, "with few runs per group Shapiro-Wilk has little power")
+    note = "with few runs per group Shapiro-Wilk has little power" if t.reading != "pooled" else (
+        _pseudo_note(t, strategy) + "with so many values Shapiro-Wilk rejects even slight departures from normality")
+    return Claim(key, text, f"normality rejected in {rej} of {len(testable)} testable groups ({len(sub)} groups)", ps, verdict, note)
 
 
-def claim_ranking(a: Analysis, *, strategy: str = "NF", ranking: str = PAPER_RANKING) -> Claim:
-    """The paper's ranking of n for NF, checked pair by pair against Dunn's test."""
+def claim_normality_final(a: Analysis, *, strategy: str = "NF") -> Claim:
+    """Final best fitness values are not normal (Shapiro-Wilk p < alpha) for the NF groups."""
+    return claim_normality(a, a.readings.get("final") or _final_tests(a), strategy=strategy)
+
+
+def _final_tests(a: Analysis) -> GroupTests:
+    """The final reading's tests as the Analysis holds them (also when stats.samples leaves it out)."""
+    return GroupTests(reading="final", values=a.collected.finals, shapiro=a.shapiro_final, kruskal=a.kruskal, dunn=a.dunn,
+                      ranking=a.ranking, ranking_strings=a.ranking_strings, groups=a.groups, dunn_matrices=a.dunn_matrices)
+
+
+def claim_ranking(a: Analysis, t: GroupTests | None = None, *, strategy: str = "NF", ranking: str = PAPER_RANKING) -> Claim:
+    """The paper's ranking of n for NF, checked pair by pair against Dunn's test (under the reading ``t``)."""
+    t = _final_tests(a) if t is None else t
+    key = _reading_key("ranking", t.reading)
     text = f"{strategy} ranking n={ranking.replace(' > ', ' > n=').replace(' = ', ' = n=')} (Dunn, p < {a.alpha})"
+    if t.reading != "final":
+        text += f" on the {VALUE_NAMES[t.reading]}"
     tiers = parse_ranking(ranking)
     wanted = [g for tier in tiers for g in tier]
-    groups = a.groups.get(strategy, {})
+    groups = t.groups.get(strategy, {})
     absent = [g for g in wanted if g not in groups]
     if absent:
-        return Claim("ranking", text, f"no runs for n = {absent}", "—", NOT_TESTABLE,
+        return Claim(key, text, f"no runs for n = {absent}", "—", NOT_TESTABLE,
                      f"n values {absent} are not in the config or have no usable run")
-    pmat = a.dunn_matrices[strategy]
-    ours = a.ranking_strings.get(strategy, "")
-    rk = a.ranking[a.ranking["strategy"] == strategy]
+    pmat = t.dunn_matrices[strategy]
+    ours = t.ranking_strings.get(strategy, "")
+    rk = t.ranking[t.ranking["strategy"] == strategy]
     letters = ", ".join(f"n={int(r.n)} {r.letters} (median {_fmt(r.median)})" for r in rk.itertuples())
     rel = expected_relations(tiers)
     mismatched, contradicted, pairs = [], [], []
@@ -130,21 +182,23 @@ def claim_ranking(a: Analysis, *, strategy: str = "NF", ranking: str = PAPER_RAN
     strict = [(x, y) for (x, y), want in rel.items() if want == ">"]
     agree = sum(1 for x, y in strict if np.median(groups[x]) > np.median(groups[y]))
     sizes = {g: int(np.isfinite(groups[g]).sum()) for g in wanted}
-    kw = a.kruskal[a.kruskal["strategy"] == strategy]
+    kw = t.kruskal[t.kruskal["strategy"] == strategy]
     kw_txt = f"Kruskal-Wallis H={_fmt(float(kw['H'].iloc[0]))}, p={_p(float(kw['p'].iloc[0]))}" if len(kw) else ""
-    numbers = (f"ours: {ours}; letters: {letters}; runs per n: {sorted(set(sizes.values()))}; medians ordered as "
+    runs_word = "runs" if t.reading != "pooled" else "values"
+    numbers = (f"ours: {ours}; letters: {letters}; {runs_word} per n: {sorted(set(sizes.values()))}; medians ordered as "
                f"claimed in {agree} of {len(strict)} claimed '>' pairs")
     pv = f"{kw_txt}; Dunn ({a.p_adjust}): " + "; ".join(pairs)
     note = "" if strategy in set(a.thresholds.loc[a.thresholds["reaches"], "strategy"]) else f"{strategy} does not reach the threshold; "
+    note += _pseudo_note(t, strategy)
     if not mismatched:
-        return Claim("ranking", text, numbers, pv, SUPPORTED, note + "every pair as claimed")
+        return Claim(key, text, numbers, pv, SUPPORTED, note + "every pair as claimed")
     if contradicted:
-        return Claim("ranking", text, numbers, pv, NOT_SUPPORTED, note + "significant in another direction: " + ", ".join(contradicted))
+        return Claim(key, text, numbers, pv, NOT_SUPPORTED, note + "significant in another direction: " + ", ".join(contradicted))
     if not ideal_ranking_reproducible(tiers, sizes, p_adjust=a.p_adjust, alpha=a.alpha):
-        return Claim("ranking", text, numbers, pv, NOT_TESTABLE,
-                     note + f"even perfectly separated groups of {sorted(set(sizes.values()))} runs could not reach "
+        return Claim(key, text, numbers, pv, NOT_TESTABLE,
+                     note + f"even perfectly separated groups of {sorted(set(sizes.values()))} {runs_word} could not reach "
                      f"p < {a.alpha} for every claimed '>' with Dunn ({a.p_adjust}); not matched: " + ", ".join(mismatched))
-    return Claim("ranking", text, numbers, pv, NOT_SUPPORTED, note + "not matched: " + ", ".join(mismatched))
+    return Claim(key, text, numbers, pv, NOT_SUPPORTED, note + "not matched: " + ", ".join(mismatched))
 
 
 def _role_label(a: Analysis, role: str) -> str | None:
@@ -199,12 +253,28 @@ def claim_normality_robustness(a: Analysis, *, metric: str = "displacement_yz") 
                  SUPPORTED if rej == len(testable) else NOT_SUPPORTED, "")
 
 
-def all_claims(a: Analysis) -> list[Claim]:
-    """Every claim of the paper that our results bear on, in the paper's order."""
-    claims = [claim_threshold(a), claim_normality_final(a), claim_ranking(a), claim_normality_robustness(a), claim_robustness(a, other_role="afpo")]
+def claims_for(a: Analysis, t: GroupTests) -> list[Claim]:
+    """Every claim of the paper that our results bear on, in the paper's order, with the n-group claims
+    (normality, ranking) tested under the reading ``t``; the others do not depend on the reading."""
+    claims = [claim_threshold(a), claim_normality(a, t), claim_ranking(a, t), claim_normality_robustness(a), claim_robustness(a, other_role="afpo")]
     if "published" in a.sam_roles.values():
         claims.append(claim_robustness(a, other_role="published"))
     return claims
+
+
+def primary_reading(a: Analysis) -> str:
+    """The first reading of stats.samples: its claims are claims.tsv and the table's numbers."""
+    return next(iter(a.readings), "final")
+
+
+def all_claims(a: Analysis) -> list[Claim]:
+    """The claims under the primary reading (``final`` unless stats.samples starts with another)."""
+    return claims_for(a, a.readings.get(primary_reading(a)) or _final_tests(a))
+
+
+def claims_by_reading(a: Analysis) -> dict[str, list[Claim]]:
+    """The claims under every reading that stats.samples asks for, in its order."""
+    return {r: claims_for(a, t) for r, t in a.readings.items()}
 
 
 def claims_frame(claims: list[Claim]) -> pd.DataFrame:
@@ -231,17 +301,13 @@ def render_summary(a: Analysis, claims: list[Claim]) -> str:
         "| # | Claim of the paper | Our numbers | p-values | Verdict | Note |",
         "|---|---|---|---|---|---|",
     ]
-    for i, c in enumerate(claims, 1):
-        lines.append(f"| {i} | {_cell(c.claim)} | {_cell(c.numbers)} | {_cell(c.p_values)} | **{c.verdict}** | {_cell(c.note)} |")
-    lines += ["", "## Rankings of n per strategy (Dunn, compact letter display)", ""]
-    kept = set(a.thresholds.loc[a.thresholds["reaches"], "strategy"]) if len(a.thresholds) else set()
-    for s in coev["strategies"]:
-        if s not in a.ranking_strings:
-            lines.append(f"- {s}: no ranking (too few groups with data)")
-            continue
-        tag = "passes the threshold" if s in kept else "excluded by the threshold rule (shown for completeness)"
-        kw = a.kruskal[a.kruskal["strategy"] == s].iloc[0]
-        lines.append(f"- {s} ({tag}): {a.ranking_strings[s]}; Kruskal-Wallis H={_fmt(kw['H'])}, p={_p(kw['p'])}")
+    if list(a.readings) in ([], ["final"]):
+        for i, c in enumerate(claims, 1):
+            lines.append(f"| {i} | {_cell(c.claim)} | {_cell(c.numbers)} | {_cell(c.p_values)} | **{c.verdict}** | {_cell(c.note)} |")
+        lines += ["", "## Rankings of n per strategy (Dunn, compact letter display)", ""]
+        lines += _ranking_lines(a, _final_tests(a))
+    else:
+        lines = lines[:-2] + _reading_table(a)
     if a.robustness_summary is not None and len(a.robustness_summary):
         k = a.config.get("robustness", {}).get("n_controllers")
         lines += ["", f"## Robustness per SAM (same {k} random offset sets; metres)", "",
@@ -256,3 +322,56 @@ def render_summary(a: Analysis, claims: list[Claim]) -> str:
         lines.append("- none: every expected file was present and readable")
     lines.append("")
     return "\n".join(lines)
+
+
+def _ranking_lines(a: Analysis, t: GroupTests) -> list[str]:
+    """One line per strategy: its ranking of n under the reading ``t`` and the Kruskal-Wallis test."""
+    kept = set(a.thresholds.loc[a.thresholds["reaches"], "strategy"]) if len(a.thresholds) else set()
+    lines = []
+    for s in a.config["coevolution"]["strategies"]:
+        if s not in t.ranking_strings:
+            lines.append(f"- {s}: no ranking (too few groups with data)")
+            continue
+        tag = "passes the threshold" if s in kept else "excluded by the threshold rule (shown for completeness)"
+        kw = t.kruskal[t.kruskal["strategy"] == s].iloc[0]
+        lines.append(f"- {s} ({tag}): {t.ranking_strings[s]}; Kruskal-Wallis H={_fmt(kw['H'])}, p={_p(kw['p'])}")
+    return lines
+
+
+def _reading_table(a: Analysis) -> list[str]:
+    """The claims table with one verdict column per reading of stats.samples, then each reading's details."""
+    by = claims_by_reading(a)
+    primary = primary_reading(a)
+    readings = list(by)
+    head = ["#", "Claim of the paper", f"Our numbers ({primary})", f"p-values ({primary})",
+            *[f"Verdict: {READING_TITLES[r]}" for r in readings], "Agrees with the paper under", "Note"]
+    lines = [
+        f"The claims about the n groups are tested under each reading of the paper's \"all the data collected\" "
+        f"(stats.samples: {', '.join(readings)}; docs/statistics.md): `final` is one value per run, `pooled` every "
+        "generation of every run (pseudo-replicated: its p-values treat the generations of one run as independent), "
+        "`auc` one value per run summarising its whole curve. The other claims do not depend on the reading.",
+        "",
+        "| " + " | ".join(head) + " |",
+        "|" + "---|" * len(head),
+    ]
+    for i, c in enumerate(by[primary]):
+        verdicts = [by[r][i].verdict for r in readings]
+        agree = [r for r, v in zip(readings, verdicts) if v == SUPPORTED]
+        if c.key in READING_INDEPENDENT or c.key.startswith("robustness"):
+            agreement = "every reading (does not depend on it)" if agree else "no reading (does not depend on it)"
+        else:
+            agreement = ", ".join(agree) if agree else "no reading"
+        cells = [str(i + 1), _cell(c.claim), _cell(c.numbers), _cell(c.p_values), *[f"**{v}**" for v in verdicts], agreement, _cell(c.note)]
+        lines.append("| " + " | ".join(cells) + " |")
+    for r in readings:
+        if r == primary:
+            continue
+        lines += ["", f"## The n-group claims under the {READING_TITLES[r]} reading", "",
+                  "| Claim | Our numbers | p-values | Verdict | Note |", "|---|---|---|---|---|"]
+        for c in by[r]:
+            if c.key.startswith(("normality_", "ranking")) and c.key != "normality_robustness":
+                lines.append(f"| {_cell(c.claim)} | {_cell(c.numbers)} | {_cell(c.p_values)} | **{c.verdict}** | {_cell(c.note)} |")
+    lines += ["", "## Rankings of n per strategy (Dunn, compact letter display)", ""]
+    for r in readings:
+        lines += [f"{READING_TITLES[r]}:", ""] + _ranking_lines(a, a.readings[r]) + [""]
+    return lines[:-1]
