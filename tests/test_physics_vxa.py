@@ -116,3 +116,51 @@ def test_defaults_and_errors(tmp_path):
     bad.write_text("<VXA><oops")
     with pytest.raises(ValueError, match="XML"):
         read_vxa(bad)
+
+
+# Blocks and keys the original program reads from every file (it does not check that they are there):
+# the Environment and Structure elements of a VXA file as the original program writes them (the authors'
+# files in ../shared/voxelyze_ref/vxa/ are such files). Left out of the comparison: SurfMesh and GA
+# (written by VoxCad for display and by the GA driver, not read by the simulation), and TempAmp (we write
+# the equivalent TempAmplitude, which the original prefers, MODEL.md 2).
+REQUIRED_BLOCKS = (
+    "Environment/RegenerationModel/RegenerationModelUpdatesPerTempCycle",
+    "Environment/ForwardModel/ForwardModelUpdatesPerTempCycle",
+    "Environment/Controller/ControllerUpdatesPerTempCycle",
+    "Environment/Signaling/SignalingUpdatesPerTempCycle",
+    "Environment/LightSource/X",
+    "VXC/Structure/numControllerSynapses",
+)
+NOT_READ = ("Simulator/SurfMesh", "Simulator/GA", "Environment/Thermal/TempAmp")
+
+
+def _element_paths(root) -> set[str]:
+    out: set[str] = set()
+
+    def walk(e, prefix):
+        for c in e:
+            path = f"{prefix}/{c.tag}" if prefix else c.tag
+            out.add(path)
+            walk(c, path)
+
+    walk(root, "")
+    return out
+
+
+def test_written_files_carry_every_block_the_original_program_reads(tmp_path):
+    import xml.etree.ElementTree as ET
+
+    from softcoevo.physics import PhysicsParams, write_vxa
+
+    m = np.ones((5, 3, 3), dtype=np.uint8)
+    m[2, 1, 1] = 3
+    path = tmp_path / "body.vxa"
+    write_vxa(path, m, np.zeros(m.shape), PhysicsParams.paper())
+    ours = _element_paths(ET.parse(path).getroot())
+    for block in REQUIRED_BLOCKS:
+        assert block in ours, block
+    original = Path(__file__).resolve().parents[2] / "shared/voxelyze_ref/vxa/authors_neat_fittest.vxa"
+    if not original.is_file():
+        pytest.skip(f"{original} absent: checked against the listed blocks only")
+    theirs = {p for p in _element_paths(ET.parse(original).getroot()) if not p.startswith(NOT_READ)}
+    assert sorted(theirs - ours) == []

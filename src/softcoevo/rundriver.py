@@ -14,7 +14,6 @@ first; also the stem of the session keys ``start_<step_key>`` / ``end_<step_key>
 from __future__ import annotations
 
 import contextlib
-import copy
 import hashlib
 import random
 import sys
@@ -99,9 +98,7 @@ class CheckpointedRun:
     def __init__(self, settings: Any, out_dir: str | Path, *, threads: int = 1,
                  log: Callable[[str], None] | None = None, study_config: Mapping[str, Any] | None = None) -> None:
         self.s = settings
-        # The full study config goes into run.json; its top-level ``threads`` is execution detail.
-        self.study_config = None if study_config is None else {
-            k: copy.deepcopy(v) for k, v in study_config.items() if k != "threads"}
+        self.study_config = runio.study_record(study_config)
         self.out = runio.prepare_run_dir(out_dir)
         self.threads = int(threads)
         self.log = log or (lambda line: print(line, file=sys.stderr, flush=True))
@@ -120,6 +117,7 @@ class CheckpointedRun:
         self.rows: list[dict[str, Any]] = []
         self.sessions: list[dict[str, Any]] = []
         self.finished = False
+        self.outputs_sha256: dict[str, str] = {}
 
     def _fresh_state(self) -> None:
         """The subclass's own initial state (random already seeded), ``best`` included."""
@@ -159,6 +157,7 @@ class CheckpointedRun:
             "best": self.best,
             "evaluator": self.evaluator.get_state(),
             "sessions": self.sessions,
+            "outputs_sha256": self.outputs_sha256,
         }
         with self._pickling():
             runio.save_checkpoint(self.out, state)
@@ -174,6 +173,7 @@ class CheckpointedRun:
         self.best = state["best"]
         self.evaluator.set_state(state["evaluator"])
         self.sessions = list(state["sessions"])
+        self.outputs_sha256 = dict(state.get("outputs_sha256", {}))  # absent in checkpoints of older versions
 
     # -- driver ------------------------------------------------------------------------------------
     def run(self) -> dict[str, Any]:
@@ -183,6 +183,8 @@ class CheckpointedRun:
             self._fresh()
         else:
             self._restore(state)
+            if self.finished:
+                runio.check_output_digests(self.out, self.outputs_sha256)
             if self.finished and runio.outputs_complete(self.out):
                 self.log(f"[{self.prefix}] finished run in {self.out}; nothing to do")
                 return runio.load_json(self.out / "run.json")
@@ -212,6 +214,7 @@ class CheckpointedRun:
                                          eta_s=self._remaining_pairs(step) / max(rate, 1e-9), total_steps=self.total))
         info = self._finalize()
         self.finished = True
+        self.outputs_sha256 = runio.file_digests(self.out, runio.FILES)
         self._save()
         return info
 
@@ -249,7 +252,9 @@ class CheckpointedRun:
                        "n_cache_hits": t.n_cache_hits, "n_diverged": t.n_diverged},
             "best_fitness": best_fitness,
             "execution": {"threads": self.threads, "wall_s": wall,
-                          "pairs_per_s": t.n_pairs / wall if wall > 0 else None, "sessions": self.sessions},
+                          "pairs_per_s": t.n_pairs / wall if wall > 0 else None, "sessions": self.sessions,
+                          # written before run.json; generations.tsv holds wall times, so this sits here
+                          "outputs_sha256": runio.file_digests(self.out, [f for f in runio.FILES if f != "run.json"])},
         }
         runio.write_run_json(self.out, info)
         return info

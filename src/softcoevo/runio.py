@@ -14,6 +14,7 @@ of that guarantee (pickle's byte layout depends on object identity history).
 from __future__ import annotations
 
 import copy
+import hashlib
 import json
 import math
 import os
@@ -219,6 +220,38 @@ def write_run_json(run_dir: str | Path, info: Mapping[str, Any]) -> None:
 
 def outputs_complete(run_dir: str | Path) -> bool:
     return all((Path(run_dir) / name).is_file() for name in FILES)
+
+
+def file_digests(run_dir: str | Path, names: Sequence[str]) -> dict[str, str]:
+    """SHA-256 (hex) of each named file of a run directory."""
+    return {name: hashlib.sha256((Path(run_dir) / name).read_bytes()).hexdigest() for name in names}
+
+
+def check_output_digests(run_dir: str | Path, recorded: Mapping[str, str]) -> None:
+    """Refuse a finished run whose outputs differ from what the run wrote (truncated, edited or replaced),
+    naming the first such file and what to do."""
+    for name, digest in sorted(recorded.items()):
+        path = Path(run_dir) / name
+        if not path.is_file():
+            continue  # a missing output is written again by the caller
+        if hashlib.sha256(path.read_bytes()).hexdigest() != digest:
+            raise ValueError(
+                f"{path}: differs from the file this run wrote (truncated, edited or replaced); restore it, "
+                f"or delete the run directory {str(Path(run_dir))!r} to compute the run again"
+            )
+
+
+STUDY_RECORD_SECTIONS: tuple[str, ...] = ("physics", "encoding", "coevolution", "afpo")
+"""The study-config sections a run records in run.json: those that shape evolution. Scheduling
+(threads, resources), where results go (results_dir) and the analysis (robustness, stats) never change a
+run, so editing them must not change its files."""
+
+
+def study_record(study_config: Mapping[str, Any] | None) -> dict[str, Any] | None:
+    """The part of the study config that run.json records (:data:`STUDY_RECORD_SECTIONS`)."""
+    if study_config is None:
+        return None
+    return {k: copy.deepcopy(study_config[k]) for k in STUDY_RECORD_SECTIONS if k in study_config}
 
 
 # -- helpers shared by the coevolution and AFPO loops --------------------------------------------

@@ -205,6 +205,50 @@ def _f(v: float) -> str:
     return repr(float(v))
 
 
+# Settings the original program reads whether or not a feature is used; where a file leaves them out it
+# reads uninitialised memory (bad_alloc or memory exhaustion, depending on what is there). Our model has
+# none of these features: every value turns its feature off. The Simulator keys take the values of the
+# authors' files, under which the reference traces were made.
+_ORIGINAL_SIMULATOR_KEYS = """\
+    <MaxTempFactChange>1e-05</MaxTempFactChange>
+    <DampEvolvedStiffness>1</DampEvolvedStiffness>
+    <MaxStiffnessChange>10000</MaxStiffnessChange>
+    <MinElasticMod>5000000.0</MinElasticMod>
+    <MaxElasticMod>500000000.0</MaxElasticMod>
+    <ErrorThreshold>0</ErrorThreshold>
+    <ThresholdTime>0</ThresholdTime>
+    <MaxKP>0</MaxKP>
+    <MaxKI>0</MaxKI>
+    <MaxANTIWINDUP>0</MaxANTIWINDUP>"""
+_ORIGINAL_ENVIRONMENT_BLOCKS = """\
+    <LightSource>
+      <X>0</X>
+      <Y>0</Y>
+      <Z>0</Z>
+    </LightSource>
+    <RegenerationModel>
+      <TiltVectorsUpdatesPerTempCycle>0</TiltVectorsUpdatesPerTempCycle>
+      <RegenerationModelUpdatesPerTempCycle>0</RegenerationModelUpdatesPerTempCycle>
+      <NumHiddenRegenerationNeurons>0</NumHiddenRegenerationNeurons>
+      <RegenerationModelInputBias>1</RegenerationModelInputBias>
+    </RegenerationModel>
+    <ForwardModel>
+      <ForwardModelUpdatesPerTempCycle>0</ForwardModelUpdatesPerTempCycle>
+    </ForwardModel>
+    <Controller>
+      <ControllerUpdatesPerTempCycle>0</ControllerUpdatesPerTempCycle>
+    </Controller>
+    <Signaling>
+      <SignalingUpdatesPerTempCycle>0</SignalingUpdatesPerTempCycle>
+      <DepolarizationsPerTempCycle>5</DepolarizationsPerTempCycle>
+      <RepolarizationsPerTempCycle>1</RepolarizationsPerTempCycle>
+    </Signaling>
+    <GrowthAmplitude>0</GrowthAmplitude>
+    <GrowthSpeedLimit>0</GrowthSpeedLimit>
+    <GreedyGrowth>0</GreedyGrowth>
+    <GreedyThreshold>0</GreedyThreshold>"""
+
+
 def write_vxa(path: str | Path, materials: np.ndarray, phase_offsets: np.ndarray,
               params: PhysicsParams | None = None) -> None:
     """Write a VXA file that VoxCad and the original program open and that `read_vxa` reads back exactly.
@@ -309,6 +353,7 @@ def write_vxa(path: str | Path, materials: np.ndarray, phase_offsets: np.ndarray
       <EquilibriumModeEnabled>0</EquilibriumModeEnabled>
     </EquilibriumMode>
     <MinTempFact>{_f(p.min_temp_fact)}</MinTempFact>
+{_ORIGINAL_SIMULATOR_KEYS}
   </Simulator>
   <Environment>
     <Boundary_Conditions>
@@ -328,11 +373,17 @@ def write_vxa(path: str | Path, materials: np.ndarray, phase_offsets: np.ndarray
       <VaryTempEnabled>1</VaryTempEnabled>
       <TempPeriod>{_f(p.temp_period)}</TempPeriod>
     </Thermal>
+{_ORIGINAL_ENVIRONMENT_BLOCKS}
     <TimeBetweenTraces>{_f(p.time_between_traces)}</TimeBetweenTraces>
+    <SavePassiveData>0</SavePassiveData>
     <StickyFloor>0</StickyFloor>
+    <BlockPushing>0</BlockPushing>
+    <BlockMaterial>0</BlockMaterial>
     <ContractOnly>{b(p.contract_only)}</ContractOnly>
     <ExpandOnly>{b(p.expand_only)}</ExpandOnly>
+    <FallingProhibited>0</FallingProhibited>
     <FluidEnvironment>0</FluidEnvironment>
+    <AggregateDragCoefficient>0</AggregateDragCoefficient>
   </Environment>
   <VXC Version="0.93">
     <Lattice>
@@ -358,6 +409,9 @@ def write_vxa(path: str | Path, materials: np.ndarray, phase_offsets: np.ndarray
       <X_Voxels>{nx}</X_Voxels>
       <Y_Voxels>{ny}</Y_Voxels>
       <Z_Voxels>{nz}</Z_Voxels>
+      <numRegenerationModelSynapses>0</numRegenerationModelSynapses>
+      <numForwardModelSynapses>0</numForwardModelSynapses>
+      <numControllerSynapses>0</numControllerSynapses>
       <Data>
 {data_layers}
       </Data>
