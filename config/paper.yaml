@@ -33,3 +33,4 @@ stats:
   threshold_voxel_lengths: 0.1
   p_adjust: holm
   alpha: 0.05
+  samples: [final, pooled, auc]  # the readings of "all the data collected" (docs/statistics.md)
