@@ -393,3 +393,26 @@ def test_config_readme_documents_every_schema_key() -> None:
     for sub in [s for s in schema["properties"].values() if s.get("type") == "object"]:
         for name, leaf in sub.get("properties", {}).items():
             assert leaf.get("description"), f"schema key {name} has no description"
+
+
+@pytest.mark.slow
+def test_paths_with_spaces_and_shell_metacharacters_reach_the_commands_verbatim(tmp_path: Path) -> None:
+    """Every path in a rule's shell command is quoted: a checkout path with a space and a results_dir
+    holding shell syntax give a complete study, under exactly that name, and nothing else runs."""
+    checkout = tmp_path / "check out"
+    checkout.mkdir()
+    for name in ("Snakefile", "workflow", "config", "profiles"):
+        (checkout / name).symlink_to(REPO / name)
+    results = "results/i$(touch STRAY)x `touch STRAY2` ;y"
+    cfg = write_config(checkout, {
+        "results_dir": results,
+        "coevolution": {"strategies": ["NF"], "n_values": [1, 2], "seeds": [0, 1, 2], "generations": 1, "population_size": 4},
+        "afpo": {"seeds": [0], "generations": 1, "population_size": 4},
+        "robustness": {"n_controllers": 4, "strategy": "NF", "published_sams": "absent.json"},
+    })
+    res = snakemake(checkout, "--cores", "2", "--configfile", cfg, timeout=900)
+    assert res.returncode == 0, (res.stdout + res.stderr)[-6000:]
+    assert (checkout / results / "stats/summary.md").is_file()
+    assert (checkout / results / "figures/fig1_convergence.png").is_file()
+    stray = [p for p in tmp_path.rglob("STRAY*")] + [p for p in Path.cwd().glob("STRAY*")]
+    assert stray == []

@@ -24,9 +24,9 @@ rule afpo:
         mem_mb=1500,
         runtime=afpo_runtime,
     shell:
-        "{params.runner} {params.out} {params.attempt}"
-        " softcoevo afpo --config {params.config} --seed {wildcards.seed} --out {params.out}"
-        " --threads {threads} > {log} 2>&1"
+        "{params.runner:q} {params.out:q} {params.attempt:q}"
+        " softcoevo afpo --config {params.config:q} --seed {wildcards.seed:q} --out {params.out:q}"
+        " --threads {threads:q} > {log:q} 2>&1"
 
 
 rule afpo_runs:

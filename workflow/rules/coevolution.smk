@@ -30,9 +30,9 @@ rule coevolution:
         mem_mb=1500,
         runtime=coevolution_runtime,
     shell:
-        "{params.runner} {params.out} {params.attempt}"
-        " softcoevo coevolve --config {params.config} --strategy {wildcards.strategy} --n {wildcards.n}"
-        " --seed {wildcards.seed} --out {params.out} --threads {threads} > {log} 2>&1"
+        "{params.runner:q} {params.out:q} {params.attempt:q}"
+        " softcoevo coevolve --config {params.config:q} --strategy {wildcards.strategy:q} --n {wildcards.n:q}"
+        " --seed {wildcards.seed:q} --out {params.out:q} --threads {threads:q} > {log:q} 2>&1"
 
 
 rule coevolution_runs:

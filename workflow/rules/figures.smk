@@ -32,4 +32,4 @@ rule figures:
         mem_mb=2000,
         runtime=20,
     shell:
-        "softcoevo figures --config {params.config} --results {params.results} --out {params.out} > {log} 2>&1"
+        "softcoevo figures --config {params.config:q} --results {params.results:q} --out {params.out:q} > {log:q} 2>&1"

@@ -25,5 +25,5 @@ rule robustness:
         mem_mb=2000,
         runtime=robustness_runtime,
     shell:
-        "softcoevo robustness --config {params.config} --coevolution {input.coevolution}"
-        " --afpo {input.afpo} --out {params.out} --threads {threads} > {log} 2>&1"
+        "softcoevo robustness --config {params.config:q} --coevolution {input.coevolution:q}"
+        " --afpo {input.afpo:q} --out {params.out:q} --threads {threads:q} > {log:q} 2>&1"

@@ -27,4 +27,4 @@ rule stats:
         mem_mb=1000,
         runtime=10,
     shell:
-        "softcoevo stats --config {params.config} --results {params.results} --out {params.out} > {log} 2>&1"
+        "softcoevo stats --config {params.config:q} --results {params.results:q} --out {params.out:q} > {log:q} 2>&1"
