@@ -27,6 +27,8 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+from softcoevo import safepickle
+
 GENERATION_COLUMNS: tuple[str, ...] = (
     "half_step",
     "population",
@@ -102,8 +104,7 @@ def load_checkpoint(run_dir: str | Path) -> dict[str, Any] | None:
     path = Path(run_dir) / CHECKPOINT_NAME
     if not path.is_file():
         return None
-    with open(path, "rb") as fh:
-        state = pickle.load(fh)
+    state = safepickle.load(path)
     if not isinstance(state, dict) or state.get("schema") != CHECKPOINT_SCHEMA:
         raise ValueError(f"{path}: not a softcoevo checkpoint (expected schema {CHECKPOINT_SCHEMA!r})")
     return state
