@@ -178,12 +178,15 @@ def test_repeat_and_two_threads_are_bit_identical(small_run, tmp_path):
 
 def test_finished_run_is_a_noop(small_run):
     out, info, _ = small_run
-    before = {p.name: p.stat().st_mtime_ns for p in Path(out).iterdir()}
+    def mtimes():  # the lock file records each process that looked at the directory: not an output
+        return {p.name: p.stat().st_mtime_ns for p in Path(out).iterdir() if p.name != ".lock"}
+
+    before = mtimes()
     lines = []
     again = run_coevolution(_config(), out, strategy="NF", n=2, seed=0, threads=1, log=lines.append)
     assert again == json.loads((Path(out) / "run.json").read_text())
     assert "nothing to do" in lines[0]
-    assert {p.name: p.stat().st_mtime_ns for p in Path(out).iterdir()} == before
+    assert mtimes() == before
 
 
 def test_resume_with_other_settings_is_refused(small_run):

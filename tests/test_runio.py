@@ -38,8 +38,8 @@ def test_failed_write_keeps_old_file(tmp_path):
 
 def test_prepare_run_dir_removes_stale_temp_files(tmp_path):
     (tmp_path / ".checkpoint.pkl.abc.tmp").write_bytes(b"torn")
-    runio.prepare_run_dir(tmp_path)
-    assert list(tmp_path.iterdir()) == []
+    runio.prepare_run_dir(tmp_path).release()
+    assert [p.name for p in tmp_path.iterdir()] == [runio.LOCK_NAME]
     f = tmp_path / "file"
     f.write_text("x")
     with pytest.raises(ValueError, match="not a directory"):

@@ -99,14 +99,19 @@ class CheckpointedRun:
                  log: Callable[[str], None] | None = None, study_config: Mapping[str, Any] | None = None) -> None:
         self.s = settings
         self.study_config = runio.study_record(study_config)
-        self.out = runio.prepare_run_dir(out_dir)
-        self.threads = int(threads)
-        self.log = log or (lambda line: print(line, file=sys.stderr, flush=True))
-        self.sam_cfg = load_population_config(settings.sam_neat_config, settings.population_size)
-        self.ctrl_cfg = load_population_config(settings.controller_neat_config, settings.population_size)
-        self.params = physics_params_from_config(settings.physics)
-        self.evaluator = Evaluator(self.sam_cfg, self.ctrl_cfg, params=self.params, mode=settings.mode,
-                                   threads=self.threads, diverged_fitness=settings.diverged_fitness)
+        self.lock = runio.prepare_run_dir(out_dir)  # held until run() returns
+        self.out = Path(out_dir)
+        try:
+            self.threads = int(threads)
+            self.log = log or (lambda line: print(line, file=sys.stderr, flush=True))
+            self.sam_cfg = load_population_config(settings.sam_neat_config, settings.population_size)
+            self.ctrl_cfg = load_population_config(settings.controller_neat_config, settings.population_size)
+            self.params = physics_params_from_config(settings.physics)
+            self.evaluator = Evaluator(self.sam_cfg, self.ctrl_cfg, params=self.params, mode=settings.mode,
+                                       threads=self.threads, diverged_fitness=settings.diverged_fitness)
+        except BaseException:
+            self.lock.release()
+            raise
 
     # -- hooks -------------------------------------------------------------------------------------
     def _fresh(self) -> None:
@@ -178,6 +183,12 @@ class CheckpointedRun:
     # -- driver ------------------------------------------------------------------------------------
     def run(self) -> dict[str, Any]:
         """Run (or resume, or, when finished, leave alone) and return the run.json record."""
+        try:
+            return self._run_locked()
+        finally:
+            self.lock.release()
+
+    def _run_locked(self) -> dict[str, Any]:
         state = runio.load_checkpoint(self.out)
         if state is None:
             self._fresh()

@@ -81,15 +81,57 @@ def atomic_write_text(path: str | Path, text: str) -> None:
     atomic_write_bytes(path, text.encode("utf-8"))
 
 
-def prepare_run_dir(path: str | Path) -> Path:
-    """Create the run directory (and parents) and remove temporary files a killed run left behind."""
+LOCK_NAME = ".lock"
+
+
+class RunDirLock:
+    """An exclusive lock on a run directory, so that one process at a time writes it.
+
+    ``fcntl.flock`` on ``DIR/.lock``: the kernel releases it when the holder exits or is killed, so a
+    lock left by a killed run never blocks its restart. The file holds the holder's pid, host and start
+    time, for the message the next process prints.
+    """
+
+    def __init__(self, run_dir: Path) -> None:
+        import fcntl
+        import socket
+        import time
+
+        self.path = run_dir / LOCK_NAME
+        self._fd: int | None = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(self._fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            holder = os.pread(self._fd, 512, 0).decode("utf-8", "replace").strip() or "another process"
+            self.release()
+            raise ValueError(
+                f"--out: run directory {str(run_dir)!r} is in use by {holder}; wait for it to finish "
+                "or give this run another --out") from None
+        stamp = time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime())
+        os.ftruncate(self._fd, 0)
+        os.pwrite(self._fd, f"process {os.getpid()} on {socket.gethostname()} since {stamp}\n".encode(), 0)
+
+    def release(self) -> None:
+        """Give the lock up (also done by the kernel when the process ends)."""
+        if self._fd is not None:
+            os.close(self._fd)
+            self._fd = None
+
+
+def prepare_run_dir(path: str | Path) -> RunDirLock:
+    """Create the run directory (and parents), lock it against other writers, and remove the temporary
+    files a killed run left behind (only once locked: they may be another live writer's)."""
     path = Path(path)
     if path.exists() and not path.is_dir():
         raise ValueError(f"--out: {str(path)!r} exists and is not a directory")
-    path.mkdir(parents=True, exist_ok=True)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ValueError(f"--out: cannot create the run directory {str(path)!r} ({exc.strerror})") from None
+    lock = RunDirLock(path)
     for stale in path.glob(".*.tmp"):
         stale.unlink()
-    return path
+    return lock
 
 
 # -- checkpoint ----------------------------------------------------------------------------------

@@ -1,0 +1,66 @@
+"""One writer per run directory: a second process on the same --out stops at once, naming the directory
+and the holder; a lock left by a killed process does not block the restart."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from softcoevo import runio
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_a_second_lock_on_the_same_directory_is_refused(tmp_path):
+    first = runio.prepare_run_dir(tmp_path / "run")
+    with pytest.raises(ValueError, match=rf"run directory '{tmp_path / 'run'}' is in use by process {os.getpid()} on "):
+        runio.prepare_run_dir(tmp_path / "run")
+    first.release()
+    runio.prepare_run_dir(tmp_path / "run").release()  # free again once released
+
+
+def _cli(*args: str) -> list[str]:
+    return [sys.executable, "-c", "import sys; from softcoevo.cli import main; sys.exit(main(sys.argv[1:]))", *args]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("second", ["same seed", "other seed", "afpo"])
+def test_concurrent_runs_on_one_directory(tmp_path, second):
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(yaml.safe_dump({
+        "encoding": {"sam_neat_config": str(ROOT / "config/neat/morphology.cfg"),
+                     "controller_neat_config": str(ROOT / "config/neat/controller.cfg")},
+        "coevolution": {"population_size": 10, "generations": 100, "n_values": [1]},
+        "afpo": {"population_size": 10, "generations": 100},
+    }))
+    out = tmp_path / "run"
+    run = ["coevolve", "--config", str(cfg), "--strategy", "NF", "--n", "1", "--out", str(out)]
+    holder = subprocess.Popen(_cli(*run, "--seed", "0"), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 60
+        while not (out / runio.CHECKPOINT_NAME).is_file():  # the holder is past its set-up and writing
+            assert holder.poll() is None and time.monotonic() < deadline, holder.stderr.read()
+            time.sleep(0.05)
+        other = {"same seed": [*run, "--seed", "0"], "other seed": [*run, "--seed", "1"],
+                 "afpo": ["afpo", "--config", str(cfg), "--seed", "0", "--out", str(out)]}[second]
+        t0 = time.monotonic()
+        res = subprocess.run(_cli(*other), capture_output=True, text=True, timeout=60)
+        assert res.returncode == 2, res.stderr
+        assert f"run directory '{out}' is in use by process {holder.pid} on " in res.stderr
+        assert time.monotonic() - t0 < 20  # stops at once, without waiting for the holder
+        assert holder.poll() is None  # the holder was not disturbed
+    finally:
+        holder.send_signal(signal.SIGKILL)
+        holder.wait()
+    # the killed holder's lock file is still there, but no longer locked: the restart resumes
+    assert (out / runio.LOCK_NAME).is_file()
+    res = subprocess.run(_cli(*run, "--seed", "0"), capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert "resuming after" in res.stderr
