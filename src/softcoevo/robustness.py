@@ -141,12 +141,17 @@ def sams_record(arms: Sequence[Arm]) -> dict[str, dict]:
 
 def write_outputs(out_dir: str | Path, *, offset_sets: np.ndarray, table: pd.DataFrame, arms: Sequence[Arm]) -> list[Path]:
     """Write offset_sets.npy, robustness.tsv and sams.json into ``out_dir``; return the paths."""
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    import io
+
+    from softcoevo.runio import atomic_write_bytes, atomic_write_text, output_dir
+
+    out = output_dir(out_dir)
     paths = [out / "offset_sets.npy", out / "robustness.tsv", out / "sams.json"]
-    np.save(paths[0], np.asarray(offset_sets, dtype=np.float64))
+    buf = io.BytesIO()
+    np.save(buf, np.asarray(offset_sets, dtype=np.float64))
+    atomic_write_bytes(paths[0], buf.getvalue())
     t = table.copy()
     t["diverged"] = t["diverged"].map({True: "true", False: "false"})
-    t.to_csv(paths[1], sep="\t", index=False, float_format="%.12g", na_rep="nan")
-    paths[2].write_text(json.dumps(sams_record(arms), indent=1), encoding="utf-8")
+    atomic_write_text(paths[1], t.to_csv(sep="\t", index=False, float_format="%.12g", na_rep="nan"))
+    atomic_write_text(paths[2], json.dumps(sams_record(arms), indent=1))
     return paths

@@ -81,6 +81,24 @@ def atomic_write_text(path: str | Path, text: str) -> None:
     atomic_write_bytes(path, text.encode("utf-8"))
 
 
+def output_dir(path: str | Path, *, option: str = "--out") -> Path:
+    """Create an output directory (and parents); ValueError naming ``option`` when that is impossible.
+
+    Outputs are then written with :func:`atomic_write_bytes` (a new file renamed over the final name),
+    so a symlink planted under an output's name is replaced, never followed.
+    """
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise ValueError(f"{option}: {str(path)!r} exists and is not a directory")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ValueError(f"{option}: cannot create the directory {str(path)!r} ({exc.strerror})") from None
+    if not os.access(path, os.W_OK | os.X_OK):
+        raise ValueError(f"{option}: the directory {str(path)!r} is not writable")
+    return path
+
+
 LOCK_NAME = ".lock"
 
 

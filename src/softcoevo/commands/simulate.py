@@ -73,9 +73,11 @@ def run(args: argparse.Namespace) -> int:
         json.dump(doc, sys.stdout)
         sys.stdout.write("\n")
     else:
+        from softcoevo.runio import atomic_write_text, output_dir
+
         out = Path(args.out)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        tmp = out.with_name(out.name + ".tmp")
-        tmp.write_text(json.dumps(doc) + "\n")
-        tmp.replace(out)
+        if out.is_dir():
+            raise ValueError(f"--out: {str(out)!r} is a directory; name the JSON file to write")
+        output_dir(out.parent if str(out.parent) else ".", option="--out's directory")
+        atomic_write_text(out, json.dumps(doc) + "\n")
     return 0

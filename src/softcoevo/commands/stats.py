@@ -9,6 +9,7 @@ from typing import Any
 import pandas as pd
 
 from softcoevo.commands._args import add_results_arguments
+from softcoevo.runio import atomic_write_text, output_dir
 
 
 def run_stats(config: dict[str, Any], *, results: str | Path, out: str | Path) -> Path:
@@ -16,8 +17,7 @@ def run_stats(config: dict[str, Any], *, results: str | Path, out: str | Path) -
     from softcoevo.stats.analysis import analyse
     from softcoevo.stats.claims import all_claims, claims_by_reading, claims_frame, primary_reading, render_summary
 
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = output_dir(out)
     a = analyse(results, config=config)
     claims = all_claims(a)
     tables: dict[str, pd.DataFrame | None] = {
@@ -44,9 +44,9 @@ def run_stats(config: dict[str, Any], *, results: str | Path, out: str | Path) -
         if df is None:
             path.unlink(missing_ok=True)
             continue
-        df.to_csv(path, sep="\t", index=False, float_format="%.10g")
+        atomic_write_text(path, df.to_csv(sep="\t", index=False, float_format="%.10g"))
     summary = out / "summary.md"
-    summary.write_text(render_summary(a, claims), encoding="utf-8")
+    atomic_write_text(summary, render_summary(a, claims))
     for gap in a.gaps:
         print(f"softcoevo stats: warning: {gap}")
     return summary

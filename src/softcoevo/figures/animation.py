@@ -98,7 +98,11 @@ def write_gif(frames: list[Image.Image], path: str | Path, *, frame_ms: int = 80
         raise ValueError(f"{path}: no frames to write")
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    frames[0].save(path, save_all=True, append_images=frames[1:], duration=frame_ms, loop=0, optimize=False)
+    gif = io.BytesIO()
+    frames[0].save(gif, format="GIF", save_all=True, append_images=frames[1:], duration=frame_ms, loop=0, optimize=False)
+    from softcoevo.runio import atomic_write_bytes
+
+    atomic_write_bytes(path, gif.getvalue())
     return path
 
 

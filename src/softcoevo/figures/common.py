@@ -18,11 +18,17 @@ PASSIVE_COLOUR = "#1f5fbf"  # blue: passive tissue
 
 def save_figure(fig: Figure, out_dir: str | Path, stem: str, *, dpi: int = DPI) -> list[Path]:
     """Write ``stem.png`` (at ``dpi``) and ``stem.pdf`` into ``out_dir``; close the figure; return the paths."""
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    import io
+
+    from softcoevo.runio import atomic_write_bytes, output_dir
+
+    out_dir = output_dir(out_dir)
     paths = [out_dir / f"{stem}.png", out_dir / f"{stem}.pdf"]
-    fig.savefig(paths[0], dpi=dpi, bbox_inches="tight")
+    png, pdf = io.BytesIO(), io.BytesIO()
+    fig.savefig(png, format="png", dpi=dpi, bbox_inches="tight")
     # No creation date in the PDF, so that the same results give byte-identical figure files.
-    fig.savefig(paths[1], bbox_inches="tight", metadata={"CreationDate": None})
+    fig.savefig(pdf, format="pdf", bbox_inches="tight", metadata={"CreationDate": None})
     plt.close(fig)
+    atomic_write_bytes(paths[0], png.getvalue())
+    atomic_write_bytes(paths[1], pdf.getvalue())
     return paths

@@ -422,4 +422,6 @@ def write_vxa(path: str | Path, materials: np.ndarray, phase_offsets: np.ndarray
   </VXC>
 </VXA>
 """
-    Path(path).write_text(text, encoding="latin-1")
+    from softcoevo.runio import atomic_write_bytes
+
+    atomic_write_bytes(path, text.encode("latin-1"))
