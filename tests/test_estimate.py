@@ -149,3 +149,19 @@ def test_command_rejects_a_bad_config(tmp_path: Path) -> None:
     )
     assert res.returncode == 2
     assert "coevolution.strategies" in res.stderr
+
+
+def test_duration_factor_is_the_simulated_time_over_the_presets():
+    from softcoevo.studyconfig import validate_study_config
+
+    assert estimate.duration_factor(validate_study_config({})) == 1.0
+    longer = validate_study_config({"physics": {"stop_time_s": 0.7}})
+    assert estimate.duration_factor(longer) == pytest.approx(10.0, rel=1e-12)
+    # and the engine agrees: ten times the simulated time is ten times the steps
+    from softcoevo.evaluation import physics_params_from_config
+    from softcoevo.physics import simulate
+
+    m = np.ones((4, 2, 2), dtype=np.uint8)
+    steps = [simulate(m, np.zeros(m.shape), physics_params_from_config(c["physics"])).num_steps
+             for c in (validate_study_config({}), longer)]
+    assert steps[1] == pytest.approx(10 * steps[0], rel=0.02)

@@ -77,6 +77,17 @@ def test_slurm_profile_plans_the_paper_study_with_runtime_requests(workdir: Path
     assert "runtime=202" in block.group(1) and "mem_mb=1500" in block.group(1)
 
 
+def test_runtime_requests_scale_with_the_simulated_time(workdir: Path) -> None:
+    # 0.7 s instead of the preset's 0.07 s: ten times the steps, ten times the minutes (202 -> 2012)
+    res = snakemake(workdir, "-n", "--profile", "profiles/slurm", "--configfile", "config/paper.yaml",
+                    "--config", "physics={preset: paper, stop_time_s: 0.7}")
+    out = res.stdout + res.stderr
+    assert res.returncode == 0, out[-3000:]
+    block = re.search(r"rule coevolution:\n(?:    .*\n)*?    wildcards: strategy=NFW, n=10, seed=3\n(?:    .*\n)*?"
+                      r"    resources: (.*)", out)
+    assert block and "runtime=2012," in block.group(1) + ",", block.group(1) if block else out[-3000:]
+
+
 def test_plan_calls_the_cli_with_the_contract_forms(workdir: Path) -> None:
     res = snakemake(workdir, "-n", "-p", "--configfile", "config/smoke.yaml")
     assert res.returncode == 0, res.stderr

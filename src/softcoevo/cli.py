@@ -60,6 +60,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
+    except KeyboardInterrupt:
+        print(f"softcoevo {args.command}: interrupted; finished work is kept (an evolution run resumes from its "
+              "last checkpoint when started again)", file=sys.stderr)
+        return 130
     except (UsageError, ValueError, TypeError, FileNotFoundError, KeyError) as exc:
         if isinstance(exc, (TypeError, KeyError)) and not getattr(exc, "user_facing", False):
             raise

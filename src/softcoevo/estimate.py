@@ -100,6 +100,19 @@ def study_simulations(config: dict[str, Any]) -> list[RuleEstimate]:
     ]
 
 
+def duration_factor(config: dict[str, Any]) -> float:
+    """How many times longer than the paper preset's one a simulation of this study runs.
+
+    The engine's cost is per step and the step count is the simulated time over the step size (which
+    depends on the body only), so a study with ``physics.stop_time_s`` 0.7 s costs 10x the 0.07 s that
+    the per-simulation figures (the benchmark, ``resources.seconds_per_simulation``) are measured at.
+    """
+    from softcoevo.evaluation import physics_params_from_config
+    from softcoevo.physics import PhysicsParams
+
+    return physics_params_from_config(config["physics"]).stop_time / PhysicsParams.paper().stop_time
+
+
 def random_study_bodies(count: int, *, seed: int = 0) -> tuple[list[np.ndarray], list[np.ndarray]]:
     """Study-shaped random SAMs (passive enclosure, random interior of empty/passive/active) and
     per-site U[-2pi, 2pi] phase offsets, as the evolution's early generations produce."""

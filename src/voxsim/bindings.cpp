@@ -5,8 +5,10 @@
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/vector.h>
 
+#include <csignal>
 #include <cmath>
 #include <cstring>
+#include <mutex>
 #include <utility>
 
 #include "engine.hpp"
@@ -18,6 +20,49 @@ namespace {
 
 using U8Array = nb::ndarray<const uint8_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 using F64Array = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+
+// Ctrl-C during a simulation: Python's own SIGINT handler only sets a flag that the interpreter reads
+// between bytecodes, which never come while the engine runs with the GIL released. While a call is in
+// the engine, SIGINT stops the engine instead (voxsim::request_interrupt); when the call returns, the
+// signal is handed back to Python, which raises KeyboardInterrupt (or runs the user's handler).
+std::mutex g_sigint_mutex;
+int g_sigint_users = 0;
+bool g_sigint_taken = false;  // false while SIGINT is ignored: a process that ignores it keeps ignoring it
+struct sigaction g_sigint_saved;
+
+extern "C" void on_sigint(int) { voxsim::request_interrupt(); }
+
+class SigintToEngine {
+public:
+    SigintToEngine() {
+        std::lock_guard<std::mutex> lock(g_sigint_mutex);
+        if (g_sigint_users++ == 0) {
+            voxsim::clear_interrupt();
+            sigaction(SIGINT, nullptr, &g_sigint_saved);
+            g_sigint_taken = g_sigint_saved.sa_handler != SIG_IGN;
+            if (g_sigint_taken) {
+                struct sigaction sa {};
+                sa.sa_handler = on_sigint;
+                sigemptyset(&sa.sa_mask);
+                sigaction(SIGINT, &sa, nullptr);
+            }
+        }
+    }
+    ~SigintToEngine() {
+        std::lock_guard<std::mutex> lock(g_sigint_mutex);
+        if (--g_sigint_users == 0 && g_sigint_taken) sigaction(SIGINT, &g_sigint_saved, nullptr);
+    }
+    SigintToEngine(const SigintToEngine&) = delete;
+    SigintToEngine& operator=(const SigintToEngine&) = delete;
+};
+
+// After the engine returned (GIL held): a SIGINT that arrived meanwhile goes to Python now.
+void deliver_interrupt() {
+    if (!voxsim::interrupt_requested()) return;
+    voxsim::clear_interrupt();
+    PyErr_SetInterrupt();
+    if (PyErr_CheckSignals() != 0) throw nb::python_error();
+}
 
 voxsim::Body make_body(U8Array materials, F64Array offsets, int nx, int ny, int nz) {
     voxsim::Body b;
@@ -150,9 +195,11 @@ NB_MODULE(_voxsim, m) {
             voxsim::Body body = make_body(materials, offsets, nx, ny, nz);
             voxsim::Result r;
             {
+                SigintToEngine sigint;
                 nb::gil_scoped_release release;
                 r = voxsim::simulate(body, params, record_every, detailed);
             }
+            deliver_interrupt();
             return to_dict(std::move(r), nx, ny, nz);
         },
         "materials"_a, "offsets"_a, "nx"_a, "ny"_a, "nz"_a, "params"_a, "record_every"_a = 0,
@@ -170,9 +217,11 @@ NB_MODULE(_voxsim, m) {
                 bodies.push_back(make_body(materials[i], offsets[i], dims[3 * i], dims[3 * i + 1], dims[3 * i + 2]));
             std::vector<voxsim::Result> rs;
             {
+                SigintToEngine sigint;
                 nb::gil_scoped_release release;
                 rs = voxsim::simulate_many(bodies, params, threads, detailed);
             }
+            deliver_interrupt();
             nb::list out;
             for (size_t i = 0; i < rs.size(); ++i)
                 out.append(to_dict(std::move(rs[i]), dims[3 * i], dims[3 * i + 1], dims[3 * i + 2]));

@@ -14,6 +14,15 @@ const char* version() { return "1.0.0"; }
 
 int simd_width() { return detail::detect_simd_width(); }
 
+namespace {
+std::atomic<bool> g_interrupt{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "the interrupt flag must be async-signal-safe");
+}  // namespace
+
+void request_interrupt() noexcept { g_interrupt.store(true, std::memory_order_relaxed); }
+void clear_interrupt() noexcept { g_interrupt.store(false, std::memory_order_relaxed); }
+bool interrupt_requested() noexcept { return g_interrupt.load(std::memory_order_relaxed); }
+
 namespace detail {
 
 // Total force and torque on free voxel i (MODEL.md 6.2, 6.3, 6.5), from this step's bond and
@@ -251,6 +260,11 @@ Result Simulation::run_steps(Result r, int64_t record_every, bool detailed) {
     double t_last_row = 0.0;
     int64_t n = 0;
     while (!(t > p_->stop_time)) {
+        if (interrupt_requested()) {
+            r.status = INVALID;
+            r.message = "interrupted";
+            break;
+        }
         if (n >= p_->max_steps) {
             r.status = INVALID;
             r.message = "max_steps reached";
@@ -369,6 +383,11 @@ std::string validate(const Body& body, const Params& p) {
 Result simulate(const Body& body, const Params& params, int64_t record_every, bool detailed) {
     Result r;
     try {
+        if (interrupt_requested()) {
+            r.status = INVALID;
+            r.message = "interrupted";
+            return r;
+        }
         const std::string err = validate(body, params);
         if (!err.empty()) {
             r.status = INVALID;

@@ -95,6 +95,13 @@ struct Result {
     std::vector<double> history;             // frames x voxels x 3 (frame 0 = initial state)
 };
 
+// Interrupts (Ctrl-C): request_interrupt() makes every simulation in progress stop before its next step
+// and every later one stop before its first, with status INVALID and the message "interrupted", until
+// clear_interrupt(). Async-signal-safe (a lock-free atomic flag), so a SIGINT handler may call it.
+void request_interrupt() noexcept;
+void clear_interrupt() noexcept;
+bool interrupt_requested() noexcept;
+
 // Runs one simulation. Never throws for bad data: returns status INVALID with a message instead.
 // Each thread keeps its simulation object: when the body has the materials of the thread's previous
 // one under equal parameters, only the state a run changes is reset (the result is the same bits).

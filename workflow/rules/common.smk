@@ -257,10 +257,13 @@ FIGURES_SETTINGS = _settings(stats=config["stats"], robustness_strategy=ROB["str
 # Resources: runtime (minutes) from the number of simulations a job runs (softcoevo.estimate)
 
 
+DURATION_FACTOR = sc_estimate.duration_factor(config)  # physics.stop_time_s over the paper preset's
+
+
 def _runtime(simulations, threads):
     return sc_estimate.runtime_minutes(
         simulations,
-        seconds_per_simulation=RES["seconds_per_simulation"],
+        seconds_per_simulation=RES["seconds_per_simulation"] * DURATION_FACTOR,
         threads=threads,
         safety_factor=RES["runtime_safety_factor"],
         minimum_minutes=RES["min_runtime_minutes"],

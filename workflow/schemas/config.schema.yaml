@@ -201,7 +201,8 @@ properties:
           CPU seconds assumed per simulation including decoding and NEAT overhead (measured here:
           about 0.006 s per simulation in whole coevolution jobs, 0.007 s engine-only in
           `softcoevo estimate`'s benchmark); with the safety factor this covers nodes several times
-          slower.
+          slower. It is the cost at the paper preset's 0.07 s of simulated time: runtime requests
+          scale it by physics.stop_time_s / 0.07 (the step count).
       runtime_safety_factor:
         type: number
         minimum: 1

@@ -39,7 +39,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--seconds-per-simulation", type=_positive_float, default=None,
-        help="skip the benchmark and use this CPU cost per simulation",
+        help="skip the benchmark and use this CPU cost per simulation of this study (not scaled by physics.stop_time_s)",
     )
     p.add_argument(
         "--cores", type=_positive_int, default=os.cpu_count() or 1,
@@ -56,7 +56,8 @@ def run(args: argparse.Namespace) -> int:
     seconds = args.seconds_per_simulation
     measured = seconds is None
     if measured:
-        seconds = estimate.benchmark_seconds_per_simulation(duration_s=args.benchmark_seconds)
+        # measured at the paper preset's duration, scaled to the study's (physics.stop_time_s)
+        seconds = estimate.benchmark_seconds_per_simulation(duration_s=args.benchmark_seconds) * estimate.duration_factor(config)
     if args.json:
         total = sum(r.simulations for r in rules)
         print(json.dumps({
