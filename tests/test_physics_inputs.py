@@ -174,7 +174,7 @@ def test_rewinding_checks_every_parameter_and_survives_a_diverged_run():
     m = _holey_body(4, (6, 3, 3))
     o = np.random.default_rng(5).uniform(-1, 1, m.shape)
     base = PhysicsParams.paper()
-    blown = base.replace(dt_frac=40.0, stop_time=0.5)
+    blown = base.replace(gravity_enabled=True, gravity_acc=-1e8, stop_time=0.5)  # tears the bonds
     assert simulate(m, o, blown).diverged
     after_diverged = simulate(m, o, base)
     for changed in (base.replace(collision_horizon=3.0), base.replace(dt_frac=0.5), base.replace(
@@ -258,8 +258,8 @@ def test_fields_of_a_normal_run():
 def test_divergence_is_reported_not_raised():
     m = np.ones((3, 1, 1), dtype=np.uint8)
     o = np.zeros((3, 1, 1))
-    # a step 40 times the stability limit makes the explicit integration blow up
-    r = simulate(m, o, PhysicsParams.paper().replace(dt_frac=40.0, stop_time=10.0, self_collisions=False,
+    # ten million g tears the bonds in the first steps
+    r = simulate(m, o, PhysicsParams.paper().replace(gravity_enabled=True, gravity_acc=-1e8, stop_time=10.0, self_collisions=False,
                                                          fixed_regions=(Region((0, 0, 0), (0.01, 1, 1), 63),),
                                                          materials=(PhysicsParams.paper().material(1),),
                                                          temp_enabled=False))
@@ -278,7 +278,7 @@ def random_case(draw):
     materials = np.array(flat, dtype=np.uint8).reshape(nx, ny, nz)
     offsets = np.array(draw(st.lists(st.floats(-10, 10), min_size=len(flat), max_size=len(flat)))).reshape(nx, ny, nz)
     params = PhysicsParams.paper().replace(
-        dt_frac=draw(st.floats(0.05, 3.0)),
+        dt_frac=draw(st.floats(0.05, 1.0)),
         stop_time=draw(st.floats(0.001, 0.03)),
         self_collisions=draw(st.booleans()),
         col_system=draw(st.sampled_from([0, 1, 2, 3])),

@@ -9,6 +9,7 @@ config stops with one message naming the key before any simulation runs.
 from __future__ import annotations
 
 import copy
+import math
 from pathlib import Path
 from typing import Any
 
@@ -84,7 +85,12 @@ def check_study_config(config: dict[str, Any], *, source: str = "<config>", chec
             f"{source}: key 'robustness.strategy': {config['robustness']['strategy']!r} is not one of "
             f"coevolution.strategies {coev['strategies']}"
         )
+    diverged = config["coevolution"]["diverged_fitness"]
+    if not math.isfinite(diverged):
+        raise StudyConfigError(f"{source}: key 'coevolution.diverged_fitness': expected a finite number, got {diverged!r}")
     if check_files:
+        from softcoevo.encoding import load_neat_config
+
         for key in ("sam_neat_config", "controller_neat_config"):
             path = Path(config["encoding"][key])
             if not path.is_file():
@@ -92,6 +98,13 @@ def check_study_config(config: dict[str, Any], *, source: str = "<config>", chec
                     f"{source}: key 'encoding.{key}': file {str(path)!r} does not exist "
                     f"(paths are relative to the working directory {str(Path.cwd())!r})"
                 )
+            try:  # what every job would do first: fail here, before any job is planned
+                load_neat_config(path)
+            except Exception as exc:  # neat-python raises several types (configparser, RuntimeError, ...)
+                raise StudyConfigError(
+                    f"{source}: key 'encoding.{key}': {str(path)!r} is not a valid NEAT config "
+                    f"({type(exc).__name__}: {exc})"
+                ) from None
 
 
 def load_study_config(path: str | Path) -> dict[str, Any]:
@@ -104,5 +117,8 @@ def load_study_config(path: str | Path) -> dict[str, Any]:
             raw = yaml.safe_load(fh)
     except yaml.YAMLError as exc:
         raise StudyConfigError(f"{path}: not valid YAML: {exc}") from None
-    return validate_study_config({} if raw is None else raw, source=str(path))
+    if raw is None:
+        raise StudyConfigError(f"{path}: the file is empty; a study config names at least what differs from the "
+                               "defaults (see config/README.md), e.g. config/config.yaml")
+    return validate_study_config(raw, source=str(path))
 

@@ -87,6 +87,44 @@ def _native_params(params: PhysicsParams) -> _voxsim.Params:
     return p
 
 
+FLOAT32_MAX = float(np.finfo(np.float32).max)
+
+BYTES_PER_VOXEL = 2048
+"""Engine memory per voxel, with a margin: 1.4 KB measured (bonds, state, collision lists, detailed result)."""
+BYTES_PER_SITE = 16
+"""Per lattice site, empty or not: the body's arrays and the engine's site-to-voxel map."""
+
+
+def available_memory() -> int | None:
+    """Bytes of memory available to a new allocation (Linux MemAvailable), or None where unknown."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    return None
+
+
+def check_memory(materials: np.ndarray, *, where: str = "") -> None:
+    """Refuse a body the engine could not hold in this machine's memory, saying what it would need."""
+    sites = int(materials.size)
+    if sites * (BYTES_PER_VOXEL + BYTES_PER_SITE) < (256 << 20):  # study bodies need about 3 MB: no look-up
+        return
+    free = available_memory()
+    if free is None:
+        return
+    if sites * BYTES_PER_SITE > free:  # too large even when empty: no need to count its voxels
+        raise ValueError(f"materials{where}: a body on {sites:,} sites needs at least {sites * BYTES_PER_SITE / 2**30:.1f} GiB; "
+                         f"this machine has {free / 2**30:.1f} GiB available")
+    voxels = int(np.count_nonzero(materials))
+    need = voxels * BYTES_PER_VOXEL + sites * BYTES_PER_SITE
+    if need > free:
+        raise ValueError(f"materials{where}: a body of {voxels:,} voxels on {sites:,} sites needs about "
+                         f"{need / 2**30:.1f} GiB; this machine has {free / 2**30:.1f} GiB available")
+
+
 def _check_body(materials: object, phase_offsets: object, params: PhysicsParams, where: str = ""
                 ) -> tuple[np.ndarray, np.ndarray, tuple[int, int, int]]:
     """Validated flat (x fastest) copies of one body; raises naming the bad argument."""
@@ -102,6 +140,7 @@ def _check_body(materials: object, phase_offsets: object, params: PhysicsParams,
         raise ValueError(f"materials{where} must be a non-empty 3-D array (nx, ny, nz), got shape {materials.shape}")
     if phase_offsets.shape != materials.shape:
         raise ValueError(f"phase_offsets{where} shape {phase_offsets.shape} does not match materials shape {materials.shape}")
+    check_memory(materials, where=where)  # before any check that allocates per site
     valid = _palette_lut(params)[materials]  # one vectorised palette check (0 = empty is valid)
     if not valid.all():
         ids = np.unique(materials[~valid])
@@ -113,6 +152,10 @@ def _check_body(materials: object, phase_offsets: object, params: PhysicsParams,
     if not np.isfinite(phase_offsets).all():
         bad = np.argwhere(~np.isfinite(phase_offsets))[0]
         raise ValueError(f"phase_offsets{where} must be finite, got {phase_offsets[tuple(bad)]} at {tuple(int(b) for b in bad)}")
+    if not (np.abs(phase_offsets) <= FLOAT32_MAX).all():
+        bad = np.argwhere(~(np.abs(phase_offsets) <= FLOAT32_MAX))[0]
+        raise ValueError(f"phase_offsets{where} must lie within float32 range (|offset| <= {FLOAT32_MAX:.4g}; the engine "
+                         f"stores them as float32), got {phase_offsets[tuple(bad)]} at {tuple(int(b) for b in bad)}")
     flat_m = np.ascontiguousarray(materials.transpose(2, 1, 0)).ravel()
     flat_o = np.ascontiguousarray(phase_offsets.transpose(2, 1, 0)).ravel()
     nx, ny, nz = (int(s) for s in materials.shape)
@@ -181,6 +224,13 @@ def _check_params(params: PhysicsParams | None) -> PhysicsParams:
         return PhysicsParams.paper()
     if not isinstance(params, PhysicsParams):
         raise TypeError(f"params must be a PhysicsParams or None, got {type(params).__name__}")
+    # the displacements come from the trace: settings under which none is recorded are refused
+    if not params.time_between_traces > 0:
+        raise ValueError(f"params.time_between_traces is {params.time_between_traces!r}: no trace would be recorded, "
+                         "so there is no displacement to report (set a trace interval > 0, e.g. 0.01 s)")
+    if not params.init_cm_time < params.stop_time:
+        raise ValueError(f"params.init_cm_time ({params.init_cm_time!r} s) must be below stop_time ({params.stop_time!r} s): "
+                         "the trace starts after it")
     return params
 
 

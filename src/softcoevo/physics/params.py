@@ -142,6 +142,9 @@ class PhysicsParams:
             raise ValueError("PhysicsParams.init_cm_time and actuation_start_time must be >= 0")
         if self.time_between_traces < 0:
             raise ValueError(f"PhysicsParams.time_between_traces must be >= 0, got {self.time_between_traces!r}")
+        if self.dt_frac > 1:
+            raise ValueError(f"PhysicsParams.dt_frac must be <= 1 (a fraction of the largest stable time step), "
+                             f"got {self.dt_frac!r}")
         for r in self.fixed_regions:
             if not isinstance(r, Region):
                 raise TypeError(f"PhysicsParams.fixed_regions must hold Region objects, got {r!r}")

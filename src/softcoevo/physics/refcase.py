@@ -130,9 +130,15 @@ def body_from_input(inp: dict, *, where: str = "case") -> tuple[np.ndarray, np.n
         nx, ny, nz = (int(d) for d in inp["dims"])
     except (KeyError, TypeError, ValueError) as exc:
         raise ValueError(f"{where}: input.dims must be [nx, ny, nz], got {inp.get('dims')!r}") from exc
+    if min(nx, ny, nz) <= 0:
+        raise ValueError(f"{where}: input.dims must be positive, got {[nx, ny, nz]}")
     n = nx * ny * nz
+    if "materials" not in inp:
+        raise ValueError(f"{where}: input.materials is missing (a flat list of nx*ny*nz material ids)")
     mats = np.asarray(inp["materials"])
-    offs = np.asarray(inp.get("phase_offsets", [0.0] * n), dtype=np.float64)
+    if mats.shape != (n,):  # before building default offsets: the dims may be absurd
+        raise ValueError(f"{where}: input.materials must hold nx*ny*nz = {n} values, got {mats.shape}")
+    offs = np.asarray(inp.get("phase_offsets", np.zeros(n)), dtype=np.float64)
     if mats.shape != (n,) or offs.shape != (n,):
         raise ValueError(f"{where}: input.materials and input.phase_offsets must hold nx*ny*nz = {n} values, "
                          f"got {mats.shape} and {offs.shape}")

@@ -118,10 +118,11 @@ def read_vxa(path: str | Path) -> VxaBody:
     layers = [(el.text or "").strip() for el in structure.findall("Data/Layer")]
     if len(layers) != nz:
         raise ValueError(f"{path}: <Data> has {len(layers)} layers, expected Z_Voxels = {nz}")
+    for z, layer in enumerate(layers):  # before any allocation: the sizes may be absurd
+        if len(layer) != nx * ny:
+            raise ValueError(f"{path}: <Data> layer {z} has {len(layer)} digits, expected X_Voxels * Y_Voxels = {nx * ny}")
     flat = np.empty(nx * ny * nz, dtype=np.int64)
     for z, layer in enumerate(layers):
-        if len(layer) != nx * ny:
-            raise ValueError(f"{path}: <Data> layer {z} has {len(layer)} digits, expected {nx * ny}")
         flat[z * nx * ny:(z + 1) * nx * ny] = np.frombuffer(layer.encode("latin-1"), dtype=np.uint8) - ord("0")
     palette = _read_palette(root, path)
     if flat.min() < 0 or flat.max() > len(palette):
