@@ -29,6 +29,7 @@ COMMANDS: dict[str, str] = {
     "estimate": "estimate",
     "publish": "publish",
     "regenerate": "regenerate",
+    "evidence": "evidence",
 }
 
 

@@ -1,0 +1,31 @@
+"""`softcoevo evidence`: the tables behind docs/results.md, from published folders (a few simulations)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+
+def _main(args: argparse.Namespace) -> int:
+    from softcoevo.evidence import Arm, write_evidence
+    from softcoevo.published import read_manifest
+    from softcoevo.studyconfig import load_study_config
+
+    arms = [Arm(Path(f).name, Path(f), load_study_config(read_manifest(f)["config"])) for f in args.published]
+    reference = Path(args.reference) if args.reference else None
+    sams = Path(args.published_sams) if args.published_sams else None
+    for path in write_evidence(arms, args.out, reference_dir=reference, published_sams=sams):
+        print(f"softcoevo evidence: wrote {path}")
+    return 0
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser("evidence", help="tables that explain the published results (docs/results.md)")
+    p.add_argument("--published", nargs="+", required=True, metavar="FOLDER",
+                   help="published folders, e.g. reproduction/paper reproduction/paper-authors (the first two are compared)")
+    p.add_argument("--out", required=True, help="output directory, e.g. reproduction/evidence")
+    p.add_argument("--reference", default="../shared/voxelyze_ref",
+                   help="the authors' reference cases (their fittest designs); skipped when absent")
+    p.add_argument("--published-sams", default="../shared/published_sams/catheters.json",
+                   help="the authors' published SAMs; skipped when absent")
+    p.set_defaults(func=_main)

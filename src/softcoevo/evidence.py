@@ -1,0 +1,216 @@
+"""Evidence behind docs/results.md: why our paper-scale numbers differ from the paper's, as tables.
+
+Every number the results page quotes comes from here (``softcoevo evidence``), computed from published
+folders (``reproduction/*``) and, where present, the authors' designs in ``../shared`` (read, never
+copied):
+
+- ``fitness.tsv``: best-ever fitness after the last generation per arm, method and n (max, median over
+  seeds), beside the authors' published fittest designs re-simulated in our engine;
+- ``bodies.tsv``: empty / passive / active counts of every run's best SAM (median per group, and the
+  fittest SAM's) beside the authors' published SAMs;
+- ``self_collision.tsv``: each group's fittest SAM re-simulated with self-collision off, and the share of
+  its fitness that the collision springs give;
+- ``threshold_units.tsv``: which strategies' mean best curves reach the threshold under other readings of
+  the paper's unit-less "0.1";
+- ``encoding.tsv``: per n, the final best-ever fitness of two arms compared (Mann-Whitney U).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from softcoevo.bodies import ACTIVE_MATERIALS, PASSIVE_MATERIALS, LoadedSam, fittest, load_best_json, load_published
+from softcoevo.stats.groups import LATTICE_M, afpo_run_dir, coevolution_run_dir, collect_runs, threshold_table
+
+AUTHORS_DESIGNS: dict[str, float] = {"GA": 5.73e-3, "NEAT": 7.41e-3, "HyperNEAT": 7.39e-3}
+"""Fitness (m) of the authors' fittest controllers in their earlier controller study, as they report it."""
+AUTHORS_CASES: dict[str, str] = {"GA": "authors_ga_fittest", "NEAT": "authors_neat_fittest", "HyperNEAT": "authors_hyperneat_fittest"}
+"""Reference cases (``../shared/voxelyze_ref/<name>.json``) holding those designs."""
+
+THRESHOLD_READINGS: dict[str, float] = {
+    "0.1 voxel lengths (ours)": 0.1 * LATTICE_M,
+    "0.1 mm": 1e-4,
+    "0.1 cm": 1e-3,
+    "0.1 m": 0.1,
+    "0.1 of the best final mean": float("nan"),  # filled per folder: a relative reading
+}
+"""Readings of the paper's unit-less threshold "0.1" (metres)."""
+
+
+@dataclass(frozen=True)
+class Arm:
+    """A published folder and the study config it was made with."""
+
+    name: str
+    folder: Path
+    config: dict[str, Any]
+
+
+def _counts(materials: np.ndarray) -> dict[str, int]:
+    return {
+        "n_empty": int((materials == 0).sum()),
+        "n_passive": int(np.isin(materials, list(PASSIVE_MATERIALS)).sum()),
+        "n_active": int(np.isin(materials, list(ACTIVE_MATERIALS)).sum()),
+    }
+
+
+def run_groups(arm: Arm) -> dict[tuple[str, int], list[Path]]:
+    """best.json paths per (method or strategy, n) of the runs present in the folder (n = 0 for AFPO)."""
+    from softcoevo.published import locate
+
+    coev = arm.config["coevolution"]
+    groups: dict[tuple[str, int], list[Path]] = {}
+    for s in coev["strategies"]:
+        for n in coev["n_values"]:
+            paths = [coevolution_run_dir(arm.folder, s, n, k) / "best.json" for k in coev["seeds"]]
+            found = [p for p in paths if locate(p) is not None]
+            if found:
+                groups[(s, int(n))] = found
+    afpo = [afpo_run_dir(arm.folder, k) / "best.json" for k in arm.config["afpo"]["seeds"]]
+    found = [p for p in afpo if locate(p) is not None]
+    if found:
+        groups[("AFPO", 0)] = found
+    return groups
+
+
+def fitness_table(arms: list[Arm], *, reference_dir: Path | None) -> pd.DataFrame:
+    """Best-ever fitness per arm and group beside the authors' designs (theirs and re-simulated in our engine)."""
+    from softcoevo.physics import simulate
+    from softcoevo.physics.refcase import load_refcase
+
+    rows = []
+    for arm in arms:
+        for (group, n), paths in run_groups(arm).items():
+            fits = np.array([load_best_json(p).fitness for p in paths], dtype=np.float64)
+            rows.append({"arm": arm.name, "group": group, "n": n, "runs": len(paths), "max_m": float(np.max(fits)),
+                         "median_m": float(np.median(fits)), "authors_reported_m": np.nan, "our_engine_m": np.nan})
+    for design, reported in AUTHORS_DESIGNS.items():
+        ours = np.nan
+        path = None if reference_dir is None else reference_dir / f"{AUTHORS_CASES[design]}.json"
+        if path is not None and path.is_file():
+            case = load_refcase(path)
+            ours = float(simulate(case.materials, case.phase_offsets, case.params).displacement_z)
+        rows.append({"arm": "authors", "group": f"{design} fittest (controller study)", "n": -1, "runs": 1,
+                     "max_m": np.nan, "median_m": np.nan, "authors_reported_m": reported, "our_engine_m": ours})
+    return pd.DataFrame(rows)
+
+
+def bodies_table(arms: list[Arm], *, published_sams: Path | None) -> pd.DataFrame:
+    """Material counts of every run's best SAM (median per group, and the group's fittest) and the authors' SAMs."""
+    rows = []
+    for arm in arms:
+        for (group, n), paths in run_groups(arm).items():
+            sams = [load_best_json(p) for p in paths]
+            counts = pd.DataFrame([_counts(s.materials) for s in sams])
+            best = max(sams, key=lambda s: s.fitness)
+            rows.append({"arm": arm.name, "group": group, "n": n, "runs": len(sams),
+                         **{f"median_{k}": float(counts[k].median()) for k in counts},
+                         **{f"fittest_{k}": v for k, v in _counts(best.materials).items()}})
+    if published_sams is not None and published_sams.is_file():
+        import json
+
+        for name in sorted(json.loads(published_sams.read_text())["sams"]):
+            c = _counts(load_published(published_sams, name).materials)
+            rows.append({"arm": "authors", "group": name, "n": -1, "runs": 1,
+                         **{f"median_{k}": float(v) for k, v in c.items()}, **{f"fittest_{k}": v for k, v in c.items()}})
+    return pd.DataFrame(rows)
+
+
+def _collision_share(sam: LoadedSam, params) -> dict[str, float]:
+    from softcoevo.physics import simulate
+
+    on = simulate(sam.materials, sam.offsets, params)
+    off = simulate(sam.materials, sam.offsets, params.replace(self_collisions=False))
+    z_on = np.nan if on.diverged else float(on.displacement_z)
+    z_off = np.nan if off.diverged else float(off.displacement_z)
+    return {"fitness_m": z_on, "no_collision_m": z_off,
+            "collision_share": (z_on - z_off) / z_on if np.isfinite(z_on) and z_on != 0 else np.nan}
+
+
+def self_collision_table(arms: list[Arm], *, reference_dir: Path | None, params) -> pd.DataFrame:
+    """The fittest SAM of each group (with its evolved offsets) and the authors' designs, collisions on and off."""
+    from softcoevo.physics.refcase import load_refcase
+
+    rows = []
+    for arm in arms:
+        for (group, n), paths in run_groups(arm).items():
+            sam = fittest(paths)
+            rows.append({"arm": arm.name, "group": group, "n": n, "sam": sam.label, **_counts(sam.materials),
+                         **_collision_share(sam, params)})
+    for design, case_name in AUTHORS_CASES.items():
+        path = None if reference_dir is None else reference_dir / f"{case_name}.json"
+        if path is not None and path.is_file():
+            case = load_refcase(path)
+            sam = LoadedSam(case.materials, case.phase_offsets, case_name, str(path))
+            rows.append({"arm": "authors", "group": f"{design} fittest", "n": -1, "sam": case_name,
+                         **_counts(case.materials), **_collision_share(sam, case.params)})
+    return pd.DataFrame(rows)
+
+
+def threshold_units_table(arm: Arm) -> pd.DataFrame:
+    """Per reading of the threshold's unit: the strategies whose mean best curve reaches it, and the verdict
+    of "NF is the only strategy reaching the threshold"."""
+    coev = arm.config["coevolution"]
+    collected = collect_runs(arm.folder, strategies=coev["strategies"], n_values=coev["n_values"], seeds=coev["seeds"])
+    base = threshold_table(collected.curves, threshold_m=0.0)
+    best_final_mean = float(base["peak_mean_best_m"].max()) if len(base) else np.nan
+    rows = []
+    for reading, metres in THRESHOLD_READINGS.items():
+        if not np.isfinite(metres):
+            metres = 0.1 * best_final_mean
+        t = threshold_table(collected.curves, threshold_m=metres)
+        reaching = sorted(t.loc[t["reaches"], "strategy"].unique().tolist()) if len(t) else []
+        complete = set(coev["strategies"]) >= {"NF", "NW", "NFW", "NR"}
+        verdict = ("supported" if reaching == ["NF"] else "not supported") if complete else "not testable (strategies missing)"
+        rows.append({"arm": arm.name, "reading": reading, "threshold_m": metres,
+                     "strategies_reaching": ",".join(reaching) or "none", "nf_only_verdict": verdict})
+    return pd.DataFrame(rows)
+
+
+def encoding_table(a: Arm, b: Arm, *, strategy: str = "NF") -> pd.DataFrame:
+    """Per n: final best-ever fitness of arm ``a`` against arm ``b`` (medians, two-sided Mann-Whitney U)."""
+    from scipy.stats import mannwhitneyu
+
+    def finals(arm: Arm) -> pd.DataFrame:
+        coev = arm.config["coevolution"]
+        return collect_runs(arm.folder, strategies=[strategy], n_values=coev["n_values"], seeds=coev["seeds"],
+                            afpo_seeds=arm.config["afpo"]["seeds"]).finals
+
+    fa, fb = finals(a), finals(b)
+    rows = []
+    for key in sorted(set(zip(fa["strategy"], fa["n"])) & set(zip(fb["strategy"], fb["n"]))):
+        x = fa[(fa["strategy"] == key[0]) & (fa["n"] == key[1])]["final_best_fitness"].to_numpy()
+        y = fb[(fb["strategy"] == key[0]) & (fb["n"] == key[1])]["final_best_fitness"].to_numpy()
+        p = float(mannwhitneyu(x, y, alternative="two-sided").pvalue) if len(x) and len(y) else np.nan
+        rows.append({"group": key[0], "n": int(key[1]), f"runs_{a.name}": len(x), f"runs_{b.name}": len(y),
+                     f"median_{a.name}_m": float(np.median(x)), f"median_{b.name}_m": float(np.median(y)),
+                     "mann_whitney_p": p})
+    return pd.DataFrame(rows)
+
+
+def write_evidence(arms: list[Arm], out: str | Path, *, reference_dir: Path | None, published_sams: Path | None) -> list[Path]:
+    """Compute every evidence table for the arms and write them as TSV into ``out``; return the paths."""
+    from softcoevo.evaluation import physics_params_from_config
+    from softcoevo.runio import atomic_write_text, output_dir
+
+    out = output_dir(out)
+    params = physics_params_from_config(arms[0].config["physics"])
+    tables = {
+        "fitness": fitness_table(arms, reference_dir=reference_dir),
+        "bodies": bodies_table(arms, published_sams=published_sams),
+        "self_collision": self_collision_table(arms, reference_dir=reference_dir, params=params),
+        "threshold_units": pd.concat([threshold_units_table(a) for a in arms], ignore_index=True),
+    }
+    if len(arms) >= 2:
+        tables["encoding"] = encoding_table(arms[0], arms[1])
+    paths = []
+    for name, df in tables.items():
+        path = out / f"{name}.tsv"
+        atomic_write_text(path, df.to_csv(sep="\t", index=False, float_format="%.6g"))
+        paths.append(path)
+    return paths

@@ -1,0 +1,64 @@
+"""Tests of softcoevo.evidence against expectations worked out independently of it."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import synthetic_results as syn
+from softcoevo.bodies import LoadedSam
+from softcoevo.evidence import Arm, _collision_share, bodies_table, threshold_units_table
+from softcoevo.physics import PhysicsParams
+
+SHARED = Path(__file__).resolve().parents[2] / "shared"
+
+
+def test_a_solid_body_gets_nothing_from_self_collision():
+    # On a solid box, two surface voxels closer than the contact distance (0.75 * (s1 + s2) = 0.075 m) are
+    # lattice neighbours or diagonal ones; a diagonal pair shares a neighbour (2 hops), and pairs within
+    # 3 hops are never in the contact list (MODEL.md 8): no contact force, the same motion either way.
+    m = np.ones((20, 8, 8), dtype=np.uint8)
+    m[1:-1, 1:-1, 1:-1] = 3
+    offsets = np.random.default_rng(3).uniform(-1, 1, m.shape)
+    share = _collision_share(LoadedSam(m, offsets, "solid", "test"), PhysicsParams.paper())
+    assert share["fitness_m"] == share["no_collision_m"] and share["collision_share"] == 0.0
+
+
+def test_the_authors_design_gets_most_of_its_lift_from_self_collision():
+    # MODEL.md 8.3: voxels diagonal across an empty site, more than 3 hops apart, repel from the first step
+    # with about 1 kN, and "this dominates the authors' evolved results"
+    path = SHARED / "voxelyze_ref" / "authors_neat_fittest.json"
+    if not path.is_file():
+        pytest.skip(f"{path} absent")
+    from softcoevo.physics.refcase import load_refcase
+
+    case = load_refcase(path)
+    share = _collision_share(LoadedSam(case.materials, case.phase_offsets, "neat", str(path)), case.params)
+    assert share["fitness_m"] == pytest.approx(7.41e-3, abs=5e-5)  # the fitness the authors report
+    assert share["collision_share"] > 0.5
+
+
+def test_threshold_readings_reach_what_the_curves_reach(tmp_path):
+    cfg = syn.make_study(tmp_path, seeds=(0, 1, 2), generations=4)  # NF finals 4-10 mm, the others 3 mm
+    t = threshold_units_table(Arm("syn", tmp_path, cfg)).set_index("reading")
+    assert t.loc["0.1 voxel lengths (ours)", "strategies_reaching"] == "NF"  # 5 mm: only NF's 6-10 mm groups
+    assert t.loc["0.1 voxel lengths (ours)", "nf_only_verdict"] == "supported"
+    assert t.loc["0.1 cm", "strategies_reaching"] == "NF,NFW,NR,NW"  # 1 mm: every strategy
+    assert t.loc["0.1 m", "strategies_reaching"] == "none"
+    assert t.loc["0.1 of the best final mean", "threshold_m"] == pytest.approx(0.1 * 0.010, rel=1e-9)
+
+
+def test_published_sam_counts_match_the_files_own_record():
+    path = SHARED / "published_sams" / "catheters.json"
+    if not path.is_file():
+        pytest.skip(f"{path} absent")
+    data = json.loads(path.read_text())
+    rows = bodies_table([], published_sams=path).set_index("group")
+    for name, entry in data["sams"].items():
+        counts = entry["counts"]
+        assert rows.loc[name, "fittest_n_empty"] == counts.get("0", 0)
+        assert rows.loc[name, "fittest_n_active"] == counts.get("3", 0) + counts.get("4", 0)
+        assert rows.loc[name, "fittest_n_passive"] == counts.get("1", 0) + counts.get("2", 0)
