@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import gzip
 import json
+import re
 from pathlib import Path
 
 import pandas as pd
@@ -92,11 +93,6 @@ def test_published_folder_round_trip(tmp_path: Path) -> None:
             assert gzip.decompress((target / f"{name}.gz").read_bytes()) == (run / name).read_bytes()
         assert not list(target.glob("*.pkl"))
     assert read_bytes(published / "robustness/robustness.tsv") == (results / "robustness/robustness.tsv").read_bytes()
-    sams = json.loads((published / "robustness/sams.json").read_text())
-    for info in sams.values():
-        vxa = Path(info["source"]).with_name("best.vxa")
-        packed = published / vxa.relative_to(results)
-        assert gzip.decompress(packed.with_name("best.vxa.gz").read_bytes()) == vxa.read_bytes()
     assert read_manifest(published)["config"] == str(config)
     assert sorted(p.name for p in (published / "figures").iterdir()) == [
         "best_sam_phase_map.png", "fig1_convergence.png", "fig2_robustness.png", "fig3_morphologies.png"]
@@ -118,3 +114,31 @@ def test_published_folder_round_trip(tmp_path: Path) -> None:
     for sub in ("stats", "figures"):
         for f in sorted((published / sub).iterdir()):
             assert (again / sub / f.name).read_bytes() == f.read_bytes(), f"{sub}/{f.name}"
+
+
+@pytest.mark.slow
+def test_restored_runs_count_as_done(tmp_path):
+    config, results = _tiny_study(tmp_path)
+    published = tmp_path / "published"
+    assert cli.main(["publish", "--config", str(config), "--results", str(results), "--out", str(published)]) == 0
+    again = tmp_path / "again"
+    assert cli.main(["restore", "--published", str(published), "--results", str(again)]) == 0
+    originals = [p for p in results.glob("*/**/*") if p.name in RUN_FILES] + sorted((results / "robustness").iterdir())
+    assert len(originals) == 9 * len(RUN_FILES) + 3
+    for path in originals:  # every output, the offset sets (drawn again from the seed) included
+        assert (again / path.relative_to(results)).read_bytes() == path.read_bytes(), path
+    # Snakemake, pointed at the restored directory, evolves nothing again
+    for name in ("Snakefile", "workflow", "config", "profiles"):
+        (tmp_path / name).symlink_to(REPO / name)
+    cfg = yaml.safe_load(config.read_text())
+    cfg["results_dir"] = str(again)
+    (tmp_path / "restored.yaml").write_text(yaml.safe_dump(cfg))
+    import subprocess
+    import sys
+
+    res = subprocess.run([sys.executable, "-m", "snakemake", "-n", "--configfile", "restored.yaml"], cwd=tmp_path,
+                         capture_output=True, text=True, timeout=300)
+    out = res.stdout + res.stderr
+    assert res.returncode == 0, out[-3000:]
+    planned = set(re.findall(r"^rule (\w+):", out, re.M)) | set(re.findall(r"^localrule (\w+):", out, re.M))
+    assert planned <= {"stats", "figures", "all"}, planned

@@ -30,6 +30,7 @@ COMMANDS: dict[str, str] = {
     "publish": "publish",
     "regenerate": "regenerate",
     "evidence": "evidence",
+    "restore": "restore",
 }
 
 

@@ -3,15 +3,16 @@
 A published folder has the layout of a results directory (docs/architecture.md) but holds only what the
 statistics, the figures and the determinism check need, so that it stays small enough to track:
 
-- per run: ``generations.tsv.gz``, ``best.json.gz``, ``run.json.gz`` (gzip of the run's own files,
-  byte for byte once decompressed); no checkpoint, no ``genomes.pkl``;
-- ``robustness/robustness.tsv.gz`` and ``robustness/sams.json``, and ``best.vxa.gz`` of every run whose
-  SAM the robustness test used (the offset sets are left out: they are drawn again from
-  ``robustness.seed`` by ``softcoevo robustness``);
+- per run: its five outputs gzip-compressed (``generations.tsv.gz``, ``best.json.gz``, ``best.vxa.gz``,
+  ``genomes.pkl.gz``, ``run.json.gz``; byte for byte the run's files once decompressed), no checkpoint;
+- ``robustness/robustness.tsv.gz`` and ``robustness/sams.json`` (the offset sets are left out: they are
+  drawn again from ``robustness.seed`` by ``softcoevo robustness``);
 - ``stats/`` and ``figures/`` (PNG and the GIF), rebuilt from the files above by :func:`regenerate`.
 
 Every reader of run files resolves a name through :func:`locate`, which falls back to ``NAME.gz``, so
-``softcoevo stats`` and ``softcoevo figures`` read a published folder as they read a results directory.
+``softcoevo stats`` and ``softcoevo figures`` read a published folder as they read a results directory;
+:func:`restore_runs` unpacks the runs into a results directory, where Snakemake counts them as done (a
+study that did not finish in one session continues from its published runs).
 Gzip streams are written with ``mtime=0``: publishing the same results twice gives the same bytes.
 """
 
@@ -24,14 +25,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from softcoevo.runio import atomic_write_bytes, outputs_complete
+from softcoevo.runio import FILES, atomic_write_bytes, outputs_complete
 
 MANIFEST = "published.json"
 """The folder's manifest: which config made it and the matplotlib version its PNG files come from."""
 MANIFEST_SCHEMA = "softcoevo/published/v1"
 
-RUN_FILES: tuple[str, ...] = ("generations.tsv", "best.json", "run.json")
-"""The files of a run that a published folder keeps (compressed)."""
+RUN_FILES: tuple[str, ...] = FILES
+"""The files of a run that a published folder keeps (compressed): all of its outputs."""
 
 FIGURE_SUFFIXES: tuple[str, ...] = (".png",)
 """Figure formats kept in a published folder (PDFs and the animation are rebuilt on demand by `softcoevo figures`)."""
@@ -133,21 +134,47 @@ def publish_runs(config: dict[str, Any], *, results: str | Path, out: str | Path
         (out / "robustness").mkdir(parents=True, exist_ok=True)
         write_gzip(out / "robustness" / "robustness.tsv.gz", (rob / "robustness.tsv").read_bytes())
         atomic_write_bytes(out / "robustness" / "sams.json", (rob / "sams.json").read_bytes())
-        for vxa in _robustness_vxa(rob / "sams.json", results):
-            write_gzip(out / vxa.relative_to(results).with_suffix(".vxa.gz"), vxa.read_bytes())
     return PublishReport(runs=copied, incomplete=incomplete, robustness=has_rob)
 
 
-def _robustness_vxa(sams_json: Path, results: Path) -> list[Path]:
-    """The ``best.vxa`` beside each run's best.json that the robustness test used."""
-    sams = json.loads(sams_json.read_text(encoding="utf-8"))
-    found = []
-    for info in sams.values():
-        source = Path(str(info.get("source", "")).split("#")[0])
-        vxa = source.with_name("best.vxa")
-        if source.name == "best.json" and vxa.is_file() and results.resolve() in vxa.resolve().parents:
-            found.append(Path(results) / vxa.resolve().relative_to(results.resolve()))
-    return found
+def restore_runs(config: dict[str, Any], *, published: str | Path, results: str | Path) -> int:
+    """Unpack the published runs (and the robustness test) of ``published`` into the results directory.
+
+    Files already in ``results`` are left as they are. The robustness files are written after the runs,
+    so that Snakemake sees them newer than their inputs. Returns the number of runs restored.
+    """
+    published, results = Path(published), Path(results)
+    restored = 0
+    for run_dir in expected_run_dirs(config, published):
+        if not all(locate(run_dir / name) for name in RUN_FILES):
+            continue
+        target = results / run_dir.relative_to(published)
+        target.mkdir(parents=True, exist_ok=True)
+        wrote = False
+        for name in RUN_FILES:
+            if not (target / name).exists():
+                atomic_write_bytes(target / name, read_bytes(run_dir / name))
+                wrote = True
+        restored += wrote
+    rob = published / "robustness"
+    if locate(rob / "robustness.tsv") and (rob / "sams.json").is_file():
+        (results / "robustness").mkdir(parents=True, exist_ok=True)
+        for name in ("robustness.tsv", "sams.json"):
+            if not (results / "robustness" / name).exists():
+                atomic_write_bytes(results / "robustness" / name, read_bytes(rob / name))
+        sets = results / "robustness" / "offset_sets.npy"
+        if not sets.exists():  # not published: drawn again, exactly, from the seed
+            import io
+
+            import numpy as np
+
+            from softcoevo.robustness import draw_offset_sets
+
+            buf = io.BytesIO()
+            r = config["robustness"]
+            np.save(buf, draw_offset_sets(int(r["n_controllers"]), seed=int(r["seed"])))
+            atomic_write_bytes(sets, buf.getvalue())
+    return restored
 
 
 def regenerate(config: dict[str, Any], *, published: str | Path, out: str | Path | None = None) -> list[Path]:
