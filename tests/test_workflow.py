@@ -395,7 +395,7 @@ def _schema_keys(props: dict, prefix: str = "") -> list[str]:
 
 
 def test_config_readme_documents_every_schema_key() -> None:
-    schema = yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text(encoding="utf-8"))
+    schema = yaml.safe_load((REPO / "src/softcoevo/config.schema.yaml").read_text(encoding="utf-8"))
     readme = (REPO / "config/README.md").read_text(encoding="utf-8")
     keys = _schema_keys(schema["properties"])
     assert "coevolution.population_size" in keys and "resources.seconds_per_simulation" in keys

@@ -1,9 +1,9 @@
 """Loading and validating the study configuration (config/*.yaml).
 
-The JSON schema in ``workflow/schemas/config.schema.yaml`` is the single source of keys, defaults and
-descriptions; this module applies it for the command-line tools (the Snakemake workflow applies the
-same schema and then calls :func:`check_study_config` for the rules a schema cannot express), so a bad
-config stops with one message naming the key before any simulation runs.
+The JSON schema ``config.schema.yaml`` (package data of softcoevo, so that an installed package finds it)
+is the single source of keys, defaults and descriptions. :func:`validate_study_config` is the one
+validation of a study config: the command-line tools and the Snakemake workflow (common.smk) both call
+it, so a bad config stops with one message naming the key before any simulation runs.
 """
 
 from __future__ import annotations
@@ -16,8 +16,7 @@ from typing import Any
 import jsonschema
 import yaml
 
-# The package is installed editable (environment.txt), so the schema is read from the source tree.
-SCHEMA_PATH = Path(__file__).resolve().parents[2] / "workflow" / "schemas" / "config.schema.yaml"
+SCHEMA_PATH = Path(__file__).resolve().with_name("config.schema.yaml")
 
 
 class StudyConfigError(ValueError):
@@ -25,9 +24,9 @@ class StudyConfigError(ValueError):
 
 
 def load_schema() -> dict[str, Any]:
-    """The config schema, read from ``workflow/schemas/config.schema.yaml``."""
+    """The config schema (``softcoevo/config.schema.yaml``)."""
     if not SCHEMA_PATH.is_file():
-        raise StudyConfigError(f"config schema {str(SCHEMA_PATH)!r} is missing: install softcoevo editable (pip install -e .)")
+        raise StudyConfigError(f"config schema {str(SCHEMA_PATH)!r} is missing: the softcoevo installation is incomplete")
     with open(SCHEMA_PATH, encoding="utf-8") as fh:
         return yaml.safe_load(fh)
 
@@ -57,7 +56,7 @@ def validate_study_config(config: dict[str, Any], *, source: str = "<config>") -
         raise StudyConfigError(f"{source}: the config must be a mapping of keys, got {type(config).__name__}")
     schema = load_schema()
     filled = _fill_defaults(copy.deepcopy(config), schema)
-    validator = jsonschema.Draft7Validator(schema)
+    validator = jsonschema.validators.validator_for(schema)(schema)  # the draft the schema declares
     errors = sorted(validator.iter_errors(filled), key=lambda e: list(e.absolute_path))
     if errors:
         err = errors[0]

@@ -2,10 +2,10 @@
 #
 # Config sources, in order: config/config.yaml, unless --configfile names other files (then only
 # those, so that each config file is complete on its own together with the schema's defaults),
-# then --config KEY=VALUE overrides. The merged config is validated against
-# workflow/schemas/config.schema.yaml (defaults filled in), then checked for the rules a schema cannot
-# express (collaborators that fit the population, files that exist). A bad config stops here, before
-# any job, with a message naming the key.
+# then --config KEY=VALUE overrides. The merged config is validated by softcoevo.studyconfig, exactly as
+# the commands validate theirs (the schema softcoevo/config.schema.yaml with its defaults, then the rules
+# a schema cannot express: collaborators that fit the population, NEAT files that exist and parse). A bad
+# config stops here, before any job, with a message naming the key.
 #
 # The validated config is written once to {results_dir}/configs/config-<sha256 prefix>.yaml (named by
 # its content, never overwritten) and that file is what every `softcoevo` command receives: the CLI
@@ -22,15 +22,12 @@ import json
 import os
 from pathlib import Path
 
-import jsonschema
 import yaml
 from snakemake.exceptions import WorkflowError
-from snakemake.utils import validate
 
 from softcoevo import estimate as sc_estimate
-from softcoevo.studyconfig import StudyConfigError, check_study_config
+from softcoevo.studyconfig import StudyConfigError, load_schema, validate_study_config
 
-SCHEMA_FILE = "../schemas/config.schema.yaml"  # relative to this file
 DEFAULT_CONFIGFILE = "config/config.yaml"
 
 if not workflow.overwrite_configfiles:
@@ -43,11 +40,6 @@ def _config_source():
     files = [str(f) for f in workflow.overwrite_configfiles] or [DEFAULT_CONFIGFILE]
     extra = " + --config overrides" if workflow.config_settings.config else ""
     return ", ".join(files) + extra
-
-
-def _load_schema():
-    with open(Path(workflow.current_basedir.get_path_or_uri(secret_free=True)) / SCHEMA_FILE) as fh:
-        return yaml.safe_load(fh)
 
 
 _SCALAR_TYPES = {"integer": int, "number": (int, float), "boolean": bool}
@@ -77,20 +69,15 @@ def _coerce_override_scalars(value, schema):
 
 
 def _validate_config(cfg):
-    """Validate against the schema with Snakemake (fills defaults), then check cross-key rules."""
-    source = _config_source()
-    schema = _load_schema()
-    _coerce_override_scalars(cfg, schema)
+    """The commands' own validation (softcoevo.studyconfig: schema, defaults, cross-key rules, NEAT
+    files), applied in place to Snakemake's config."""
+    _coerce_override_scalars(cfg, load_schema())
     try:
-        validate(cfg, SCHEMA_FILE)
-    except WorkflowError:
-        error = jsonschema.exceptions.best_match(jsonschema.Draft202012Validator(schema).iter_errors(cfg))
-        key = ".".join(str(p) for p in error.absolute_path) or "<top level>"
-        raise WorkflowError(f"invalid config: {source}: key '{key}': {error.message}") from None
-    try:
-        check_study_config(cfg, source=source)
+        filled = validate_study_config(cfg, source=_config_source())
     except StudyConfigError as exc:
         raise WorkflowError(f"invalid config: {exc}") from None
+    cfg.clear()
+    cfg.update(filled)
     return cfg
 
 
