@@ -47,8 +47,25 @@ void Simulation::voxel_loads(int i) {
                 F = F + ((e & 1) ? f2 : -f2);
             }
         }
+        if (fluid_) {  // drag of the fluid at rest (docs/environment.md)
+            const double sz = scale_[i];
+            const double speed = std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
+            const double c = ((3.0 * kPiLong) * p_->fluid_viscosity * sz +
+                              (0.5 * p_->fluid_density * p_->fluid_drag_coefficient) * (sz * sz) * speed) *
+                             face_share_[size_t(i)];
+            F = F - v * c;
+        }
         if (p_->gravity_enabled) F.z = F.z + mass_[i] * p_->gravity_acc;
-        if (p_->floor_enabled) {
+        if (p_->floor_enabled && p_->floor_slope_deg != 0.0) {
+            bool flag = false;
+            const Vec3 Ff = floor_sloped(i, F, flag);
+            F = F + Ff;
+            if (flag) {  // static friction: no force along the floor
+                const Vec3 n{-sin_slope_, 0.0, cos_slope_};
+                const double fn = F.x * n.x + F.y * n.y + F.z * n.z;
+                F = n * fn;
+            }
+        } else if (p_->floor_enabled) {
             bool flag = false;
             Vec3 Ff{0.0, 0.0, 0.0};
             const Vec3& p = pos_[i];
@@ -90,6 +107,37 @@ void Simulation::voxel_loads(int i) {
         if (dof & 32) tau.z = 0.0;
         force_[i] = F;
         torque_[i] = tau;
+}
+
+// Floor force on free voxel i when the floor is inclined (our model; the original only raises the floor
+// with x, MODEL.md 6.3 and 12): the floor is the plane z = x tan(slope) with unit normal
+// n = (-sin, 0, cos); the contact spring and its damping act along n, and friction in the plane, with the
+// same static/kinetic rules as the flat floor (MODEL.md 6.3) applied to the components along the plane.
+Vec3 Simulation::floor_sloped(int i, const Vec3& F, bool& flag) {
+    const Vec3 n{-sin_slope_, 0.0, cos_slope_};
+    const Vec3& p = pos_[i];
+    const Vec3& v = vel_[i];
+    const double pen = 0.5 * scale_[i] - (p.x * n.x + p.z * n.z);  // depth below the plane, along n
+    if (!(pen > 0.0)) return Vec3{0.0, 0.0, 0.0};
+    const double N = ((2.0 * E_[i]) * L_) * pen;
+    const double vn = v.x * n.x + v.y * n.y + v.z * n.z;
+    Vec3 Ff = n * (N - (p_->col_damping_z * c_slow_[i]) * vn);
+    const Vec3 vt = v - n * vn;  // velocity along the plane
+    const double fn = F.x * n.x + F.y * n.y + F.z * n.z;
+    const Vec3 Ft = F - n * fn;  // the other forces' component along the plane
+    const double vs = std::sqrt(vt.x * vt.x + vt.y * vt.y + vt.z * vt.z);
+    const double Fd = mud_[i] * N;
+    if (vs == 0.0) {
+        if (std::sqrt(Ft.x * Ft.x + Ft.y * Ft.y + Ft.z * Ft.z) < mus_[i] * N) flag = true;
+    } else if (Fd * dt_ < mass_[i] * vs) {
+        Ff = Ff - vt * (Fd / vs);
+    } else {  // friction stops the sliding within the step
+        flag = true;
+        const Vec3 P = mom_[i];
+        const double pn = P.x * n.x + P.y * n.y + P.z * n.z;
+        mom_[i] = n * pn;
+    }
+    return Ff;
 }
 
 // Motion of free voxel i from its loads (MODEL.md 6.4, 6.5): semi-implicit Euler for P and p,
@@ -146,7 +194,7 @@ double Simulation::update_voxels(double t) {
     // vectorised loads and motion where possible (no floor: its friction branches stay scalar)
     v2max_ = 0.0;
     size_t f = 0;
-    const int w = p_->floor_enabled ? 1 : simd_width_;
+    const int w = (p_->floor_enabled || fluid_) ? 1 : simd_width_;
     if (w > 1) {
         const int full = (1 << w) - 1;
         for (; f + size_t(w) <= free_.size(); f += size_t(w)) {

@@ -60,6 +60,12 @@ struct Params {
     double floor_slope_deg = 0.0;
     bool expand_only = false;
     bool contract_only = false;
+    // A viscous fluid at rest around the body (our model, docs/environment.md; off while all are 0):
+    // on each free voxel F = -((3 pi mu s) + (0.5 rho Cd s^2 |v|)) (faces / 6) v, with s its current size
+    // and faces its faces without a neighbour.
+    double fluid_viscosity = 0.0;         // mu, Pa s
+    double fluid_density = 0.0;           // rho, kg/m^3
+    double fluid_drag_coefficient = 0.0;  // Cd of the quadratic term
     std::vector<Region> regions;
     std::vector<Material> materials;  // indexed by material id; [0] is unused (empty)
     int64_t max_steps = 100000000;    // safety bound; exceeding it is reported, never looped

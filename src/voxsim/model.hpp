@@ -195,8 +195,11 @@ public:
     void set_offsets();
     Result run_steps(Result r, int64_t record_every, bool detailed);
 
-    // constants of the scale update
-    double A32_ = 0, T32_ = 0, P32_ = 0, s0_ = 0, tan_slope_ = 0;
+    // constants of the scale update and of the floor (sin/cos of a non-zero slope: floor_sloped())
+    double A32_ = 0, T32_ = 0, P32_ = 0, s0_ = 0, tan_slope_ = 0, sin_slope_ = 0, cos_slope_ = 1;
+    bool fluid_ = false;                 // a fluid is set (Params::fluid_*)
+    std::vector<double> face_share_;     // per voxel: its faces without a neighbour / 6 (fluid drag)
+    Vec3 floor_sloped(int i, const Vec3& F, bool& flag);  // floor force on a non-zero slope
     double v2max_ = 0.0;  // this step's largest squared voxel speed (update_voxels)
     std::vector<double> uphi_, usin_;  // distinct float32 offsets of actuating voxels, their sines
     std::vector<int> uidx_;            // per voxel: index into uphi_

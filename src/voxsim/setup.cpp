@@ -280,6 +280,15 @@ bool Simulation::setup(Result& r) {
     P32_ = f32(2.0 * f32(kPiDt));
     s0_ = f32(L);
     tan_slope_ = std::tan((f32(p_->floor_slope_deg) * kPiLong) / 180.0);
+    sin_slope_ = std::sin((f32(p_->floor_slope_deg) * kPiLong) / 180.0);
+    cos_slope_ = std::cos((f32(p_->floor_slope_deg) * kPiLong) / 180.0);
+    fluid_ = p_->fluid_viscosity > 0.0 || (p_->fluid_density > 0.0 && p_->fluid_drag_coefficient > 0.0);
+    face_share_.assign(size_t(n_), 0.0);
+    for (int i = 0; i < n_; ++i) {
+        int open = 0;
+        for (int k = 0; k < 6; ++k) open += nbr_[size_t(i) * 6 + size_t(k)] < 0;
+        face_share_[size_t(i)] = double(open) / 6.0;
+    }
     return true;
 }
 
@@ -322,7 +331,9 @@ bool same_params(const Params& a, const Params& b) {
           a.time_between_traces == b.time_between_traces && a.gravity_enabled == b.gravity_enabled &&
           a.gravity_acc == b.gravity_acc && a.floor_enabled == b.floor_enabled &&
           a.floor_slope_deg == b.floor_slope_deg && a.expand_only == b.expand_only &&
-          a.contract_only == b.contract_only && a.max_steps == b.max_steps))
+          a.contract_only == b.contract_only && a.max_steps == b.max_steps &&
+          a.fluid_viscosity == b.fluid_viscosity && a.fluid_density == b.fluid_density &&
+          a.fluid_drag_coefficient == b.fluid_drag_coefficient))
         return false;
     if (a.regions.size() != b.regions.size() || a.materials.size() != b.materials.size()) return false;
     for (size_t k = 0; k < a.regions.size(); ++k)

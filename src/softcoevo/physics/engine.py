@@ -62,7 +62,8 @@ def _native_params(params: PhysicsParams) -> _voxsim.Params:
                  "self_collisions", "col_system", "collision_horizon", "stop_time", "init_cm_time",
                  "actuation_start_time", "temp_enabled", "temp_amplitude", "temp_period", "min_temp_fact",
                  "time_between_traces", "gravity_enabled", "gravity_acc", "floor_enabled", "floor_slope_deg",
-                 "expand_only", "contract_only", "max_steps"):
+                 "expand_only", "contract_only", "max_steps", "fluid_viscosity", "fluid_density",
+                 "fluid_drag_coefficient"):
         setattr(p, name, getattr(params, name))
     regions = []
     for r in params.fixed_regions:

@@ -114,12 +114,15 @@ class PhysicsParams:
     fixed_regions: tuple[Region, ...] = field(default_factory=_paper_regions)
     materials: tuple[Material, ...] = field(default_factory=_paper_materials)
     max_steps: int = 100_000_000
+    fluid_viscosity: float = 0.0  # Pa s: linear (Stokes-like) drag of a fluid at rest (docs/environment.md)
+    fluid_density: float = 0.0  # kg/m^3: with fluid_drag_coefficient, the quadratic drag
+    fluid_drag_coefficient: float = 0.0  # Cd of the quadratic term (1.05 for a cube face-on)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "fixed_regions", tuple(self.fixed_regions))
         object.__setattr__(self, "materials", tuple(self.materials))
         positive = ("lattice_dim", "dt_frac", "stop_time", "temp_period", "collision_horizon")
-        finite = ("bond_damping_z", "col_damping_z", "slow_damping_z", "init_cm_time",
+        finite = ("fluid_viscosity", "fluid_density", "fluid_drag_coefficient", "bond_damping_z", "col_damping_z", "slow_damping_z", "init_cm_time",
                   "actuation_start_time", "temp_base", "temp_amplitude", "min_temp_fact",
                   "time_between_traces", "gravity_acc", "floor_slope_deg")
         for name in positive + finite:
@@ -142,6 +145,9 @@ class PhysicsParams:
             raise ValueError("PhysicsParams.init_cm_time and actuation_start_time must be >= 0")
         if self.time_between_traces < 0:
             raise ValueError(f"PhysicsParams.time_between_traces must be >= 0, got {self.time_between_traces!r}")
+        for name in ("fluid_viscosity", "fluid_density", "fluid_drag_coefficient"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"PhysicsParams.{name} must be >= 0, got {getattr(self, name)!r}")
         if self.dt_frac > 1:
             raise ValueError(f"PhysicsParams.dt_frac must be <= 1 (a fraction of the largest stable time step), "
                              f"got {self.dt_frac!r}")
