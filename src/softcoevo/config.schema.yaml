@@ -30,6 +30,45 @@ properties:
         type: number
         exclusiveMinimum: 0
         description: Override of the simulated time in seconds (paper 0.07 s, 22 steps).
+      gravity_m_s2:
+        type: number
+        minimum: 0
+        description: Gravity in m/s^2, pulling along -z (9.81 on Earth); absent or 0 means none. docs/environment.md.
+      floor:
+        type: boolean
+        description: A floor under the body (the plane z = x tan(floor_slope_deg)), with contact and friction; absent means none.
+      floor_static_friction:
+        type: number
+        minimum: 0
+        description: Static friction coefficient mu_s between every material and the floor (dimensionless; paper materials 1.0).
+      floor_kinetic_friction:
+        type: number
+        minimum: 0
+        description: Kinetic friction coefficient mu_k between every material and the floor (dimensionless; paper materials 0.5).
+      floor_slope_deg:
+        type: number
+        exclusiveMinimum: -90
+        exclusiveMaximum: 90
+        description: Inclination of the floor in degrees (rising with x); absent means 0 (flat).
+      fluid_viscosity_pa_s:
+        type: number
+        minimum: 0
+        description: Dynamic viscosity of a fluid at rest around the body, Pa s (linear, Stokes-like drag; blood about 3.5e-3); absent means no fluid.
+      fluid_density_kg_m3:
+        type: number
+        minimum: 0
+        description: Density of the fluid, kg/m^3, for the quadratic drag term (blood about 1060); absent means none.
+      fluid_drag_coefficient:
+        type: number
+        minimum: 0
+        description: Drag coefficient Cd of the quadratic term (dimensionless; about 1.05 for a cube face-on); absent means none.
+      settle_time_s:
+        type: number
+        minimum: 0
+        description: >
+          Seconds the body rests (no actuation, no trace) before the stop_time_s of actuation, so that under
+          gravity the fitness is the free end's rise from the rest position it reached, not from the
+          unloaded lattice. Absent means 0.
   encoding:
     type: object
     default: {}

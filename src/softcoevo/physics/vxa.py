@@ -192,6 +192,10 @@ def read_vxa(path: str | Path) -> VxaBody:
         gravity_acc=rd.num("Environment/Gravity/GravAcc", -9.81),
         floor_enabled=rd.flag("Environment/Gravity/FloorEnabled", False),
         floor_slope_deg=rd.num("Environment/Gravity/FloorSlope", 0.0),
+        # our fluid (docs/environment.md): a block of our own, which the original program does not read
+        fluid_viscosity=rd.num("Environment/ViscousFluid/Viscosity", 0.0),
+        fluid_density=rd.num("Environment/ViscousFluid/Density", 0.0),
+        fluid_drag_coefficient=rd.num("Environment/ViscousFluid/DragCoefficient", 0.0),
         expand_only=rd.flag("Environment/ExpandOnly", False),
         contract_only=rd.flag("Environment/ContractOnly", False),
         fixed_regions=tuple(regions),
@@ -248,6 +252,19 @@ _ORIGINAL_ENVIRONMENT_BLOCKS = """\
     <GrowthSpeedLimit>0</GrowthSpeedLimit>
     <GreedyGrowth>0</GreedyGrowth>
     <GreedyThreshold>0</GreedyThreshold>"""
+
+
+def _fluid_block(p: PhysicsParams) -> str:
+    """Our fluid's block (docs/environment.md), written only when a fluid is set: files without a fluid stay
+    exactly as before it existed."""
+    if not (p.fluid_viscosity or p.fluid_density or p.fluid_drag_coefficient):
+        return ""
+    return f"""
+    <ViscousFluid>
+      <Viscosity>{_f(p.fluid_viscosity)}</Viscosity>
+      <Density>{_f(p.fluid_density)}</Density>
+      <DragCoefficient>{_f(p.fluid_drag_coefficient)}</DragCoefficient>
+    </ViscousFluid>"""
 
 
 def write_vxa(path: str | Path, materials: np.ndarray, phase_offsets: np.ndarray,
@@ -366,7 +383,7 @@ def write_vxa(path: str | Path, materials: np.ndarray, phase_offsets: np.ndarray
       <GravAcc>{_f(p.gravity_acc)}</GravAcc>
       <FloorEnabled>{b(p.floor_enabled)}</FloorEnabled>
       <FloorSlope>{_f(p.floor_slope_deg)}</FloorSlope>
-    </Gravity>
+    </Gravity>{_fluid_block(p)}
     <Thermal>
       <TempEnabled>{b(p.temp_enabled)}</TempEnabled>
       <TempAmplitude>{_f(p.temp_amplitude)}</TempAmplitude>
