@@ -123,3 +123,33 @@ def test_no_fluid_is_the_engine_without_drag():
     a = simulate(m, np.zeros(m.shape), params(gravity_enabled=True, gravity_acc=-G))
     b = simulate(m, np.zeros(m.shape), params(gravity_enabled=True, gravity_acc=-G, fluid_density=1e3))  # no Cd: off
     np.testing.assert_array_equal(a.free_end_per_step, b.free_end_per_step)
+
+
+def test_config_keys_reach_the_engine():
+    from softcoevo.evaluation import physics_params_from_config
+
+    p = physics_params_from_config({"preset": "paper", "gravity_m_s2": 9.81, "floor": True, "floor_static_friction": 0.8,
+                                    "floor_kinetic_friction": 0.6, "floor_slope_deg": 5.0, "fluid_viscosity_pa_s": 3.5e-3,
+                                    "fluid_density_kg_m3": 1060.0, "fluid_drag_coefficient": 1.05, "settle_time_s": 0.5})
+    assert (p.gravity_enabled, p.gravity_acc, p.floor_enabled, p.floor_slope_deg) == (True, -9.81, True, 5.0)
+    assert {(m.mu_static, m.mu_dynamic) for m in p.materials} == {(0.8, 0.6)}
+    assert (p.fluid_viscosity, p.fluid_density, p.fluid_drag_coefficient) == (3.5e-3, 1060.0, 1.05)
+    assert (p.init_cm_time, p.stop_time) == (0.5, 0.5 + 0.07)
+    assert physics_params_from_config({"preset": "paper"}) == PhysicsParams.paper()
+
+
+def test_with_a_settle_time_the_fitness_is_the_rise_from_rest():
+    # a cantilever under (weak) gravity: sagging before the trace starts does not count as fitness
+    m = np.ones((6, 2, 2), np.uint8)
+    m[1:, :, 1] = 3
+    o = np.zeros(m.shape)
+    settle = 0.3
+    p = PhysicsParams.paper().replace(gravity_enabled=True, gravity_acc=-0.05, init_cm_time=settle, stop_time=settle + 0.07)
+    r = simulate(m, o, p)
+    t = r.dt * np.arange(1, r.num_steps + 1)
+    first = np.argmax(t > settle)  # the first trace row is the first step after the rest
+    assert r.trace[0, 0] == pytest.approx(t[first], rel=1e-12)
+    last = int(np.argmin(np.abs(t - r.trace[-1, 0])))  # the step of the last trace row
+    assert r.displacement_z == pytest.approx(r.free_end_per_step[last, 2] - r.free_end_per_step[first, 2], abs=1e-15)
+    # the free end had sagged during the rest: measured from the lattice, the "fitness" would differ
+    assert r.free_end_per_step[first, 2] < 1.5 * L - 1e-6
