@@ -98,6 +98,22 @@ def main(argv: list[str] | None = None) -> int:
               f"{voxel_steps / t1:.3g} voxel-steps/s), {tr * 1e3:.3f} ms rewound ({t1 / tr:.2f}x); "
               f"simulate_many (both cases) 1 thread {per_b1 * 1e3:.3f} ms/sim, 2 threads {per_b2 * 1e3:.3f} ms/sim; "
               f"2-thread throughput ratio {per_b1 / per_b2:.2f}x")
+    # the environment features (docs/environment.md): the same body with a fluid, with a floor, and without,
+    # interleaved; both switch the voxel update to the scalar path
+    case = cases[CASES[0]]
+    m, o, p = case.materials, case.phase_offsets, case.params
+    variants = {"no fluid": p, "fluid (blood-like, linear + quadratic)": p.replace(
+        fluid_viscosity=3.5e-3, fluid_density=1060.0, fluid_drag_coefficient=1.05),
+        "floor + gravity": p.replace(floor_enabled=True, gravity_enabled=True, gravity_acc=-9.81)}
+    best = {k: float("inf") for k in variants}
+    for _ in range(args.repeats):
+        for k, pk in variants.items():
+            simulate(m, np.roll(o, 1), pk)  # the same materials first: each timed call rewinds
+            t0 = time.perf_counter()
+            simulate(m, o, pk)
+            best[k] = min(best[k], time.perf_counter() - t0)
+    base = best["no fluid"]
+    print(f"{CASES[0]} environment: " + "; ".join(f"{k} {v * 1e3:.3f} ms/sim ({v / base:.2f}x)" for k, v in best.items()))
     return 0
 
 
