@@ -193,6 +193,57 @@ def encoding_table(a: Arm, b: Arm, *, strategy: str = "NF") -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+PAPER_STATEMENTS: dict[str, str] = {
+    "threshold": "NF is the only strategy over the threshold (0.1)",
+    "normality_final": "the data are not normal (Shapiro-Wilk), so Dunn's test",
+    "ranking": "NF: n=2 > n=3 = n=5 > n=1 > n=10 (Dunn)",
+    "normality_robustness": "robustness samples are not normal",
+    "robustness_afpo": "the coevolution SAM is more robust than AFPO's",
+    "robustness_published": "(the AFPO SAM of the paper is the authors' catheter_1)",
+}
+"""What the paper states, per claim key of the claims table (stats/claims.py)."""
+
+
+def _short(numbers: str, parts: int = 2) -> str:
+    return "; ".join(str(numbers).split("; ")[:parts]).replace("|", "\\|")
+
+
+def claims_side_by_side(arms: list[Arm]) -> str:
+    """A markdown table: each claim, what the paper states, and per arm its verdicts under every reading of
+    stats.samples (final / pooled / auc) with its main numbers (from each folder's stats/claims*.tsv)."""
+    from softcoevo.published import locate
+
+    per_arm = {}
+    for arm in arms:
+        stats = arm.folder / "stats"
+        readings = list(arm.config["stats"].get("samples", ["final"]))
+        tables = {}
+        for r in readings:
+            path = stats / ("claims.tsv" if r == readings[0] else f"claims_{r}.tsv")
+            if locate(path) is not None:
+                tables[r] = pd.read_csv(path, sep="\t").fillna("")
+        per_arm[arm.name] = tables
+    first = next(iter(per_arm.values()))
+    base = next(iter(first.values()))
+    head = ["claim", "the paper"] + [f"{a}: verdict ({' / '.join(t)})" for a, t in per_arm.items()] + [f"{a}: our numbers" for a in per_arm]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for i, row in base.iterrows():
+        key = row["key"]
+        cells = [str(row["claim"]).replace("|", "\\|"), PAPER_STATEMENTS.get(key, "")]
+        nums = []
+        for tables in per_arm.values():
+            verdicts = []
+            for t in tables.values():
+                match = t[t.index == i]
+                verdicts.append(str(match["verdict"].iloc[0]) if len(match) else "n/a")
+            cells.append(" / ".join(verdicts))
+            t0 = next(iter(tables.values()))
+            match = t0[t0["key"] == key]
+            nums.append(_short(match["numbers"].iloc[0]) if len(match) else "n/a")
+        lines.append("| " + " | ".join(cells + nums) + " |")
+    return "\n".join(lines) + "\n"
+
+
 def write_evidence(arms: list[Arm], out: str | Path, *, reference_dir: Path | None, published_sams: Path | None) -> list[Path]:
     """Compute every evidence table for the arms and write them as TSV into ``out``; return the paths."""
     from softcoevo.evaluation import physics_params_from_config
@@ -213,4 +264,6 @@ def write_evidence(arms: list[Arm], out: str | Path, *, reference_dir: Path | No
         path = out / f"{name}.tsv"
         atomic_write_text(path, df.to_csv(sep="\t", index=False, float_format="%.6g"))
         paths.append(path)
-    return paths
+    path = out / "claims_side_by_side.md"
+    atomic_write_text(path, claims_side_by_side(arms))
+    return [*paths, path]
