@@ -116,6 +116,28 @@ def main() -> None:
             print(f"{mode:12s} {body:11s} {t_neat:13.1f} {t_ours:13.1f} {t_neat / t_ours:6.1f}x"
                   f" {t_cold:13.1f} {t_neat / t_cold:6.1f}x {t_batch:11.1f} {t_neat / t_batch:6.1f}x"
                   f" {t_py:10.1f} {t_neat / t_py:6.1f}x {t_py / t_ours:8.1f}x  {len(items)}")
+    hyperneat_lines(args)
+
+
+def hyperneat_lines(args: argparse.Namespace) -> None:
+    """HyperNEAT controllers next to the CPPN ones: building a genome's substrate (about 140 CPPN
+    queries, once per genome) and querying it on a body (1280 sites), in microseconds."""
+    from softcoevo.encoding.hyperneat import HyperNeatSettings, build_substrate, decode_hyperneat_controller
+
+    mcfg, mgen = evolved_genomes(CFG / "morphology.cfg", n=args.genomes, generations=args.generations, seed=args.seed)
+    bodies = [decode_morphology(g, mcfg, "feedforward") for g in mgen]
+    print(f"{'hyperneat':12s} {'substrate':11s} {'build us':>13s} {'query us/body':>13s} {'CPPN ctrl us/body':>18s}  genomes")
+    for substrate, path in (("standard", CFG / "hyperneat_controller.cfg"), ("authors", CFG / "authors" / "hyperneat_controller.cfg")):
+        cfg, gens = evolved_genomes(path, n=args.genomes, generations=args.generations, seed=args.seed + 2)
+        s = HyperNeatSettings(substrate=substrate)
+        t_build = loop_time(lambda g: build_substrate(g, cfg, s), [(g,) for g in gens], args.repeat)
+        subs = [build_substrate(g, cfg, s) for g in gens]
+        items = [(g, sub, bodies[i % len(bodies)]) for i, (g, sub) in enumerate(zip(gens, subs))]
+        t_query = loop_time(lambda g, sub, b: decode_hyperneat_controller(g, cfg, b, s, substrate=sub), items, args.repeat)
+        ccfg, cgen = evolved_genomes(CFG / "controller.cfg", n=args.genomes, generations=args.generations, seed=args.seed + 1)
+        t_cppn = loop_time(lambda g, b: decode_controller(g, ccfg, b, "feedforward"),
+                           [(g, bodies[i % len(bodies)]) for i, g in enumerate(cgen)], args.repeat)
+        print(f"{'hyperneat':12s} {substrate:11s} {t_build:13.1f} {t_query:13.1f} {t_cppn:18.1f}  {len(gens)}")
 
 
 if __name__ == "__main__":

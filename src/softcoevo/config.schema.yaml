@@ -88,6 +88,55 @@ properties:
         type: string
         default: config/neat/controller.cfg
         description: neat-python config file of the controller population.
+      controller:
+        type: string
+        enum: [cppn, hyperneat]
+        description: >
+          How a controller genome becomes phase offsets. cppn (absent means cppn): the genome is the
+          CPPN queried at every site. hyperneat: the genome is a CPPN that paints a substrate network
+          (the hyperneat section), and the substrate gives each site its offset; controller_neat_config
+          must then be a 4-input, 1-output CPPN config such as config/neat/hyperneat_controller.cfg.
+          No schema default, so that a config without it records what it recorded before.
+  hyperneat:
+    type: object
+    default: {}
+    additionalProperties: false
+    description: >
+      The HyperNEAT substrate of encoding.controller = hyperneat (softcoevo.encoding.hyperneat,
+      docs/deviations.md E8): four inputs at y = -1, hidden layers of 5, 3 and 5 neurons at y = 0, 1, 2,
+      one output at (0, 3); link weights CPPN(xA, yA, xB, yB).
+    properties:
+      substrate:
+        type: string
+        enum: [standard, authors]
+        default: standard
+        description: standard (four distinct inputs scaled to [-1, 1], bias query (x, y, 0, 0), a CPPN without cycles) or authors (their substrate with its quirks; the ranges and activations below do not apply to it).
+      link_threshold:
+        type: number
+        minimum: 0
+        exclusiveMaximum: 1
+        default: 0.2
+        description: CPPN outputs with |w| at or below it give no link (dimensionless).
+      weight_max:
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0
+        description: Largest substrate weight; |w| in (threshold, 1] maps linearly onto (0, weight_max].
+      bias_max:
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0
+        description: Largest substrate bias; the CPPN's bias output, clamped to [-1, 1], times this.
+      hidden_activation:
+        type: string
+        enum: [relu, identity, tanh, sigmoid, sin]
+        default: sin
+        description: Activation of the hidden neurons (neat-python's definition).
+      output_activation:
+        type: string
+        enum: [relu, identity, tanh, sigmoid, sin]
+        default: identity
+        description: Activation of the output neuron; identity reaches the whole [-2 pi, 2 pi] offset range (a ReLU output is never negative).
   coevolution:
     type: object
     default: {}

@@ -62,15 +62,29 @@ def encoding_physics_settings(cfg: Mapping[str, Any]) -> dict[str, Any]:
         paths[key] = str(p)
     physics = dict(config_get(cfg, "physics"))
     physics_params_from_config(physics)  # validates the preset/overrides
-    return {"diverged_fitness": float(diverged), "mode": mode, "physics": physics, **paths}
+    hyperneat = None
+    if cfg.get("encoding", {}).get("controller", "cppn") == "hyperneat":
+        from softcoevo.encoding.hyperneat import HyperNeatSettings
+
+        hyperneat = dict(cfg.get("hyperneat", {}))
+        HyperNeatSettings.from_config(hyperneat)  # validates it
+    return {"diverged_fitness": float(diverged), "mode": mode, "physics": physics, "hyperneat": hyperneat, **paths}
 
 
 class RunSettings:
     """Mixin of the settings dataclasses (fields ``sam_neat_config`` and ``controller_neat_config`` included)."""
 
+    def record(self) -> dict[str, Any]:
+        """The settings as run.json records them; optional fields that are not in use (``hyperneat``
+        of a CPPN controller) are left out, so that runs record what they recorded before they existed."""
+        out = asdict(self)
+        if out.get("hyperneat") is None:
+            out.pop("hyperneat", None)
+        return out
+
     def identity(self) -> dict[str, Any]:
         """What a checkpoint must match to be resumed: the settings plus the NEAT config contents."""
-        ident = asdict(self)
+        ident = self.record()
         for key in ("sam_neat_config", "controller_neat_config"):
             ident[key + "_sha256"] = hashlib.sha256(Path(ident[key]).read_bytes()).hexdigest()
             del ident[key]
@@ -107,8 +121,14 @@ class CheckpointedRun:
             self.sam_cfg = load_population_config(settings.sam_neat_config, settings.population_size)
             self.ctrl_cfg = load_population_config(settings.controller_neat_config, settings.population_size)
             self.params = physics_params_from_config(settings.physics)
+            decode_controller = None
+            if settings.hyperneat is not None:
+                from softcoevo.encoding.hyperneat import HyperNeatDecoder, HyperNeatSettings
+
+                decode_controller = HyperNeatDecoder(HyperNeatSettings.from_config(settings.hyperneat))
             self.evaluator = Evaluator(self.sam_cfg, self.ctrl_cfg, params=self.params, mode=settings.mode,
-                                       threads=self.threads, diverged_fitness=settings.diverged_fitness)
+                                       threads=self.threads, diverged_fitness=settings.diverged_fitness,
+                                       decode_controller=decode_controller)
         except BaseException:
             self.lock.release()
             raise
@@ -255,7 +275,7 @@ class CheckpointedRun:
         info = {
             "schema": "softcoevo/run/v1",
             "method": self.method, "strategy": strategy, "n": n, "seed": self.s.seed,
-            "settings": asdict(self.s),
+            "settings": self.s.record(),
             "study_config": self.study_config,
             "identity": self.s.identity(),
             "versions": runio.package_versions(),

@@ -312,7 +312,10 @@ def study_record(study_config: Mapping[str, Any] | None) -> dict[str, Any] | Non
     """The part of the study config that run.json records (:data:`STUDY_RECORD_SECTIONS`)."""
     if study_config is None:
         return None
-    return {k: copy.deepcopy(study_config[k]) for k in STUDY_RECORD_SECTIONS if k in study_config}
+    sections = list(STUDY_RECORD_SECTIONS)
+    if study_config.get("encoding", {}).get("controller") == "hyperneat":
+        sections.append("hyperneat")  # it shapes the run only then
+    return {k: copy.deepcopy(study_config[k]) for k in sections if k in study_config}
 
 
 # -- helpers shared by the coevolution and AFPO loops --------------------------------------------

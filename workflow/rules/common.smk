@@ -229,12 +229,16 @@ def _without(section, *keys):
 # Job lists (strategies, n values, seeds) and scheduling keys (threads, resources, results_dir) are
 # left out on purpose: adding a seed must not rerun the other seeds, and thread counts never change
 # results.
+# the HyperNEAT substrate shapes the runs only when the controllers are HyperNEAT ones
+HYPERNEAT = {"hyperneat": config["hyperneat"]} if config["encoding"].get("controller") == "hyperneat" else {}
 COEVOLUTION_SETTINGS = _settings(
     physics=config["physics"],
     encoding=config["encoding"],
     coevolution=_without(COEV, "strategies", "n_values", "seeds"),
+    **HYPERNEAT,
 )
-AFPO_SETTINGS = _settings(physics=config["physics"], afpo=_without(AFPO, "seeds"))
+AFPO_SETTINGS = _settings(physics=config["physics"], encoding=config["encoding"], afpo=_without(AFPO, "seeds"),
+                          diverged_fitness=COEV["diverged_fitness"], **HYPERNEAT)
 ROBUSTNESS_SETTINGS = _settings(physics=config["physics"], robustness=ROB)
 STATS_SETTINGS = _settings(stats=config["stats"], robustness_strategy=ROB["strategy"])
 FIGURES_SETTINGS = _settings(stats=config["stats"], robustness_strategy=ROB["strategy"])

@@ -47,6 +47,7 @@ class AfpoSettings(RunSettings):
     sam_neat_config: str
     controller_neat_config: str
     physics: dict
+    hyperneat: dict | None = None  # the substrate settings of a HyperNEAT controller, else None
 
     @classmethod
     def from_study_config(cls, cfg: Mapping[str, Any], *, seed: int) -> "AfpoSettings":

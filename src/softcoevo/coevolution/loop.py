@@ -73,6 +73,7 @@ class CoevolutionSettings(RunSettings):
     sam_neat_config: str
     controller_neat_config: str
     physics: dict
+    hyperneat: dict | None = None  # the substrate settings of a HyperNEAT controller, else None
 
     @classmethod
     def from_study_config(cls, cfg: Mapping[str, Any], *, strategy: str, n: int, seed: int) -> "CoevolutionSettings":
