@@ -29,3 +29,4 @@ robustness:
   strategy: NF
 stats:
   samples: [final, pooled, auc]
+  compare_with: {label: CPPN controllers, results: reproduction/paper}  # the paper-scale CPPN arm

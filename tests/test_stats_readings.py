@@ -120,3 +120,26 @@ def test_unknown_reading_is_refused_by_the_schema(tmp_path):
 
     with pytest.raises(StudyConfigError, match="stats.samples"):
         validate_study_config({"stats": {"samples": ["median"]}})
+
+
+def test_comparison_with_another_study(tmp_path, monkeypatch):
+    # this study's NF runs all above the other's (10 vs 10, separated): U = 100 and the exact one-sided
+    # p-value is 1 / C(20, 10) (only one of the C(20, 10) equally likely rank splits is as extreme)
+    import math
+
+    from softcoevo.stats.claims import all_claims
+
+    other = tmp_path / "other"
+    syn.make_study(other, seeds=tuple(range(10)), generations=3, strategies=("NF",), n_values=(1, 2), afpo_seeds=())
+    monkeypatch.setattr(syn, "NF_FINALS", {1: 0.02, 2: 0.002})  # n=1 higher here, n=2 lower
+    cfg = syn.make_study(tmp_path / "ours", seeds=tuple(range(10)), generations=3, strategies=("NF",), n_values=(1, 2),
+                         afpo_seeds=())
+    cfg["stats"]["compare_with"] = {"label": "CPPN controllers", "results": str(other)}
+    cfg["encoding"] = {"controller": "hyperneat"}
+    a = analyse(tmp_path / "ours", config=cfg)
+    v = a.versus.set_index("n")
+    assert v.loc[1, "U"] == 100.0 and v.loc[1, "p_greater"] == pytest.approx(1 / math.comb(20, 10), rel=1e-9)
+    assert v.loc[2, "U"] == 0.0
+    claim = {c.key: c for c in all_claims(a)}["versus"]
+    assert claim.claim.startswith("HyperNEAT controllers reach a higher final best fitness than CPPN controllers")
+    assert claim.verdict == "not supported" and "higher for n = [1]; lower for n = [2]" in claim.note

@@ -257,6 +257,21 @@ properties:
         exclusiveMaximum: 1
         default: 0.05
         description: Significance level of every test.
+      compare_with:
+        type: object
+        additionalProperties: false
+        required: [label, results]
+        description: >
+          Another study to compare with (e.g. CPPN controllers for a HyperNEAT study): a line of the claims
+          table and versus.tsv test, per n of NF, whether this study's final best fitness is higher than
+          the other's (Mann-Whitney U, independent runs; Holm across n). Absent: no comparison.
+        properties:
+          label:
+            type: string
+            description: Name of the other study in the table, e.g. "CPPN controllers".
+          results:
+            type: string
+            description: Its results directory or published folder (reproduction/...), relative to the working directory.
       samples:
         type: array
         minItems: 1

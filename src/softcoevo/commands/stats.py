@@ -30,6 +30,7 @@ def run_stats(config: dict[str, Any], *, results: str | Path, out: str | Path) -
         "robustness_summary": a.robustness_summary,
         "robustness_tests": a.robustness_tests,
         "claims": claims_frame(claims),
+        "versus": a.versus,
     }
     # the other readings of stats.samples: their own tables beside the final reading's (docs/statistics.md)
     for reading, claims_r in claims_by_reading(a).items():

@@ -141,6 +141,7 @@ class Analysis:
     robustness_tests: pd.DataFrame | None
     sam_roles: dict[str, str]  # label -> coevolution | afpo | published | user
     readings: dict[str, GroupTests] = field(default_factory=dict)  # stats.samples, in the config's order
+    versus: pd.DataFrame | None = None  # stats.compare_with: per n, this study against the other
     gaps: list[str] = field(default_factory=list)
 
 
@@ -153,6 +154,43 @@ def read_sams_json(path: Path) -> dict[str, dict]:
     if not isinstance(data, dict):
         raise ValueError(f"{path}: expected a JSON object label -> SAM description")
     return data
+
+
+def _run_seeds(results_dir: Path, strategy: str, n: int) -> list[int]:
+    """The seeds of the runs a results directory (or published folder) holds for (strategy, n)."""
+    import re
+
+    base = results_dir / "coevolution" / strategy / f"n{n}"
+    seeds = {int(m.group(1)) for p in base.glob("seed*/generations.tsv*") if (m := re.fullmatch(r"seed(\d+)", p.parent.name))}
+    return sorted(seeds)
+
+
+def versus_table(ours: Collected, other_dir: Path, *, strategy: str, n_values: list[int], p_adjust: str) -> pd.DataFrame:
+    """Per n: final best fitness of this study's runs against the other study's (two-sided and one-sided
+    Mann-Whitney U; independent runs), p-values adjusted across n."""
+    from scipy.stats import mannwhitneyu
+    from statsmodels.stats.multitest import multipletests
+
+    rows = []
+    for n in n_values:
+        seeds = _run_seeds(other_dir, strategy, int(n))
+        theirs = collect_runs(other_dir, strategies=[strategy], n_values=[n], seeds=seeds).finals if seeds else None
+        x = ours.finals[(ours.finals["strategy"] == strategy) & (ours.finals["n"] == int(n))]["final_best_fitness"].to_numpy()
+        y = theirs["final_best_fitness"].to_numpy() if theirs is not None else np.array([])
+        if len(x) == 0 or len(y) == 0:
+            continue
+        # the exact distribution when there are no ties (10 vs 10 runs: the normal approximation is coarse)
+        method = "exact" if len(np.unique(np.concatenate([x, y]))) == len(x) + len(y) else "asymptotic"
+        two = mannwhitneyu(x, y, alternative="two-sided", method=method)
+        rows.append({"strategy": strategy, "n": int(n), "runs": len(x), "runs_other": len(y), "median": float(np.median(x)),
+                     "median_other": float(np.median(y)), "U": float(two.statistic), "p_two_sided": float(two.pvalue),
+                     "p_greater": float(mannwhitneyu(x, y, alternative="greater", method=method).pvalue), "method": method})
+    df = pd.DataFrame(rows, columns=["strategy", "n", "runs", "runs_other", "median", "median_other", "U", "p_two_sided",
+                                     "p_greater", "method", "p_greater_adjusted"])
+    if len(df):
+        ps = df["p_greater"].to_numpy()
+        df["p_greater_adjusted"] = ps if p_adjust == "none" else multipletests(ps, method=p_adjust)[1]
+    return df
 
 
 def analyse(results_dir: str | Path, *, config: dict[str, Any]) -> Analysis:
@@ -206,7 +244,16 @@ def analyse(results_dir: str | Path, *, config: dict[str, Any]) -> Analysis:
             rob_tests = pairwise_table(rob)
         else:
             gaps.append(f"{rob_dir / 'robustness.tsv'}: only one SAM ({rob['sam'].iloc[0]!r}); no paired test")
+    versus = None
+    other = st.get("compare_with")
+    if other:
+        other_dir = Path(other["results"])
+        if not other_dir.is_dir():
+            gaps.append(f"stats.compare_with: {str(other_dir)!r} is not a directory; no comparison")
+        else:
+            versus = versus_table(collected, other_dir, strategy="NF", n_values=list(coev["n_values"]), p_adjust=p_adjust)
     return Analysis(
+        versus=versus,
         config=config,
         results_dir=results_dir,
         threshold_m=thr,

@@ -31,7 +31,7 @@ VALUE_NAMES: dict[str, str] = {
 }
 """What the n-group claims test under each reading of "all the data collected" (stats.samples)."""
 
-READING_INDEPENDENT: frozenset[str] = frozenset({"threshold", "normality_robustness"})
+READING_INDEPENDENT: frozenset[str] = frozenset({"threshold", "normality_robustness", "versus"})
 """Claims whose verdict does not depend on the reading (with every ``robustness_*`` claim): the threshold rule
 reads the mean best-ever curve, which every reading shares, and the robustness claims read robustness.tsv."""
 
@@ -253,12 +253,33 @@ def claim_normality_robustness(a: Analysis, *, metric: str = "displacement_yz") 
                  SUPPORTED if rej == len(testable) else NOT_SUPPORTED, "")
 
 
+def claim_versus(a: Analysis) -> Claim:
+    """This study's controllers against another study's (stats.compare_with), NF per n."""
+    other = a.config["stats"]["compare_with"]
+    ours = "HyperNEAT" if a.config["encoding"].get("controller") == "hyperneat" else "CPPN"
+    text = (f"{ours} controllers reach a higher final best fitness than {other['label']} (NF, per n; "
+            f"one-sided Mann-Whitney U, {a.p_adjust} across n, p < {a.alpha})")
+    v = a.versus
+    if v is None or v.empty:
+        return Claim("versus", text, f"no runs to compare in {other['results']}", "—", NOT_TESTABLE, "")
+    numbers = "; ".join(f"n={int(r.n)}: median {_fmt(r.median, ' m')} vs {_fmt(r.median_other, ' m')} ({int(r.runs)} vs "
+                        f"{int(r.runs_other)} runs)" for r in v.itertuples())
+    pv = "; ".join(f"n={int(r.n)}: {_p(r.p_greater_adjusted)} (two-sided {_p(r.p_two_sided)})" for r in v.itertuples())
+    better = [int(r.n) for r in v.itertuples() if r.p_greater_adjusted < a.alpha]
+    worse = [int(r.n) for r in v.itertuples() if r.p_two_sided < a.alpha and r.median < r.median_other]
+    note = f"higher for n = {better or 'none'}; lower for n = {worse or 'none'}; compared with {other['results']}"
+    return Claim("versus", text, numbers, pv, SUPPORTED if len(better) == len(v) else NOT_SUPPORTED, note)
+
+
 def claims_for(a: Analysis, t: GroupTests) -> list[Claim]:
     """Every claim of the paper that our results bear on, in the paper's order, with the n-group claims
-    (normality, ranking) tested under the reading ``t``; the others do not depend on the reading."""
+    (normality, ranking) tested under the reading ``t``; the others do not depend on the reading.
+    With stats.compare_with, a last line compares this study with the other one."""
     claims = [claim_threshold(a), claim_normality(a, t), claim_ranking(a, t), claim_normality_robustness(a), claim_robustness(a, other_role="afpo")]
     if "published" in a.sam_roles.values():
         claims.append(claim_robustness(a, other_role="published"))
+    if a.config.get("stats", {}).get("compare_with"):
+        claims.append(claim_versus(a))
     return claims
 
 
