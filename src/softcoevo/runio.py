@@ -139,13 +139,7 @@ class RunDirLock:
 def prepare_run_dir(path: str | Path) -> RunDirLock:
     """Create the run directory (and parents), lock it against other writers, and remove the temporary
     files a killed run left behind (only once locked: they may be another live writer's)."""
-    path = Path(path)
-    if path.exists() and not path.is_dir():
-        raise ValueError(f"--out: {str(path)!r} exists and is not a directory")
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise ValueError(f"--out: cannot create the run directory {str(path)!r} ({exc.strerror})") from None
+    path = output_dir(path)
     lock = RunDirLock(path)
     for stale in path.glob(".*.tmp"):
         stale.unlink()

@@ -37,3 +37,17 @@ def load_config_and_threads(args: argparse.Namespace) -> tuple[dict[str, Any], i
 
 def print_run_summary(info: dict[str, Any], out: str) -> None:
     print(f"best fitness {info['best_fitness']:.6g} m; outputs in {out}")
+
+
+def add_published_arguments(p: argparse.ArgumentParser, *, what: str) -> None:
+    """--published (a published folder) and --config (default: the one its published.json names)."""
+    p.add_argument("--published", required=True, help=f"published folder {what}, e.g. reproduction/paper")
+    p.add_argument("--config", default=None, help="study config YAML (default: the one named in the folder's published.json)")
+
+
+def published_config(args: argparse.Namespace) -> dict[str, Any]:
+    """The validated study config of --config, else of the one the published folder's manifest names."""
+    from softcoevo.published import read_manifest
+    from softcoevo.studyconfig import load_study_config
+
+    return load_study_config(args.config or read_manifest(args.published)["config"])

@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import argparse
 
+from softcoevo.commands._args import add_published_arguments, published_config
+
 
 def _main(args: argparse.Namespace) -> int:
-    from softcoevo.published import read_manifest, restore_runs
-    from softcoevo.studyconfig import load_study_config
+    from softcoevo.published import restore_runs
 
-    config = load_study_config(args.config or read_manifest(args.published)["config"])
+    config = published_config(args)
     results = args.results or config["results_dir"]
     n = restore_runs(config, published=args.published, results=results)
     print(f"softcoevo restore: {n} runs unpacked into {results}; Snakemake now counts them as done")
@@ -18,7 +19,6 @@ def _main(args: argparse.Namespace) -> int:
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("restore", help="unpack a published folder's runs into a results directory (continue a study)")
-    p.add_argument("--published", required=True, help="published folder, e.g. reproduction/paper")
-    p.add_argument("--config", default=None, help="study config (default: the one named in the folder's published.json)")
+    add_published_arguments(p, what="to unpack")
     p.add_argument("--results", default=None, help="results directory (default: the config's results_dir)")
     p.set_defaults(func=_main)
