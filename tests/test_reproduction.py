@@ -65,10 +65,12 @@ CASES = [(folder, run) for folder in FOLDERS for run in _cheapest_runs(folder)]
 
 
 def _without_wall_times(name: str, data: bytes) -> object:
-    """The bytes of a run file with its wall-clock parts removed (the only fields allowed to differ)."""
-    if name == "run.json":
+    """The bytes of a run file without its wall-clock parts and, in run.json, the package versions (the only
+    fields allowed to differ)."""
+    if name == "run.json":  # execution: wall times; versions: the installation that ran it, not the result
         info = json.loads(data)
         info.pop("execution")
+        info.pop("versions")
         return info
     if name == "generations.tsv":
         lines = data.decode("utf-8").splitlines()
