@@ -129,7 +129,16 @@ AFPO_GENERATIONS = [f"{afpo_dir(k)}/generations.tsv" for k in AFPO["seeds"]]
 ROBUSTNESS_DIR = f"{RESULTS}/robustness"
 ROBUSTNESS_OUTPUTS = [f"{ROBUSTNESS_DIR}/{f}" for f in ("offset_sets.npy", "robustness.tsv", "sams.json")]
 STATS_DIR = f"{RESULTS}/stats"
-STATS_OUTPUTS = [f"{STATS_DIR}/summary.md"]
+_READINGS = list(config["stats"].get("samples", ["final"]))
+STATS_TABLES = (
+    ["final_fitness", "threshold", "shapiro_final", "kruskal", "dunn", "ranking", "robustness_summary",
+     "robustness_tests", "claims"]
+    + [f"{t}_{r}" for r in _READINGS if r != "final" for t in ("shapiro", "kruskal", "dunn", "ranking")]
+    + [f"claims_{r}" for r in _READINGS[1:]]
+    + (["versus"] if config["stats"].get("compare_with") else [])
+)
+"""Every table `softcoevo stats` writes for this config (commands/stats.py)."""
+STATS_OUTPUTS = [f"{STATS_DIR}/summary.md"] + [f"{STATS_DIR}/{t}.tsv" for t in STATS_TABLES]
 FIGURES_DIR = f"{RESULTS}/figures"
 FIGURE_NAMES = [
     "fig1_convergence.png",

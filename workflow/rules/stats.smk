@@ -13,6 +13,7 @@ rule stats:
             category="Statistics",
             labels={"table": "summary and claims"},
         ),
+        tables=[f"{STATS_DIR}/{t}.tsv" for t in STATS_TABLES],
     params:
         config=used_config,
         results=results_root,
