@@ -34,10 +34,6 @@ COMMANDS: dict[str, str] = {
 }
 
 
-class UsageError(Exception):
-    """A problem with the user's input: printed as one clear line, exit status 2."""
-
-
 def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="softcoevo", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
@@ -66,9 +62,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"softcoevo {args.command}: interrupted; finished work is kept (an evolution run resumes from its "
               "last checkpoint when started again)", file=sys.stderr)
         return 130
-    except (UsageError, ValueError, TypeError, FileNotFoundError, KeyError) as exc:
-        if isinstance(exc, (TypeError, KeyError)) and not getattr(exc, "user_facing", False):
-            raise
+    except (ValueError, FileNotFoundError) as exc:  # bad input: one line naming it (other errors are bugs)
         print(f"softcoevo {args.command}: error: {exc}", file=sys.stderr)
         return 2
 
