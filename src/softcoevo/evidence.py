@@ -152,6 +152,25 @@ def self_collision_table(arms: list[Arm], *, reference_dir: Path | None, params)
     return pd.DataFrame(rows)
 
 
+def runs_table(arms: list[Arm], *, params) -> pd.DataFrame:
+    """Every run's best SAM: its fitness, when it was found, its material counts, and its fitness with
+    self-collision off (the same offsets re-simulated), to see where each run's fitness comes from."""
+    import json
+
+    from softcoevo.published import read_text
+
+    rows = []
+    for arm in arms:
+        for (group, n), paths in run_groups(arm).items():
+            for path in paths:
+                info = json.loads(read_text(path))
+                sam = load_best_json(path)
+                rows.append({"arm": arm.name, "group": group, "n": n, "seed": info["seed"], "fitness_m": sam.fitness,
+                             "generation_found": info.get("generation"), **_counts(sam.materials),
+                             **{k: v for k, v in _collision_share(sam, params).items() if k != "fitness_m"}})
+    return pd.DataFrame(rows)
+
+
 def threshold_units_table(arm: Arm) -> pd.DataFrame:
     """Per reading of the threshold's unit: the strategies whose mean best curve reaches it, and the verdict
     of "NF is the only strategy reaching the threshold"."""
@@ -165,8 +184,13 @@ def threshold_units_table(arm: Arm) -> pd.DataFrame:
             metres = 0.1 * best_final_mean
         t = threshold_table(collected.curves, threshold_m=metres)
         reaching = sorted(t.loc[t["reaches"], "strategy"].unique().tolist()) if len(t) else []
-        complete = set(coev["strategies"]) >= {"NF", "NW", "NFW", "NR"}
-        verdict = ("supported" if reaching == ["NF"] else "not supported") if complete else "not testable (strategies missing)"
+        missing = sorted({"NF", "NW", "NFW", "NR"} - set(t["strategy"]))  # strategies without runs
+        if "NF" not in reaching or len(set(reaching) - {"NF"}) > 0:  # NF misses it, or another reaches it too
+            verdict = "not supported"
+        elif missing:
+            verdict = f"not testable (no runs of {', '.join(missing)})"
+        else:
+            verdict = "supported" if reaching == ["NF"] else "not supported"
         rows.append({"arm": arm.name, "reading": reading, "threshold_m": metres,
                      "strategies_reaching": ",".join(reaching) or "none", "nf_only_verdict": verdict})
     return pd.DataFrame(rows)
@@ -256,6 +280,7 @@ def write_evidence(arms: list[Arm], out: str | Path, *, reference_dir: Path | No
         "bodies": bodies_table(arms, published_sams=published_sams),
         "self_collision": self_collision_table(arms, reference_dir=reference_dir, params=params),
         "threshold_units": pd.concat([threshold_units_table(a) for a in arms], ignore_index=True),
+        "runs": runs_table(arms, params=params),
     }
     if len(arms) >= 2:
         tables["encoding"] = encoding_table(arms[0], arms[1])
