@@ -100,7 +100,15 @@ def fitness_table(arms: list[Arm], *, reference_dir: Path | None) -> pd.DataFram
     return pd.DataFrame(rows)
 
 
-def bodies_table(arms: list[Arm], *, published_sams: Path | None) -> pd.DataFrame:
+def _published_contacts(path: Path, name: str, params) -> int:
+    """Contact pairs of a published SAM (no offsets of its own) at the first step: they depend on the body only."""
+    from softcoevo.physics import simulate
+
+    sam = load_published(path, name)
+    return len(simulate(sam.materials, np.zeros(sam.materials.shape), params).collision_pairs_step1)
+
+
+def bodies_table(arms: list[Arm], *, published_sams: Path | None, params=None) -> pd.DataFrame:
     """Material counts of every run's best SAM (median per group, and the group's fittest) and the authors' SAMs."""
     rows = []
     for arm in arms:
@@ -117,7 +125,8 @@ def bodies_table(arms: list[Arm], *, published_sams: Path | None) -> pd.DataFram
         for name in sorted(json.loads(published_sams.read_text())["sams"]):
             c = _counts(load_published(published_sams, name).materials)
             rows.append({"arm": "authors", "group": name, "n": -1, "runs": 1,
-                         **{f"median_{k}": float(v) for k, v in c.items()}, **{f"fittest_{k}": v for k, v in c.items()}})
+                         **{f"median_{k}": float(v) for k, v in c.items()}, **{f"fittest_{k}": v for k, v in c.items()},
+                         **({"contact_pairs": _published_contacts(published_sams, name, params)} if params is not None else {})})
     return pd.DataFrame(rows)
 
 
@@ -129,7 +138,8 @@ def _collision_share(sam: LoadedSam, params) -> dict[str, float]:
     z_on = np.nan if on.diverged else float(on.displacement_z)
     z_off = np.nan if off.diverged else float(off.displacement_z)
     return {"fitness_m": z_on, "no_collision_m": z_off,
-            "collision_share": (z_on - z_off) / z_on if np.isfinite(z_on) and z_on != 0 else np.nan}
+            "collision_share": (z_on - z_off) / z_on if np.isfinite(z_on) and z_on != 0 else np.nan,
+            "contact_pairs": len(on.collision_pairs_step1)}  # pairs in contact from the first step (MODEL.md 8.3)
 
 
 def self_collision_table(arms: list[Arm], *, reference_dir: Path | None, params) -> pd.DataFrame:
@@ -277,7 +287,7 @@ def write_evidence(arms: list[Arm], out: str | Path, *, reference_dir: Path | No
     params = physics_params_from_config(arms[0].config["physics"])
     tables = {
         "fitness": fitness_table(arms, reference_dir=reference_dir),
-        "bodies": bodies_table(arms, published_sams=published_sams),
+        "bodies": bodies_table(arms, published_sams=published_sams, params=params),
         "self_collision": self_collision_table(arms, reference_dir=reference_dir, params=params),
         "threshold_units": pd.concat([threshold_units_table(a) for a in arms], ignore_index=True),
         "runs": runs_table(arms, params=params),
