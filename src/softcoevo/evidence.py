@@ -175,8 +175,12 @@ def runs_table(arms: list[Arm], *, params) -> pd.DataFrame:
             for path in paths:
                 info = json.loads(read_text(path))
                 sam = load_best_json(path)
+                active = np.isin(sam.materials, list(ACTIVE_MATERIALS))
+                phase = np.mod(sam.offsets[active], 1.0)  # only the fraction of an offset in cycles matters
                 rows.append({"arm": arm.name, "group": group, "n": n, "seed": info["seed"], "fitness_m": sam.fitness,
                              "generation_found": info.get("generation"), **_counts(sam.materials),
+                             "distinct_offsets": int(np.unique(sam.offsets[active]).size),
+                             "phase_median": float(np.median(phase)), "phase_sd": float(np.std(phase)),
                              **{k: v for k, v in _collision_share(sam, params).items() if k != "fitness_m"}})
     return pd.DataFrame(rows)
 
