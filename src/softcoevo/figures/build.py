@@ -37,12 +37,12 @@ def best_json_paths(results_dir: str | Path, config: dict[str, Any], *, method: 
 
 def _sams_for_fig3(results_dir: Path, config: dict[str, Any], gaps: list[str]) -> list[tuple[str, object]]:
     """(title, materials) of the tested SAMs: robustness/sams.json when present, else the best.json files."""
-    import json
+    from softcoevo.stats.analysis import read_sams_json
 
     sams_json = results_dir / "robustness" / "sams.json"
     out: list[tuple[str, object]] = []
     if sams_json.is_file():
-        data = json.loads(sams_json.read_text(encoding="utf-8"))
+        data = read_sams_json(sams_json)
         order = {"afpo": 0, "published": 1, "user": 2, "coevolution": 3}
         for label, info in sorted(data.items(), key=lambda kv: order.get(kv[1].get("role", "user"), 2)):
             m = validate_materials(flat_to_xyz(info["materials"], tuple(info.get("dims", (20, 8, 8)))), source=f"{sams_json}[{label}]")
