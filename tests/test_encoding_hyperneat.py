@@ -147,3 +147,19 @@ def test_authors_substrate_gives_one_offset_when_the_output_is_behind_a_cycle():
     # the standard substrate refuses such a CPPN (it needs one without cycles)
     with pytest.raises(ValueError):
         build_substrate(g, config, SETTINGS["standard"])
+
+
+@pytest.mark.parametrize("variant", ["standard", "authors"])
+def test_the_numpy_substrate_path_equals_the_native_one(variant):
+    # the fallback for activations outside the native table must give the same bits
+    from softcoevo.encoding.decode import offsets_from_outputs
+    from softcoevo.encoding.hyperneat import evaluate_substrate, site_inputs
+
+    config, genomes = evolved_genomes(CONFIGS[variant], n=30, generations=5, seed=2)
+    body = _body(4)
+    s = SETTINGS[variant]
+    for g in genomes:
+        sub = build_substrate(g, config, s)
+        native = decode_hyperneat_controller(g, config, body, s, substrate=sub)
+        out = evaluate_substrate(sub, site_inputs(body, variant), s).reshape(8, 8, 20)
+        assert np.array_equal(native, offsets_from_outputs(out).transpose(2, 1, 0)), f"genome {g.key}"

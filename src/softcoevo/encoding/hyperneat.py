@@ -217,23 +217,12 @@ def build_substrate(genome: Any, config: Any, settings: HyperNeatSettings) -> Su
 
 
 def site_inputs(materials: np.ndarray, substrate: str) -> np.ndarray:
-    """Input values (4, n_sites) in flat site order x + nx*(y + ny*z).
-
-    ``standard``: x, y, z scaled to [-1, 1] across the lattice and the material id over 4 (the largest),
-    so that no input alone saturates the substrate (with raw indices up to 19 and weights up to 3 most
-    genomes clamp every offset to +-2 pi). ``authors``: raw (x, y, material id, nothing), their quirk.
-    """
+    """The inputs of _grid_inputs() at every site, as (4, n_sites) in flat site order x + nx*(y + ny*z)."""
     nx, ny, nz = materials.shape
-    z, y, x = np.meshgrid(np.arange(nz), np.arange(ny), np.arange(nx), indexing="ij")
-    m = materials.transpose(2, 1, 0).astype(np.float64)
-    if substrate == "authors":
-        cols = [x, y, m, np.zeros_like(m)]
-    else:
-        def unit(c: np.ndarray, n: int) -> np.ndarray:
-            return c * 2.0 / (n - 1) - 1.0 if n > 1 else np.zeros(c.shape)  # (c * 2) / (n - 1) - 1
-
-        cols = [unit(x, nx), unit(y, ny), unit(z, nz), m / 4.0]
-    return np.stack([c.reshape(-1).astype(np.float64) for c in cols])
+    xs, ys, zs, extra = _grid_inputs(materials, substrate)
+    x, y, z, e = (g.reshape(-1) for g in np.broadcast_arrays(xs[None, None, :], ys[None, :, None], zs[:, None, None], extra))
+    # input neuron i reads row i: the authors' third neuron takes the per-point input (their material id)
+    return np.stack([x, y, z, e] if substrate == "standard" else [x, y, e, z])
 
 
 def evaluate_substrate(sub: Substrate, inputs: np.ndarray, settings: HyperNeatSettings) -> np.ndarray:
@@ -282,7 +271,14 @@ def _native_substrate(sub: Substrate, settings: HyperNeatSettings) -> Any:
 
 
 def _grid_inputs(materials: np.ndarray, substrate: str) -> tuple[np.ndarray, ...]:
-    """site_inputs() as the native grid takes them: x, y, z coordinate columns and the per-point input."""
+    """The substrate's inputs as the native grid takes them: x, y, z coordinate columns and the per-point
+    input (nz, ny, nx).
+
+    ``standard``: x, y, z scaled to [-1, 1] across the lattice and the material id over 4 (the largest),
+    so that no input alone saturates the substrate (with raw indices up to 19 and weights up to 3 most
+    genomes clamp every offset to +-2 pi). ``authors``: raw x, y and the material id on the third input
+    (the grid's z column, 0, feeds the fourth input neuron, which has no links).
+    """
     nx, ny, nz = materials.shape
     m = materials.transpose(2, 1, 0).astype(np.float64)  # (nz, ny, nx)
     if substrate == "authors":
