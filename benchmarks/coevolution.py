@@ -1,9 +1,10 @@
 """Coevolution throughput: evaluations/s of full half-steps (decode, simulate, bookkeeping, checkpoint).
 
 Usage: python benchmarks/coevolution.py [--generations G] [--strategy NF] [--n 2] [--threads 1 2] [--concurrent K]
+                                       [--controllers cppn hyperneat]
 
 Runs the real loop (paper physics, 25 + 25 individuals, the project's NEAT configs) into a temporary
-directory once per thread count and reports, separately for the initial 25 x 25 full evaluation and
+directory once per thread count (and per controller encoding) and reports, separately for the initial 25 x 25 full evaluation and
 for the later half-steps: evaluations/s (pairs, cache hits included, as the paper's budget counts
 them), simulations/s (cache misses only) and where the time went.
 
@@ -50,10 +51,17 @@ def paper_hours(initial_rate: float, half_step_rate: float) -> float:
     return (initial / initial_rate + (paper_evaluations() - initial) / half_step_rate) / 3600
 
 
-def measure(threads: int, *, strategy: str, n: int, generations: int, seed: int = 0) -> dict[str, float]:
+CONTROLLER_CONFIGS = {"cppn": "config/neat/controller.cfg", "hyperneat": "config/neat/hyperneat_controller.cfg"}
+
+
+def measure(threads: int, *, strategy: str, n: int, generations: int, seed: int = 0,
+            controller: str = "cppn") -> dict[str, float]:
+    encoding = {"sam_neat_config": str(ROOT / "config/neat/morphology.cfg"),
+                "controller_neat_config": str(ROOT / CONTROLLER_CONFIGS[controller])}
+    if controller != "cppn":
+        encoding["controller"] = controller
     cfg = validate_study_config({
-        "encoding": {"sam_neat_config": str(ROOT / "config/neat/morphology.cfg"),
-                     "controller_neat_config": str(ROOT / "config/neat/controller.cfg")},
+        "encoding": encoding,
         "coevolution": {"generations": generations, "n_values": [n], "strategies": [strategy]},
         "robustness": {"strategy": strategy},
     })
@@ -78,6 +86,7 @@ def measure(threads: int, *, strategy: str, n: int, generations: int, seed: int 
         "cache_hit_fraction": 1 - rest_sims / rest_pairs if rest_pairs else float("nan"),
         "overall_evals_per_s": ev.n_pairs / total,
         "decode_fraction": ev.decode_s / total,
+        "decode_us_per_pair": 1e6 * ev.decode_s / ev.n_pairs,
         "simulate_fraction": ev.simulate_s / total,
         "wall_s": total,
     }
@@ -111,6 +120,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     parser.add_argument("--concurrent", type=int, default=2,
                         help="single-thread runs at once in the last measurement (0: skip it)")
+    parser.add_argument("--controllers", nargs="+", choices=sorted(CONTROLLER_CONFIGS), default=["cppn"],
+                        help="controller encodings of the single-run lines (the concurrent line uses the first)")
     parser.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
     parser.add_argument("--seed", type=int, default=0, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
@@ -121,13 +132,15 @@ def main(argv: list[str] | None = None) -> int:
           f"(paper physics, populations 25 + 25; shared machine: numbers vary with load)")
     rates = {}  # mode -> (initial, half-step) evaluations/s of the machine
     for t in args.threads:
-        r = measure(t, strategy=args.strategy, n=args.n, generations=args.generations)
-        rates[f"1 run x {t} thread{'s' if t > 1 else ''}"] = (r["initial_evals_per_s"], r["half_step_evals_per_s"])
-        print(f"threads={t}: initial 25x25 {r['initial_evals_per_s']:.0f} evals/s | half-steps "
-              f"{r['half_step_evals_per_s']:.0f} evals/s ({r['half_step_sims_per_s']:.0f} sims/s, "
-              f"{100 * r['cache_hit_fraction']:.0f}% cache hits) | overall {r['overall_evals_per_s']:.0f} evals/s | "
-              f"decode {100 * r['decode_fraction']:.0f}%, simulate {100 * r['simulate_fraction']:.0f}% of "
-              f"{r['wall_s']:.1f} s", flush=True)
+        for c in args.controllers:
+            r = measure(t, strategy=args.strategy, n=args.n, generations=args.generations, controller=c)
+            if c == args.controllers[0]:
+                rates[f"1 run x {t} thread{'s' if t > 1 else ''}"] = (r["initial_evals_per_s"], r["half_step_evals_per_s"])
+            print(f"{c} threads={t}: initial 25x25 {r['initial_evals_per_s']:.0f} evals/s | half-steps "
+                  f"{r['half_step_evals_per_s']:.0f} evals/s ({r['half_step_sims_per_s']:.0f} sims/s, "
+                  f"{100 * r['cache_hit_fraction']:.0f}% cache hits) | overall {r['overall_evals_per_s']:.0f} evals/s | "
+                  f"decode {100 * r['decode_fraction']:.0f}% ({r['decode_us_per_pair']:.0f} us/pair), simulate "
+                  f"{100 * r['simulate_fraction']:.0f}% of {r['wall_s']:.1f} s", flush=True)
     if args.concurrent > 0:
         r = concurrent(args.concurrent, strategy=args.strategy, n=args.n, generations=args.generations)
         rates[f"{args.concurrent} runs x 1 thread at once"] = (r["initial_evals_per_s"], r["half_step_evals_per_s"])

@@ -121,12 +121,17 @@ def main() -> None:
 
 def hyperneat_lines(args: argparse.Namespace) -> None:
     """HyperNEAT controllers next to the CPPN ones: building a genome's substrate (about 140 CPPN
-    queries, once per genome) and querying it on a body (1280 sites), in microseconds."""
+    queries, once per genome) and querying it on a body (1280 sites; in a study only the actuated
+    ones), in microseconds."""
+    import numpy as np
+
     from softcoevo.encoding.hyperneat import HyperNeatSettings, build_substrate, decode_hyperneat_controller
 
     mcfg, mgen = evolved_genomes(CFG / "morphology.cfg", n=args.genomes, generations=args.generations, seed=args.seed)
     bodies = [decode_morphology(g, mcfg, "feedforward") for g in mgen]
-    print(f"{'hyperneat':12s} {'substrate':11s} {'build us':>13s} {'query us/body':>13s} {'CPPN ctrl us/body':>18s}  genomes")
+    active = np.array([3], dtype=np.uint8)
+    print(f"{'hyperneat':12s} {'substrate':11s} {'build us':>13s} {'query us/body':>13s} {'actuated us':>12s} "
+          f"{'CPPN ctrl us/body':>18s}  genomes")
     for substrate, path in (("standard", CFG / "hyperneat_controller.cfg"), ("authors", CFG / "authors" / "hyperneat_controller.cfg")):
         cfg, gens = evolved_genomes(path, n=args.genomes, generations=args.generations, seed=args.seed + 2)
         s = HyperNeatSettings(substrate=substrate)
@@ -134,11 +139,12 @@ def hyperneat_lines(args: argparse.Namespace) -> None:
         subs = [build_substrate(g, cfg, s) for g in gens]
         items = [(g, sub, bodies[i % len(bodies)]) for i, (g, sub) in enumerate(zip(gens, subs))]
         t_query = loop_time(lambda g, sub, b: decode_hyperneat_controller(g, cfg, b, s, substrate=sub), items, args.repeat)
+        t_active = loop_time(lambda g, sub, b: decode_hyperneat_controller(g, cfg, b, s, substrate=sub, actuated=active),
+                             items, args.repeat)
         ccfg, cgen = evolved_genomes(CFG / "controller.cfg", n=args.genomes, generations=args.generations, seed=args.seed + 1)
         t_cppn = loop_time(lambda g, b: decode_controller(g, ccfg, b, "feedforward"),
                            [(g, bodies[i % len(bodies)]) for i, g in enumerate(cgen)], args.repeat)
-        print(f"{'hyperneat':12s} {substrate:11s} {t_build:13.1f} {t_query:13.1f} {t_cppn:18.1f}  {len(gens)}")
-
+        print(f"{'hyperneat':12s} {substrate:11s} {t_build:13.1f} {t_query:13.1f} {t_active:12.1f} {t_cppn:18.1f}  {len(gens)}")
 
 if __name__ == "__main__":
     main()

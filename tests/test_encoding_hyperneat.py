@@ -150,16 +150,21 @@ def test_authors_substrate_gives_one_offset_when_the_output_is_behind_a_cycle():
 
 
 @pytest.mark.parametrize("variant", ["standard", "authors"])
-def test_the_numpy_substrate_path_equals_the_native_one(variant):
-    # the fallback for activations outside the native table must give the same bits
-    from softcoevo.encoding.decode import offsets_from_outputs
-    from softcoevo.encoding.hyperneat import evaluate_substrate, site_inputs
-
+def test_querying_only_the_actuated_sites_gives_the_same_offsets_there_and_zero_elsewhere(variant):
+    # what a study evaluates (the engine reads the offsets of actuated voxels only)
     config, genomes = evolved_genomes(CONFIGS[variant], n=30, generations=5, seed=2)
     body = _body(4)
-    s = SETTINGS[variant]
+    active = body == 3
     for g in genomes:
-        sub = build_substrate(g, config, s)
-        native = decode_hyperneat_controller(g, config, body, s, substrate=sub)
-        out = evaluate_substrate(sub, site_inputs(body, variant), s).reshape(8, 8, 20)
-        assert np.array_equal(native, offsets_from_outputs(out).transpose(2, 1, 0)), f"genome {g.key}"
+        full = decode_hyperneat_controller(g, config, body, SETTINGS[variant])
+        sparse = decode_hyperneat_controller(g, config, body, SETTINGS[variant], actuated=np.array([3]))
+        assert np.array_equal(sparse[active], full[active]) and not sparse[~active].any(), f"genome {g.key}"
+
+
+def test_a_cppn_with_another_aggregation_is_refused_naming_the_node():
+    # as the CPPN decoders: neat's sum is the only aggregation the exact evaluators reproduce
+    config, genomes = evolved_genomes(CONFIGS["standard"], n=2, generations=2, seed=4)
+    g = genomes[0]
+    g.nodes[0].aggregation = "max"
+    with pytest.raises(ValueError, match="node 0 has aggregation 'max'"):
+        decode_hyperneat_controller(g, config, _body(5), SETTINGS["standard"])

@@ -92,3 +92,29 @@ def test_sigkill_and_resume_gives_the_same_files(tmp_path):
     done = subprocess.run(cli(killed), check=True, capture_output=True, text=True, cwd=ROOT, timeout=300)
     assert "resuming after half-step" in done.stderr
     _same(ref, killed)
+
+
+def test_the_evaluator_simulates_the_actuated_sites_and_records_every_site():
+    # HyperNEAT offsets are queried at the actuated sites only for the simulations; the results must be
+    # those of the full decode (the engine reads no other offset), and the record must hold every site
+    from softcoevo.encoding.hyperneat import HyperNeatDecoder, HyperNeatSettings, decode_hyperneat_controller
+    from softcoevo.encoding.sample import evolved_genomes
+    from softcoevo.evaluation import Evaluator
+    from softcoevo.physics import PhysicsParams
+
+    scfg, sams = evolved_genomes(ROOT / "config/neat/morphology.cfg", n=6, generations=2, seed=1)
+    ccfg, ctrls = evolved_genomes(ROOT / "config/neat/hyperneat_controller.cfg", n=4, generations=2, seed=2)
+    s = HyperNeatSettings()
+    params = PhysicsParams.paper().replace(stop_time=0.02)
+    sparse = Evaluator(scfg, ccfg, params=params, decode_controller=HyperNeatDecoder(s))
+    full = Evaluator(scfg, ccfg, params=params,
+                     decode_controller=lambda g, c, m, mode: decode_hyperneat_controller(g, c, m, s))
+    pairs = [(a, b) for a in sams for b in ctrls]
+    rs, rf = sparse.evaluate(pairs), full.evaluate(pairs)
+    assert np.array_equal(rs.fitness, rf.fitness)
+    for k, (sam, ctrl) in enumerate(pairs):
+        m = sparse.materials_of(sam)
+        assert np.array_equal(rs.offsets[k], rf.offsets[k])
+        simulated = sparse.offsets_of(ctrl, sam)
+        assert np.array_equal(simulated[m == 3], rf.offsets[k][m == 3]) and not simulated[m != 3].any()
+    assert any(rf.offsets[k][sparse.materials_of(sam) != 3].any() for k, (sam, _) in enumerate(pairs))

@@ -4,6 +4,7 @@
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/optional.h>
+#include <nanobind/stl/pair.h>
 #include <nanobind/stl/tuple.h>
 #include <nanobind/stl/vector.h>
 
@@ -16,6 +17,7 @@
 #include "body.hpp"
 #include "genome.hpp"
 #include "program.hpp"
+#include "substrate.hpp"
 
 namespace nb = nanobind;
 using namespace nb::literals;
@@ -201,6 +203,69 @@ nb::object controller_from_genome(nb::handle genome, bool recurrent, AnyArray ma
     return nb::cast(out);
 }
 
+// --- HyperNEAT substrates (softcoevo.encoding.hyperneat) ---------------------------------------
+
+// (authors, link_threshold, weight_max, bias_max, hidden activation id, output activation id)
+using RulesTuple = std::tuple<bool, double, double, double, int32_t, int32_t>;
+
+struct Substrate {
+    cppn::Program program;
+    bool authors = false;
+};
+
+cppn::SubstrateRules make_rules(const RulesTuple& t) {
+    cppn::SubstrateRules r;
+    std::tie(r.authors, r.link_threshold, r.weight_max, r.bias_max, r.hidden_act, r.output_act) = t;
+    return r;
+}
+
+// The substrate a genome paints, or None when read_genome rejects it (the caller then queries
+// neat's own network and calls substrate_from_values).
+nb::object substrate_from_genome(nb::handle genome, const cppn::SubstrateLayout& layout, const RulesTuple& rules,
+                                 nb::dict scalar, nb::dict native_ids) {
+    auto p = cppn::read_genome(genome.ptr(), 4, 1, false, scalar.ptr(), native_ids.ptr());
+    if (!p) return nb::none();
+    const cppn::SubstrateRules r = make_rules(rules);
+    const std::vector<double> values = cppn::query_layout(*p, layout);
+    return nb::cast(Substrate{cppn::paint_substrate(values.data(), layout, r), r.authors});
+}
+
+Substrate substrate_from_values(F64In values, const cppn::SubstrateLayout& layout, const RulesTuple& rules) {
+    if (values.ndim() != 1 || values.shape(0) != layout.num_queries())
+        throw std::invalid_argument("values: expected one CPPN output per query (" +
+                                    std::to_string(layout.num_queries()) + ")");
+    const cppn::SubstrateRules r = make_rules(rules);
+    return Substrate{cppn::paint_substrate(values.data(), layout, r), r.authors};
+}
+
+using U8Body = nb::ndarray<const uint8_t, nb::ndim<3>, nb::c_contig, nb::device::cpu>;
+using U8Ids = nb::ndarray<const uint8_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
+
+nb::ndarray<nb::numpy, double> substrate_offsets(const Substrate& sub, U8Body materials, std::optional<U8Ids> actuated,
+                                                 double clamp) {
+    const size_t nx = materials.shape(0), ny = materials.shape(1), nz = materials.shape(2);
+    bool flags[256] = {};
+    if (actuated)
+        for (size_t i = 0; i < actuated->shape(0); ++i) flags[actuated->data()[i]] = true;
+    auto out = new_array<double>({nx, ny, nz});
+    double* data = out.data();
+    {
+        nb::gil_scoped_release release;
+        cppn::substrate_offsets(sub.program, sub.authors, materials.data(), int(nx), int(ny), int(nz),
+                                actuated ? flags : nullptr, clamp, data);
+    }
+    return out;
+}
+
+// Per non-input neuron, its links as (source neuron, weight), in order.
+std::vector<std::vector<std::pair<int32_t, double>>> substrate_links(const Substrate& sub) {
+    const cppn::Program& p = sub.program;
+    std::vector<std::vector<std::pair<int32_t, double>>> out(p.num_nodes());
+    for (size_t j = 0; j < p.num_nodes(); ++j)
+        for (int32_t l = p.start[j]; l < p.start[j + 1]; ++l) out[j].emplace_back(p.src[l], p.weight[l]);
+    return out;
+}
+
 }  // namespace
 
 NB_MODULE(_cppn, m) {
@@ -219,4 +284,23 @@ NB_MODULE(_cppn, m) {
           "clamp"_a, "scalar"_a, "native_ids"_a);
     m.def("controllers_from_genomes", &controllers_from_genomes, "genomes"_a, "recurrent"_a, "materials"_a,
           "clamp"_a, "scalar"_a, "native_ids"_a);
+
+    nb::class_<cppn::SubstrateLayout>(m, "SubstrateLayout", "Candidate links and bias queries of a HyperNEAT substrate.")
+        .def("__init__",
+             [](cppn::SubstrateLayout* self, int32_t num_inputs, int32_t num_neurons, std::vector<int32_t> source,
+                std::vector<int32_t> target, std::vector<double> link_points, std::vector<double> bias_points) {
+                 cppn::SubstrateLayout l{num_inputs, num_neurons, std::move(source), std::move(target),
+                                         std::move(link_points), std::move(bias_points)};
+                 l.validate();
+                 new (self) cppn::SubstrateLayout(std::move(l));
+             },
+             "num_inputs"_a, "num_neurons"_a, "link_source"_a, "link_target"_a, "link_points"_a, "bias_points"_a)
+        .def_prop_ro("num_queries", &cppn::SubstrateLayout::num_queries);
+    nb::class_<Substrate>(m, "Substrate", "A painted substrate network (see softcoevo.encoding.hyperneat).")
+        .def_prop_ro("biases", [](const Substrate& s) { return s.program.bias; })
+        .def_prop_ro("links", &substrate_links)
+        .def("offsets", &substrate_offsets, "materials"_a, "actuated"_a = nb::none(), "clamp"_a);
+    m.def("substrate_from_genome", &substrate_from_genome, "genome"_a, "layout"_a, "rules"_a, "scalar"_a,
+          "native_ids"_a);
+    m.def("substrate_from_values", &substrate_from_values, "values"_a, "layout"_a, "rules"_a);
 }

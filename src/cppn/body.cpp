@@ -12,13 +12,6 @@ inline uint8_t material_code(double o0, double o1, double presence, double mater
     return std::fabs(o1) < material ? 1 : 3;
 }
 
-// np.clip(v, -clamp, clamp) (maximum, then minimum), then NaN -> 0.0
-inline double clamp_offset(double v, double clamp) {
-    if (std::isnan(v)) return 0.0;
-    const double r = v < -clamp ? -clamp : v;
-    return r > clamp ? clamp : r;
-}
-
 }  // namespace
 
 void decode_morphology(const Program& p, bool recurrent, int nx, int ny, int nz, bool shell,

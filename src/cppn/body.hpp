@@ -3,11 +3,19 @@
 // z, then y, then x (x fastest).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 
 #include "program.hpp"
 
 namespace cppn {
+
+// A CPPN output as a phase offset: np.clip(v, -clamp, clamp) (maximum, then minimum), then NaN -> 0.0.
+inline double clamp_offset(double v, double clamp) {
+    if (std::isnan(v)) return 0.0;
+    const double r = v < -clamp ? -clamp : v;
+    return r > clamp ? clamp : r;
+}
 
 // Materials of a 3-input, 2-output program: the shell (when shell) is passive (1) and not
 // queried; an interior site is empty (0) when |out0| < presence, else passive (1) when

@@ -1,5 +1,6 @@
 #include "program.hpp"
 
+#include <algorithm>
 #include <array>
 #include <string>
 #include <utility>
@@ -130,6 +131,26 @@ void feedforward_grid(const Program& p, const double* xs, int nx, const double* 
                 const double* row = v + k * stz + jj * sty;
                 for (int x = 0; x < nx; ++x, ++i) dst[i] = row[x * stx];
             }
+    }
+}
+
+void feedforward_points(const Program& p, const double* inputs, size_t n, double* out) {
+    const size_t nin = static_cast<size_t>(p.num_inputs);
+    std::vector<double> v(p.num_slots() * n, 0.0);  // slot s at v[s * n]; unevaluated nodes stay 0.0
+    std::copy(inputs, inputs + nin * n, v.begin());
+    for (size_t j = 0; j < p.num_nodes(); ++j) {
+        if (p.act[j] == kZero) continue;
+        double* acc = v.data() + (nin + j) * n;  // Python's sum starts from 0
+        for (int32_t l = p.start[j]; l < p.start[j + 1]; ++l) {
+            const double* s = v.data() + static_cast<size_t>(p.src[l]) * n;
+            const double w = p.weight[l];
+            for (size_t t = 0; t < n; ++t) acc[t] += s[t] * w;
+        }
+        kApply[p.act[j]](acc, n, p.bias[j], p.response[j]);
+    }
+    for (size_t o = 0; o < p.out.size(); ++o) {
+        const double* s = v.data() + static_cast<size_t>(p.out[o]) * n;
+        std::copy(s, s + n, out + o * n);
     }
 }
 

@@ -41,6 +41,10 @@ struct Program {
 void feedforward_grid(const Program& p, const double* xs, int nx, const double* ys, int ny,
                       const double* zs, int nz, const double* extra, double* out);
 
+// Feed-forward outputs at n points given input by input: inputs[i * n + t] is input i at point t;
+// writes out[o * n + t]. The same arithmetic as feedforward_grid, point by point.
+void feedforward_points(const Program& p, const double* inputs, size_t n, double* out);
+
 // Recurrent (RecurrentNetwork) queries from a zero state, one per row of inputs (T, num_inputs),
 // state carried across rows; out is (T, num_outputs).
 void recurrent_rows(const Program& p, const double* inputs, size_t T, double* out);

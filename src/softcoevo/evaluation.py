@@ -58,13 +58,33 @@ class BatchStats:
 
 @dataclass
 class BatchResult:
-    """Per-pair outcomes, fitness values and the decoded bodies, in the order of the input pairs."""
+    """Per-pair outcomes, fitness values and the decoded bodies, in the order of the input pairs.
+
+    ``offsets`` give every site of each pair's body (what best.json records), even where the
+    simulations were given only the actuated sites' (see :meth:`Evaluator.recorded_offsets_of`).
+    """
 
     fitness: np.ndarray
     outcomes: list[PairOutcome]
     materials: list[np.ndarray]
-    offsets: list[np.ndarray]
+    offsets: Sequence[np.ndarray]
     stats: BatchStats = field(default_factory=BatchStats)
+
+
+class _RecordedOffsets(Sequence[np.ndarray]):
+    """Every site's offsets of each pair, decoded on access: a record needs a handful of them."""
+
+    def __init__(self, evaluator: "Evaluator", pairs: Sequence[tuple[Any, Any]]) -> None:
+        self._evaluator, self._pairs = evaluator, list(pairs)
+
+    def __len__(self) -> int:
+        return len(self._pairs)
+
+    def __getitem__(self, k):  # type: ignore[override]
+        if isinstance(k, slice):
+            return [self[i] for i in range(*k.indices(len(self)))]
+        sam, ctrl = self._pairs[k]
+        return self._evaluator.recorded_offsets_of(ctrl, sam)
 
 
 def physics_params_from_config(physics: Mapping[str, Any]) -> Any:
@@ -134,6 +154,8 @@ class Evaluator:
         self.diverged_fitness = float(diverged_fitness)
         self._decode_morphology = decode_morphology
         self._decode_controller = decode_controller
+        # A decoder that can query the actuated sites alone (HyperNEAT) is asked for those only
+        self._actuated_only = bool(getattr(decode_controller, "queries_actuated_sites", False))
         self._simulate_many = simulate_many
         self.cache: dict[bytes, tuple[float, float, bool]] = {}
         self._actuated = actuated_ids(params if params is not None else PhysicsParams.paper())
@@ -152,17 +174,26 @@ class Evaluator:
         return m
 
     def offsets_of(self, controller_genome: Any, sam_genome: Any) -> np.ndarray:
-        """Phase offsets (20, 8, 8, cycles) a controller produces on a SAM's body."""
+        """Phase offsets (20, 8, 8, cycles) a controller gives a SAM's body, as simulated: a decoder
+        that can query the actuated sites alone leaves the others 0.0 (the engine reads no other)."""
         key = (controller_genome.key, sam_genome.key)
         o = self._offsets.get(key)
         if o is None:
+            extra = {"actuated": self._actuated} if self._actuated_only else {}
             o = np.asarray(
                 self._decode_controller(controller_genome, self.controller_config, self.materials_of(sam_genome),
-                                        mode=self.mode),
+                                        mode=self.mode, **extra),
                 dtype=np.float64,
             )
             self._offsets[key] = o
         return o
+
+    def recorded_offsets_of(self, controller_genome: Any, sam_genome: Any) -> np.ndarray:
+        """Phase offsets at every site of a SAM's body (what a run's best record keeps)."""
+        if not self._actuated_only:
+            return self.offsets_of(controller_genome, sam_genome)
+        return np.asarray(self._decode_controller(controller_genome, self.controller_config,
+                                                  self.materials_of(sam_genome), mode=self.mode), dtype=np.float64)
 
     def fitness_of(self, outcome: PairOutcome) -> float:
         return self.diverged_fitness if outcome.diverged else float(outcome.displacement_z)
@@ -207,7 +238,8 @@ class Evaluator:
         stats.simulate_s = t2 - t1
         self.totals.add(stats)
         fitness = np.array([self.fitness_of(o) for o in outcomes], dtype=np.float64)
-        return BatchResult(fitness=fitness, outcomes=outcomes, materials=mats, offsets=offs, stats=stats)
+        recorded = _RecordedOffsets(self, pairs) if self._actuated_only else offs
+        return BatchResult(fitness=fitness, outcomes=outcomes, materials=mats, offsets=recorded, stats=stats)
 
     # -- checkpoint --------------------------------------------------------------------------------
     def get_state(self) -> dict[str, Any]:

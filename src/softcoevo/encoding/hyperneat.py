@@ -23,10 +23,14 @@ Two variants (docs/deviations.md E8):
   is then 0.0 everywhere: the degenerate constant controllers of their study). The settings' ranges and
   activations do not apply to it: its own are fixed.
 
-Exactness: the CPPN queries run through the native evaluator (bit-identical to neat-python's
-FeedForwardNetwork) where they can, and the substrate sums each neuron's links from 0.0 left to right in
-link order, act(bias + 1.0 * sum), as neat-python's FeedForwardNetwork does: a decode equals the
-per-point construction with neat's own networks bit for bit (tests/test_encoding_hyperneat.py).
+Exactness and speed: C++ (src/cppn/substrate.cpp) reads the genome, queries it at the substrate's
+candidate links and biases, maps the outputs to weights and biases, and evaluates the substrate at the
+sites, each neuron's links summed from 0.0 left to right in link order, act(bias + 1.0 * sum), as
+neat-python's FeedForwardNetwork does: a decode equals the per-point construction with neat's own
+networks bit for bit (tests/test_encoding_hyperneat.py). A CPPN the C++ reader rejects (an activation
+outside its table, another aggregation) is queried with neat's network instead, and the authors'
+variant always is. In a study only the sites whose material actuates are evaluated (the engine reads
+no other offset); the best pair's record gets every site.
 """
 
 from __future__ import annotations
@@ -101,15 +105,6 @@ def _layer_bounds() -> list[tuple[int, int]]:
     return bounds + [(start, start + 1)]
 
 
-@dataclass(frozen=True)
-class Substrate:
-    """A built substrate: per non-input neuron its bias and links (source index, weight) in order."""
-
-    biases: tuple[float, ...]  # one per non-input neuron, in neurons() order
-    links: tuple[tuple[tuple[int, float], ...], ...]
-    wired_inputs: int  # input neurons that carry a value (4 standard, 3 authors)
-
-
 def _layer_rows(substrate: str) -> list[tuple[list[int], int, int]]:
     """Per non-input layer: its source neurons (in link order), and its [start, end)."""
     n_in = len(INPUT_X)
@@ -132,196 +127,81 @@ def _queries(substrate: str) -> tuple[np.ndarray, list[tuple[int, int]], np.ndar
     return np.array(pts, dtype=np.float64), pairs, np.array(bias_pts, dtype=np.float64)
 
 
-def map_weight(w: float, s: HyperNeatSettings) -> float | None:
-    """The substrate weight of a CPPN output, or None for no link."""
-    if not math.isfinite(w) or abs(w) <= s.link_threshold:
-        return None
-    if s.substrate == "authors":
-        return 3.0 if w > 1 else -3.0 if w < -1 else 3.0 * w
-    if abs(w) > 1:
-        return math.copysign(s.weight_max, w)
-    return math.copysign((abs(w) - s.link_threshold) / (1.0 - s.link_threshold) * s.weight_max, w)
-
-
-def map_bias(b: float, s: HyperNeatSettings) -> float:
-    """The substrate bias of a CPPN output."""
-    if not math.isfinite(b):
-        return 0.0
-    if s.substrate == "authors":
-        return max(-3.0, min(3.0, b)) if abs(b) > 3 else 3.0 * b
-    return max(-1.0, min(1.0, b)) * s.bias_max
-
-
-def _native_queries(native: Any, substrate: str) -> np.ndarray:
-    """The standard substrate's queries (in _queries() order) by grid calls of the native evaluator: the
-    links between two layers form a grid (xA over the sources, xB over the targets, yA and yB fixed)."""
+@functools.lru_cache(maxsize=None)
+def _layout(substrate: str) -> Any:
+    """The native form of a variant's candidate links and bias queries (_queries() order)."""
     from .. import _cppn
 
-    pos = neurons()
-    links, biases = [], []
-    for sources, start, end in _layer_rows(substrate):
-        targets = range(start, end)
-        yb = pos[start][1]
-        w = np.empty((end - start, len(sources)))
-        col = 0
-        for ya in sorted({pos[a][1] for a in sources}):  # the sources by layer (their y)
-            group = [a for a in sources if pos[a][1] == ya]
-            xs = np.array([pos[a][0] for a in group])
-            zs = np.array([pos[b][0] for b in targets])
-            out = _cppn.feedforward_grid(native, xs, np.array([ya]), zs, np.full((len(zs), 1, len(xs)), yb))
-            w[:, col:col + len(group)] = out[0, :, 0, :]
-            col += len(group)
-        links.append(w.reshape(-1))
-        xb = np.array([pos[b][0] for b in targets])
-        biases.append(_cppn.feedforward_grid(native, xb, np.array([yb]), np.zeros(1), np.zeros((1, 1, len(xb))))[0, 0, 0, :])
-    return np.concatenate(links + biases)
+    pts, pairs, bias_pts = _queries(substrate)
+    return _cppn.SubstrateLayout(len(INPUT_X), len(neurons()), [a for a, _ in pairs], [b for _, b in pairs],
+                                 pts.reshape(-1).tolist(), bias_pts.reshape(-1).tolist())
 
 
-def cppn_values(genome: Any, config: Any, points: np.ndarray | None, *, substrate: str) -> np.ndarray:
-    """The CPPN's output at each query point of the substrate (_queries() order, links then biases), or at
-    the rows of ``points`` (N, 4) when given.
-
-    ``standard``: the native evaluator (bit-identical to neat's FeedForwardNetwork; a cyclic genome is an
-    error). ``authors``: neat-python's FeedForwardNetwork itself, as their code built it (an output
-    behind a cycle stays 0.0).
-    """
-    if points is None and substrate == "standard":
-        from .compiled import compile_genome
-        from .native import to_native
-
-        native = to_native(compile_genome(genome, config.genome_config, recurrent=False))
-        if native is not None:
-            return _native_queries(native, substrate)
-    if points is None:
-        pts, _, bias_pts = _queries(substrate)
-        points = np.vstack([pts, bias_pts])
-    import neat
-
-    net = neat.nn.FeedForwardNetwork.create(genome, config)
-    return np.array([net.activate(list(p))[0] for p in points], dtype=np.float64)
-
-
-def build_substrate(genome: Any, config: Any, settings: HyperNeatSettings) -> Substrate:
-    """The substrate a CPPN genome paints (about 140 CPPN queries)."""
-    pts, pairs, bias_pts = _queries(settings.substrate)
-    values = cppn_values(genome, config, None, substrate=settings.substrate)
-    n_in = len(INPUT_X)
-    n = len(neurons())
-    links: list[list[tuple[int, float]]] = [[] for _ in range(n - n_in)]
-    for (a, b), w in zip(pairs, values[: len(pts)]):
-        mapped = map_weight(float(w), settings)
-        if mapped is not None:
-            links[b - n_in].append((a, mapped))
-    biases = tuple(map_bias(float(b), settings) for b in values[len(pts):])
-    return Substrate(biases, tuple(tuple(x) for x in links), n_in if settings.substrate == "standard" else 3)
-
-
-def site_inputs(materials: np.ndarray, substrate: str) -> np.ndarray:
-    """The inputs of _grid_inputs() at every site, as (4, n_sites) in flat site order x + nx*(y + ny*z)."""
-    nx, ny, nz = materials.shape
-    xs, ys, zs, extra = _grid_inputs(materials, substrate)
-    x, y, z, e = (g.reshape(-1) for g in np.broadcast_arrays(xs[None, None, :], ys[None, :, None], zs[:, None, None], extra))
-    # input neuron i reads row i: the authors' third neuron takes the per-point input (their material id)
-    return np.stack([x, y, z, e] if substrate == "standard" else [x, y, e, z])
-
-
-def evaluate_substrate(sub: Substrate, inputs: np.ndarray, settings: HyperNeatSettings) -> np.ndarray:
-    """Output of the substrate at every site (inputs (4, n_sites)): neat's node arithmetic, vectorised over sites."""
-    n_in = len(INPUT_X)
-    values: list[np.ndarray] = [inputs[i] for i in range(n_in)]
-    hidden, output = (SCALAR[name] for name in settings.activations)
-    last = len(sub.links) - 1
-    with np.errstate(all="ignore"):
-        for j, (bias, links) in enumerate(zip(sub.biases, sub.links)):
-            s = np.zeros(inputs.shape[1])
-            for a, w in links:
-                s = s + values[a] * w
-            z = bias + 1.0 * s
-            f = output if j == last else hidden
-            if f is SCALAR["relu"]:
-                values.append(np.where(z > 0.0, z, 0.0))  # neat: z if z > 0.0 else 0.0
-            elif f is SCALAR["identity"]:
-                values.append(z)
-            else:  # neat's own scalar function, point by point (exact, slower)
-                values.append(np.fromiter((f(v) for v in z.tolist()), dtype=np.float64, count=z.size))
-    return values[-1]
-
-
-@functools.lru_cache(maxsize=512)
-def _native_substrate(sub: Substrate, settings: HyperNeatSettings) -> Any:
-    """The substrate as a native program (the CPPN evaluator's flat form, encoding/native.py): four
-    input slots, then one node per non-input neuron in order. The evaluator's grid gives inputs 0-2 as
-    the x, y, z coordinates and input 3 per point; the authors' substrate reads the material id (per
-    point) on its third input neuron, so there input neurons 2 and 3 swap slots."""
+def _rules(settings: HyperNeatSettings) -> tuple[bool, float, float, float, int, int]:
+    """The settings as the native painter reads them (activation ids of the native table)."""
     from .native import NATIVE_IDS
 
-    hidden, output = (NATIVE_IDS.get(SCALAR[name]) for name in settings.activations)
-    if hidden is None or output is None:
-        return None
-    n_in = len(INPUT_X)
-    slot = {0: 0, 1: 1, 2: 2, 3: 3} if settings.substrate == "standard" else {0: 0, 1: 1, 2: 3, 3: 2}
-    acts, start, src, wts = [], [0], [], []
-    for j, links in enumerate(sub.links):
-        acts.append(output if j == len(sub.links) - 1 else hidden)
-        src.extend(slot.get(a, a) for a, _ in links)
-        wts.extend(w for _, w in links)
-        start.append(len(src))
-    n_nodes = len(sub.links)
-    return (n_in, acts, list(sub.biases), [1.0] * n_nodes, start, src, wts, [n_in + n_nodes - 1])
+    hidden, output = (NATIVE_IDS[SCALAR[name]] for name in settings.activations)
+    return (settings.substrate == "authors", settings.link_threshold, settings.weight_max, settings.bias_max,
+            hidden, output)
 
 
-def _grid_inputs(materials: np.ndarray, substrate: str) -> tuple[np.ndarray, ...]:
-    """The substrate's inputs as the native grid takes them: x, y, z coordinate columns and the per-point
-    input (nz, ny, nx).
+def neat_cppn_values(genome: Any, config: Any, substrate: str) -> np.ndarray:
+    """The CPPN's output at every query of the substrate (_queries() order: links, then biases), from
+    neat-python's FeedForwardNetwork (an output behind a cycle stays 0.0, as in the authors' code)."""
+    import neat
 
-    ``standard``: x, y, z scaled to [-1, 1] across the lattice and the material id over 4 (the largest),
-    so that no input alone saturates the substrate (with raw indices up to 19 and weights up to 3 most
-    genomes clamp every offset to +-2 pi). ``authors``: raw x, y and the material id on the third input
-    (the grid's z column, 0, feeds the fourth input neuron, which has no links).
-    """
-    nx, ny, nz = materials.shape
-    m = materials.transpose(2, 1, 0).astype(np.float64)  # (nz, ny, nx)
-    if substrate == "authors":
-        return (np.arange(nx, dtype=np.float64), np.arange(ny, dtype=np.float64), np.zeros(nz), m)
-
-    def unit(n: int) -> np.ndarray:
-        return np.arange(n, dtype=np.float64) * 2.0 / (n - 1) - 1.0 if n > 1 else np.zeros(n)
-
-    return (unit(nx), unit(ny), unit(nz), m / 4.0)
+    pts, _, bias_pts = _queries(substrate)
+    net = neat.nn.FeedForwardNetwork.create(genome, config)
+    return np.array([net.activate(list(p))[0] for p in np.vstack([pts, bias_pts])], dtype=np.float64)
 
 
-def decode_hyperneat_controller(genome: Any, config: Any, materials: np.ndarray, settings: HyperNeatSettings,
-                                *, clamp: float = 2.0 * math.pi, substrate: Substrate | None = None) -> np.ndarray:
+def build_substrate(genome: Any, config: Any, settings: HyperNeatSettings) -> Any:
+    """The substrate a CPPN genome paints (about 140 CPPN queries), as a native ``Substrate`` (its
+    ``biases`` and ``links`` per non-input neuron are readable). ValueError: a ``standard`` CPPN with
+    cycles."""
+    from .. import _cppn
+
+    layout, rules = _layout(settings.substrate), _rules(settings)
+    if settings.substrate == "standard":
+        from .native import NATIVE_IDS
+
+        sub = _cppn.substrate_from_genome(genome, layout, rules, SCALAR, NATIVE_IDS)
+        if sub is not None:
+            return sub
+        from .compiled import compile_genome
+
+        compile_genome(genome, config.genome_config, recurrent=False)  # raises for a CPPN with cycles
+    return _cppn.substrate_from_values(neat_cppn_values(genome, config, settings.substrate), layout, rules)
+
+
+def decode_hyperneat_controller(genome: Any, config: Any, materials: np.ndarray, settings: HyperNeatSettings, *,
+                                clamp: float = 2.0 * math.pi, substrate: Any = None,
+                                actuated: np.ndarray | None = None) -> np.ndarray:
     """Phase offsets (float64, shape of ``materials``, cycles): the substrate queried at every site,
-    clamped to [-clamp, clamp], NaN -> 0.0 (as the CPPN controller)."""
-    from .decode import offsets_from_outputs
-
+    clamped to [-clamp, clamp], NaN -> 0.0 (as the CPPN controller). With ``actuated`` (material ids),
+    only the sites of those materials are queried and the others get 0.0."""
     sub = build_substrate(genome, config, settings) if substrate is None else substrate
-    m = np.asarray(materials)
-    nx, ny, nz = m.shape
-    native = _native_substrate(sub, settings)
-    if native is not None:  # the substrate on the native evaluator (bit-identical, fast)
-        from .. import _cppn
-
-        xs, ys, zs, extra = _grid_inputs(m, settings.substrate)
-        out = _cppn.feedforward_grid(native, xs, ys, zs, np.ascontiguousarray(extra))[0]
-    else:
-        out = evaluate_substrate(sub, site_inputs(m, settings.substrate), settings).reshape(nz, ny, nx)
-    return offsets_from_outputs(out, clamp=clamp).transpose(2, 1, 0).copy()
+    m = np.ascontiguousarray(materials, dtype=np.uint8)
+    ids = None if actuated is None else np.ascontiguousarray(actuated, dtype=np.uint8)
+    return sub.offsets(m, ids, clamp)
 
 
 class HyperNeatDecoder:
     """A controller decoder for the Evaluator: builds each genome's substrate once (it does not depend on
-    the SAM), then queries it on each body."""
+    the SAM), then queries it on each body, at the actuated sites only when the Evaluator asks so."""
+
+    queries_actuated_sites = True  # the Evaluator may pass ``actuated`` (see decode_hyperneat_controller)
 
     def __init__(self, settings: HyperNeatSettings) -> None:
         self.settings = settings
-        self._substrates: dict[int, Substrate] = {}
+        self._substrates: dict[int, Any] = {}
 
-    def __call__(self, genome: Any, config: Any, materials: np.ndarray, mode: str = "feedforward") -> np.ndarray:
+    def __call__(self, genome: Any, config: Any, materials: np.ndarray, mode: str = "feedforward", *,
+                 actuated: np.ndarray | None = None) -> np.ndarray:
         sub = self._substrates.get(genome.key)
         if sub is None:
             if len(self._substrates) > 256:  # genomes of long-gone generations
                 self._substrates.clear()
             sub = self._substrates[genome.key] = build_substrate(genome, config, self.settings)
-        return decode_hyperneat_controller(genome, config, materials, self.settings, substrate=sub)
+        return decode_hyperneat_controller(genome, config, materials, self.settings, substrate=sub, actuated=actuated)
