@@ -141,6 +141,10 @@ def _holey_body(seed, shape=(10, 4, 4)):
     PhysicsParams.paper(),
     PhysicsParams.paper().replace(stop_time=0.1, gravity_enabled=True, gravity_acc=-9.81, floor_enabled=True),
     PhysicsParams.paper().replace(self_collisions=False, temp_amplitude=60.0),
+    # settling first: the next body restores the state at init_cm_time instead of the set-up's
+    PhysicsParams.paper().replace(init_cm_time=0.05, stop_time=0.12, gravity_enabled=True, gravity_acc=-0.0113,
+                                  floor_enabled=True),
+    PhysicsParams.paper().replace(init_cm_time=0.031, stop_time=0.1),
 ])
 def test_a_body_with_the_last_runs_materials_runs_as_if_fresh(params):
     # A thread's next body with the materials of its last one skips set-up (the engine rewinds the
@@ -168,6 +172,30 @@ def test_a_rewound_run_records_the_same_history():
     rewound = simulate(m, o, SHORT, record_every=2)
     np.testing.assert_array_equal(fresh.positions_history, rewound.positions_history)
     _assert_same_run(fresh, rewound)
+
+
+def test_a_settled_restore_keeps_history_and_per_step_records_whatever_ran_before():
+    # the settled state is kept with the run's recording options: runs with other options start over,
+    # and each run equals a fresh one field by field (the settle steps' records included)
+    m, other = _holey_body(11, (6, 3, 3)), _holey_body(12, (6, 3, 3))
+    params = PhysicsParams.paper().replace(init_cm_time=0.04, stop_time=0.1, gravity_enabled=True,
+                                           gravity_acc=-0.0113, floor_enabled=True)
+    rng = np.random.default_rng(13)
+    offsets = [rng.uniform(-1, 1, m.shape) for _ in range(4)]
+    fresh = []
+    for k, o in enumerate(offsets):
+        simulate(other, o, params)
+        fresh.append(simulate(m, o, params, record_every=k % 2 * 2))
+    simulate(other, offsets[0], params)
+    for k, o in enumerate(offsets):  # alternating record_every: restores and fresh starts interleave
+        again = simulate(m, o, params, record_every=k % 2 * 2)
+        _assert_same_run(fresh[k], again)
+        np.testing.assert_array_equal(fresh[k].positions_history, again.positions_history)
+    again = [simulate(m, o, params, record_every=2) for o in offsets]  # restores every time
+    for k in (1, 3):
+        np.testing.assert_array_equal(fresh[k].positions_history, again[k].positions_history)
+        _assert_same_run(fresh[k], again[k])
+    assert fresh[0].trace[0, 0] > 0.04  # the trace starts after the settling
 
 
 def test_rewinding_checks_every_parameter_and_survives_a_diverged_run():

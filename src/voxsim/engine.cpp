@@ -261,6 +261,8 @@ Result Simulation::run(int64_t record_every, bool detailed) {
     rewindable_ = false;
     have_first_list_ = false;
     first_list_ready_ = false;
+    settled_.valid = false;
+    restored_ = false;
     if (!setup(r)) return r;
     optimal_dt_ = r.optimal_dt;
     for (int i = 0; i < n_; ++i) (dof_[i] == kFullyFixed ? fixed_ : free_).push_back(i);
@@ -270,30 +272,52 @@ Result Simulation::run(int64_t record_every, bool detailed) {
     last_ny_ = body_->ny;
     last_nz_ = body_->nz;
     last_params_ = *p_;
-    Result out = run_steps(std::move(r), record_every, detailed);
+    Result out = run_steps(std::move(r), LoopState{}, record_every, detailed);
     rewindable_ = true;  // only once the run is complete (an exception leaves the object unusable)
     return out;
 }
 
 Result Simulation::run_again(int64_t record_every, bool detailed) {
-    Result r;
-    r.record_every = record_every;
-    r.optimal_dt = optimal_dt_;
-    r.dt = dt_;
     rewindable_ = false;
-    Result out = run_steps(std::move(r), record_every, detailed);
+    Result out;
+    if (restored_) {
+        restored_ = false;
+        out = run_steps(settled_.r, settled_.loop, record_every, detailed);
+    } else {
+        Result r;
+        r.record_every = record_every;
+        r.optimal_dt = optimal_dt_;
+        r.dt = dt_;
+        out = run_steps(std::move(r), LoopState{}, record_every, detailed);
+    }
     rewindable_ = true;
     return out;
 }
 
+void Simulation::keep_settled(const Result& r, const LoopState& s, int64_t record_every, bool detailed) {
+    Settled& k = settled_;
+    k.record_every = record_every;
+    k.detailed = detailed;
+    k.loop = s;
+    k.r = r;
+    k.pos = pos_, k.mom = mom_, k.amom = amom_, k.vel = vel_, k.force = force_, k.torque = torque_;
+    k.pair_f2 = pair_f2_, k.quat = quat_, k.scale = scale_, k.bcol = bcol_, k.small = small_;
+    k.pairs = pairs_, k.contact_start = contact_start_, k.contact_list = contact_list_;
+    k.col_acc = col_acc_, k.v2max = v2max_, k.first_list_ready = first_list_ready_;
+    k.valid = true;
+}
+
 // The time loop (MODEL.md 6.0) from the state set-up (or rewind) leaves, and the result.
-Result Simulation::run_steps(Result r, int64_t record_every, bool detailed) {
+Result Simulation::run_steps(Result r, LoopState s, int64_t record_every, bool detailed) {
     r.num_voxels = n_;
     r.num_bonds = int(bonds_.size());
     const int fe = n_ - 1;
     r.free_end = lattice_[size_t(fe)];
-    force_.assign(size_t(n_), Vec3{});
-    torque_.assign(size_t(n_), Vec3{});
+    const bool resumed = s.n > 0;  // from the settled state (force_ and torque_ are restored)
+    if (!resumed) {
+        force_.assign(size_t(n_), Vec3{});
+        torque_.assign(size_t(n_), Vec3{});
+    }
     auto snapshot = [&]() {
         for (int i = 0; i < n_; ++i) {
             r.history.push_back(pos_[i].x);
@@ -301,13 +325,16 @@ Result Simulation::run_steps(Result r, int64_t record_every, bool detailed) {
             r.history.push_back(pos_[i].z);
         }
     };
-    if (record_every > 0) snapshot();
+    if (record_every > 0 && !resumed) snapshot();
 
-    double t = 0.0, dt_var = 0.0, vmax = 0.0;
-    bool have_row = false;
-    double t_last_row = 0.0;
-    int64_t n = 0;
+    double t = s.t, dt_var = s.dt_var, vmax = s.vmax;
+    bool have_row = s.have_row;
+    double t_last_row = s.t_last_row;
+    int64_t n = s.n;
+    const bool settles = p_->init_cm_time > 0.0;
     while (!(t > p_->stop_time)) {
+        if (settles && !settled_.valid && t >= p_->init_cm_time)
+            keep_settled(r, LoopState{t, dt_var, vmax, t_last_row, have_row, n}, record_every, detailed);
         if (interrupt_requested()) {
             r.status = INVALID;
             r.message = "interrupted";
@@ -446,7 +473,7 @@ Result simulate(const Body& body, const Params& params, int64_t record_every, bo
         thread_local detail::Simulation sim(body, params);
         Result out;
         if (sim.can_rewind(body, params)) {
-            sim.rewind(body, params);
+            sim.rewind(body, params, record_every, detailed);
             out = sim.run_again(record_every, detailed);
         } else {
             sim.reuse(body, params);

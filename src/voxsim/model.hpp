@@ -45,6 +45,13 @@ struct Pair {
     double kc;
 };
 
+// The time loop's own variables (MODEL.md 6.0), carried across a settled-state restore.
+struct LoopState {
+    double t = 0.0, dt_var = 0.0, vmax = 0.0, t_last_row = 0.0;
+    bool have_row = false;
+    int64_t n = 0;
+};
+
 // rotation vector of a unit quaternion, no shortest-rotation flip (MODEL.md 7.2)
 inline Vec3 rotvec(const Quat& q) {
     const double c = 1.0 - q.w * q.w;
@@ -113,7 +120,7 @@ public:
     // changes and takes the new phase offsets. rewind() + run_again() give the bits of a fresh
     // Simulation's run() (tests/test_physics_inputs.py checks this).
     bool can_rewind(const Body& body, const Params& p) const;
-    void rewind(const Body& body, const Params& p);
+    void rewind(const Body& body, const Params& p, int64_t record_every, bool detailed);
     Result run_again(int64_t record_every, bool detailed);
 
     // bond columns (structure of arrays in processing order, see BondCol)
@@ -193,7 +200,31 @@ public:
     std::vector<Pair> pairs0_;
     std::vector<int> contact_start0_, contact_list0_;
     void set_offsets();
-    Result run_steps(Result r, int64_t record_every, bool detailed);
+    Result run_steps(Result r, LoopState s, int64_t record_every, bool detailed);
+
+    // Settling (Params::init_cm_time > 0): until the step that starts at t >= init_cm_time nothing a
+    // run computes depends on the phase offsets (no actuation), so the state there is a function of
+    // the materials and parameters alone. The first run of a body keeps it; rewind() restores it for
+    // the next body with those materials (same record_every and detailed), which then simulates only
+    // the actuated part. The bits are those of a run from the start (tests/test_physics_inputs.py).
+    struct Settled {
+        bool valid = false;
+        int64_t record_every = 0;
+        bool detailed = false;
+        LoopState loop;
+        Result r;
+        std::vector<Vec3> pos, mom, amom, vel, force, torque, pair_f2;
+        std::vector<Quat> quat;
+        std::vector<double> scale, bcol;
+        std::vector<unsigned char> small;
+        std::vector<Pair> pairs;
+        std::vector<int> contact_start, contact_list;
+        double col_acc = 0.0, v2max = 0.0;
+        bool first_list_ready = false;
+    };
+    Settled settled_;
+    bool restored_ = false;  // rewind() restored settled_: run_again() continues from it
+    void keep_settled(const Result& r, const LoopState& s, int64_t record_every, bool detailed);
 
     // constants of the scale update and of the floor (sin/cos of a non-zero slope: floor_sloped())
     double A32_ = 0, T32_ = 0, P32_ = 0, s0_ = 0, tan_slope_ = 0, sin_slope_ = 0, cos_slope_ = 1;

@@ -353,9 +353,19 @@ bool Simulation::can_rewind(const Body& body, const Params& p) const {
 
 // The state of a fresh set-up (MODEL.md 3, 6.0) for a body with the last run's materials: what a
 // run changes is reset to the values setup() gives it, the offsets are the new body's.
-void Simulation::rewind(const Body& body, const Params& p) {
+void Simulation::rewind(const Body& body, const Params& p, int64_t record_every, bool detailed) {
     body_ = &body;
     p_ = &p;
+    restored_ = settled_.valid && settled_.record_every == record_every && settled_.detailed == detailed;
+    if (restored_) {  // the settled state of these materials (see Settled)
+        const Settled& k = settled_;
+        pos_ = k.pos, mom_ = k.mom, amom_ = k.amom, vel_ = k.vel, force_ = k.force, torque_ = k.torque;
+        pair_f2_ = k.pair_f2, quat_ = k.quat, scale_ = k.scale, bcol_ = k.bcol, small_ = k.small;
+        pairs_ = k.pairs, contact_start_ = k.contact_start, contact_list_ = k.contact_list;
+        col_acc_ = k.col_acc, v2max_ = k.v2max, first_list_ready_ = k.first_list_ready;
+        set_offsets();
+        return;
+    }
     for (int i = 0; i < n_; ++i) {
         pos_[i] = p0_[i];
         mom_[i] = Vec3{};
