@@ -18,6 +18,7 @@ include: "workflow/rules/afpo.smk"
 include: "workflow/rules/robustness.smk"
 include: "workflow/rules/stats.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/environments.smk"
 
 
 rule all:
@@ -25,4 +26,5 @@ rule all:
     input:
         STATS_OUTPUTS,
         FIGURE_OUTPUTS,
+        ENV_OUTPUTS,
     default_target: True

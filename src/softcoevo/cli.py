@@ -31,6 +31,7 @@ COMMANDS: dict[str, str] = {
     "regenerate": "regenerate",
     "evidence": "evidence",
     "restore": "restore",
+    "environments": "environments",
 }
 
 

@@ -23,9 +23,13 @@ properties:
     properties:
       preset:
         type: string
-        enum: [paper]
+        enum: [paper, bench, vessel]
         default: paper
-        description: Base parameter set (PhysicsParams.paper()).
+        description: >
+          Base environment (softcoevo.physics.presets, docs/environment.md). paper: the authors' cantilever
+          in vacuum. bench: gravity, a floor with dry silicone-on-plastic friction. vessel: net gravity
+          after blood's buoyancy, a wet vessel wall, blood's drag. Gravity and the fluid are put into the
+          authors' slowed time (their density is 870 times a silicone's); the keys below override a preset's.
       stop_time_s:
         type: number
         exclusiveMinimum: 0
@@ -287,6 +291,35 @@ properties:
           generations). The first one gives claims.tsv and the table's numbers. Absent means [final]; it
           has no schema default because a filled-in key would change the study config that every
           existing run records in its run.json.
+  environments:
+    type: object
+    additionalProperties: false
+    required: [presets]
+    description: >
+      The environment study (softcoevo.environments, docs/environment.md): coevolution runs of one strategy
+      and n, with the coevolution section's settings and seeds, evolved in each preset; then the fittest
+      SAM of every run is tested in every preset (evolved-in x tested-in) and the fittest SAM of each
+      preset meets robustness.n_controllers random controllers in every preset. The runs of the config's
+      own physics.preset are the main study's. Absent: no environment study.
+    properties:
+      presets:
+        type: array
+        minItems: 2
+        uniqueItems: true
+        items:
+          type: string
+          enum: [paper, bench, vessel]
+        description: The environments, evolved in and tested in (softcoevo.physics.presets).
+      strategy:
+        type: string
+        enum: [NF, NW, NFW, NR]
+        default: NF
+        description: Collaborator strategy of the runs (one of coevolution.strategies).
+      n:
+        type: integer
+        minimum: 1
+        default: 2
+        description: Number of collaborators of the runs (one of coevolution.n_values).
   resources:
     type: object
     default: {}

@@ -88,10 +88,10 @@ class _RecordedOffsets(Sequence[np.ndarray]):
 
 
 def physics_params_from_config(physics: Mapping[str, Any]) -> Any:
-    """PhysicsParams for the study config's ``physics`` section (preset plus overrides)."""
-    preset = physics.get("preset", "paper")
-    if preset != "paper":
-        raise ValueError(f"physics.preset: unknown preset {preset!r}; allowed values: paper")
+    """PhysicsParams for the study config's ``physics`` section (its preset's keys, then the config's)."""
+    from softcoevo.physics.presets import environment_settings
+
+    physics = environment_settings(physics)
     params = PhysicsParams.paper()
     if physics.get("stop_time_s") is not None:
         params = params.replace(stop_time=float(physics["stop_time_s"]))

@@ -84,6 +84,12 @@ def check_study_config(config: dict[str, Any], *, source: str = "<config>", chec
             f"{source}: key 'robustness.strategy': {config['robustness']['strategy']!r} is not one of "
             f"coevolution.strategies {coev['strategies']}"
         )
+    env = config.get("environments")
+    if env is not None:
+        for key, listed in (("strategy", "strategies"), ("n", "n_values")):
+            if env[key] not in coev[listed]:
+                raise StudyConfigError(f"{source}: key 'environments.{key}': {env[key]!r} is not one of "
+                                       f"coevolution.{listed} {coev[listed]}")
     diverged = config["coevolution"]["diverged_fitness"]
     if not math.isfinite(diverged):
         raise StudyConfigError(f"{source}: key 'coevolution.diverged_fitness': expected a finite number, got {diverged!r}")

@@ -25,6 +25,7 @@ from pathlib import Path
 import yaml
 from snakemake.exceptions import WorkflowError
 
+from softcoevo import environments as sc_environments
 from softcoevo import estimate as sc_estimate
 from softcoevo.studyconfig import StudyConfigError, load_schema, validate_study_config
 
@@ -155,6 +156,25 @@ FIGURE_OUTPUTS = [f"{FIGURES_DIR}/{f}" for f in FIGURE_NAMES]
 LOGS = f"{RESULTS}/logs"
 BENCHMARKS = f"{RESULTS}/benchmarks"
 
+# The environment study (config `environments`, softcoevo.environments): runs evolved in the other
+# presets under ENVIRONMENTS_DIR, each with its config written out; the config's own preset's runs
+# are the main study's.
+ENV = sc_environments.EnvironmentStudy.from_config(config)
+ENVIRONMENTS_DIR = f"{RESULTS}/environments"
+ENV_CONFIGS = {p: _write_used_config(sc_environments.environment_config(config, p)) for p in ENV.presets} if ENV else {}
+ENV_AWAY = [p for p in ENV.presets if p != ENV.home] if ENV else []
+ENV_BEST = (
+    [str(sc_environments.run_dir(RESULTS, ENV, p, k) / "best.json") for p in ENV.presets for k in ENV.seeds]
+    if ENV
+    else []
+)
+ENV_OUTPUTS = (
+    [f"{ENVIRONMENTS_DIR}/{t}.tsv" for t in sc_environments.TABLES]
+    + [f"{ENVIRONMENTS_DIR}/{f}" for f in ("summary.md", "fig_environments.png", "fig_environments.pdf")]
+    if ENV
+    else []
+)
+
 
 # ---------------------------------------------------------------------------------------------
 # Input and params functions
@@ -248,6 +268,19 @@ COEVOLUTION_SETTINGS = _settings(
 )
 AFPO_SETTINGS = _settings(physics=config["physics"], encoding=config["encoding"], afpo=_without(AFPO, "seeds"),
                           diverged_fitness=COEV["diverged_fitness"], **HYPERNEAT)
+ENV_COEVOLUTION_SETTINGS = {
+    p: _settings(
+        physics=sc_environments.environment_physics(config, p),
+        encoding=config["encoding"],
+        coevolution=_without(COEV, "strategies", "n_values", "seeds"),
+        **HYPERNEAT,
+    )
+    for p in ENV_AWAY
+}
+ENVIRONMENTS_SETTINGS = _settings(
+    physics=config["physics"], environments=config.get("environments"), robustness=_without(ROB, "strategy", "published_sams"),
+    stats={k: config["stats"][k] for k in ("p_adjust", "alpha")}, diverged_fitness=COEV["diverged_fitness"],
+)
 ROBUSTNESS_SETTINGS = _settings(physics=config["physics"], robustness=ROB)
 STATS_SETTINGS = _settings(stats=config["stats"], robustness_strategy=ROB["strategy"])
 FIGURES_SETTINGS = _settings(stats=config["stats"], robustness_strategy=ROB["strategy"])
@@ -283,6 +316,11 @@ def coevolution_runtime(wildcards, threads):
 def afpo_runtime(wildcards, threads):
     sims = sc_estimate.afpo_simulations(population_size=AFPO["population_size"], generations=AFPO["generations"])
     return _runtime(sims, threads)
+
+
+def environment_coevolution_runtime(wildcards, threads):
+    factor = sc_estimate.duration_factor(sc_environments.environment_config(config, wildcards.preset))
+    return max(1, round(coevolution_runtime(wildcards, threads) * factor / DURATION_FACTOR))
 
 
 def robustness_runtime(wildcards, threads):

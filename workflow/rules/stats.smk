@@ -7,6 +7,7 @@ rule stats:
         coevolution=COEVOLUTION_GENERATIONS,
         afpo=AFPO_GENERATIONS,
         robustness=f"{ROBUSTNESS_DIR}/robustness.tsv",
+        environments=[f"{ENVIRONMENTS_DIR}/tests.tsv"] if ENV else [],
     output:
         summary=report(
             f"{STATS_DIR}/summary.md",

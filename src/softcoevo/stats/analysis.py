@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from softcoevo.stats.groups import Collected, collect_runs, strategies_reaching, threshold_metres, threshold_table
+from softcoevo.stats.groups import Collected, collect_runs, read_tsv, strategies_reaching, threshold_metres, threshold_table
 from softcoevo.stats.robust import pairwise_table, read_robustness, summary_table
 from softcoevo.stats.tests import kruskal, pairwise_long, rank_groups, shapiro_table, dunn
 
@@ -142,6 +142,7 @@ class Analysis:
     sam_roles: dict[str, str]  # label -> coevolution | afpo | published | user
     readings: dict[str, GroupTests] = field(default_factory=dict)  # stats.samples, in the config's order
     versus: pd.DataFrame | None = None  # stats.compare_with: per n, this study against the other
+    environment_tests: pd.DataFrame | None = None  # environments: softcoevo.environments' tests.tsv
     gaps: list[str] = field(default_factory=list)
 
 
@@ -165,10 +166,20 @@ def _run_seeds(results_dir: Path, strategy: str, n: int) -> list[int]:
     return sorted(seeds)
 
 
+def compare_independent(x: np.ndarray, y: np.ndarray) -> dict[str, Any]:
+    """Mann-Whitney U of two independent samples: U, two-sided p, one-sided p (x greater) and the method,
+    the exact distribution when there are no ties (10 vs 10 runs: the normal approximation is coarse)."""
+    from scipy.stats import mannwhitneyu
+
+    method = "exact" if len(np.unique(np.concatenate([x, y]))) == len(x) + len(y) else "asymptotic"
+    two = mannwhitneyu(x, y, alternative="two-sided", method=method)
+    return {"U": float(two.statistic), "p_two_sided": float(two.pvalue),
+            "p_greater": float(mannwhitneyu(x, y, alternative="greater", method=method).pvalue), "method": method}
+
+
 def versus_table(ours: Collected, other_dir: Path, *, strategy: str, n_values: list[int], p_adjust: str) -> pd.DataFrame:
     """Per n: final best fitness of this study's runs against the other study's (two-sided and one-sided
     Mann-Whitney U; independent runs), p-values adjusted across n."""
-    from scipy.stats import mannwhitneyu
     from statsmodels.stats.multitest import multipletests
 
     rows = []
@@ -179,12 +190,8 @@ def versus_table(ours: Collected, other_dir: Path, *, strategy: str, n_values: l
         y = theirs["final_best_fitness"].to_numpy() if theirs is not None else np.array([])
         if len(x) == 0 or len(y) == 0:
             continue
-        # the exact distribution when there are no ties (10 vs 10 runs: the normal approximation is coarse)
-        method = "exact" if len(np.unique(np.concatenate([x, y]))) == len(x) + len(y) else "asymptotic"
-        two = mannwhitneyu(x, y, alternative="two-sided", method=method)
         rows.append({"strategy": strategy, "n": int(n), "runs": len(x), "runs_other": len(y), "median": float(np.median(x)),
-                     "median_other": float(np.median(y)), "U": float(two.statistic), "p_two_sided": float(two.pvalue),
-                     "p_greater": float(mannwhitneyu(x, y, alternative="greater", method=method).pvalue), "method": method})
+                     "median_other": float(np.median(y)), **compare_independent(x, y)})
     df = pd.DataFrame(rows, columns=["strategy", "n", "runs", "runs_other", "median", "median_other", "U", "p_two_sided",
                                      "p_greater", "method", "p_greater_adjusted"])
     if len(df):
@@ -252,8 +259,18 @@ def analyse(results_dir: str | Path, *, config: dict[str, Any]) -> Analysis:
             gaps.append(f"stats.compare_with: {str(other_dir)!r} is not a directory; no comparison")
         else:
             versus = versus_table(collected, other_dir, strategy="NF", n_values=list(coev["n_values"]), p_adjust=p_adjust)
+    environment_tests = None
+    if config.get("environments"):
+        from softcoevo.published import locate
+
+        path = results_dir / "environments" / "tests.tsv"
+        if locate(path) is None:
+            gaps.append(f"{path}: missing (softcoevo environments); no environment claim")
+        else:
+            environment_tests = read_tsv(path)
     return Analysis(
         versus=versus,
+        environment_tests=environment_tests,
         config=config,
         results_dir=results_dir,
         threshold_m=thr,

@@ -271,6 +271,25 @@ def claim_versus(a: Analysis) -> Claim:
     return Claim("versus", text, numbers, pv, SUPPORTED if len(better) == len(v) else NOT_SUPPORTED, note)
 
 
+def claim_environments(a: Analysis) -> Claim:
+    """The environment study: SAMs evolved in an environment do better there than those evolved elsewhere."""
+    env = a.config["environments"]
+    text = (f"SAMs evolved in an environment reach a higher fitness there than SAMs evolved in another one "
+            f"({env['strategy']} n={env['n']}; each run's fittest SAM with its own controller; one-sided "
+            f"Mann-Whitney U, {a.p_adjust} across pairs, p < {a.alpha})")
+    t = a.environment_tests
+    if t is None or t.empty:
+        return Claim("environments", text, "no environment study results", "—", NOT_TESTABLE, "environments/tests.tsv missing")
+    numbers = "; ".join(f"in {r.tested_in}: median {_fmt(r.median_home, ' m')} (evolved there) vs {_fmt(r.median_other, ' m')} "
+                        f"(evolved in {r.evolved_in})" for r in t.itertuples())
+    pv = "; ".join(f"{r.tested_in} vs {r.evolved_in}: {_p(r.p_greater_adjusted)}" for r in t.itertuples())
+    better = [f"{r.tested_in} over {r.evolved_in}" for r in t.itertuples() if r.p_greater_adjusted < a.alpha]
+    worse = [f"{r.evolved_in} in {r.tested_in}" for r in t.itertuples()
+             if r.p_two_sided < a.alpha and r.median_home < r.median_other]
+    note = f"home advantage: {', '.join(better) or 'none'}; SAMs better away from home: {', '.join(worse) or 'none'}"
+    return Claim("environments", text, numbers, pv, SUPPORTED if len(better) == len(t) else NOT_SUPPORTED, note)
+
+
 def claims_for(a: Analysis, t: GroupTests) -> list[Claim]:
     """Every claim of the paper that our results bear on, in the paper's order, with the n-group claims
     (normality, ranking) tested under the reading ``t``; the others do not depend on the reading.
@@ -280,6 +299,8 @@ def claims_for(a: Analysis, t: GroupTests) -> list[Claim]:
         claims.append(claim_robustness(a, other_role="published"))
     if a.config.get("stats", {}).get("compare_with"):
         claims.append(claim_versus(a))
+    if a.config.get("environments"):
+        claims.append(claim_environments(a))
     return claims
 
 

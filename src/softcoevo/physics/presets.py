@@ -1,0 +1,77 @@
+"""Named environments of the study config (``physics.preset``): the paper's vacuum, a bench top, a vessel.
+
+The paper's materials weigh 1e6 kg/m^3, about 870 times a medical silicone (1150 kg/m^3): the authors
+slowed the dynamics so that their 22-step runs stay stable. Under real gravity such a body weighs 1.2 kN
+per voxel and collapses (docs/environment.md). The presets therefore put the real environment into the
+authors' slowed time by dynamic similarity: with the density k times the real one and the same sizes and
+stiffness, every motion takes sqrt(k) times longer, and the forces stay those of the real body when
+
+- gravity is divided by k (weight m g unchanged),
+- a fluid's viscosity is multiplied by sqrt(k) (Stokes drag mu s v, with v divided by sqrt(k)),
+- a fluid's density is multiplied by k (quadratic drag rho s^2 v^2),
+- friction coefficients and damping ratios are dimensionless and stay.
+
+Numbers and where they come from (docs/environment.md has the derivation and the measurements):
+
+- silicone density 1150 kg/m^3: medical-grade silicone elastomers are 1.1-1.2 g/cm^3 (manufacturers'
+  datasheets of liquid silicone rubber);
+- blood: viscosity 3.5e-3 Pa s, density 1060 kg/m^3 (textbook whole-blood values at 37 C); a cube's
+  drag coefficient 1.05 (Hoerner, Fluid-Dynamic Drag, 1965);
+- friction: dry silicone on a smooth plastic bench static 1.0 (silicone is tacky; NuSil's application
+  notes put it near 1) and kinetic 0.5 (the original program's defaults, half the static value); wet
+  silicone on a vessel wall static 0.3 and kinetic 0.2 (lubricated contact; hydrophilic catheter
+  coatings go down to about 0.05);
+- in blood the body's weight is mostly carried by buoyancy, which the drag model does not produce (it
+  has no pressure field): the vessel's gravity is the net one, g (1 - 1060 / 1150);
+- settle_time_s: how long the environment moves an unactuated body by more than 1 % of the paper's 5 mm
+  threshold per 0.07 s fitness window (`python benchmarks/settle_time.py`): 0.51 s for a solid body on
+  the bench, so 0.5 s there; none in the vessel, whose net gravity is 8 % of the bench's (the solid body
+  moves 14 um in all). Bodies with empty sites move on their own in every environment, the paper's
+  vacuum included (their collision springs push), and never come to rest within seconds.
+"""
+
+from __future__ import annotations
+
+import math
+from types import MappingProxyType
+from typing import Any, Mapping
+
+EARTH_GRAVITY_M_S2 = 9.81
+SILICONE_DENSITY_KG_M3 = 1150.0
+AUTHORS_DENSITY_KG_M3 = 1e6  # PhysicsParams.paper()'s materials
+BLOOD_VISCOSITY_PA_S = 3.5e-3
+BLOOD_DENSITY_KG_M3 = 1060.0
+CUBE_DRAG_COEFFICIENT = 1.05
+
+SLOWDOWN = AUTHORS_DENSITY_KG_M3 / SILICONE_DENSITY_KG_M3
+"""k: how many times denser than the real body the authors' materials are (motions sqrt(k) times slower)."""
+
+PRESETS: Mapping[str, Mapping[str, Any]] = MappingProxyType({
+    "paper": MappingProxyType({}),
+    "bench": MappingProxyType({
+        "gravity_m_s2": EARTH_GRAVITY_M_S2 / SLOWDOWN,
+        "floor": True,
+        "floor_static_friction": 1.0,
+        "floor_kinetic_friction": 0.5,
+        "settle_time_s": 0.5,
+    }),
+    "vessel": MappingProxyType({
+        "gravity_m_s2": EARTH_GRAVITY_M_S2 * (1.0 - BLOOD_DENSITY_KG_M3 / SILICONE_DENSITY_KG_M3) / SLOWDOWN,
+        "floor": True,
+        "floor_static_friction": 0.3,
+        "floor_kinetic_friction": 0.2,
+        "fluid_viscosity_pa_s": BLOOD_VISCOSITY_PA_S * math.sqrt(SLOWDOWN),
+        "fluid_density_kg_m3": BLOOD_DENSITY_KG_M3 * SLOWDOWN,
+        "fluid_drag_coefficient": CUBE_DRAG_COEFFICIENT,
+        "settle_time_s": 0.0,
+    }),
+})
+"""The ``physics`` keys each preset sets; keys given in the config override them."""
+
+
+def environment_settings(physics: Mapping[str, Any]) -> dict[str, Any]:
+    """The ``physics`` section with its preset's keys filled in (explicit keys win)."""
+    preset = physics.get("preset", "paper")
+    if preset not in PRESETS:
+        raise ValueError(f"physics.preset: unknown preset {preset!r}; allowed values: {', '.join(PRESETS)}")
+    return {**PRESETS[preset], **{k: v for k, v in physics.items() if v is not None}}

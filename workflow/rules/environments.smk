@@ -1,0 +1,82 @@
+# The environment study (config `environments`): coevolution runs evolved in the presets other than
+# the config's own (those are the main study's runs), then the evolved-in x tested-in tables, the
+# home-advantage tests and their figure. Rules as in coevolution.smk; docs/environment.md.
+
+
+def environment_config_file(wildcards, input):
+    """The validated config of the preset's runs (physics written out), as USED_CONFIG for the main ones."""
+    return ENV_CONFIGS[wildcards.preset]
+
+
+def environment_settings(wildcards):
+    return ENV_COEVOLUTION_SETTINGS[wildcards.preset]
+
+
+def environment_attempt(wildcards, input):
+    return attempt_digest(ENV_COEVOLUTION_SETTINGS[wildcards.preset])(wildcards, input)
+
+
+def environments_runtime(wildcards, threads):
+    slowest = max(sc_estimate.duration_factor(sc_environments.environment_config(config, p)) for p in ENV.presets)
+    sims = len(ENV.presets) * (len(ENV_BEST) + len(ENV.presets) * ROB["n_controllers"])
+    return _runtime(int(sims * slowest / DURATION_FACTOR) + 1, threads)
+
+
+rule environment_coevolution:
+    """One coevolution run of the environment study, evolved in a preset other than the config's own."""
+    input:
+        neat_configs=neat_config_files,
+    output:
+        best=f"{ENVIRONMENTS_DIR}/{{preset}}/coevolution/{{strategy}}/n{{n}}/seed{{seed}}/best.json",
+        generations=f"{ENVIRONMENTS_DIR}/{{preset}}/coevolution/{{strategy}}/n{{n}}/seed{{seed}}/generations.tsv",
+        vxa=f"{ENVIRONMENTS_DIR}/{{preset}}/coevolution/{{strategy}}/n{{n}}/seed{{seed}}/best.vxa",
+        genomes=f"{ENVIRONMENTS_DIR}/{{preset}}/coevolution/{{strategy}}/n{{n}}/seed{{seed}}/genomes.pkl",
+        run=f"{ENVIRONMENTS_DIR}/{{preset}}/coevolution/{{strategy}}/n{{n}}/seed{{seed}}/run.json",
+    wildcard_constraints:
+        preset="|".join(ENV_AWAY) or "(?!)",
+    params:
+        config=environment_config_file,
+        out=output_dir,
+        settings=environment_settings,
+        attempt=environment_attempt,
+        runner=resumable_runner,
+    log:
+        f"{LOGS}/environments/{{preset}}/coevolution/{{strategy}}/n{{n}}/seed{{seed}}.log",
+    benchmark:
+        f"{BENCHMARKS}/environments/{{preset}}/coevolution/{{strategy}}/n{{n}}/seed{{seed}}.tsv"
+    threads: config["threads"]
+    resources:
+        mem_mb=1500,
+        runtime=environment_coevolution_runtime,
+    shell:
+        "{params.runner:q} {params.out:q} {params.attempt:q}"
+        " softcoevo coevolve --config {params.config:q} --strategy {wildcards.strategy:q} --n {wildcards.n:q}"
+        " --seed {wildcards.seed:q} --out {params.out:q} --threads {threads:q} > {log:q} 2>&1"
+
+
+rule environments:
+    """Every run's fittest SAM tested in every environment; the fittest per environment under random
+    controllers; the home-advantage tests; fig_environments."""
+    input:
+        best=ENV_BEST,
+    output:
+        tables=[f"{ENVIRONMENTS_DIR}/{t}.tsv" for t in sc_environments.TABLES],
+        summary=report(f"{ENVIRONMENTS_DIR}/summary.md", category="Environments", labels={"table": "environment study"}),
+        figure=report(f"{ENVIRONMENTS_DIR}/fig_environments.png", category="Environments", labels={"figure": "environments"}),
+        figure_pdf=f"{ENVIRONMENTS_DIR}/fig_environments.pdf",
+    params:
+        config=used_config,
+        results=RESULTS,
+        out=output_dir,
+        settings=ENVIRONMENTS_SETTINGS,
+    log:
+        f"{LOGS}/environments.log",
+    benchmark:
+        f"{BENCHMARKS}/environments.tsv"
+    threads: config["threads"]
+    resources:
+        mem_mb=2000,
+        runtime=environments_runtime,
+    shell:
+        "softcoevo environments --config {params.config:q} --results {params.results:q} --out {params.out:q}"
+        " --threads {threads:q} > {log:q} 2>&1"
