@@ -153,7 +153,8 @@ def neat_cppn_values(genome: Any, config: Any, substrate: str) -> np.ndarray:
 
     pts, _, bias_pts = _queries(substrate)
     net = neat.nn.FeedForwardNetwork.create(genome, config)
-    return np.array([net.activate(list(p))[0] for p in np.vstack([pts, bias_pts])], dtype=np.float64)
+    # Python floats, as neat's own code gets them (numpy scalars would make 1/0 inf instead of neat's 0.0)
+    return np.array([net.activate(p)[0] for p in np.vstack([pts, bias_pts]).tolist()], dtype=np.float64)
 
 
 def build_substrate(genome: Any, config: Any, settings: HyperNeatSettings) -> Any:
