@@ -5,13 +5,13 @@ same evolved genomes (G generations of random-fitness NEAT, default 20) are deco
   * neat: network create + one activate() per site in scan order + the thresholds/clamp in Python
     (what the authors' client does), and
   * ours: decode_morphology / decode_controller, one genome per call (the native evaluator,
-    softcoevo._cppn, whenever the program can run natively -- every genome here), and
-  * python: the same decode through the numpy / Python evaluators of encoding.compiled (the
-    fallback for activations outside the native table; compile included, as in "ours").
+    softcoevo._cppn, whenever the program can run natively -- every genome here; the fallback for
+    the others is neat's own network, i.e. the "neat" column).
 "ours" decodes all genomes back to back (best of R loops); "ours cold" times each decode right
 after neat's decode of the same genome (cold caches); "batch25" decodes them 25 at a time (one
-half-step) with decode_morphologies / decode_controllers. Prints each with its ratio to neat,
-and "native/py", how many times faster the native decode is than the Python one.
+half-step) with decode_morphologies / decode_controllers. Prints each with its ratio to neat.
+The per-point neat decode and the genome sampler are the tests' own (tests/neat_reference.py,
+tests/genome_samples.py), imported from the tests directory.
 Usage: python benchmarks/encoding.py [--genomes N] [--repeat R] [--generations G]
 """
 
@@ -19,35 +19,24 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-from softcoevo.encoding import decode
-from softcoevo.encoding.compiled import compile_genome
 from softcoevo.encoding.decode import (
-    PAPER_DIMS,
-    PHASE_CLAMP,
     decode_controller,
     decode_controllers,
     decode_morphologies,
     decode_morphology,
 )
-from softcoevo.encoding.reference import neat_decode_controller, neat_decode_morphology
-from softcoevo.encoding.sample import evolved_genomes
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from genome_samples import evolved_genomes  # noqa: E402
+from neat_reference import neat_decode_controller, neat_decode_morphology  # noqa: E402
 
 CFG = Path(__file__).parents[1] / "config" / "neat"
-
-
-def python_morphology(g, config, mode):
-    prog = compile_genome(g, config.genome_config, recurrent=mode == "authors")
-    return decode._morphology_python(prog, PAPER_DIMS, True, 0.5, 0.5)
-
-
-def python_controller(g, config, mats, mode):
-    prog = compile_genome(g, config.genome_config, recurrent=mode == "authors")
-    return decode._controller_python(prog, mats, PHASE_CLAMP)
 
 
 def loop_time(fn, items, repeat):
@@ -85,8 +74,7 @@ def main() -> None:
     ap.add_argument("--generations", type=int, default=20, help="NEAT generations before sampling")
     args = ap.parse_args()
     print(f"{'mode':12s} {'body':11s} {'neat us/body':>13s} {'ours us/body':>13s} {'ratio':>7s}"
-          f" {'ours cold us':>13s} {'ratio':>7s} {'batch25 us':>11s} {'ratio':>7s}"
-          f" {'python us':>10s} {'ratio':>7s} {'native/py':>9s}  genomes")
+          f" {'ours cold us':>13s} {'ratio':>7s} {'batch25 us':>11s} {'ratio':>7s}  genomes")
     for mode in ("feedforward", "authors"):
         base = CFG / "authors" if mode == "authors" else CFG
         mcfg, mgen = evolved_genomes(base / "morphology.cfg", n=args.genomes, generations=args.generations, seed=args.seed)
@@ -95,27 +83,23 @@ def main() -> None:
         bodies = [decode_morphology(g, mcfg, mode) for g in mgen]
         for g, b in zip(mgen[:10], bodies):
             assert np.array_equal(neat_decode_morphology(g, mcfg, mode), b)
-            assert np.array_equal(python_morphology(g, mcfg, mode), b)
         mats = [bodies[i % len(bodies)] for i in range(len(cgen))]
         chunks = range(0, len(mgen), 25)
         rows = [
             ("morphology", [(g, mcfg, mode) for g in mgen], neat_decode_morphology,
              lambda g, c, m: decode_morphology(g, c, m),
-             [(mgen[i:i + 25], mcfg, mode) for i in chunks], decode_morphologies, python_morphology),
+             [(mgen[i:i + 25], mcfg, mode) for i in chunks], decode_morphologies),
             ("controller", [(g, ccfg, mt, mode) for g, mt in zip(cgen, mats)], neat_decode_controller,
              lambda g, c, mt, m: decode_controller(g, c, mt, m),
-             [(cgen[i:i + 25], ccfg, mats[i:i + 25], mode) for i in chunks], decode_controllers,
-             python_controller),
+             [(cgen[i:i + 25], ccfg, mats[i:i + 25], mode) for i in chunks], decode_controllers),
         ]
-        for body, items, ref_fn, our_fn, batches, batch_fn, py_fn in rows:
+        for body, items, ref_fn, our_fn, batches, batch_fn in rows:
             t_neat = loop_time(ref_fn, items, max(1, args.repeat // 2))
             t_ours = loop_time(our_fn, items, args.repeat)
             t_cold = interleaved_time(ref_fn, our_fn, items, max(1, args.repeat // 2))
             t_batch = loop_time(batch_fn, batches, args.repeat) * len(batches) / len(items)
-            t_py = loop_time(py_fn, items, args.repeat)
             print(f"{mode:12s} {body:11s} {t_neat:13.1f} {t_ours:13.1f} {t_neat / t_ours:6.1f}x"
-                  f" {t_cold:13.1f} {t_neat / t_cold:6.1f}x {t_batch:11.1f} {t_neat / t_batch:6.1f}x"
-                  f" {t_py:10.1f} {t_neat / t_py:6.1f}x {t_py / t_ours:8.1f}x  {len(items)}")
+                  f" {t_cold:13.1f} {t_neat / t_cold:6.1f}x {t_batch:11.1f} {t_neat / t_batch:6.1f}x  {len(items)}")
     hyperneat_lines(args)
 
 

@@ -1,4 +1,4 @@
-"""Scalar activations vs neat-python's, and their numpy twins (softcoevo.encoding.activations)."""
+"""The Python activations (softcoevo.encoding.activations) against neat-python's own and hand values."""
 
 from __future__ import annotations
 
@@ -11,10 +11,7 @@ from neat import activations as neat_act
 
 from softcoevo.encoding.activations import (
     AUTHORS_CUSTOM,
-    EXACT,
-    VECTOR_EXACT,
     SCALAR,
-    VECTOR,
     cube_guarded,
     neg_abs,
     neg_sin,
@@ -85,43 +82,6 @@ def test_authors_custom_values():
     for f in AUTHORS_CUSTOM.values():  # never raise
         for z in SPECIAL:
             f(z)
-
-
-@pytest.mark.parametrize("name", sorted(SCALAR))
-def test_vector_twin_equals_scalar(name):
-    zs = _sample()
-    ref = np.array([float(SCALAR[name](z)) for z in zs])
-    arr = np.array(zs, dtype=np.float64)
-    with np.errstate(all="ignore"):
-        got = VECTOR[name](arr.copy())
-    assert got.shape == ref.shape and got.dtype == np.float64
-    np.testing.assert_array_equal(np.isnan(got), np.isnan(ref), err_msg=name)
-    ok = ~np.isnan(ref)
-    np.testing.assert_allclose(got[ok], ref[ok], rtol=1e-14, atol=0, err_msg=name)
-
-
-@pytest.mark.parametrize("name", sorted(SCALAR))
-def test_exact_forms_are_bit_identical(name):
-    zs = _sample()
-    ref = np.array([float(SCALAR[name](z)) for z in zs])
-    with np.errstate(all="ignore"):
-        got = EXACT[name](np.array(zs, dtype=np.float64))
-        twin = VECTOR[name](np.array(zs, dtype=np.float64))
-    assert np.array_equal(got, ref, equal_nan=True), name
-    if name in VECTOR_EXACT:
-        assert np.array_equal(twin, ref, equal_nan=True), name
-
-
-def test_neat_clamping_of_nan_is_reproduced():
-    """Python's min/max keep their first argument against NaN, so neat's sin(NaN) = sin(60)."""
-    nan = np.array([math.nan])
-    with np.errstate(all="ignore"):
-        assert VECTOR["sin"](nan.copy())[0] == math.sin(60.0)
-        assert VECTOR["sigmoid"](nan.copy())[0] == 1.0 / (1.0 + math.exp(-60.0))
-        assert VECTOR["clamped"](nan.copy())[0] == 1.0
-        assert VECTOR["relu"](nan.copy())[0] == 0.0
-        assert VECTOR["log"](nan.copy())[0] == math.log(1e-7)
-        assert VECTOR["inv"](np.array([0.0, -0.0]))[1] == 0.0
 
 
 def test_functions_pickle_by_reference():

@@ -9,7 +9,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from softcoevo.encoding.compiled import compile_genome, run_recurrent
 from softcoevo.encoding.decode import (
     PHASE_CLAMP,
     decode_controller,
@@ -20,11 +19,12 @@ from softcoevo.encoding.decode import (
     offsets_from_outputs,
     query_sites,
 )
+from softcoevo.encoding.fallback import network_outputs
 from softcoevo.encoding.neatconfig import load_neat_config
-from softcoevo.encoding.reference import neat_decode_controller, neat_decode_morphology
-from softcoevo.encoding.sample import evolved_genomes
 
 from genome_helpers import hand_genome as _genome
+from genome_samples import evolved_genomes
+from neat_reference import neat_decode_controller, neat_decode_morphology
 
 CFG = Path(__file__).parents[1] / "config" / "neat"
 MODES = ["feedforward", "authors"]
@@ -126,8 +126,7 @@ def test_overflow_decodes_by_nan_rules_without_warnings(mode):
         # values (present, active), then inf - inf = NaN (active)
         flat = interior.transpose(2, 1, 0).ravel()
         assert flat[0] == 0 and np.all(flat[1:] == 3)
-        prog = compile_genome(g, _cfg("morphology", mode).genome_config, recurrent=True)
-        raw = run_recurrent(prog, query_sites()[0])
+        raw = network_outputs(g, _cfg("morphology", mode), query_sites()[0], recurrent=True)
         assert np.isnan(raw[-1, 0]) and np.isfinite(raw[1, 0])
     cg = _genome(5, {0: ("identity", 0.0), **{k: v for k, v in nodes.items() if k >= 2}},
                  [c for c in conns if c[1] != 1])

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from genome_helpers import hand_genome
+from genome_samples import evolved_genomes
 from softcoevo.encoding import load_neat_config
 from softcoevo.encoding.hyperneat import HyperNeatSettings, build_substrate, decode_hyperneat_controller
-from softcoevo.encoding.sample import evolved_genomes
 
 REPO = Path(__file__).resolve().parents[1]
 CONFIGS = {"standard": REPO / "config/neat/hyperneat_controller.cfg",

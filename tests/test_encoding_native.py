@@ -1,5 +1,5 @@
-"""The native evaluator (softcoevo._cppn via encoding.native) against neat-python's networks and
-against the numpy / Python evaluators of encoding.compiled."""
+"""The native evaluator (softcoevo._cppn via encoding.native) against neat-python's networks, and the
+decoders' choice between it and the fallback (neat's networks, encoding.fallback)."""
 
 from __future__ import annotations
 
@@ -14,12 +14,6 @@ import pytest
 from softcoevo import _cppn
 from softcoevo.encoding import activations, decode, native
 from softcoevo.encoding.activations import SCALAR
-from softcoevo.encoding.compiled import (
-    _run_recurrent_scc,
-    compile_genome,
-    evaluate_feedforward,
-    run_recurrent,
-)
 from softcoevo.encoding.decode import (
     decode_controller,
     decode_controllers,
@@ -27,11 +21,13 @@ from softcoevo.encoding.decode import (
     decode_morphology,
     query_sites,
 )
-from softcoevo.encoding.native import feedforward_grid, to_native
 from softcoevo.encoding.neatconfig import load_neat_config
-from softcoevo.encoding.sample import evolved_genomes
+from softcoevo.encoding.network import compile_genome
 
 from genome_helpers import hand_genome as _genome
+from genome_samples import evolved_genomes
+from native_program import feedforward_grid, recurrent_rows, to_native
+from neat_reference import neat_decode_controller, neat_decode_morphology
 
 CFG = Path(__file__).parents[1] / "config" / "neat"
 EXACT_SUM = sys.version_info < (3, 12)  # neat's sum() is plain addition there
@@ -61,13 +57,6 @@ def _same(a: np.ndarray, b: np.ndarray) -> bool:
     return bool(np.array_equal(np.signbit(a[a == 0]), np.signbit(b[b == 0])))
 
 
-def recurrent_rows(prog, rows: np.ndarray) -> np.ndarray:
-    """The native recurrent evaluator itself (run_recurrent would fall back to Python)."""
-    native_prog = to_native(prog)
-    assert native_prog is not None
-    return _cppn.recurrent_rows(native_prog, np.ascontiguousarray(rows, dtype=np.float64))
-
-
 @pytest.fixture(scope="module", params=["morphology", "controller"])
 def ff_sample(request):
     config, genomes = evolved_genomes(CFG / f"{request.param}.cfg", n=120, generations=20, seed=41)
@@ -80,8 +69,8 @@ def rec_sample(request):
     return request.param, config, genomes
 
 
-# --- evolved genomes: native vs neat, native vs numpy/Python ---------------------------------
-def test_feedforward_grid_equals_neat_and_numpy(ff_sample):
+# --- evolved genomes: native vs neat ----------------------------------------------------------
+def test_feedforward_grid_equals_neat(ff_sample):
     kind, config, genomes = ff_sample
     mats = _mats()
     if kind == "morphology":
@@ -91,15 +80,11 @@ def test_feedforward_grid_equals_neat_and_numpy(ff_sample):
         xs, ys, zs = CTRL_GRID
         extra = mats.transpose(2, 1, 0).astype(np.float64)  # (z, y, x)
         rows = _scan_rows(kind, mats)
-    cols = (xs.reshape(1, 1, -1), ys.reshape(1, -1, 1), zs.reshape(-1, 1, 1))
-    if extra is not None:
-        cols = (*cols, extra)
     hidden = 0
     for g in genomes:
         prog = compile_genome(g, config.genome_config, recurrent=False)
         hidden += len(prog.nodes) > config.genome_config.num_outputs
         ours = feedforward_grid(prog, xs, ys, zs, extra=extra)
-        n_out = ours.shape[0]
         net = neat.nn.FeedForwardNetwork.create(g, config)
         ref = np.array([net.activate(r) for r in rows.tolist()]).T.reshape(ours.shape)
         if EXACT_SUM:
@@ -107,13 +92,11 @@ def test_feedforward_grid_equals_neat_and_numpy(ff_sample):
         ok = ~np.isnan(ref)
         np.testing.assert_array_equal(np.isnan(ours), ~ok, err_msg=f"genome {g.key}")
         np.testing.assert_allclose(ours[ok], ref[ok], rtol=1e-12, atol=0, err_msg=f"genome {g.key}")
-        numpy_path = evaluate_feedforward(prog, cols).reshape(n_out, len(zs), len(ys), len(xs))
-        np.testing.assert_allclose(ours, numpy_path, rtol=1e-12, atol=0, err_msg=f"genome {g.key}")
     assert hidden >= 30  # the sample exercises hidden nodes, not only direct links
 
 
-@pytest.mark.skipif(not EXACT_SUM, reason="recurrent programs run in Python on Python >= 3.12")
-def test_recurrent_rows_equal_neat_and_python_path(rec_sample):
+@pytest.mark.skipif(not EXACT_SUM, reason="recurrent programs take the fallback on Python >= 3.12")
+def test_recurrent_rows_equal_neat(rec_sample):
     kind, config, genomes = rec_sample
     rows = _scan_rows(kind, _mats())
     cyclic = 0
@@ -123,15 +106,13 @@ def test_recurrent_rows_equal_neat_and_python_path(rec_sample):
         net = neat.nn.RecurrentNetwork.create(g, config)  # state carried across all queries
         ref = np.array([net.activate(r) for r in rows.tolist()])
         assert _same(ours, ref), f"genome {g.key}"
-        with np.errstate(all="ignore"):
-            assert _same(ours, _run_recurrent_scc(prog, rows)), f"genome {g.key}"
-        assert _same(run_recurrent(prog, rows), ours)
         cyclic += any(i == o for (i, o), c in g.connections.items() if c.enabled)
     assert cyclic >= 15  # self-loops: the state matters
 
 
 @pytest.mark.parametrize("mode", ["feedforward", "authors"])
-def test_decoders_equal_python_path_on_evolved_genomes(mode):
+def test_decoders_equal_fallback_and_neat_on_evolved_genomes(mode):
+    """The native decoders, the fallback and the per-point neat reference agree bit for bit."""
     base = CFG / "authors" if mode == "authors" else CFG
     mcfg, mgen = evolved_genomes(base / "morphology.cfg", n=60, generations=20, seed=43)
     ccfg, cgen = evolved_genomes(base / "controller.cfg", n=60, generations=20, seed=44)
@@ -140,17 +121,18 @@ def test_decoders_equal_python_path_on_evolved_genomes(mode):
     for g, body in zip(mgen, bodies):
         prog = compile_genome(g, mcfg.genome_config, recurrent=rec)
         assert to_native(prog) is not None or not EXACT_SUM
-        python = decode._morphology_python(prog, (20, 8, 8), True, 0.5, 0.5)
-        np.testing.assert_array_equal(body, python, err_msg=f"genome {g.key}")
+        fallback = decode._morphology_python(g, mcfg, rec, (20, 8, 8), True, 0.5, 0.5)
+        np.testing.assert_array_equal(body, fallback, err_msg=f"genome {g.key}")
+        np.testing.assert_array_equal(fallback, neat_decode_morphology(g, mcfg, mode), err_msg=f"genome {g.key}")
         np.testing.assert_array_equal(decode_morphology(g, mcfg, mode), body)
     mats = [bodies[i % len(bodies)] for i in range(len(cgen))]
     offs = decode_controllers(cgen, ccfg, mats, mode)
     for g, m, off in zip(cgen, mats, offs):
-        prog = compile_genome(g, ccfg.genome_config, recurrent=rec)
-        python = decode._controller_python(prog, m, 2 * math.pi)
-        if rec:
-            assert _same(off, python), f"genome {g.key}"
-        np.testing.assert_allclose(off, python, rtol=1e-12, atol=0, err_msg=f"genome {g.key}")
+        fallback = decode._controller_python(g, ccfg, rec, m, 2 * math.pi)
+        assert _same(fallback, neat_decode_controller(g, ccfg, m, mode)), f"genome {g.key}"
+        if EXACT_SUM:
+            assert _same(off, fallback), f"genome {g.key}"
+        np.testing.assert_allclose(off, fallback, rtol=1e-12, atol=0, err_msg=f"genome {g.key}")
         np.testing.assert_array_equal(decode_controller(g, ccfg, m, mode), off)
         # float64 material ids decode like uint8 ones
         np.testing.assert_array_equal(decode_controller(g, ccfg, m.astype(np.float64), mode), off)
@@ -208,17 +190,9 @@ def _triple(z: float) -> float:
     return 3.0 * z
 
 
-@pytest.fixture
-def custom_activation(monkeypatch):
-    """Registers a user activation 'triple' in the encoding's tables (not in the native one)."""
-    monkeypatch.setitem(activations.SCALAR, "triple", _triple)
-    monkeypatch.setitem(activations.VECTOR, "triple", lambda z: np.multiply(z, 3.0, out=z))
-    monkeypatch.setitem(activations.EXACT, "triple", lambda z: 3.0 * z)
-    return "triple"
-
-
 @pytest.mark.parametrize("mode", ["feedforward", "authors"])
-def test_custom_activation_falls_back_to_python(custom_activation, mode):
+def test_custom_activation_falls_back_to_python(mode):
+    """An activation registered on the NEAT config only (outside the native table) takes the fallback."""
     cfg = load_neat_config(CFG / ("authors/morphology.cfg" if mode == "authors" else "morphology.cfg"))
     cfg.genome_config.add_activation("triple", _triple)
     # out0 = triple(x - 5.1): |out0| < 0.5 (empty) only at x == 5; out1 = z - 3
@@ -252,8 +226,8 @@ def test_replaced_builtin_is_not_run_natively(monkeypatch):
     g = _genome(10, {0: ("sin", 0.0), 1: ("identity", 0.0)}, [(-1, 0, 1.0), (-2, 1, 1.0)])
     assert to_native(compile_genome(g, cfg.genome_config, recurrent=False)) is not None
     monkeypatch.setitem(activations.SCALAR, "sin", _triple)
-    monkeypatch.setitem(activations.VECTOR, "sin", lambda z: np.multiply(z, 3.0, out=z))
     assert to_native(compile_genome(g, cfg.genome_config, recurrent=False)) is None
+    assert _cppn.morphology_from_genome(g, False, (20, 8, 8), True, 0.5, 0.5, SCALAR, native.NATIVE_IDS) is None
 
 
 def test_recurrent_programs_stay_in_python_without_sequential_sum(monkeypatch):
@@ -263,9 +237,9 @@ def test_recurrent_programs_stay_in_python_without_sequential_sum(monkeypatch):
     assert to_native(prog) is not None or not EXACT_SUM
     monkeypatch.setattr(native, "SEQUENTIAL_SUM", False)
     assert to_native(prog) is None
-    rows = query_sites()[0]
-    net = neat.nn.RecurrentNetwork.create(g, cfg)
-    assert _same(run_recurrent(prog, rows), np.array([net.activate(r) for r in rows.tolist()]))
+    # the decoders then take the fallback, which is neat's own network
+    np.testing.assert_array_equal(decode_morphology(g, cfg, "authors"), neat_decode_morphology(g, cfg, "authors"))
+    np.testing.assert_array_equal(decode_morphologies([g, g], cfg, "authors")[1], neat_decode_morphology(g, cfg, "authors"))
     # feed-forward programs still run natively (their contract is 1e-12, not bit equality)
     g.connections[(0, 0)].enabled = False
     assert to_native(compile_genome(g, cfg.genome_config, recurrent=False)) is not None
@@ -320,7 +294,7 @@ def test_bad_programs_and_arrays_raise_value_errors():
     off = _cppn.controller_from_genome(g, False, np.full((2, 2, 2), 3, np.uint8), 1.0, SCALAR, native.NATIVE_IDS)
     np.testing.assert_array_equal(off, np.ones((2, 2, 2)))  # material 3 clamped to 1.0
     with pytest.raises(ValueError, match="genome 13: program was compiled as feed-forward"):
-        run_recurrent(compile_genome(g, cfg.genome_config, recurrent=False), np.zeros((2, 4)))
+        recurrent_rows(compile_genome(g, cfg.genome_config, recurrent=False), np.zeros((2, 4)))
     with pytest.raises(ValueError, match="genome 13: program was compiled as recurrent"):
         feedforward_grid(compile_genome(g, cfg.genome_config, recurrent=True), xs, ys, zs, extra=np.zeros((2, 2, 3)))
 
@@ -356,8 +330,7 @@ def test_genome_reader_rejects_what_python_must_judge():
     g = _genome(27, {0: ("sin", 0.0), 1: ("identity", 0.5), 4: ("tanh", 3.0)},
                 [(-1, 0, 1.0), (0, 0, 0.5), (4, 1, 2.0)])
     body = _cppn.morphology_from_genome(g, True, (20, 8, 8), True, 0.5, 0.5, SCALAR, ids)
-    prog = compile_genome(g, rcfg.genome_config, recurrent=True)
-    np.testing.assert_array_equal(body, decode._morphology_python(prog, (20, 8, 8), True, 0.5, 0.5))
+    np.testing.assert_array_equal(body, decode._morphology_python(g, rcfg, True, (20, 8, 8), True, 0.5, 0.5))
 
 
 @pytest.mark.parametrize("mode", ["feedforward", "authors"])
@@ -428,7 +401,7 @@ def test_random_networks_equal_neat_in_both_modes(kind):
         prog = compile_genome(g, reccfg.genome_config, recurrent=True)
         net = neat.nn.RecurrentNetwork.create(g, reccfg)
         ref = np.array([net.activate(r) for r in rows.tolist()])
-        got = run_recurrent(prog, rows)
+        got = recurrent_rows(prog, rows) if EXACT_SUM else ref
         assert _same(got, ref), f"recurrent genome {key}"
         n_nonfinite += int(np.sum(~np.isfinite(got)))
     assert n_nonfinite > 0  # overflow to inf/NaN happened somewhere and matched

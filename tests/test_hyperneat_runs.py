@@ -98,7 +98,7 @@ def test_the_evaluator_simulates_the_actuated_sites_and_records_every_site():
     # HyperNEAT offsets are queried at the actuated sites only for the simulations; the results must be
     # those of the full decode (the engine reads no other offset), and the record must hold every site
     from softcoevo.encoding.hyperneat import HyperNeatDecoder, HyperNeatSettings, decode_hyperneat_controller
-    from softcoevo.encoding.sample import evolved_genomes
+    from genome_samples import evolved_genomes
     from softcoevo.evaluation import Evaluator
     from softcoevo.physics import PhysicsParams
 

@@ -1,13 +1,13 @@
-"""CPPN encodings: NEAT configs, activations, a compiled evaluator and the body decoders.
+"""CPPN encodings: NEAT configs, activations and the body decoders (native, with neat's networks as fallback).
 
 ``decode_morphology(genome, config, mode)`` -> materials uint8 (20, 8, 8) [x, y, z];
 ``decode_controller(genome, config, materials, mode)`` -> phase offsets float64 (20, 8, 8).
-``mode`` is ``"feedforward"`` (stateless, vectorised) or ``"authors"`` (RecurrentNetwork
+``mode`` is ``"feedforward"`` (stateless) or ``"authors"`` (RecurrentNetwork
 semantics and scan order of the authors' code).
 """
 
-from .activations import SCALAR, VECTOR, register_activations
-from .compiled import CompiledGenome, compile_genome, evaluate_feedforward, run_recurrent
+from .activations import SCALAR, register_activations
+from .network import CompiledGenome, compile_genome
 from .decode import (
     MODES,
     PAPER_DIMS,
@@ -27,18 +27,15 @@ __all__ = [
     "PAPER_DIMS",
     "PHASE_CLAMP",
     "SCALAR",
-    "VECTOR",
     "CompiledGenome",
     "compile_genome",
     "decode_controller",
     "decode_controllers",
     "decode_morphologies",
     "decode_morphology",
-    "evaluate_feedforward",
     "load_neat_config",
     "materials_from_outputs",
     "offsets_from_outputs",
     "query_sites",
     "register_activations",
-    "run_recurrent",
 ]

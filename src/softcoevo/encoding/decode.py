@@ -17,8 +17,8 @@ starts from a zero state for each body and carries its state across all its site
 Both modes decode natively (``softcoevo._cppn`` reads the genome, evaluates it and applies the
 thresholds or the clamp in C++; results bit-identical to neat's networks) whenever the network
 can run there (``native.py``); otherwise (activations outside the native table, invalid genomes,
-authors mode on Python >= 3.12) the genome is compiled in Python (``compile_genome`` raises the
-errors) and decoded by the same rules with the numpy / Python evaluators of ``compiled.py``.
+authors mode on Python >= 3.12) the fallback queries neat's own network at every site in scan
+order (``fallback.py``, which raises the errors) and applies the same rules.
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ import numpy as np
 from .. import _cppn
 from . import native
 from .activations import SCALAR
-from .compiled import CompiledGenome, _feedforward_outputs, _run_recurrent_python, compile_genome
+from .fallback import network_outputs
 
 __all__ = [
     "MODES",
@@ -112,20 +112,6 @@ def _interior(dims: tuple[int, int, int], shell: bool) -> tuple[slice, slice, sl
     return tuple(slice(lo, n - lo) for n in dims)  # type: ignore[return-value]
 
 
-@lru_cache(maxsize=32)
-def _grid(dims: tuple[int, int, int], shell: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Raw x, y, z of the queried block as broadcastable arrays shaped (1, 1, nx'), (1, ny', 1),
-    (nz', 1, 1): their broadcast, raveled in C order, is the scan order z, y, x."""
-    lo = 1 if shell else 0
-    nx, ny, nz = dims
-    x = np.arange(lo, nx - lo, dtype=np.float64).reshape(1, 1, -1)
-    y = np.arange(lo, ny - lo, dtype=np.float64).reshape(1, -1, 1)
-    z = np.arange(lo, nz - lo, dtype=np.float64).reshape(-1, 1, 1)
-    for c in (x, y, z):
-        c.flags.writeable = False
-    return x, y, z
-
-
 def query_sites(dims: Sequence[int] = PAPER_DIMS, *, shell: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """The morphology query points in scan order (z, then y, then x; x fastest).
 
@@ -174,19 +160,14 @@ def _grid_shape(dims: tuple[int, int, int], shell: bool) -> tuple[int, int, int]
     return (max(nz - lo, 0), max(ny - lo, 0), max(nx - lo, 0))
 
 
-def _morphology_python(program: CompiledGenome, d: tuple[int, int, int], shell: bool,
+def _morphology_python(genome: object, config: object, recurrent: bool, d: tuple[int, int, int], shell: bool,
                        presence_threshold: float, material_threshold: float) -> np.ndarray:
-    """The numpy / Python decode of a morphology program (when it cannot run natively; also
-    the reference the native decode is tested against)."""
-    if not program.recurrent:
-        # outputs shaped by the coordinates they read; the codes broadcast onto the grid
-        o0, o1 = _feedforward_outputs(program, _grid(d, shell))
-    else:
-        out = _run_recurrent_python(program, _sites(d, shell)[0])
-        gshape = _grid_shape(d, shell)
-        o0, o1 = out[:, 0].reshape(gshape), out[:, 1].reshape(gshape)
+    """The fallback decode of a morphology genome: neat's network at every queried site in scan order."""
+    out = network_outputs(genome, config, _sites(d, shell)[0], recurrent=recurrent)
+    gshape = _grid_shape(d, shell)
     codes = materials_from_outputs(
-        o0, o1, presence_threshold=presence_threshold, material_threshold=material_threshold
+        out[:, 0].reshape(gshape), out[:, 1].reshape(gshape),
+        presence_threshold=presence_threshold, material_threshold=material_threshold,
     )
     result = _passive_block(d).copy()
     result[_interior(d, shell)] = codes.transpose(2, 1, 0)  # (z, y, x) -> [x, y, z]
@@ -217,8 +198,7 @@ def decode_morphology(
                                             material_threshold, SCALAR, native.NATIVE_IDS)
         if body is not None:
             return body
-    program = compile_genome(genome, config.genome_config, recurrent=recurrent)  # type: ignore[attr-defined]
-    return _morphology_python(program, d, shell, presence_threshold, material_threshold)
+    return _morphology_python(genome, config, recurrent, d, shell, presence_threshold, material_threshold)
 
 
 def _checked_materials(materials: np.ndarray, d: tuple[int, int, int]) -> np.ndarray:
@@ -237,21 +217,12 @@ def _checked_materials(materials: np.ndarray, d: tuple[int, int, int]) -> np.nda
     return np.ascontiguousarray(m, dtype=np.float64)
 
 
-def _controller_columns(m: np.ndarray, d: tuple[int, int, int]) -> tuple[np.ndarray, ...]:
-    """(x, y, z, material) inputs as broadcastable (nz, ny, nx)-grid arrays, float64."""
-    return (*_grid(d, False), m.transpose(2, 1, 0).astype(np.float64))
-
-
-def _controller_python(program: CompiledGenome, m: np.ndarray, clamp: float) -> np.ndarray:
-    """The numpy / Python decode of a controller program (when it cannot run natively)."""
-    d = m.shape
-    cols = _controller_columns(m, d)
-    nx, ny, nz = d
-    if not program.recurrent:
-        out = _feedforward_outputs(program, cols)[0]  # shaped by the inputs it reads
-    else:
-        flat = np.column_stack([np.broadcast_to(c, (nz, ny, nx)).reshape(-1) for c in cols])
-        out = _run_recurrent_python(program, flat)[:, 0].reshape(nz, ny, nx)
+def _controller_python(genome: object, config: object, recurrent: bool, m: np.ndarray, clamp: float) -> np.ndarray:
+    """The fallback decode of a controller genome: neat's network at every site in scan order,
+    queried with (x, y, z, material id)."""
+    nx, ny, nz = d = m.shape
+    rows = np.column_stack([_sites(d, False)[0], m.transpose(2, 1, 0).reshape(-1).astype(np.float64)])
+    out = network_outputs(genome, config, rows, recurrent=recurrent)[:, 0].reshape(nz, ny, nx)
     result = np.empty(d)
     result[...] = offsets_from_outputs(out, clamp=clamp).transpose(2, 1, 0)
     return result
@@ -282,8 +253,7 @@ def decode_controller(
         off = _cppn.controller_from_genome(genome, recurrent, m, clamp, SCALAR, native.NATIVE_IDS)
         if off is not None:
             return off
-    program = compile_genome(genome, config.genome_config, recurrent=recurrent)  # type: ignore[attr-defined]
-    return _controller_python(program, m, clamp)
+    return _controller_python(genome, config, recurrent, m, clamp)
 
 
 def decode_morphologies(
@@ -315,10 +285,8 @@ def decode_morphologies(
         )
     else:
         bodies, rejected = np.empty((len(gs), *d), dtype=np.uint8), range(len(gs))
-    gc = config.genome_config  # type: ignore[attr-defined]
     for i in rejected:
-        program = compile_genome(gs[i], gc, recurrent=recurrent)
-        bodies[i] = _morphology_python(program, d, shell, presence_threshold, material_threshold)
+        bodies[i] = _morphology_python(gs[i], config, recurrent, d, shell, presence_threshold, material_threshold)
     return bodies
 
 
@@ -358,7 +326,6 @@ def decode_controllers(
         offs, rejected = _cppn.controllers_from_genomes(gs, recurrent, mats, clamp, SCALAR, native.NATIVE_IDS)
     else:
         offs, rejected = np.empty((len(gs), *d)), range(len(gs))
-    gc = config.genome_config  # type: ignore[attr-defined]
     for i in rejected:
-        offs[i] = _controller_python(compile_genome(gs[i], gc, recurrent=recurrent), mats[i], clamp)
+        offs[i] = _controller_python(gs[i], config, recurrent, mats[i], clamp)
     return offs

@@ -169,7 +169,7 @@ def build_substrate(genome: Any, config: Any, settings: HyperNeatSettings) -> An
         sub = _cppn.substrate_from_genome(genome, layout, rules, SCALAR, NATIVE_IDS)
         if sub is not None:
             return sub
-        from .compiled import compile_genome
+        from .network import compile_genome
 
         compile_genome(genome, config.genome_config, recurrent=False)  # raises for a CPPN with cycles
     return _cppn.substrate_from_values(neat_cppn_values(genome, config, settings.substrate), layout, rules)

@@ -12,7 +12,7 @@ from .activations import SCALAR, register_activations
 
 __all__ = ["SUPPORTED_AGGREGATIONS", "load_neat_config"]
 
-#: Aggregations the compiled evaluator implements (the study uses ``sum`` only).
+#: Aggregations the native evaluator and compile_genome accept (the study uses ``sum`` only).
 SUPPORTED_AGGREGATIONS = ("sum",)
 
 

@@ -1,4 +1,4 @@
-"""Evolved genome samples (softcoevo.encoding.sample)."""
+"""Evolved genome samples (tests/genome_samples.py)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from softcoevo.encoding.sample import evolved_genomes
+from genome_samples import evolved_genomes
 
 CFG = Path(__file__).parents[1] / "config" / "neat"
 

@@ -1,4 +1,4 @@
-"""Per-point decoding with neat-python's own networks: the baseline the fast decoders are measured
+"""Per-point decoding with neat-python's own networks (not a test module): the baseline the fast decoders are measured
 against (benchmarks/encoding.py) and the independent implementation the tests compare them with.
 
 It follows the authors' rules literally: one `activate` call per site in scan order z, y, x (x

@@ -1,4 +1,4 @@
-"""Reproducible samples of evolved CPPN genomes (for parity tests and the benchmark).
+"""Reproducible samples of evolved CPPN genomes for the parity tests and benchmarks/encoding.py (not a test module).
 
 Random initial genomes have no hidden nodes; a few generations of NEAT with random fitness give
 genomes with hidden nodes, disabled links and (for recurrent configs) recurrent connections.
@@ -11,7 +11,7 @@ import random
 
 import neat
 
-from .neatconfig import load_neat_config
+from softcoevo.encoding.neatconfig import load_neat_config
 
 __all__ = ["evolved_genomes"]
 

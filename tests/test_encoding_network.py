@@ -1,8 +1,10 @@
-"""The compiled evaluator against neat-python's own networks (softcoevo.encoding.compiled)."""
+"""compile_genome (softcoevo.encoding.network), the native program evaluator it feeds and the fallback,
+against neat-python's own networks and hand-computed values."""
 
 from __future__ import annotations
 
 import math
+import sys
 import warnings
 from pathlib import Path
 
@@ -10,12 +12,17 @@ import neat
 import numpy as np
 import pytest
 
-from softcoevo.encoding.compiled import compile_genome, evaluate_feedforward, run_recurrent
 from softcoevo.encoding.decode import query_sites
+from softcoevo.encoding.fallback import network_outputs
 from softcoevo.encoding.neatconfig import load_neat_config
-from softcoevo.encoding.sample import evolved_genomes
+from softcoevo.encoding.network import compile_genome
 
 from genome_helpers import hand_genome
+from genome_samples import evolved_genomes
+from native_program import feedforward_grid, recurrent_rows
+
+EXACT_SUM = sys.version_info < (3, 12)  # the native recurrent evaluator needs Python's plain float sum
+needs_exact_sum = pytest.mark.skipif(not EXACT_SUM, reason="recurrent programs take the fallback on Python >= 3.12")
 
 CFG = Path(__file__).parents[1] / "config" / "neat"
 MORPH_OPTIONS = "sin neg_sin abs neg_abs square neg_square sqrt_abs neg_sqrt_abs sigmoid".split()
@@ -53,24 +60,33 @@ def _assert_sample_is_rich(config, genomes, options):
     assert used == set(options)
 
 
+def _grid_of(kind: str, pts: np.ndarray) -> tuple[tuple[np.ndarray, ...], np.ndarray | None]:
+    """The grid axes of ``_points(kind)`` (scan order) and, for controllers, the (z, y, x) material ids."""
+    axes = tuple(np.unique(pts[:, i]) for i in range(3))
+    extra = None if kind == "morphology" else pts[:, 3].reshape(len(axes[2]), len(axes[1]), len(axes[0]))
+    return axes, extra
+
+
 def test_feedforward_parity_with_neat(ff_sample):
     kind, config, genomes = ff_sample
     _assert_sample_is_rich(config, genomes, MORPH_OPTIONS if kind == "morphology" else CTRL_OPTIONS)
     pts = _points(kind)
     rows = pts.tolist()  # Python floats, as in the authors' code
-    cols = tuple(np.ascontiguousarray(pts[:, i]) for i in range(pts.shape[1]))
-    n_nan = 0
+    axes, extra = _grid_of(kind, pts)
     for g in genomes:
         net = neat.nn.FeedForwardNetwork.create(g, config)
         ref = np.array([net.activate(r) for r in rows])
-        ours = evaluate_feedforward(compile_genome(g, config.genome_config, recurrent=False), cols).T
+        ours = feedforward_grid(compile_genome(g, config.genome_config, recurrent=False), *axes, extra=extra)
+        ours = ours.reshape(ours.shape[0], -1).T  # (z, y, x) grid raveled = scan order
         assert ours.shape == ref.shape
+        if EXACT_SUM:
+            assert np.array_equal(ours, ref, equal_nan=True), f"genome {g.key}"
         np.testing.assert_array_equal(np.isnan(ours), np.isnan(ref), err_msg=f"genome {g.key}")
         ok = ~np.isnan(ref)
         np.testing.assert_allclose(ours[ok], ref[ok], rtol=1e-12, atol=0, err_msg=f"genome {g.key}")
-        n_nan += int((~ok).sum())
 
 
+@needs_exact_sum
 def test_recurrent_parity_with_neat_in_scan_order(rec_sample):
     kind, config, genomes = rec_sample
     _assert_sample_is_rich(config, genomes, MORPH_OPTIONS if kind == "morphology" else CTRL_OPTIONS)
@@ -85,7 +101,7 @@ def test_recurrent_parity_with_neat_in_scan_order(rec_sample):
     for g in genomes:
         net = neat.nn.RecurrentNetwork.create(g, config)  # state carried across all queries
         ref = np.array([net.activate(r) for r in rows])
-        ours = run_recurrent(compile_genome(g, config.genome_config, recurrent=True), pts)
+        ours = recurrent_rows(compile_genome(g, config.genome_config, recurrent=True), pts)
         assert np.array_equal(ours, ref, equal_nan=True), f"genome {g.key}"
 
 
@@ -95,12 +111,15 @@ def _genome(config, key, nodes, conns):
 
 
 def test_recurrent_square_overflow_gives_inf_not_exception():
-    """study-setup section 4 'Hazard': neat's own square raises OverflowError; ours gives inf."""
+    """study-setup section 4 'Hazard': neat's own square raises OverflowError; ours gives inf, natively and
+    in the fallback (neat's network with the guarded square registered)."""
     config = load_neat_config(CFG / "authors" / "morphology.cfg")
     g = _genome(config, 3, {0: ("square", 1.0), 1: ("identity", 0.0)},
                 [(-1, 0, 1.0, True), (0, 0, 2.0, True), (-2, 1, 1.0, True)])
     pts = query_sites()[0]
-    out = run_recurrent(compile_genome(g, config.genome_config, recurrent=True), pts)
+    out = network_outputs(g, config, pts, recurrent=True)
+    if EXACT_SUM:
+        assert np.array_equal(recurrent_rows(compile_genome(g, config.genome_config, recurrent=True), pts), out)
     # hand recurrence: v_t = (1 + x_t + 2 v_{t-1})^2 until it overflows to inf, then stays inf
     v, expect = 0.0, []
     for x in pts[:, 0].tolist():
@@ -135,9 +154,11 @@ def test_feedforward_overflow_is_silent():
     x = np.arange(1.0, 19.0)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        out = evaluate_feedforward(compile_genome(g, config.genome_config, recurrent=False),
-                                   (x, x, x))
+        out = feedforward_grid(compile_genome(g, config.genome_config, recurrent=False),
+                               x, np.ones(1), np.ones(1))[:, 0, 0, :]
+        fallback = network_outputs(g, config, np.column_stack([x, x, x]), recurrent=False).T
     assert np.all(np.isnan(out[0])) and np.all(out[1] == np.inf)
+    assert np.array_equal(fallback, out, equal_nan=True)
 
 
 def test_feedforward_rejects_cycles():
@@ -146,11 +167,14 @@ def test_feedforward_rejects_cycles():
                 [(-1, 0, 1.0, True), (0, 0, 0.5, True), (-2, 1, 1.0, True)])
     with pytest.raises(ValueError, match="genome 8.*recurrent"):
         compile_genome(g, config.genome_config, recurrent=False)
+    with pytest.raises(ValueError, match="genome 8.*recurrent"):
+        network_outputs(g, config, np.zeros((1, 3)), recurrent=False)  # neat's network would give 0.0
     # a disabled self-loop is no cycle
     g.connections[(0, 0)].enabled = False
     prog = compile_genome(g, config.genome_config, recurrent=False)
-    out = evaluate_feedforward(prog, (np.array([2.0]), np.array([3.0]), np.array([4.0])))
-    np.testing.assert_array_equal(out[:, 0], [2.0, 3.0])
+    out = feedforward_grid(prog, np.array([2.0]), np.array([3.0]), np.array([4.0]))
+    np.testing.assert_array_equal(out[:, 0, 0, 0], [2.0, 3.0])
+    np.testing.assert_array_equal(network_outputs(g, config, np.array([[2.0, 3.0, 4.0]]), recurrent=False), [[2.0, 3.0]])
 
 
 def test_recurrent_semantics_by_hand():
@@ -163,7 +187,9 @@ def test_recurrent_semantics_by_hand():
                  (-3, 1, 1.0, False)])
     x = np.array([1.0, 2.0, 3.0, 4.0])
     pts = np.column_stack([x, np.zeros(4), np.full(4, 9.0)])
-    out = run_recurrent(compile_genome(g, config.genome_config, recurrent=True), pts)
+    out = network_outputs(g, config, pts, recurrent=True)
+    if EXACT_SUM:
+        assert np.array_equal(recurrent_rows(compile_genome(g, config.genome_config, recurrent=True), pts), out)
     # out0: t0: 0 ; t1: h(t0)=1 + 0 = 1 ; t2: 2 + 0.5 = 2.5 ; t3: 3 + 1.25 = 4.25
     np.testing.assert_array_equal(out[:, 0], [0.0, 1.0, 2.5, 4.25])
     # node 3 has no incoming connection: neat never evaluates it, so it stays 0.0 (not bias 7)
@@ -180,11 +206,11 @@ def test_wrong_input_count_names_genome():
     compile_genome(g, ctrl.genome_config, recurrent=False)  # fine with its own config
 
 
+@needs_exact_sum
 @pytest.mark.parametrize("name", sorted(set(CTRL_OPTIONS)))
 def test_every_activation_exact_in_cycles_and_chains(name):
-    """Each activation inside a cycle loop (output self-loop), in a time-vectorised hidden node,
-    and in the single straight-line loop used on Python >= 3.12, equals RecurrentNetwork."""
-    from softcoevo.encoding.compiled import _run_recurrent_scc, _run_recurrent_straight
+    """Each activation inside a cycle (output self-loop, a two-node cycle) and in a hidden node
+    outside any cycle: the native recurrent evaluator equals RecurrentNetwork."""
 
     config = load_neat_config(CFG / "authors" / "controller.cfg")
     g = _genome(config, 40, {0: (name, 0.3), 2: (name, -0.2), 3: ("sin", 0.1)},
@@ -195,9 +221,4 @@ def test_every_activation_exact_in_cycles_and_chains(name):
     net = neat.nn.RecurrentNetwork.create(g, config)
     ref = np.array([net.activate(r) for r in pts.tolist()])
     prog = compile_genome(g, config.genome_config, recurrent=True)
-    with np.errstate(all="ignore"):
-        a = _run_recurrent_scc(prog, pts)
-    b = _run_recurrent_straight(prog, pts)
-    assert np.array_equal(a, ref, equal_nan=True)
-    assert np.array_equal(b, ref, equal_nan=True)
-    assert np.array_equal(run_recurrent(prog, pts), ref, equal_nan=True)
+    assert np.array_equal(recurrent_rows(prog, pts), ref, equal_nan=True)
