@@ -1,5 +1,5 @@
-// Reading a neat-python genome straight into a cppn::Program: the same network as
-// softcoevo.encoding.compiled.compile_genome + native.to_native, without the Python round trip.
+// Reading a neat-python genome straight into a cppn::Program: the same network that
+// softcoevo.encoding.network.compile_genome extracts in Python, without the Python round trip.
 #pragma once
 
 #include <Python.h>

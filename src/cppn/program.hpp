@@ -1,4 +1,4 @@
-// A compiled CPPN program (softcoevo/encoding/native.py builds it from a CompiledGenome) and its
+// A CPPN program (genome.cpp reads it from a genome; tests/native_program.py flattens a CompiledGenome) and its
 // two evaluators: feed-forward on a grid and recurrent in scan order.
 //
 // Slots 0..num_inputs-1 hold the inputs; slot num_inputs + j holds node j. Node j's value is
