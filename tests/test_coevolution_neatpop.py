@@ -8,7 +8,7 @@ from itertools import count
 import neat
 import pytest
 
-from softcoevo.coevolution.neatpop import NeatPopulation, peek_count
+from softcoevo.coevolution.neatpop import NeatPopulation, _read_counter, next_node_key, restore_node_key
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -20,12 +20,24 @@ def _config(pop=10):
     return cfg
 
 
-def test_peek_count_does_not_advance():
-    c = count(5)
-    assert peek_count(c) == 5 and next(c) == 5 and peek_count(c) == 6
-    assert peek_count(None) is None
+def test_reading_a_counter_leaves_one_at_the_same_position():
+    value, fresh = _read_counter(count(5))
+    assert value == 5 and next(fresh) == 5 and next(fresh) == 6
+    assert _read_counter(None) == (None, None)
     with pytest.raises(TypeError):
-        peek_count(count(0, 2))
+        _read_counter(count(0, 2))
+
+
+def test_node_key_survives_a_checkpoint_round_trip():
+    cfg = _config()
+    assert next_node_key(cfg.genome_config) is None  # no node created yet
+    assert cfg.genome_config.get_new_node_key({0: None, 3: None}) == 4
+    assert next_node_key(cfg.genome_config) == 5
+    assert next_node_key(cfg.genome_config) == 5  # reading does not advance it
+    fresh = _config()
+    restore_node_key(fresh.genome_config, 5)
+    assert fresh.genome_config.get_new_node_key({}) == 5
+    assert cfg.genome_config.get_new_node_key({}) == 5
 
 
 def _run(steps, *, resume_at=None):
@@ -57,12 +69,12 @@ def test_resume_gives_the_same_genomes_ids_and_species():
 def test_plain_pickle_of_live_species_would_break_equivalence():
     # Documents the neat-python 2.0.0 quirk the class works around: pickling advances the counter.
     pop = NeatPopulation(_config())
-    before = peek_count(pop.species.indexer)
+    before = pop.get_state()["species_next"]
     pickle.dumps(pop.species)
-    assert peek_count(pop.species.indexer) == before + 1
+    assert pop.get_state()["species_next"] == before + 1
     with pop.counters_detached():
         pickle.dumps(pop.species)
-    assert peek_count(pop.species.indexer) == before + 1
+    assert pop.get_state()["species_next"] == before + 1
 
 
 def test_fitness_map_requires_fitness():

@@ -1,4 +1,8 @@
-"""One neat-python 2.0.0 population driven step by step, with a checkpointable state.
+"""neat-python 2.0.0 driven by hand: the one module that touches its internal state.
+
+``NeatPopulation`` is one population driven step by step, with a checkpointable state; the
+functions below read and restore the counters and innovation tracker of a genome config, which the
+AFPO loop evolves without a population.
 
 neat-python's ``Population.run`` evaluates, reproduces and speciates in one call; coevolution needs
 the three steps apart (the other population's collaborators are chosen between them), so this class
@@ -7,13 +11,12 @@ builds the same parts ``Population.__init__`` builds (stagnation, ``DefaultRepro
 
 Checkpointing: neat-python 2.0.0's ``__getstate__`` of ``DefaultGenomeConfig`` and
 ``DefaultSpeciesSet`` *consume* one value of their ``itertools.count`` while pickling, so a live run
-would skip ids a resumed one does not. ``get_state`` therefore reads every counter without advancing
-it, the species counter is detached while pickling, and ``from_state`` rebuilds them.
+would skip ids a resumed one does not. The checkpoint therefore stores each counter's next value as
+an int, the species counter is detached while pickling, and resuming rebuilds the counters.
 """
 
 from __future__ import annotations
 
-import re
 from collections.abc import Iterator
 from contextlib import contextmanager
 from itertools import count
@@ -22,17 +25,49 @@ from typing import Any
 import neat
 from neat.reporting import ReporterSet
 
-_COUNT_RE = re.compile(r"^count\((-?\d+)\)$")
 
+def _read_counter(counter: count | None) -> tuple[int | None, count | None]:
+    """(the value ``next(counter)`` would give, a counter at the same position to use instead).
 
-def peek_count(counter: Any) -> int | None:
-    """The value ``next(counter)`` would return, without advancing an ``itertools.count`` (step 1)."""
+    An ``itertools.count`` cannot be read without advancing it, so it is advanced twice (which also
+    checks its step is 1) and replaced by a fresh one; None (no counter yet) stays None.
+    """
     if counter is None:
-        return None
-    match = _COUNT_RE.match(repr(counter))
-    if match is None:
-        raise TypeError(f"peek_count: expected itertools.count with step 1, got {counter!r}")
-    return int(match.group(1))
+        return None, None
+    first, second = next(counter), next(counter)
+    if second != first + 1:
+        raise TypeError(f"expected an itertools.count with step 1, got one with step {second - first}")
+    return first, count(first)
+
+
+def _counter_at(value: int | None) -> count | None:
+    return None if value is None else count(value)
+
+
+def load_population_config(path: str, population_size: int) -> neat.Config:
+    """A NEAT config (custom activations registered) with pop_size overridden by the study config."""
+    from softcoevo.encoding import load_neat_config
+
+    cfg = load_neat_config(path)
+    cfg.pop_size = int(population_size)
+    return cfg
+
+
+def next_node_key(genome_config: Any) -> int | None:
+    """The node key the config hands out next (None before its first new node), for a checkpoint."""
+    value, genome_config.node_indexer = _read_counter(genome_config.node_indexer)
+    return value
+
+
+def restore_node_key(genome_config: Any, value: int | None) -> None:
+    """Undo :func:`next_node_key` on a freshly loaded config."""
+    genome_config.node_indexer = _counter_at(value)
+
+
+def use_innovation_tracker(genome_config: Any, tracker: Any) -> None:
+    """Make the config's genomes number their new connections with ``tracker`` (neat's
+    ``DefaultReproduction`` does this for a population; AFPO keeps one tracker per genome kind)."""
+    genome_config.innovation_tracker = tracker
 
 
 class NeatPopulation:
@@ -84,14 +119,16 @@ class NeatPopulation:
         Pickle the result inside :meth:`counters_detached`, in one ``pickle.dumps`` together with
         anything else that shares genome objects (species members *are* population genomes).
         """
+        species_next, self.species.indexer = _read_counter(self.species.indexer)
+        genome_next, self.reproduction.genome_indexer = _read_counter(self.reproduction.genome_indexer)
         return {
             "population": self.population,
             "species": self.species,
-            "species_next": peek_count(self.species.indexer),
+            "species_next": species_next,
             "generation": self.generation,
-            "genome_indexer": peek_count(self.reproduction.genome_indexer),
+            "genome_indexer": genome_next,
             "innovation_tracker": self.reproduction.innovation_tracker,
-            "node_indexer": peek_count(self.config.genome_config.node_indexer),
+            "node_indexer": next_node_key(self.config.genome_config),
         }
 
     @contextmanager
@@ -110,13 +147,11 @@ class NeatPopulation:
         self = cls(config, create=False)
         self.population = state["population"]
         self.species = state["species"]
-        nxt = state["species_next"]
-        self.species.indexer = None if nxt is None else count(nxt)
+        self.species.indexer = _counter_at(state["species_next"])
         self.species.reporters = self.reporters
         self.generation = state["generation"]
         self.reproduction.genome_indexer = count(state["genome_indexer"])
         self.reproduction.innovation_tracker = state["innovation_tracker"]
-        config.genome_config.innovation_tracker = state["innovation_tracker"]
-        nxt = state["node_indexer"]
-        config.genome_config.node_indexer = None if nxt is None else count(nxt)
+        use_innovation_tracker(config.genome_config, state["innovation_tracker"])
+        restore_node_key(config.genome_config, state["node_indexer"])
         return self
