@@ -109,7 +109,7 @@ def _random_search_best(cfg, budget, seed):
     """A second, independent search: `budget` fresh random (morphology, controller) pairs."""
     from neat.innovation import InnovationTracker
 
-    from softcoevo.coevolution.loop import load_population_config
+    from softcoevo.coevolution.neatpop import load_population_config
     from softcoevo.evaluation import Evaluator, physics_params_from_config
 
     sam_cfg = load_population_config(cfg["encoding"]["sam_neat_config"], 2)

@@ -147,7 +147,7 @@ def test_small_run_outputs(small_run):
 
 
 def test_best_json_is_consistent_with_the_genome_and_physics(small_run):
-    from softcoevo.coevolution.loop import load_population_config
+    from softcoevo.coevolution.neatpop import load_population_config
     from softcoevo.encoding import decode_morphology
     from softcoevo.physics import PhysicsParams, simulate
 

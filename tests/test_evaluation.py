@@ -11,7 +11,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _configs():
-    from softcoevo.coevolution.loop import load_population_config
+    from softcoevo.coevolution.neatpop import load_population_config
 
     return (load_population_config(str(ROOT / "config/neat/morphology.cfg"), 4),
             load_population_config(str(ROOT / "config/neat/controller.cfg"), 4))

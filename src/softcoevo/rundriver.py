@@ -4,11 +4,12 @@ A run advances one *step* at a time (a coevolution half-step, an AFPO generation
 generations.tsv row per step, checkpoints after every step and finally writes best.json, best.vxa,
 genomes.pkl and run.json (softcoevo.runio describes the files and what is reproducible).
 
-A subclass sets ``method``, ``step_key`` (the attribute holding the last completed step, -1 before the
-first; also the stem of the session keys ``start_<step_key>`` / ``end_<step_key>``), ``step_label``
-(how log lines name a step), ``prefix`` and ``total`` (the last step), and supplies ``_fresh_state``,
-``_state`` / ``_restore_state`` (its part of the checkpoint), ``_advance`` (one step), ``_remaining_pairs``
-(for the ETA) and ``_finalize``.
+The driver keeps the last completed step in ``step`` (-1 before the first). A subclass sets ``method``,
+``step_field`` (the step counter's name in the checkpoint and the stem of run.json's session keys
+``start_<step_field>`` / ``end_<step_field>``), ``step_label`` (how log lines name a step), ``prefix`` and
+``total`` (the last step), and supplies ``_fresh_state``, ``_state`` / ``_restore_state`` (its part of the
+checkpoint), ``_advance`` (one step, returning a ``StepResult``), ``_remaining_pairs`` (for the ETA) and
+``_finalize``.
 """
 
 from __future__ import annotations
@@ -19,14 +20,15 @@ import random
 import sys
 import time
 from collections.abc import Callable, Mapping
-from dataclasses import asdict
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from softcoevo import runio
-from softcoevo.evaluation import Evaluator, PairOutcome, physics_params_from_config
+from softcoevo.coevolution.neatpop import load_population_config
+from softcoevo.evaluation import BatchStats, Evaluator, PairOutcome, physics_params_from_config
 
 
 def config_get(cfg: Mapping[str, Any], dotted: str) -> Any:
@@ -75,8 +77,8 @@ class RunSettings:
     """Mixin of the settings dataclasses (fields ``sam_neat_config`` and ``controller_neat_config`` included)."""
 
     def record(self) -> dict[str, Any]:
-        """The settings as run.json records them; optional fields that are not in use (``hyperneat``
-        of a CPPN controller) are left out, so that runs record what they recorded before they existed."""
+        """The settings as run.json records them; an optional field that is not in use (``hyperneat`` of a
+        CPPN controller) is left out, so that a run records only the settings its method has."""
         out = asdict(self)
         if out.get("hyperneat") is None:
             out.pop("hyperneat", None)
@@ -91,23 +93,24 @@ class RunSettings:
         return ident
 
 
-def load_population_config(path: str, population_size: int) -> Any:
-    """A NEAT config (custom activations registered) with pop_size overridden by the study config."""
-    from softcoevo.encoding import load_neat_config
+@dataclass(frozen=True)
+class StepResult:
+    """One completed step: its evaluation counts and its generations.tsv row, all but ``wall_s`` (the
+    driver times the whole step and appends it)."""
 
-    cfg = load_neat_config(path)
-    cfg.pop_size = int(population_size)
-    return cfg
+    stats: BatchStats
+    row: Mapping[str, Any]
 
 
 class CheckpointedRun:
     """Run / resume / leave-alone driver; see the module docstring for what a subclass supplies."""
 
     method: str
-    step_key: str
+    step_field: str
     step_label: str
     prefix: str
     total: int
+    step: int
 
     def __init__(self, settings: Any, out_dir: str | Path, *, threads: int = 1,
                  log: Callable[[str], None] | None = None, study_config: Mapping[str, Any] | None = None) -> None:
@@ -138,7 +141,7 @@ class CheckpointedRun:
         """A new run: Python's random seeded, the subclass's initial state, nothing evaluated yet."""
         random.seed(self.s.seed)
         self._fresh_state()
-        setattr(self, self.step_key, -1)
+        self.step = -1
         self.rows: list[dict[str, Any]] = []
         self.sessions: list[dict[str, Any]] = []
         self.finished = False
@@ -160,8 +163,8 @@ class CheckpointedRun:
         """Context in which the checkpoint is pickled."""
         return contextlib.nullcontext()
 
-    def _advance(self) -> tuple[Any, Callable[[float], dict[str, Any]]]:
-        """Do the next step; return its evaluation stats and a function of its wall time giving its row."""
+    def _advance(self) -> StepResult:
+        """Do step ``self.step + 1`` and set ``self.step`` to it."""
         raise NotImplementedError
 
     def _remaining_pairs(self, step: int) -> int:
@@ -174,7 +177,7 @@ class CheckpointedRun:
     def _save(self) -> None:
         state = {
             "identity": self.s.identity(),
-            self.step_key: getattr(self, self.step_key),
+            self.step_field: self.step,
             "finished": self.finished,
             **self._state(),
             "random_state": random.getstate(),
@@ -192,13 +195,13 @@ class CheckpointedRun:
         runio.check_resume_identity(state["identity"], self.s.identity(), path=self.out / runio.CHECKPOINT_NAME)
         self._restore_state(state)
         random.setstate(state["random_state"])
-        setattr(self, self.step_key, state[self.step_key])
+        self.step = state[self.step_field]
         self.finished = state["finished"]
         self.rows = list(state["rows"])
         self.best = state["best"]
         self.evaluator.set_state(state["evaluator"])
         self.sessions = list(state["sessions"])
-        self.outputs_sha256 = dict(state.get("outputs_sha256", {}))  # absent in checkpoints of older versions
+        self.outputs_sha256 = dict(state.get("outputs_sha256", {}))  # checkpoints written before digests lack it
 
     # -- driver ------------------------------------------------------------------------------------
     def run(self) -> dict[str, Any]:
@@ -223,26 +226,26 @@ class CheckpointedRun:
             if self.finished:
                 self.log(f"[{self.prefix}] finished run with missing outputs: writing them again")
             else:
-                self.log(f"[{self.prefix}] resuming after {self.step_label} {getattr(self, self.step_key)}/{self.total}")
-        session = {f"start_{self.step_key}": getattr(self, self.step_key) + 1, "threads": self.threads,
+                self.log(f"[{self.prefix}] resuming after {self.step_label} {self.step}/{self.total}")
+        session = {f"start_{self.step_field}": self.step + 1, "threads": self.threads,
                    "wall_s": 0.0, "pairs": 0, "simulations": 0}
         self.sessions.append(session)
         t_start = time.perf_counter()
-        while getattr(self, self.step_key) < self.total:
+        while self.step < self.total:
             t0 = time.perf_counter()
-            stats, make_row = self._advance()
-            row = make_row(time.perf_counter() - t0)
+            result = self._advance()
+            row = {**result.row, "wall_s": time.perf_counter() - t0}
             self.rows.append(row)
-            step = getattr(self, self.step_key)
             session["wall_s"] = time.perf_counter() - t_start
-            session["pairs"] += stats.n_pairs
-            session["simulations"] += stats.n_simulations
-            session[f"end_{self.step_key}"] = step
+            session["pairs"] += result.stats.n_pairs
+            session["simulations"] += result.stats.n_simulations
+            session[f"end_{self.step_field}"] = self.step
             self._save()
             rate = session["pairs"] / max(session["wall_s"], 1e-9)
             self.log(runio.progress_line(self.prefix, row, pairs_per_s=rate,
                                          sims_per_s=session["simulations"] / max(session["wall_s"], 1e-9),
-                                         eta_s=self._remaining_pairs(step) / max(rate, 1e-9), total_steps=self.total))
+                                         eta_s=self._remaining_pairs(self.step) / max(rate, 1e-9),
+                                         total_steps=self.total))
         info = self._finalize()
         self.finished = True
         self.outputs_sha256 = runio.file_digests(self.out, runio.FILES)

@@ -28,8 +28,16 @@ from neat.innovation import InnovationTracker
 
 from softcoevo import runio
 from softcoevo.afpo.pareto import pareto_fronts, pareto_select
-from softcoevo.coevolution.neatpop import peek_count
-from softcoevo.rundriver import CheckpointedRun, RunSettings, check_seed, config_get, encoding_physics_settings
+from softcoevo.coevolution.neatpop import next_node_key, restore_node_key, use_innovation_tracker
+from softcoevo.evaluation import BatchStats
+from softcoevo.rundriver import (
+    CheckpointedRun,
+    RunSettings,
+    StepResult,
+    check_seed,
+    config_get,
+    encoding_physics_settings,
+)
 
 ACTIVE_IDS = (3, 4)
 
@@ -82,7 +90,7 @@ class AfpoRun(CheckpointedRun):
     """One AFPO run, checkpointed after every generation."""
 
     method = "afpo"
-    step_key = "generation"
+    step_field = "generation"
     step_label = "generation"
 
     s: AfpoSettings
@@ -104,28 +112,25 @@ class AfpoRun(CheckpointedRun):
         self.best: dict[str, Any] | None = None
 
     def _attach_trackers(self) -> None:
-        self.sam_cfg.genome_config.innovation_tracker = self.trackers["sam"]
-        self.ctrl_cfg.genome_config.innovation_tracker = self.trackers["controller"]
+        use_innovation_tracker(self.sam_cfg.genome_config, self.trackers["sam"])
+        use_innovation_tracker(self.ctrl_cfg.genome_config, self.trackers["controller"])
 
     def _state(self) -> dict[str, Any]:
         return {
             "population": self.population,
             "next_id": self.next_id,
             "trackers": self.trackers,
-            "node_indexers": {"sam": peek_count(self.sam_cfg.genome_config.node_indexer),
-                              "controller": peek_count(self.ctrl_cfg.genome_config.node_indexer)},
+            "node_indexers": {"sam": next_node_key(self.sam_cfg.genome_config),
+                              "controller": next_node_key(self.ctrl_cfg.genome_config)},
         }
 
     def _restore_state(self, state: Mapping[str, Any]) -> None:
-        from itertools import count
-
         self.population = list(state["population"])
         self.next_id = state["next_id"]
         self.trackers = state["trackers"]
         self._attach_trackers()
         for which, cfg in (("sam", self.sam_cfg), ("controller", self.ctrl_cfg)):
-            nxt = state["node_indexers"][which]
-            cfg.genome_config.node_indexer = None if nxt is None else count(nxt)
+            restore_node_key(cfg.genome_config, state["node_indexers"][which])
 
     # -- variation ---------------------------------------------------------------------------------
     def _new_id(self) -> int:
@@ -151,7 +156,7 @@ class AfpoRun(CheckpointedRun):
             g.mutate(cfg.genome_config)
         return Individual(id=i, age=parent.age, sam=sam, controller=ctrl)
 
-    def _evaluate(self, individuals: list[Individual]) -> Any:
+    def _evaluate(self, individuals: list[Individual]) -> BatchStats:
         res = self.evaluator.evaluate([(ind.sam, ind.controller) for ind in individuals])
         for k, ind in enumerate(individuals):
             ind.fitness = float(res.fitness[k])
@@ -160,7 +165,7 @@ class AfpoRun(CheckpointedRun):
             if self.best is None or ind.fitness > self.best["fitness"]:
                 self.best = {"fitness": ind.fitness, "id": ind.id, "sam": copy.deepcopy(ind.sam),
                              "controller": copy.deepcopy(ind.controller), "materials": res.materials[k].copy(),
-                             "offsets": res.offsets[k].copy(), "generation": max(self.generation, 0)}
+                             "offsets": res.offsets[k].copy(), "generation": self.step}
         return res.stats
 
     def _select(self, pool: list[Individual]) -> list[Individual]:
@@ -169,12 +174,12 @@ class AfpoRun(CheckpointedRun):
                              self.s.population_size, active=active)
         return sorted((pool[i] for i in keep), key=lambda ind: ind.id)
 
-    def _step(self) -> Any:
-        if self.generation < 0:
-            self.generation = 0
+    def _step(self) -> BatchStats:
+        if self.step < 0:
+            self.step = 0
             self.population = [self._random_individual() for _ in range(self.s.population_size)]
             return self._evaluate(self.population)
-        self.generation += 1
+        self.step += 1
         for tracker in self.trackers.values():
             tracker.reset_generation()
         for ind in self.population:
@@ -185,23 +190,23 @@ class AfpoRun(CheckpointedRun):
         self.population = self._select(self.population + new)
         return stats
 
-    def _row(self, stats: Any, wall: float) -> dict[str, Any]:
+    def _row(self, stats: BatchStats) -> dict[str, Any]:
         fit = np.array([ind.fitness for ind in self.population])
         active = [ind.n_active for ind in self.population] if self.s.active_voxels_objective else None
         front0 = pareto_fronts(fit, [ind.age for ind in self.population], active=active)[0]
         return {
-            "half_step": self.generation, "population": "afpo", "generation": self.generation,
+            "half_step": self.step, "population": "afpo", "generation": self.step,
             "best_fitness": float(fit.max()), "mean_fitness": float(fit.mean()),
             "median_fitness": float(np.median(fit)), "best_ever_fitness": self.best["fitness"],
             "n_species": len(front0),  # AFPO has no species: the size of the first Pareto front
             "n_simulations": stats.n_simulations, "n_cache_hits": stats.n_cache_hits,
-            "n_diverged": stats.n_diverged, "wall_s": wall,
+            "n_diverged": stats.n_diverged,
         }
 
     # -- driver hooks ------------------------------------------------------------------------------
-    def _advance(self) -> tuple[Any, Callable[[float], dict[str, Any]]]:
+    def _advance(self) -> StepResult:
         stats = self._step()
-        return stats, lambda wall: self._row(stats, wall)
+        return StepResult(stats, self._row(stats))
 
     def _remaining_pairs(self, step: int) -> int:
         return (self.s.generations - step) * (self.s.population_size + 1)

@@ -26,16 +26,17 @@ from typing import Any
 import numpy as np
 
 from softcoevo import runio
+from softcoevo.evaluation import BatchStats
 from softcoevo.coevolution.aggregation import aggregate, check_aggregation
 from softcoevo.coevolution.collaborators import check_collaborators, choose_collaborators, collaborator_count
 from softcoevo.coevolution.neatpop import NeatPopulation
 from softcoevo.rundriver import (
     CheckpointedRun,
     RunSettings,
+    StepResult,
     check_seed,
     config_get,
     encoding_physics_settings,
-    load_population_config,  # noqa: F401 (also importable from here)
 )
 
 
@@ -100,7 +101,7 @@ class CoevolutionRun(CheckpointedRun):
     """One run: two populations, an evaluator and the bookkeeping, checkpointed after every half-step."""
 
     method = "coevolution"
-    step_key = "half_step"
+    step_field = "half_step"
     step_label = "half-step"
 
     s: CoevolutionSettings
@@ -160,18 +161,18 @@ class CoevolutionRun(CheckpointedRun):
             "generation": int(generation),
         }
 
-    def _row(self, which: str, pop: NeatPopulation, fitness: np.ndarray, stats: Any, wall: float) -> dict[str, Any]:
+    def _result(self, which: str, pop: NeatPopulation, fitness: np.ndarray, stats: BatchStats) -> StepResult:
         best, mean, median = _stats(fitness.tolist())
-        return {
-            "half_step": self.half_step, "population": which, "generation": pop.generation,
+        return StepResult(stats, {
+            "half_step": self.step, "population": which, "generation": pop.generation,
             "best_fitness": best, "mean_fitness": mean, "median_fitness": median,
             "best_ever_fitness": self.best[which]["fitness"], "n_species": pop.n_species(),
             "n_simulations": stats.n_simulations, "n_cache_hits": stats.n_cache_hits,
-            "n_diverged": stats.n_diverged, "wall_s": wall,
-        }
+            "n_diverged": stats.n_diverged,
+        })
 
     # -- the two kinds of step ---------------------------------------------------------------------
-    def _initial(self) -> dict[str, Any]:
+    def _initial(self) -> StepResult:
         sams = [self.sam.population[k] for k in sorted(self.sam.population)]
         ctrls = [self.ctrl.population[k] for k in sorted(self.ctrl.population)]
         res = self.evaluator.evaluate([(s, c) for s in sams for c in ctrls])
@@ -181,14 +182,14 @@ class CoevolutionRun(CheckpointedRun):
             g.fitness = float(f)
         for g, f in zip(ctrls, ctrl_fit):
             g.fitness = float(f)
-        self.half_step = 0
+        self.step = 0
         self._update_best("sam", sams, sam_fit, m, res.materials, res.offsets, ctrls, 0)
         # controller j's result with SAM i sits at flat index i * C + j
         self._update_best("controller", ctrls, ctrl_fit, m.T, res.materials, res.offsets, sams, 0,
                           flat_index=lambda j, i: i * len(ctrls) + j)
-        return {"which": "sam", "pop": self.sam, "fitness": sam_fit, "stats": res.stats}
+        return self._result("sam", self.sam, sam_fit, res.stats)
 
-    def _half_step(self, h: int) -> dict[str, Any]:
+    def _half_step(self, h: int) -> StepResult:
         which = half_step_population(h)
         evolving, other = (self.sam, self.ctrl) if which == "sam" else (self.ctrl, self.sam)
         evolving.reproduce()
@@ -204,15 +205,13 @@ class CoevolutionRun(CheckpointedRun):
         fit = np.array([aggregate(row, self.s.aggregation) for row in m])
         for g, f in zip(members, fit):
             g.fitness = float(f)
-        self.half_step = h
+        self.step = h
         self._update_best(which, members, fit, m, res.materials, res.offsets, partners, evolving.generation)
-        return {"which": which, "pop": evolving, "fitness": fit, "stats": res.stats}
+        return self._result(which, evolving, fit, res.stats)
 
     # -- driver hooks ------------------------------------------------------------------------------
-    def _advance(self) -> tuple[Any, Callable[[float], dict[str, Any]]]:
-        h = self.half_step + 1
-        step = self._initial() if h == 0 else self._half_step(h)
-        return step["stats"], lambda wall: self._row(step["which"], step["pop"], step["fitness"], step["stats"], wall)
+    def _advance(self) -> StepResult:
+        return self._initial() if self.step < 0 else self._half_step(self.step + 1)
 
     def _remaining_pairs(self, step: int) -> int:
         return (self.total - step) * self.s.population_size * collaborator_count(self.s.strategy, self.s.n)
