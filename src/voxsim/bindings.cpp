@@ -194,24 +194,23 @@ NB_MODULE(_voxsim, m) {
     m.def(
         "simulate",
         [](U8Array materials, F64Array offsets, int nx, int ny, int nz, const voxsim::Params& params,
-           int64_t record_every, bool detailed) {
+           int64_t record_every) {
             voxsim::Body body = make_body(materials, offsets, nx, ny, nz);
             voxsim::Result r;
             {
                 SigintToEngine sigint;
                 nb::gil_scoped_release release;
-                r = voxsim::simulate(body, params, record_every, detailed);
+                r = voxsim::simulate(body, params, record_every);
             }
             deliver_interrupt();
             return to_dict(std::move(r), nx, ny, nz);
         },
-        "materials"_a, "offsets"_a, "nx"_a, "ny"_a, "nz"_a, "params"_a, "record_every"_a = 0,
-        "detailed"_a = true);
+        "materials"_a, "offsets"_a, "nx"_a, "ny"_a, "nz"_a, "params"_a, "record_every"_a = 0);
 
     m.def(
         "simulate_many",
         [](std::vector<U8Array> materials, std::vector<F64Array> offsets, std::vector<int> dims,
-           const voxsim::Params& params, int threads, bool detailed) {
+           const voxsim::Params& params, int threads) {
             if (materials.size() != offsets.size() || dims.size() != 3 * materials.size())
                 throw nb::value_error("simulate_many: materials, offsets and dims lengths differ");
             std::vector<voxsim::Body> bodies;
@@ -222,7 +221,7 @@ NB_MODULE(_voxsim, m) {
             {
                 SigintToEngine sigint;
                 nb::gil_scoped_release release;
-                rs = voxsim::simulate_many(bodies, params, threads, detailed);
+                rs = voxsim::simulate_many(bodies, params, threads);
             }
             deliver_interrupt();
             nb::list out;
@@ -230,5 +229,5 @@ NB_MODULE(_voxsim, m) {
                 out.append(to_dict(std::move(rs[i]), dims[3 * i], dims[3 * i + 1], dims[3 * i + 2]));
             return out;
         },
-        "materials"_a, "offsets"_a, "dims"_a, "params"_a, "threads"_a = 1, "detailed"_a = true);
+        "materials"_a, "offsets"_a, "dims"_a, "params"_a, "threads"_a = 1);
 }

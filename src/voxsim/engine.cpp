@@ -255,7 +255,7 @@ void Simulation::voxel_velocity(int i) {
     if (v2 > v2max_) v2max_ = v2;
 }
 
-Result Simulation::run(int64_t record_every, bool detailed) {
+Result Simulation::run(int64_t record_every) {
     Result r;
     r.record_every = record_every;
     rewindable_ = false;
@@ -270,24 +270,24 @@ Result Simulation::run(int64_t record_every, bool detailed) {
     last_ny_ = body_->ny;
     last_nz_ = body_->nz;
     last_params_ = *p_;
-    Result out = run_steps(std::move(r), record_every, detailed);
+    Result out = run_steps(std::move(r), record_every);
     rewindable_ = true;  // only once the run is complete (an exception leaves the object unusable)
     return out;
 }
 
-Result Simulation::run_again(int64_t record_every, bool detailed) {
+Result Simulation::run_again(int64_t record_every) {
     Result r;
     r.record_every = record_every;
     r.optimal_dt = optimal_dt_;
     r.dt = dt_;
     rewindable_ = false;
-    Result out = run_steps(std::move(r), record_every, detailed);
+    Result out = run_steps(std::move(r), record_every);
     rewindable_ = true;
     return out;
 }
 
 // The time loop (MODEL.md 6.0) from the state set-up (or rewind) leaves, and the result.
-Result Simulation::run_steps(Result r, int64_t record_every, bool detailed) {
+Result Simulation::run_steps(Result r, int64_t record_every) {
     r.num_voxels = n_;
     r.num_bonds = int(bonds_.size());
     const int fe = n_ - 1;
@@ -366,17 +366,15 @@ Result Simulation::run_steps(Result r, int64_t record_every, bool detailed) {
             r.trace.push_back(pos_[fe].y);
             r.trace.push_back(pos_[fe].z);
         }
-        if (detailed) {
-            r.step_free_end.push_back(pos_[fe].x);
-            r.step_free_end.push_back(pos_[fe].y);
-            r.step_free_end.push_back(pos_[fe].z);
-            r.step_num_collisions.push_back(int(pairs_.size()));
-            if (n == 1)
-                for (const Pair& pr : pairs_) {
-                    r.pairs_step1.push_back(lattice_[pr.i]);
-                    r.pairs_step1.push_back(lattice_[pr.j]);
-                }
-        }
+        r.step_free_end.push_back(pos_[fe].x);
+        r.step_free_end.push_back(pos_[fe].y);
+        r.step_free_end.push_back(pos_[fe].z);
+        r.step_num_collisions.push_back(int(pairs_.size()));
+        if (n == 1)
+            for (const Pair& pr : pairs_) {
+                r.pairs_step1.push_back(lattice_[pr.i]);
+                r.pairs_step1.push_back(lattice_[pr.j]);
+            }
         if (record_every > 0 && n % record_every == 0) snapshot();
     }
     r.num_steps = n;
@@ -395,11 +393,10 @@ Result Simulation::run_steps(Result r, int64_t record_every, bool detailed) {
         r.final_quat[size_t(i) * 4 + 2] = quat_[i].y;
         r.final_quat[size_t(i) * 4 + 3] = quat_[i].z;
     }
-    if (detailed)
-        for (const Pair& pr : pairs_) {
-            r.pairs_final.push_back(lattice_[pr.i]);
-            r.pairs_final.push_back(lattice_[pr.j]);
-        }
+    for (const Pair& pr : pairs_) {
+        r.pairs_final.push_back(lattice_[pr.i]);
+        r.pairs_final.push_back(lattice_[pr.j]);
+    }
     return r;
 }
 
@@ -428,7 +425,7 @@ std::string validate(const Body& body, const Params& p) {
 
 }  // namespace
 
-Result simulate(const Body& body, const Params& params, int64_t record_every, bool detailed) {
+Result simulate(const Body& body, const Params& params, int64_t record_every) {
     Result r;
     try {
         if (interrupt_requested()) {
@@ -447,10 +444,10 @@ Result simulate(const Body& body, const Params& params, int64_t record_every, bo
         Result out;
         if (sim.can_rewind(body, params)) {
             sim.rewind(body, params);
-            out = sim.run_again(record_every, detailed);
+            out = sim.run_again(record_every);
         } else {
             sim.reuse(body, params);
-            out = sim.run(record_every, detailed);
+            out = sim.run(record_every);
         }
         // a very large body's arrays are not kept for the thread's later (typically small) bodies
         if (sim.bcol_.capacity() > (size_t(32) << 20) / sizeof(double)) sim = detail::Simulation(body, params);
@@ -496,15 +493,14 @@ std::vector<size_t> grouped_order(const std::vector<Body>& bodies) {
 
 }  // namespace
 
-std::vector<Result> simulate_many(const std::vector<Body>& bodies, const Params& params, int threads,
-                                  bool detailed) {
+std::vector<Result> simulate_many(const std::vector<Body>& bodies, const Params& params, int threads) {
     std::vector<Result> out(bodies.size());
     const size_t n = bodies.size();
     size_t nt = threads < 1 ? 1 : size_t(threads);
     if (nt > n) nt = n;
     const std::vector<size_t> order = grouped_order(bodies);
     if (nt <= 1) {
-        for (size_t k = 0; k < n; ++k) out[order[k]] = simulate(bodies[order[k]], params, 0, detailed);
+        for (size_t k = 0; k < n; ++k) out[order[k]] = simulate(bodies[order[k]], params, 0);
         return out;
     }
     // dynamic distribution: each thread claims the next chunk of the grouped order, at most `chunk`
@@ -534,7 +530,7 @@ std::vector<Result> simulate_many(const std::vector<Body>& bodies, const Params&
             const size_t c = counter.next.fetch_add(1, std::memory_order_relaxed);
             if (c >= nchunks) break;
             for (size_t k = starts[c]; k < starts[c + 1]; ++k) {
-                Result r = simulate(bodies[order[k]], params, 0, detailed);
+                Result r = simulate(bodies[order[k]], params, 0);
                 out[order[k]] = std::move(r);
             }
         }

@@ -111,15 +111,13 @@ bool interrupt_requested() noexcept;
 // Runs one simulation. Never throws for bad data: returns status INVALID with a message instead.
 // Each thread keeps its simulation object: when the body has the materials of the thread's previous
 // one under equal parameters, only the state a run changes is reset (the result is the same bits).
-Result simulate(const Body& body, const Params& params, int64_t record_every = 0,
-                bool detailed = true);
+Result simulate(const Body& body, const Params& params, int64_t record_every = 0);
 
 // Runs independent simulations on `threads` std::threads. Bodies with equal materials are run one
 // after another on the same thread where possible (a body with the materials of its thread's last
 // one skips the set-up); threads claim chunks of that order from an atomic counter. Results are placed
 // by index and are bit-identical to serial runs, whatever the thread count or the order in which
 // threads finish.
-std::vector<Result> simulate_many(const std::vector<Body>& bodies, const Params& params, int threads,
-                                  bool detailed = true);
+std::vector<Result> simulate_many(const std::vector<Body>& bodies, const Params& params, int threads);
 
 }  // namespace voxsim

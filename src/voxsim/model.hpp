@@ -105,7 +105,7 @@ public:
     // thread that runs many simulations does not allocate and fault in new memory for each.
     void reuse(const Body& body, const Params& p);
 
-    Result run(int64_t record_every, bool detailed);
+    Result run(int64_t record_every);
 
     // Another body with the materials of the last run on this object, under equal parameters:
     // everything set-up derives from the materials (lattice, bonds and their constants, time step,
@@ -114,7 +114,7 @@ public:
     // Simulation's run() (tests/test_physics_inputs.py checks this).
     bool can_rewind(const Body& body, const Params& p) const;
     void rewind(const Body& body, const Params& p);
-    Result run_again(int64_t record_every, bool detailed);
+    Result run_again(int64_t record_every);
 
     // bond columns (structure of arrays in processing order, see BondCol)
     double* col(int c) { return &bcol_[size_t(c) * size_t(nbp_)]; }
@@ -193,7 +193,7 @@ public:
     std::vector<Pair> pairs0_;
     std::vector<int> contact_start0_, contact_list0_;
     void set_offsets();
-    Result run_steps(Result r, int64_t record_every, bool detailed);
+    Result run_steps(Result r, int64_t record_every);
 
     // constants of the scale update and of the floor (sin/cos of a non-zero slope: floor_sloped())
     double A32_ = 0, T32_ = 0, P32_ = 0, s0_ = 0, tan_slope_ = 0, sin_slope_ = 0, cos_slope_ = 1;

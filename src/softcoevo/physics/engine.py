@@ -246,7 +246,7 @@ def simulate(materials: np.ndarray, phase_offsets: np.ndarray, params: PhysicsPa
     if isinstance(record_every, bool) or not isinstance(record_every, (int, np.integer)) or record_every < 0:
         raise ValueError(f"record_every must be an int >= 0, got {record_every!r}")
     flat_m, flat_o, dims = _check_body(materials, phase_offsets, params)
-    raw = _voxsim.simulate(flat_m, flat_o, *dims, _native_params(params), int(record_every), True)
+    raw = _voxsim.simulate(flat_m, flat_o, *dims, _native_params(params), int(record_every))
     return _result(raw, dims)
 
 
@@ -275,5 +275,5 @@ def simulate_many(materials_list: Sequence[np.ndarray], offsets_list: Sequence[n
         dims_flat.extend(dims)
     if not flats_m:
         return []
-    raws = _voxsim.simulate_many(flats_m, flats_o, dims_flat, _native_params(params), int(threads), True)
+    raws = _voxsim.simulate_many(flats_m, flats_o, dims_flat, _native_params(params), int(threads))
     return [_result(raw, dims, where=f"[{k}]") for k, (raw, dims) in enumerate(zip(raws, dims_all))]
