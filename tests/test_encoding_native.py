@@ -230,7 +230,7 @@ def test_replaced_builtin_is_not_run_natively(monkeypatch):
     assert _cppn.morphology_from_genome(g, False, (20, 8, 8), True, 0.5, 0.5, SCALAR, native.NATIVE_IDS) is None
 
 
-def test_recurrent_programs_stay_in_python_without_sequential_sum(monkeypatch):
+def test_recurrent_programs_take_the_fallback_without_sequential_sum(monkeypatch):
     cfg = load_neat_config(CFG / "authors" / "morphology.cfg")
     g = _genome(11, {0: ("sin", 0.0), 1: ("identity", 0.0)}, [(-1, 0, 1.0), (0, 0, 0.5), (-2, 1, 1.0)])
     prog = compile_genome(g, cfg.genome_config, recurrent=True)
@@ -300,8 +300,8 @@ def test_bad_programs_and_arrays_raise_value_errors():
 
 
 def test_genome_reader_rejects_what_python_must_judge():
-    """Invalid, cyclic (feed-forward) or non-native genomes come back as None (the decoders then
-    compile in Python, which raises the error naming the genome)."""
+    """Invalid, cyclic (feed-forward) or non-native genomes come back as None (the decoders then take
+    the fallback, where compile_genome raises the error naming the genome)."""
     ids = native.NATIVE_IDS
     ok = _genome(20, {0: ("sin", 0.0), 1: ("identity", 0.0)}, [(-1, 0, 1.0), (-2, 1, 1.0)])
     assert _cppn.morphology_from_genome(ok, False, (20, 8, 8), True, 0.5, 0.5, SCALAR, ids) is not None
