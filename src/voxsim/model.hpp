@@ -112,7 +112,7 @@ public:
     // thread that runs many simulations does not allocate and fault in new memory for each.
     void reuse(const Body& body, const Params& p);
 
-    Result run(int64_t record_every, bool detailed);
+    Result run(int64_t record_every);
 
     // Another body with the materials of the last run on this object, under equal parameters:
     // everything set-up derives from the materials (lattice, bonds and their constants, time step,
@@ -120,8 +120,8 @@ public:
     // changes and takes the new phase offsets. rewind() + run_again() give the bits of a fresh
     // Simulation's run() (tests/test_physics_inputs.py checks this).
     bool can_rewind(const Body& body, const Params& p) const;
-    void rewind(const Body& body, const Params& p, int64_t record_every, bool detailed);
-    Result run_again(int64_t record_every, bool detailed);
+    void rewind(const Body& body, const Params& p, int64_t record_every);
+    Result run_again(int64_t record_every);
 
     // bond columns (structure of arrays in processing order, see BondCol)
     double* col(int c) { return &bcol_[size_t(c) * size_t(nbp_)]; }
@@ -200,17 +200,16 @@ public:
     std::vector<Pair> pairs0_;
     std::vector<int> contact_start0_, contact_list0_;
     void set_offsets();
-    Result run_steps(Result r, LoopState s, int64_t record_every, bool detailed);
+    Result run_steps(Result r, LoopState s, int64_t record_every);
 
     // Settling (Params::init_cm_time > 0): until the step that starts at t >= init_cm_time nothing a
     // run computes depends on the phase offsets (no actuation), so the state there is a function of
     // the materials and parameters alone. The first run of a body keeps it; rewind() restores it for
-    // the next body with those materials (same record_every and detailed), which then simulates only
+    // the next body with those materials (same record_every), which then simulates only
     // the actuated part. The bits are those of a run from the start (tests/test_physics_inputs.py).
     struct Settled {
         bool valid = false;
         int64_t record_every = 0;
-        bool detailed = false;
         LoopState loop;
         Result r;
         std::vector<Vec3> pos, mom, amom, vel, force, torque, pair_f2;
@@ -224,7 +223,7 @@ public:
     };
     Settled settled_;
     bool restored_ = false;  // rewind() restored settled_: run_again() continues from it
-    void keep_settled(const Result& r, const LoopState& s, int64_t record_every, bool detailed);
+    void keep_settled(const Result& r, const LoopState& s, int64_t record_every);
 
     // constants of the scale update and of the floor (sin/cos of a non-zero slope: floor_sloped())
     double A32_ = 0, T32_ = 0, P32_ = 0, s0_ = 0, tan_slope_ = 0, sin_slope_ = 0, cos_slope_ = 1;
