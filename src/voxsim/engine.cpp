@@ -255,7 +255,7 @@ void Simulation::voxel_velocity(int i) {
     if (v2 > v2max_) v2max_ = v2;
 }
 
-Result Simulation::run(int64_t record_every, bool detailed) {
+Result Simulation::run(int64_t record_every) {
     Result r;
     r.record_every = record_every;
     rewindable_ = false;
@@ -272,32 +272,31 @@ Result Simulation::run(int64_t record_every, bool detailed) {
     last_ny_ = body_->ny;
     last_nz_ = body_->nz;
     last_params_ = *p_;
-    Result out = run_steps(std::move(r), LoopState{}, record_every, detailed);
+    Result out = run_steps(std::move(r), LoopState{}, record_every);
     rewindable_ = true;  // only once the run is complete (an exception leaves the object unusable)
     return out;
 }
 
-Result Simulation::run_again(int64_t record_every, bool detailed) {
+Result Simulation::run_again(int64_t record_every) {
     rewindable_ = false;
     Result out;
     if (restored_) {
         restored_ = false;
-        out = run_steps(settled_.r, settled_.loop, record_every, detailed);
+        out = run_steps(settled_.r, settled_.loop, record_every);
     } else {
         Result r;
         r.record_every = record_every;
         r.optimal_dt = optimal_dt_;
         r.dt = dt_;
-        out = run_steps(std::move(r), LoopState{}, record_every, detailed);
+        out = run_steps(std::move(r), LoopState{}, record_every);
     }
     rewindable_ = true;
     return out;
 }
 
-void Simulation::keep_settled(const Result& r, const LoopState& s, int64_t record_every, bool detailed) {
+void Simulation::keep_settled(const Result& r, const LoopState& s, int64_t record_every) {
     Settled& k = settled_;
     k.record_every = record_every;
-    k.detailed = detailed;
     k.loop = s;
     k.r = r;
     k.pos = pos_, k.mom = mom_, k.amom = amom_, k.vel = vel_, k.force = force_, k.torque = torque_;
@@ -308,7 +307,7 @@ void Simulation::keep_settled(const Result& r, const LoopState& s, int64_t recor
 }
 
 // The time loop (MODEL.md 6.0) from the state set-up (or rewind) leaves, and the result.
-Result Simulation::run_steps(Result r, LoopState s, int64_t record_every, bool detailed) {
+Result Simulation::run_steps(Result r, LoopState s, int64_t record_every) {
     r.num_voxels = n_;
     r.num_bonds = int(bonds_.size());
     const int fe = n_ - 1;
@@ -334,7 +333,7 @@ Result Simulation::run_steps(Result r, LoopState s, int64_t record_every, bool d
     const bool settles = p_->init_cm_time > 0.0;
     while (!(t > p_->stop_time)) {
         if (settles && !settled_.valid && t >= p_->init_cm_time)
-            keep_settled(r, LoopState{t, dt_var, vmax, t_last_row, have_row, n}, record_every, detailed);
+            keep_settled(r, LoopState{t, dt_var, vmax, t_last_row, have_row, n}, record_every);
         if (interrupt_requested()) {
             r.status = INVALID;
             r.message = "interrupted";
@@ -393,17 +392,15 @@ Result Simulation::run_steps(Result r, LoopState s, int64_t record_every, bool d
             r.trace.push_back(pos_[fe].y);
             r.trace.push_back(pos_[fe].z);
         }
-        if (detailed) {
-            r.step_free_end.push_back(pos_[fe].x);
-            r.step_free_end.push_back(pos_[fe].y);
-            r.step_free_end.push_back(pos_[fe].z);
-            r.step_num_collisions.push_back(int(pairs_.size()));
-            if (n == 1)
-                for (const Pair& pr : pairs_) {
-                    r.pairs_step1.push_back(lattice_[pr.i]);
-                    r.pairs_step1.push_back(lattice_[pr.j]);
-                }
-        }
+        r.step_free_end.push_back(pos_[fe].x);
+        r.step_free_end.push_back(pos_[fe].y);
+        r.step_free_end.push_back(pos_[fe].z);
+        r.step_num_collisions.push_back(int(pairs_.size()));
+        if (n == 1)
+            for (const Pair& pr : pairs_) {
+                r.pairs_step1.push_back(lattice_[pr.i]);
+                r.pairs_step1.push_back(lattice_[pr.j]);
+            }
         if (record_every > 0 && n % record_every == 0) snapshot();
     }
     r.num_steps = n;
@@ -422,11 +419,10 @@ Result Simulation::run_steps(Result r, LoopState s, int64_t record_every, bool d
         r.final_quat[size_t(i) * 4 + 2] = quat_[i].y;
         r.final_quat[size_t(i) * 4 + 3] = quat_[i].z;
     }
-    if (detailed)
-        for (const Pair& pr : pairs_) {
-            r.pairs_final.push_back(lattice_[pr.i]);
-            r.pairs_final.push_back(lattice_[pr.j]);
-        }
+    for (const Pair& pr : pairs_) {
+        r.pairs_final.push_back(lattice_[pr.i]);
+        r.pairs_final.push_back(lattice_[pr.j]);
+    }
     return r;
 }
 
@@ -455,7 +451,7 @@ std::string validate(const Body& body, const Params& p) {
 
 }  // namespace
 
-Result simulate(const Body& body, const Params& params, int64_t record_every, bool detailed) {
+Result simulate(const Body& body, const Params& params, int64_t record_every) {
     Result r;
     try {
         if (interrupt_requested()) {
@@ -473,11 +469,11 @@ Result simulate(const Body& body, const Params& params, int64_t record_every, bo
         thread_local detail::Simulation sim(body, params);
         Result out;
         if (sim.can_rewind(body, params)) {
-            sim.rewind(body, params, record_every, detailed);
-            out = sim.run_again(record_every, detailed);
+            sim.rewind(body, params, record_every);
+            out = sim.run_again(record_every);
         } else {
             sim.reuse(body, params);
-            out = sim.run(record_every, detailed);
+            out = sim.run(record_every);
         }
         // a very large body's arrays are not kept for the thread's later (typically small) bodies
         if (sim.bcol_.capacity() > (size_t(32) << 20) / sizeof(double)) sim = detail::Simulation(body, params);
@@ -523,15 +519,14 @@ std::vector<size_t> grouped_order(const std::vector<Body>& bodies) {
 
 }  // namespace
 
-std::vector<Result> simulate_many(const std::vector<Body>& bodies, const Params& params, int threads,
-                                  bool detailed) {
+std::vector<Result> simulate_many(const std::vector<Body>& bodies, const Params& params, int threads) {
     std::vector<Result> out(bodies.size());
     const size_t n = bodies.size();
     size_t nt = threads < 1 ? 1 : size_t(threads);
     if (nt > n) nt = n;
     const std::vector<size_t> order = grouped_order(bodies);
     if (nt <= 1) {
-        for (size_t k = 0; k < n; ++k) out[order[k]] = simulate(bodies[order[k]], params, 0, detailed);
+        for (size_t k = 0; k < n; ++k) out[order[k]] = simulate(bodies[order[k]], params, 0);
         return out;
     }
     // dynamic distribution: each thread claims the next chunk of the grouped order, at most `chunk`
@@ -561,7 +556,7 @@ std::vector<Result> simulate_many(const std::vector<Body>& bodies, const Params&
             const size_t c = counter.next.fetch_add(1, std::memory_order_relaxed);
             if (c >= nchunks) break;
             for (size_t k = starts[c]; k < starts[c + 1]; ++k) {
-                Result r = simulate(bodies[order[k]], params, 0, detailed);
+                Result r = simulate(bodies[order[k]], params, 0);
                 out[order[k]] = std::move(r);
             }
         }

@@ -353,10 +353,10 @@ bool Simulation::can_rewind(const Body& body, const Params& p) const {
 
 // The state of a fresh set-up (MODEL.md 3, 6.0) for a body with the last run's materials: what a
 // run changes is reset to the values setup() gives it, the offsets are the new body's.
-void Simulation::rewind(const Body& body, const Params& p, int64_t record_every, bool detailed) {
+void Simulation::rewind(const Body& body, const Params& p, int64_t record_every) {
     body_ = &body;
     p_ = &p;
-    restored_ = settled_.valid && settled_.record_every == record_every && settled_.detailed == detailed;
+    restored_ = settled_.valid && settled_.record_every == record_every;
     if (restored_) {  // the settled state of these materials (see Settled)
         const Settled& k = settled_;
         pos_ = k.pos, mom_ = k.mom, amom_ = k.amom, vel_ = k.vel, force_ = k.force, torque_ = k.torque;
