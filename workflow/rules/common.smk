@@ -217,6 +217,11 @@ def output_dir(wildcards, output):
     return os.path.dirname(output[0])
 
 
+def results_dir(wildcards, input):
+    """results_dir itself (a params function, so that moving the results does not rerun anything)."""
+    return RESULTS
+
+
 def results_root(wildcards, input):
     """results_dir, derived from the robustness table two levels below it."""
     table = input.robustness if isinstance(input.robustness, str) else input.robustness[0]
@@ -321,6 +326,25 @@ def afpo_runtime(wildcards, threads):
 def environment_coevolution_runtime(wildcards, threads):
     factor = sc_estimate.duration_factor(sc_environments.environment_config(config, wildcards.preset))
     return max(1, round(coevolution_runtime(wildcards, threads) * factor / DURATION_FACTOR))
+
+
+def environment_config_file(wildcards, input):
+    """The validated config of the preset's runs (physics written out), as USED_CONFIG for the main ones."""
+    return ENV_CONFIGS[wildcards.preset]
+
+
+def environment_settings(wildcards):
+    return ENV_COEVOLUTION_SETTINGS[wildcards.preset]
+
+
+def environment_attempt(wildcards, input):
+    return attempt_digest(ENV_COEVOLUTION_SETTINGS[wildcards.preset])(wildcards, input)
+
+
+def environments_runtime(wildcards, threads):
+    slowest = max(sc_estimate.duration_factor(sc_environments.environment_config(config, p)) for p in ENV.presets)
+    sims = len(ENV.presets) * (len(ENV_BEST) + len(ENV.presets) * ROB["n_controllers"])
+    return _runtime(int(sims * slowest / DURATION_FACTOR) + 1, threads)
 
 
 def robustness_runtime(wildcards, threads):

@@ -3,25 +3,6 @@
 # home-advantage tests and their figure. Rules as in coevolution.smk; docs/environment.md.
 
 
-def environment_config_file(wildcards, input):
-    """The validated config of the preset's runs (physics written out), as USED_CONFIG for the main ones."""
-    return ENV_CONFIGS[wildcards.preset]
-
-
-def environment_settings(wildcards):
-    return ENV_COEVOLUTION_SETTINGS[wildcards.preset]
-
-
-def environment_attempt(wildcards, input):
-    return attempt_digest(ENV_COEVOLUTION_SETTINGS[wildcards.preset])(wildcards, input)
-
-
-def environments_runtime(wildcards, threads):
-    slowest = max(sc_estimate.duration_factor(sc_environments.environment_config(config, p)) for p in ENV.presets)
-    sims = len(ENV.presets) * (len(ENV_BEST) + len(ENV.presets) * ROB["n_controllers"])
-    return _runtime(int(sims * slowest / DURATION_FACTOR) + 1, threads)
-
-
 rule environment_coevolution:
     """One coevolution run of the environment study, evolved in a preset other than the config's own."""
     input:
@@ -66,7 +47,7 @@ rule environments:
         figure_pdf=f"{ENVIRONMENTS_DIR}/fig_environments.pdf",
     params:
         config=used_config,
-        results=RESULTS,
+        results=results_dir,
         out=output_dir,
         settings=ENVIRONMENTS_SETTINGS,
     log:
