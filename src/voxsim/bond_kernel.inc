@@ -263,13 +263,13 @@ int KERNEL_NAME(Simulation& sim, int k0, double dt_var, bool& diverged) {
     const VD R = (s1 + s2) * 0.5;
     const VD turn = (vabs(a.z) + vabs(a.y)) / a.x;
     const VD ext = a.x / R;
-    static const double W1 = std::cos(0.01732 * 0.5);
-    static const double W2 = std::cos((1.1 * 0.01732) * 0.5);
+    const ModeThresholds& mt = mode_thresholds();
     // mode switches with hysteresis (MODEL.md 7.1): a lane whose mode changes in this step uses its
     // new mode, gets no damping and keeps its stored state (as bond_forces() does)
     const int full = (1 << VW) - 1;
-    const int leave_small = ~mask_bits((qr.w > W2) & ~((turn > 1.1 * 0.05) | (ext > 1.1 * 1.3)));
-    const int back_small = mask_bits((qr.w > W1) & (turn < 0.05) & (ext < 1.3));
+    const int leave_small = ~mask_bits((qr.w > mt.leave_w) &
+                                       ~((turn > kModeHysteresis * kSmallTurn) | (ext > kModeHysteresis * kSmallExt)));
+    const int back_small = mask_bits((qr.w > mt.enter_w) & (turn < kSmallTurn) & (ext < kSmallExt));
     const int changed = ((small & leave_small) | (~small & back_small)) & full;
     const int mode = (small ^ changed) & full;  // lanes in small-angle mode in this step
     const int large = ok & ~mode;

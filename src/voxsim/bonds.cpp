@@ -21,13 +21,13 @@ void Simulation::bond_forces(int bi, double dt_var, bool& diverged) {
     const double turn = (std::fabs(a.z) + std::fabs(a.y)) / a.x;
     const double ext = a.x / R;
 
-    static const double W1 = std::cos(0.01732 * 0.5);
-    static const double W2 = std::cos((1.1 * 0.01732) * 0.5);
+    const ModeThresholds& mt = mode_thresholds();
     bool changed = false;
-    if (!small && qr.w > W1 && turn < 0.05 && ext < 1.3) {
+    if (!small && qr.w > mt.enter_w && turn < kSmallTurn && ext < kSmallExt) {
         small = true;
         changed = true;
-    } else if (small && (!(qr.w > W2) || turn > 1.1 * 0.05 || ext > 1.1 * 1.3)) {
+    } else if (small && (!(qr.w > mt.leave_w) || turn > kModeHysteresis * kSmallTurn ||
+                         ext > kModeHysteresis * kSmallExt)) {
         small = false;
         changed = true;
     }

@@ -18,6 +18,20 @@ inline constexpr int kFullyFixed = 63;
 inline constexpr double kPiDt = 3.1415926;             // pi as truncated in the stable-step formula
 inline constexpr double kPiLong = 3.14159265358979;    // pi of the floor slope and of align()
 inline constexpr double kSmallAngle = 0.01732;         // align() small-angle threshold (rad)
+// A bond's small-angle mode (MODEL.md 7.1): entered when its relative rotation is under kSmallAngle
+// (as cos of half of it), its transverse turn under kSmallTurn and its extension under kSmallExt; left
+// when any of them exceeds kModeHysteresis times its threshold.
+inline constexpr double kSmallTurn = 0.05;
+inline constexpr double kSmallExt = 1.3;
+inline constexpr double kModeHysteresis = 1.1;
+// The mode thresholds as a bond's code compares them: relative rotation as the quaternion's w.
+struct ModeThresholds {
+    double enter_w, leave_w;
+};
+inline const ModeThresholds& mode_thresholds() {
+    static const ModeThresholds t{std::cos(kSmallAngle * 0.5), std::cos((kModeHysteresis * kSmallAngle) * 0.5)};
+    return t;
+}
 inline constexpr double kRotvecSmall = 0.0023985599999999385;  // 1 - 0.9988^2
 
 // Constants of a lattice bond (per ordered material pair; v1, v2, axis: the first bond that created
