@@ -114,6 +114,27 @@ def main(argv: list[str] | None = None) -> int:
             best[k] = min(best[k], time.perf_counter() - t0)
     base = best["no fluid"]
     print(f"{CASES[0]} environment: " + "; ".join(f"{k} {v * 1e3:.3f} ms/sim ({v / base:.2f}x)" for k, v in best.items()))
+    # the presets (softcoevo.physics.presets) on the same body, interleaved: a body's first run (set-up and,
+    # on the bench, 0.5 s of settling) and a later run with other offsets (rewound; on the bench from the
+    # settled state the engine kept)
+    from softcoevo.evaluation import physics_params_from_config
+
+    presets = {name: physics_params_from_config({"preset": name}) for name in ("paper", "bench", "vessel")}
+    first = {k: float("inf") for k in presets}
+    again = dict(first)
+    for _ in range(args.repeats):
+        for k, pk in presets.items():
+            simulate(other.materials, other.phase_offsets, pk)  # another body: the next run starts afresh
+            t0 = time.perf_counter()
+            simulate(m, o, pk)
+            first[k] = min(first[k], time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            simulate(m, np.roll(o, 1), pk)
+            again[k] = min(again[k], time.perf_counter() - t0)
+    base = again["paper"]
+    print(f"{CASES[0]} presets: " + "; ".join(
+        f"{k} first run {first[k] * 1e3:.3f} ms, next controller {again[k] * 1e3:.3f} ms ({again[k] / base:.2f}x paper)"
+        for k in presets))
     return 0
 
 
