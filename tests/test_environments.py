@@ -118,3 +118,15 @@ def test_the_workflow_plans_the_environment_study(tmp_path):
     counts = dict(line.split() for line in res.stdout.splitlines() if line.split()[:1] and line.split()[-1].isdigit()
                   and len(line.split()) == 2)
     assert counts["environment_coevolution"] == "20" and counts["coevolution"] == "10" and counts["environments"] == "1"
+
+
+def test_a_published_environment_study_keeps_its_runs_and_tables(study, tmp_path):
+    from softcoevo.published import publish_runs, read_bytes
+
+    cfg, results, _ = study
+    report = publish_runs(cfg, results=results, out=tmp_path / "pub")
+    bench = tmp_path / "pub" / "environments" / "bench" / "coevolution" / "NF" / "n1" / "seed2"
+    assert read_bytes(bench / "best.json") == (results / "environments" / "bench" / "coevolution" / "NF" / "n1" / "seed2" / "best.json").read_bytes()
+    for name in ("cross_runs.tsv", "cross_robustness.tsv", "tests.tsv", "summary.md", "fig_environments.png"):
+        assert (tmp_path / "pub" / "environments" / name).read_bytes() == (results / "environments" / name).read_bytes()
+    assert report.runs == 9  # 3 presets x 3 seeds; the config's AFPO runs were never made

@@ -7,7 +7,10 @@ statistics, the figures and the determinism check need, so that it stays small e
   ``genomes.pkl.gz``, ``run.json.gz``; byte for byte the run's files once decompressed), no checkpoint;
 - ``robustness/robustness.tsv.gz`` and ``robustness/sams.json`` (the offset sets are left out: they are
   drawn again from ``robustness.seed`` by ``softcoevo robustness``);
-- ``stats/`` and ``figures/`` (PNG and the GIF), rebuilt from the files above by :func:`regenerate`.
+- ``stats/`` and ``figures/`` (PNG and the GIF), rebuilt from the files above by :func:`regenerate`;
+- with an environment study (config ``environments``): its runs under ``environments/{preset}/`` as above,
+  and its tables, summary.md and ``fig_environments.png`` as the study wrote them (they re-simulate every
+  SAM in every environment, so regenerating them is a rerun of ``softcoevo environments``, not a rebuild).
 
 Every reader of run files resolves a name through :func:`locate`, which falls back to ``NAME.gz``, so
 ``softcoevo stats`` and ``softcoevo figures`` read a published folder as they read a results directory;
@@ -103,12 +106,25 @@ class PublishReport:
 
 
 def expected_run_dirs(config: dict[str, Any], results: str | Path) -> list[Path]:
-    """Every run directory the study config plans: coevolution (strategy, n, seed), then AFPO seeds."""
+    """Every run directory the study config plans: coevolution (strategy, n, seed), AFPO seeds, then the
+    environment study's runs in the presets other than the config's own."""
+    from softcoevo.environments import EnvironmentStudy, run_dir
     from softcoevo.stats.groups import afpo_run_dir, coevolution_run_dir
 
     coev = config["coevolution"]
     dirs = [coevolution_run_dir(results, s, n, k) for s in coev["strategies"] for n in coev["n_values"] for k in coev["seeds"]]
-    return dirs + [afpo_run_dir(results, k) for k in config["afpo"]["seeds"]]
+    dirs += [afpo_run_dir(results, k) for k in config["afpo"]["seeds"]]
+    env = EnvironmentStudy.from_config(config)
+    if env is not None:
+        dirs += [run_dir(results, env, p, k) for p in env.presets if p != env.home for k in env.seeds]
+    return dirs
+
+
+def _environment_outputs() -> list[str]:
+    """The environment study's files a published folder keeps, as written (see the module docstring)."""
+    from softcoevo.environments import TABLES
+
+    return [f"{t}.tsv" for t in TABLES] + ["summary.md", "fig_environments.png"]
 
 
 def publish_runs(config: dict[str, Any], *, results: str | Path, out: str | Path) -> PublishReport:
@@ -134,6 +150,11 @@ def publish_runs(config: dict[str, Any], *, results: str | Path, out: str | Path
         (out / "robustness").mkdir(parents=True, exist_ok=True)
         write_gzip(out / "robustness" / "robustness.tsv.gz", (rob / "robustness.tsv").read_bytes())
         atomic_write_bytes(out / "robustness" / "sams.json", (rob / "sams.json").read_bytes())
+    env = results / "environments"
+    if config.get("environments") and all((env / f).is_file() for f in _environment_outputs()):
+        (out / "environments").mkdir(parents=True, exist_ok=True)
+        for f in _environment_outputs():
+            atomic_write_bytes(out / "environments" / f, (env / f).read_bytes())
     return PublishReport(runs=copied, incomplete=incomplete, robustness=has_rob)
 
 
