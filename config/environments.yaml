@@ -3,7 +3,7 @@
 # vessel); every run's fittest SAM tested in every preset; the fittest SAM of each preset under 1000
 # random controllers in every preset; the home-advantage tests (a line of the claims table); the paper's
 # AFPO baseline, robustness test and statistics for the vacuum runs. About 3 CPU-hours (the bench's
-# 0.5 s of settling makes its runs about 4x the others; estimated from the run times of reproduction/paper).
+# 0.5 s of settling makes its runs up to 8x longer; `softcoevo estimate --config config/environments.yaml`).
 # A small version for trying it: config/environments-small.yaml.
 results_dir: results/environments-study
 threads: 1

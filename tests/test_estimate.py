@@ -165,3 +165,16 @@ def test_duration_factor_is_the_simulated_time_over_the_presets():
     steps = [simulate(m, np.zeros(m.shape), physics_params_from_config(c["physics"])).num_steps
              for c in (validate_study_config({}), longer)]
     assert steps[1] == pytest.approx(10 * steps[0], rel=0.02)
+
+
+def test_the_environment_study_counts_its_runs_in_main_study_lengths():
+    from softcoevo.estimate import study_simulations
+    from softcoevo.studyconfig import load_study_config
+
+    rules = {e.rule: e for e in study_simulations(load_study_config(REPO / "config/environments.yaml"))}
+    run = rules["coevolution"].largest_job  # one NF n=2 run of the vacuum
+    bench = round(run * 0.57 / 0.07)  # 0.5 s of settling, then the 0.07 s of actuation
+    assert rules["environment_coevolution"].jobs == 20
+    assert rules["environment_coevolution"].simulations == 10 * (bench + run)  # bench and vessel, 10 seeds each
+    # every run's SAM (30) and 1000 controllers on 3 SAMs, in each of the three presets
+    assert rules["environments"].simulations == round((1 + 0.57 / 0.07 + 1) * (3 * 10 + 3 * 1000))

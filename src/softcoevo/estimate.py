@@ -95,9 +95,32 @@ def study_simulations(config: dict[str, Any]) -> list[RuleEstimate]:
         RuleEstimate("coevolution", len(per_run) * n_seeds, sum(per_run) * n_seeds, max(per_run)),
         RuleEstimate("afpo", len(afpo["seeds"]), afpo_run * len(afpo["seeds"]), afpo_run),
         RuleEstimate("robustness", 1, rob_sims, rob_sims),
+        *_environment_estimates(config),
         RuleEstimate("stats", 1, 0, 0),
         RuleEstimate("figures", 1, 1, 1),
     ]
+
+
+def _environment_estimates(config: dict[str, Any]) -> list[RuleEstimate]:
+    """The environment study's rules (config ``environments``), their simulations counted in lengths of
+    the main study's (a bench run settles first: each of its simulations counts for its simulated time
+    over the main study's). Settled states that the engine restores make the real cost lower."""
+    from softcoevo.environments import EnvironmentStudy, environment_config
+
+    env = EnvironmentStudy.from_config(config)
+    if env is None:
+        return []
+    coev = config["coevolution"]
+    base = duration_factor(config)
+    factor = {p: duration_factor(environment_config(config, p)) / base for p in env.presets}
+    run = coevolution_simulations(strategy=env.strategy, n=env.n, population_size=coev["population_size"],
+                                  generations=coev["generations"])
+    away = [p for p in env.presets if p != env.home]
+    runs = [round(run * factor[p]) for p in away]
+    tested = sum(factor.values())
+    cross = round(tested * (len(env.presets) * len(env.seeds) + len(env.presets) * config["robustness"]["n_controllers"]))
+    out = [RuleEstimate("environment_coevolution", len(away) * len(env.seeds), sum(runs) * len(env.seeds), max(runs))] if away else []
+    return out + [RuleEstimate("environments", 1, cross, cross)]
 
 
 def duration_factor(config: dict[str, Any]) -> float:
@@ -175,16 +198,17 @@ def format_report(
 ) -> str:
     """A plain-text table: simulations per rule and in total, CPU-hours, and wall time on ``cores``."""
     cores = _check_count("cores", cores, minimum=1)
+    w = max(12, *(len(e.rule) for e in estimates))
     lines = [
         f"study config: {source}",
-        f"{'rule':<12} {'jobs':>6} {'simulations':>14} {'largest job':>12} {'CPU-hours':>10}",
+        f"{'rule':<{w}} {'jobs':>6} {'simulations':>14} {'largest job':>12} {'CPU-hours':>10}",
     ]
     total = sum(e.simulations for e in estimates)
     for e in estimates:
         hours = cpu_hours(e.simulations, seconds_per_simulation=seconds_per_simulation)
-        lines.append(f"{e.rule:<12} {e.jobs:>6} {e.simulations:>14,} {e.largest_job:>12,} {hours:>10.2f}")
+        lines.append(f"{e.rule:<{w}} {e.jobs:>6} {e.simulations:>14,} {e.largest_job:>12,} {hours:>10.2f}")
     total_hours = cpu_hours(total, seconds_per_simulation=seconds_per_simulation)
-    lines.append(f"{'total':<12} {sum(e.jobs for e in estimates):>6} {total:>14,} {'':>12} {total_hours:>10.2f}")
+    lines.append(f"{'total':<{w}} {sum(e.jobs for e in estimates):>6} {total:>14,} {'':>12} {total_hours:>10.2f}")
     critical = max(e.largest_job for e in estimates) * seconds_per_simulation / 3600.0
     wall = max(total_hours / cores, critical)
     lines += [
