@@ -1,0 +1,235 @@
+"""The results layout: where each output of a study lives under its results directory, what each file is
+called, and which function reads and writes each format.
+
+The Snakemake rules (workflow/rules/common.smk), the commands, the statistics, the figures, the
+robustness test, the environment study and the published folders all take their paths from here, so
+that a directory or file name is spelled once. A published folder (``reproduction/*``) has the same
+layout, with most files stored as ``NAME.gz`` (:func:`locate` finds either).
+
+One reader and one writer per format (docs/architecture.md has the formats):
+
+- run directory: ``generations.tsv`` (written by ``runio.format_generations_tsv``, read by
+  ``stats.groups.read_generations``), ``best.json`` (``runio.best_record`` / ``runio.write_best_json``;
+  ``bodies.load_best_json``), ``best.vxa`` (``physics.write_vxa``; ``physics.read_vxa``), ``genomes.pkl``
+  (``runio.write_genomes_pkl``; ``safepickle.load``), ``run.json`` (``runio.write_run_json``);
+- robustness: ``offset_sets.npy`` and ``robustness.tsv`` (``robustness.write_outputs``;
+  ``stats.robust.read_robustness``), ``sams.json`` (:func:`write_sams_json`, :func:`read_sams_json`);
+- stats: the tables :func:`stats_tables` names and ``summary.md`` (``commands.stats.run_stats``; any
+  table is read back with :func:`read_tsv`);
+- figures: :data:`FIGURE_NAMES` (``figures.build.build_figures``);
+- environment study: :data:`ENVIRONMENT_FILES` (``environments.write_environment_study``).
+
+Only the standard library is imported at module level: the workflow imports this module while it
+parses, and the lowest layers (``runio``) import its names.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Any
+
+# -- run directories ----------------------------------------------------------------------------
+COEVOLUTION_RUN = "coevolution/{strategy}/n{n}/seed{seed}"
+"""A coevolution run directory, relative to the results directory (a Snakemake pattern as it stands)."""
+AFPO_RUN = "afpo/seed{seed}"
+"""An AFPO run directory, relative to the results directory."""
+
+GENERATIONS_TSV = "generations.tsv"
+BEST_JSON = "best.json"
+BEST_VXA = "best.vxa"
+GENOMES_PKL = "genomes.pkl"
+RUN_JSON = "run.json"
+RUN_FILES: tuple[str, ...] = (GENERATIONS_TSV, BEST_JSON, BEST_VXA, GENOMES_PKL, RUN_JSON)
+"""The outputs of a run (declared by its rule, digested in run.json, kept by a published folder)."""
+CHECKPOINT_PKL = "checkpoint.pkl"
+"""The run's resumable state; deliberately not a declared output (Snakemake would delete it before a rerun)."""
+LOCK = ".lock"
+"""The writer's lock of a run directory (``runio.RunDirLock``)."""
+ATTEMPT_MARKER = ".snakemake-attempt"
+"""Written by workflow/scripts/resumable.sh while an attempt of a job is in progress."""
+
+BEST_SCHEMA = "softcoevo/best/v1"
+"""``schema`` of ``best.json``."""
+PUBLISHED_SAMS_SCHEMA = "published_sams/v1"
+"""``schema`` of a file of the authors' published layouts (``catheters.json``)."""
+
+# -- the robustness test --------------------------------------------------------------------------
+ROBUSTNESS = "robustness"
+OFFSET_SETS_NPY = "offset_sets.npy"
+ROBUSTNESS_TSV = "robustness.tsv"
+SAMS_JSON = "sams.json"
+ROBUSTNESS_FILES: tuple[str, ...] = (OFFSET_SETS_NPY, ROBUSTNESS_TSV, SAMS_JSON)
+"""What ``softcoevo robustness`` writes into its directory."""
+
+# -- statistics and figures -----------------------------------------------------------------------
+STATS = "stats"
+SUMMARY_MD = "summary.md"
+STATS_BASE_TABLES: tuple[str, ...] = (
+    "final_fitness", "threshold", "shapiro_final", "kruskal", "dunn", "ranking",
+    "robustness_summary", "robustness_tests", "claims",
+)
+"""The tables of every study (``{name}.tsv``); the robustness ones need the robustness test's outputs."""
+READING_TABLES: tuple[str, ...] = ("shapiro", "kruskal", "dunn", "ranking")
+"""The n-group tables of a reading other than ``final`` (``{name}_{reading}.tsv``)."""
+
+FIGURES = "figures"
+FIG_CONVERGENCE = "fig1_convergence"
+FIG_ROBUSTNESS = "fig2_robustness"
+FIG_MORPHOLOGIES = "fig3_morphologies"
+PHASE_MAP = "best_sam_phase_map"
+"""The figures written as ``{stem}.png`` and ``{stem}.pdf`` (``figures.common.save_figure``)."""
+ANIMATION_GIF = "best_sam_animation.gif"
+FIGURE_NAMES: tuple[str, ...] = (
+    f"{FIG_CONVERGENCE}.png", f"{FIG_CONVERGENCE}.pdf",
+    f"{FIG_ROBUSTNESS}.png", f"{FIG_ROBUSTNESS}.pdf",
+    f"{FIG_MORPHOLOGIES}.png", f"{FIG_MORPHOLOGIES}.pdf",
+    ANIMATION_GIF,
+    f"{PHASE_MAP}.png", f"{PHASE_MAP}.pdf",
+)
+"""Every file ``softcoevo figures`` writes."""
+
+# -- the environment study --------------------------------------------------------------------------
+ENVIRONMENTS = "environments"
+ENVIRONMENT_RESULTS = "environments/{preset}"
+"""The results directory (relative) of the runs evolved in a preset other than the config's own."""
+ENVIRONMENT_TESTS = "tests"
+"""The home-advantage tests (``tests.tsv``), which the claims table reads."""
+ENVIRONMENT_TABLES: tuple[str, ...] = ("cross_runs", "cross_robustness", ENVIRONMENT_TESTS)
+ENVIRONMENT_FIGURE = "fig_environments"
+ENVIRONMENT_FILES: tuple[str, ...] = (
+    *(f"{t}.tsv" for t in ENVIRONMENT_TABLES), SUMMARY_MD, f"{ENVIRONMENT_FIGURE}.png", f"{ENVIRONMENT_FIGURE}.pdf",
+)
+"""Every file ``softcoevo environments`` writes into its directory."""
+
+# -- bookkeeping of the workflow ----------------------------------------------------------------------
+LOGS = "logs"
+BENCHMARKS = "benchmarks"
+CONFIGS = "configs"
+"""The validated configs the workflow hands to the commands (``config-<digest>.yaml``)."""
+
+
+def coevolution_run_dir(results: str | Path, strategy: str, n: int, seed: int) -> Path:
+    """``{results}/coevolution/{strategy}/n{n}/seed{seed}``."""
+    return Path(results) / COEVOLUTION_RUN.format(strategy=str(strategy), n=int(n), seed=int(seed))
+
+
+def afpo_run_dir(results: str | Path, seed: int) -> Path:
+    """``{results}/afpo/seed{seed}``."""
+    return Path(results) / AFPO_RUN.format(seed=int(seed))
+
+
+def environment_results(results: str | Path, preset: str) -> Path:
+    """``{results}/environments/{preset}``: the results directory of the runs evolved in another preset."""
+    return Path(results) / ENVIRONMENT_RESULTS.format(preset=str(preset))
+
+
+def robustness_dir(results: str | Path) -> Path:
+    return Path(results) / ROBUSTNESS
+
+
+def stats_dir(results: str | Path) -> Path:
+    return Path(results) / STATS
+
+
+def figures_dir(results: str | Path) -> Path:
+    return Path(results) / FIGURES
+
+
+def environments_dir(results: str | Path) -> Path:
+    return Path(results) / ENVIRONMENTS
+
+
+def planned_coevolution_runs(config: dict[str, Any]) -> list[tuple[str, int, int]]:
+    """(strategy, n, seed) of every coevolution run the study config plans, in the study's order."""
+    coev = config["coevolution"]
+    return [(s, n, k) for s in coev["strategies"] for n in coev["n_values"] for k in coev["seeds"]]
+
+
+def planned_run_dirs(config: dict[str, Any], results: str | Path) -> list[Path]:
+    """Every run directory the study config plans: coevolution (strategy, n, seed), then AFPO seeds."""
+    dirs = [coevolution_run_dir(results, s, n, k) for s, n, k in planned_coevolution_runs(config)]
+    return dirs + [afpo_run_dir(results, k) for k in config["afpo"]["seeds"]]
+
+
+def stats_readings(samples: Iterable[str] | None) -> list[str]:
+    """The readings of ``stats.samples`` in the order the analysis keeps them: ``final`` first when it is
+    asked for, then the others in the config's order; ``[final]`` when the key is absent."""
+    wanted = list(samples) if samples is not None else ["final"]
+    return (["final"] if "final" in wanted else []) + [r for r in wanted if r != "final"]
+
+
+def claims_table(reading: str, samples: Iterable[str] | None) -> str:
+    """The claims table of one reading: ``claims`` for the first of :func:`stats_readings`, else ``claims_{reading}``."""
+    return "claims" if reading == stats_readings(samples)[0] else f"claims_{reading}"
+
+
+def stats_tables(samples: Iterable[str] | None = None, *, compare_with: bool = False) -> list[str]:
+    """Every table ``softcoevo stats`` writes (``{name}.tsv``) for ``stats.samples`` and ``stats.compare_with``.
+
+    The first reading's claims are ``claims``; each other reading adds ``claims_{reading}``, and each
+    reading but ``final`` its n-group tables. ``robustness_tests`` and ``versus`` are left out by the
+    command when it cannot compute them (one SAM; no directory to compare with).
+    """
+    readings = stats_readings(samples)
+    return (
+        list(STATS_BASE_TABLES)
+        + [f"{t}_{r}" for r in readings if r != "final" for t in READING_TABLES]
+        + [claims_table(r, readings) for r in readings[1:]]
+        + (["versus"] if compare_with else [])
+    )
+
+
+def stats_files(config: dict[str, Any]) -> list[str]:
+    """``summary.md`` and the tables of :func:`stats_tables` for a study config."""
+    st = config.get("stats", {})
+    tables = stats_tables(st.get("samples"), compare_with=bool(st.get("compare_with")))
+    return [SUMMARY_MD] + [f"{t}.tsv" for t in tables]
+
+
+# -- readers and writers -----------------------------------------------------------------------------
+def locate(path: str | Path) -> Path | None:
+    """``path`` if it is a file, else ``path.gz`` if that is a file (a published folder), else None."""
+    path = Path(path)
+    if path.is_file():
+        return path
+    packed = path.with_name(path.name + ".gz")
+    return packed if packed.is_file() else None
+
+
+def read_tsv(path: str | Path, **read_csv_kwargs: Any):
+    """``pd.read_csv(path, sep="\\t")`` of ``path`` or its ``.gz`` (a published folder); FileNotFoundError /
+    ValueError naming the file when it is missing or empty."""
+    import pandas as pd
+
+    path = Path(path)
+    found = locate(path)
+    if found is None:
+        raise FileNotFoundError(f"{path}: file is missing")
+    if found.stat().st_size == 0:
+        raise ValueError(f"{path}: file is empty")
+    try:
+        return pd.read_csv(found, sep="\t", **read_csv_kwargs)
+    except pd.errors.EmptyDataError:
+        raise ValueError(f"{path}: file is empty") from None
+
+
+def read_sams_json(path: str | Path) -> dict[str, dict]:
+    """The robustness SAMs of ``sams.json`` (label -> role, source, fitness, dims, materials, counts); {} if absent."""
+    path = Path(path)
+    if not path.is_file():
+        return {}
+    with open(path, encoding="utf-8") as fh:
+        data = json.load(fh)
+    if not isinstance(data, dict):
+        raise ValueError(f"{path}: expected a JSON object label -> SAM description")
+    return data
+
+
+def write_sams_json(path: str | Path, record: dict[str, dict]) -> None:
+    """Write ``sams.json`` atomically (``robustness.sams_record`` builds the record)."""
+    from softcoevo.runio import atomic_write_text
+
+    atomic_write_text(path, json.dumps(record, indent=1))
+
