@@ -22,6 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from softcoevo.bodies import load_best_json
+from softcoevo.canvas import DIMS
 from softcoevo.evaluation import physics_params_from_config
 from softcoevo.physics import simulate
 from softcoevo.physics.presets import PRESETS
@@ -31,7 +32,7 @@ WINDOW_S = 0.07
 
 
 def bodies(published: Path, limit: int) -> list[tuple[str, np.ndarray]]:
-    solid = np.ones((20, 8, 8), np.uint8)
+    solid = np.ones(DIMS, np.uint8)
     solid[1:-1, 1:-1, 1:-1] = 3
     out = [("solid", solid)]
     paths = sorted(glob.glob(str(published / "coevolution" / "*" / "*" / "*" / "best.json.gz")))

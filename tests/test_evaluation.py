@@ -5,7 +5,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from softcoevo.evaluation import SAM_DIMS, Evaluator, physics_params_from_config
+from softcoevo.canvas import DIMS
+from softcoevo.evaluation import Evaluator, physics_params_from_config
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -72,7 +73,7 @@ def test_duplicates_in_one_batch_simulate_once(setup):
 
 def test_controllers_differing_only_on_passive_sites_cost_one_simulation(setup):
     sam_cfg, ctrl_cfg, sams, ctrls = setup
-    body = np.ones(SAM_DIMS, np.uint8)
+    body = np.ones(DIMS, np.uint8)
     body[5:15, 2:6, 2:6] = 3
 
     def offsets(genome, config, materials, mode):  # the controller's key shows on passive sites only

@@ -16,10 +16,9 @@ from typing import Any
 
 import numpy as np
 
+from softcoevo.canvas import DIMS
 from softcoevo.coevolution.collaborators import collaborator_count
 
-#: Study canvas (x, y, z) in voxels.
-DIMS = (20, 8, 8)
 
 
 def _check_count(name: str, value: Any, *, minimum: int) -> int:

@@ -28,8 +28,6 @@ import numpy as np
 from softcoevo.physics.key import actuated_ids, result_key
 from softcoevo.physics.params import PhysicsParams
 
-SAM_DIMS = (20, 8, 8)
-
 
 @dataclass(frozen=True)
 class PairOutcome:

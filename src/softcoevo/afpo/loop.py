@@ -28,6 +28,7 @@ from neat.innovation import InnovationTracker
 
 from softcoevo import runio
 from softcoevo.afpo.pareto import pareto_fronts, pareto_select
+from softcoevo.canvas import is_active
 from softcoevo.coevolution.neatpop import next_node_key, restore_node_key, use_innovation_tracker
 from softcoevo.evaluation import BatchStats
 from softcoevo.rundriver import (
@@ -39,7 +40,6 @@ from softcoevo.rundriver import (
     encoding_physics_settings,
 )
 
-ACTIVE_IDS = (3, 4)
 
 
 @dataclass(frozen=True)
@@ -161,7 +161,7 @@ class AfpoRun(CheckpointedRun):
         for k, ind in enumerate(individuals):
             ind.fitness = float(res.fitness[k])
             ind.sam.fitness = ind.controller.fitness = ind.fitness
-            ind.n_active = int(np.isin(res.materials[k], ACTIVE_IDS).sum())
+            ind.n_active = int(is_active(res.materials[k]).sum())
             if self.best is None or ind.fitness > self.best["fitness"]:
                 self.best = {"fitness": ind.fitness, "id": ind.id, "sam": copy.deepcopy(ind.sam),
                              "controller": copy.deepcopy(ind.controller), "materials": res.materials[k].copy(),

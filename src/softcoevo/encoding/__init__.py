@@ -10,7 +10,6 @@ from .activations import SCALAR, register_activations
 from .network import CompiledGenome, compile_genome
 from .decode import (
     MODES,
-    PAPER_DIMS,
     PHASE_CLAMP,
     decode_controller,
     decode_controllers,
@@ -24,7 +23,6 @@ from .neatconfig import load_neat_config
 
 __all__ = [
     "MODES",
-    "PAPER_DIMS",
     "PHASE_CLAMP",
     "SCALAR",
     "CompiledGenome",

@@ -30,13 +30,13 @@ from functools import lru_cache
 import numpy as np
 
 from .. import _cppn
+from ..canvas import ACTIVE_PLUS, DIMS, EMPTY, PASSIVE_SOFT
 from . import native
 from .activations import SCALAR
 from .fallback import network_outputs
 
 __all__ = [
     "MODES",
-    "PAPER_DIMS",
     "PHASE_CLAMP",
     "decode_controller",
     "decode_controllers",
@@ -47,20 +47,17 @@ __all__ = [
     "query_sites",
 ]
 
-PAPER_DIMS: tuple[int, int, int] = (20, 8, 8)
 #: Controller outputs are clamped to [-PHASE_CLAMP, PHASE_CLAMP].
 PHASE_CLAMP = 2.0 * math.pi
 MODES = ("feedforward", "authors")
 
-PASSIVE = 1
-ACTIVE = 3
-# indexed by 2*empty + passive
-_MATERIAL_LUT = np.array([ACTIVE, PASSIVE, 0, 0], dtype=np.uint8)
+# the two materials a CPPN draws (src/cppn/body.cpp draws the same), indexed by 2*empty + passive
+_MATERIAL_LUT = np.array([ACTIVE_PLUS, PASSIVE_SOFT, EMPTY, EMPTY], dtype=np.uint8)
 
 
 def _check_dims(dims: Sequence[int]) -> tuple[int, int, int]:
-    if type(dims) is tuple and dims == PAPER_DIMS:
-        return PAPER_DIMS
+    if type(dims) is tuple and dims == DIMS:
+        return DIMS
     try:
         d = tuple(int(v) for v in dims)
     except TypeError as exc:
@@ -101,7 +98,7 @@ def _sites(dims: tuple[int, int, int], shell: bool) -> tuple[np.ndarray, np.ndar
 
 @lru_cache(maxsize=32)
 def _passive_block(dims: tuple[int, int, int]) -> np.ndarray:
-    block = np.full(dims, PASSIVE, dtype=np.uint8)
+    block = np.full(dims, PASSIVE_SOFT, dtype=np.uint8)
     block.flags.writeable = False
     return block
 
@@ -112,7 +109,7 @@ def _interior(dims: tuple[int, int, int], shell: bool) -> tuple[slice, slice, sl
     return tuple(slice(lo, n - lo) for n in dims)  # type: ignore[return-value]
 
 
-def query_sites(dims: Sequence[int] = PAPER_DIMS, *, shell: bool = True) -> tuple[np.ndarray, np.ndarray]:
+def query_sites(dims: Sequence[int] = DIMS, *, shell: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """The morphology query points in scan order (z, then y, then x; x fastest).
 
     Returns (coords float64 (Q, 3) of raw (x, y, z), flat indices (Q,) into x + nx*(y + ny*z)).
@@ -179,7 +176,7 @@ def decode_morphology(
     config: object,
     mode: str = "feedforward",
     *,
-    dims: Sequence[int] = PAPER_DIMS,
+    dims: Sequence[int] = DIMS,
     shell: bool = True,
     presence_threshold: float = 0.5,
     material_threshold: float = 0.5,
@@ -261,7 +258,7 @@ def decode_morphologies(
     config: object,
     mode: str = "feedforward",
     *,
-    dims: Sequence[int] = PAPER_DIMS,
+    dims: Sequence[int] = DIMS,
     shell: bool = True,
     presence_threshold: float = 0.5,
     material_threshold: float = 0.5,
@@ -310,7 +307,7 @@ def decode_controllers(
         )
     _check_mode(mode)
     if not gs:
-        return np.empty((0, *PAPER_DIMS), dtype=np.float64)
+        return np.empty((0, *DIMS), dtype=np.float64)
     shapes = {np.shape(m) for m in materials_list}
     if len(shapes) != 1:
         raise ValueError(f"materials_list: all bodies must have the same shape, got {sorted(shapes)}")

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from softcoevo.bodies import ACTIVE_MATERIALS
+from softcoevo.canvas import EMPTY, is_active
 from softcoevo.figures.common import ACTIVE_COLOUR, PASSIVE_COLOUR, plt
 
 
@@ -51,8 +51,8 @@ def render_frames(
     m = np.asarray(materials)
     rest = rest_positions(m.shape, lattice_m)
     pos = magnified(history, rest, factor=factor)
-    present = m > 0
-    active = np.isin(m, list(ACTIVE_MATERIALS)) & present
+    present = m != EMPTY
+    active = is_active(m) & present
     colours = np.where(active[present], ACTIVE_COLOUR, PASSIVE_COLOUR)
     all_pts = pos[:, present].reshape(-1, 3)
     lo, hi = np.nanmin(all_pts, axis=0), np.nanmax(all_pts, axis=0)

@@ -11,7 +11,7 @@ from typing import Sequence
 
 import numpy as np
 
-from softcoevo.bodies import ACTIVE_MATERIALS, PASSIVE_MATERIALS
+from softcoevo.canvas import EMPTY, is_active, is_passive
 from softcoevo.figures.common import ACTIVE_COLOUR, PASSIVE_COLOUR, plt
 from matplotlib.colors import to_rgba
 
@@ -52,8 +52,8 @@ def draw_sam(ax, materials: np.ndarray, *, title: str = "", passive_alpha: float
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
     m = np.asarray(materials)
-    active = np.isin(m, list(ACTIVE_MATERIALS))
-    passive = np.isin(m, list(PASSIVE_MATERIALS))
+    active = is_active(m)
+    passive = is_passive(m)
     for mask, colour, edge in ((passive, to_rgba(PASSIVE_COLOUR, passive_alpha), (0, 0, 0, 0.05)),
                                (active, to_rgba(ACTIVE_COLOUR, 1.0), (0, 0, 0, 0.3))):
         faces = exposed_faces(mask)
@@ -71,7 +71,7 @@ def draw_sam(ax, materials: np.ndarray, *, title: str = "", passive_alpha: float
     ax.view_init(elev=22, azim=-60)
     n_act = int(active.sum())
     n_pas = int(passive.sum())
-    ax.set_title(f"{title}\n{n_act} active, {n_pas} passive, {int((m == 0).sum())} empty", fontsize=9)
+    ax.set_title(f"{title}\n{n_act} active, {n_pas} passive, {int((m == EMPTY).sum())} empty", fontsize=9)
 
 
 def plot_morphologies(sams: Sequence[tuple[str, np.ndarray]], *, passive_alpha: float = 0.08):

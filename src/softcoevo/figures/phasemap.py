@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from softcoevo.bodies import ACTIVE_MATERIALS
+from softcoevo.canvas import EMPTY, is_active
 from softcoevo.figures.common import plt
 
 
@@ -31,14 +31,14 @@ def plot_phase_map(materials: np.ndarray, offsets: np.ndarray, *, title: str = "
     nrows = int(np.ceil(nz / ncols))
     fig, grid = plt.subplots(nrows, ncols, figsize=(9, 1.3 * nrows + 0.8), squeeze=False)
     phase = effective_phase(o)
-    active = np.isin(m, list(ACTIVE_MATERIALS))
+    active = is_active(m)
     cmap = plt.get_cmap("twilight")
     im = None
     axes = []
     for z in range(nz):
         ax = grid[z // ncols][z % ncols]
         axes.append(ax)
-        bg = np.where(m[:, :, z] == 0, 1.0, 0.85).T  # y rows, x columns
+        bg = np.where(m[:, :, z] == EMPTY, 1.0, 0.85).T  # y rows, x columns
         ax.imshow(bg, cmap="gray", vmin=0, vmax=1, origin="lower", aspect="equal")
         layer = np.where(active[:, :, z], phase[:, :, z], np.nan).T
         im = ax.imshow(layer, cmap=cmap, vmin=0, vmax=1, origin="lower", aspect="equal", interpolation="nearest")

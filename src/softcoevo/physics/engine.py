@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from softcoevo import _voxsim
+from softcoevo.canvas import xyz_to_flat
 from softcoevo.physics.params import PhysicsParams
 
 __all__ = ["SimResult", "simulate", "simulate_many"]
@@ -157,8 +158,8 @@ def _check_body(materials: object, phase_offsets: object, params: PhysicsParams,
         bad = np.argwhere(~(np.abs(phase_offsets) <= FLOAT32_MAX))[0]
         raise ValueError(f"phase_offsets{where} must lie within float32 range (|offset| <= {FLOAT32_MAX:.4g}; the engine "
                          f"stores them as float32), got {phase_offsets[tuple(bad)]} at {tuple(int(b) for b in bad)}")
-    flat_m = np.ascontiguousarray(materials.transpose(2, 1, 0)).ravel()
-    flat_o = np.ascontiguousarray(phase_offsets.transpose(2, 1, 0)).ravel()
+    flat_m = xyz_to_flat(materials)
+    flat_o = xyz_to_flat(phase_offsets)
     nx, ny, nz = (int(s) for s in materials.shape)
     return flat_m, flat_o, (nx, ny, nz)
 

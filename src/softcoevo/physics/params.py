@@ -10,6 +10,8 @@ import dataclasses
 import math
 from dataclasses import dataclass, field
 
+from softcoevo import canvas
+
 
 @dataclass(frozen=True)
 class Material:
@@ -63,10 +65,10 @@ class Region:
 
 def _paper_materials() -> tuple[Material, ...]:
     return (
-        Material(1, "Passive_Soft", 5e6, 1e6, 0.35, 0.0, 1.0, 0.5),
-        Material(2, "Passive_Hard", 5e8, 1e6, 0.35, 0.0, 1.0, 0.5),
-        Material(3, "Active_+", 5e6, 1e6, 0.35, 0.01, 1.0, 0.5),
-        Material(4, "Active_-", 5e6, 1e6, 0.35, -0.01, 1.0, 0.5),
+        Material(canvas.PASSIVE_SOFT, "Passive_Soft", 5e6, 1e6, 0.35, 0.0, 1.0, 0.5),
+        Material(canvas.PASSIVE_HARD, "Passive_Hard", 5e8, 1e6, 0.35, 0.0, 1.0, 0.5),
+        Material(canvas.ACTIVE_PLUS, "Active_+", 5e6, 1e6, 0.35, 0.01, 1.0, 0.5),
+        Material(canvas.ACTIVE_MINUS, "Active_-", 5e6, 1e6, 0.35, -0.01, 1.0, 0.5),
     )
 
 

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from softcoevo.canvas import flat_to_xyz
 from softcoevo.physics.params import Material, PhysicsParams, Region
 
 __all__ = ["RefCase", "load_refcase", "params_from_physics", "body_from_input"]
@@ -147,8 +148,8 @@ def body_from_input(inp: dict, *, where: str = "case") -> tuple[np.ndarray, np.n
                          f"got {mats.shape} and {offs.shape}")
     if mats.size and (mats.min() < 0 or mats.max() > 255 or not np.all(mats == np.round(mats))):
         raise ValueError(f"{where}: input.materials must be integer ids in 0..255")
-    materials = mats.astype(np.uint8).reshape(nz, ny, nx).transpose(2, 1, 0).copy()
-    offsets = offs.reshape(nz, ny, nx).transpose(2, 1, 0).copy()
+    materials = flat_to_xyz(mats.astype(np.uint8), (nx, ny, nz)).copy()
+    offsets = flat_to_xyz(offs, (nx, ny, nz)).copy()
     return materials, offsets
 
 

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from softcoevo.canvas import flat_to_xyz, xyz_to_flat
 from softcoevo.physics.engine import _check_body, _check_params
 from softcoevo.physics.params import Material, PhysicsParams, Region
 
@@ -201,8 +202,8 @@ def read_vxa(path: str | Path) -> VxaBody:
         fixed_regions=tuple(regions),
         materials=tuple(m for m, _ in palette),
     )
-    materials = flat.astype(np.uint8).reshape(nz, ny, nx).transpose(2, 1, 0).copy()
-    return VxaBody(materials, offsets.reshape(nz, ny, nx).transpose(2, 1, 0).copy(), params)
+    materials = flat_to_xyz(flat.astype(np.uint8), (nx, ny, nz)).copy()
+    return VxaBody(materials, flat_to_xyz(offsets, (nx, ny, nz)).copy(), params)
 
 
 def _f(v: float) -> str:
@@ -330,8 +331,8 @@ def write_vxa(path: str | Path, materials: np.ndarray, phase_offsets: np.ndarray
         <DofFixed>{r.dof_fixed}</DofFixed>
 {loads}
       </FRegion>""")
-    flat_m = materials.transpose(2, 1, 0).reshape(nz, nx * ny)
-    flat_o = phase_offsets.transpose(2, 1, 0).reshape(nz, nx * ny)
+    flat_m = xyz_to_flat(materials).reshape(nz, nx * ny)  # one row per z layer
+    flat_o = xyz_to_flat(phase_offsets).reshape(nz, nx * ny)
     data_layers = "\n".join(
         "        <Layer><![CDATA[" + "".join(chr(48 + int(v)) for v in row) + "]]></Layer>" for row in flat_m)
     po_layers = "\n".join(
