@@ -8,7 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from softcoevo.bodies import fittest, flat_to_xyz, load_best_json, load_published, load_sam, validate_materials, xyz_to_flat
+from softcoevo.bodies import fittest, load_best_json, load_published, load_sam, validate_materials
+from softcoevo.canvas import flat_to_xyz, xyz_to_flat
 from synthetic_results import body, write_best
 
 SHARED = Path(__file__).parents[1].parent / "shared"

@@ -11,7 +11,7 @@ import pytest
 
 from softcoevo.afpo.loop import run_afpo
 from softcoevo.coevolution.loop import run_coevolution
-from softcoevo.runio import FILES
+from softcoevo.layout import RUN_FILES as FILES
 from softcoevo.studyconfig import validate_study_config
 
 ROOT = Path(__file__).resolve().parents[1]

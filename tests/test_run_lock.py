@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from softcoevo import runio
+from softcoevo import layout, runio
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -45,7 +45,7 @@ def test_concurrent_runs_on_one_directory(tmp_path, second):
     holder = subprocess.Popen(_cli(*run, "--seed", "0"), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     try:
         deadline = time.monotonic() + 60
-        while not (out / runio.CHECKPOINT_NAME).is_file():  # the holder is past its set-up and writing
+        while not (out / layout.CHECKPOINT_PKL).is_file():  # the holder is past its set-up and writing
             assert holder.poll() is None and time.monotonic() < deadline, holder.stderr.read()
             time.sleep(0.05)
         other = {"same seed": [*run, "--seed", "0"], "other seed": [*run, "--seed", "1"],
@@ -60,7 +60,7 @@ def test_concurrent_runs_on_one_directory(tmp_path, second):
         holder.send_signal(signal.SIGKILL)
         holder.wait()
     # the killed holder's lock file is still there, but no longer locked: the restart resumes
-    assert (out / runio.LOCK_NAME).is_file()
+    assert (out / layout.LOCK).is_file()
     res = subprocess.run(_cli(*run, "--seed", "0"), capture_output=True, text=True, timeout=600)
     assert res.returncode == 0, res.stderr[-3000:]
     assert "resuming after" in res.stderr

@@ -6,7 +6,7 @@ import pickle
 import neat
 import pytest
 
-from softcoevo import runio
+from softcoevo import layout, runio
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -39,7 +39,7 @@ def test_failed_write_keeps_old_file(tmp_path):
 def test_prepare_run_dir_removes_stale_temp_files(tmp_path):
     (tmp_path / ".checkpoint.pkl.abc.tmp").write_bytes(b"torn")
     runio.prepare_run_dir(tmp_path).release()
-    assert [p.name for p in tmp_path.iterdir()] == [runio.LOCK_NAME]
+    assert [p.name for p in tmp_path.iterdir()] == [layout.LOCK]
     f = tmp_path / "file"
     f.write_text("x")
     with pytest.raises(ValueError, match="not a directory"):

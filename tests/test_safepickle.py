@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from softcoevo import cli, safepickle
-from softcoevo.runio import CHECKPOINT_NAME
+from softcoevo.layout import CHECKPOINT_PKL
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -42,11 +42,11 @@ def test_a_crafted_checkpoint_is_refused_and_runs_nothing(tmp_path, capsys, comm
     out = tmp_path / "run"
     out.mkdir()
     marker = tmp_path / "code-ran"
-    (out / CHECKPOINT_NAME).write_bytes(pickle.dumps({"schema": "softcoevo/checkpoint/v1", "x": _Payload(marker)}))
+    (out / CHECKPOINT_PKL).write_bytes(pickle.dumps({"schema": "softcoevo/checkpoint/v1", "x": _Payload(marker)}))
     args = ["--strategy", "NF", "--n", "1"] if command == "coevolve" else []
     assert cli.main([command, "--config", _config(tmp_path), *args, "--seed", "0", "--out", str(out)]) == 2
     err = capsys.readouterr().err
-    assert "refers to posix.system" in err and CHECKPOINT_NAME in err and "refusing" in err
+    assert "refers to posix.system" in err and CHECKPOINT_PKL in err and "refusing" in err
     assert not marker.exists()
 
 
@@ -55,11 +55,11 @@ def test_a_truncated_checkpoint_names_the_file_and_what_to_do(tmp_path, capsys):
     cfg = _config(tmp_path)
     args = ["coevolve", "--config", cfg, "--strategy", "NF", "--n", "1", "--seed", "0", "--out", str(out)]
     assert cli.main(args) == 0
-    data = (out / CHECKPOINT_NAME).read_bytes()
-    (out / CHECKPOINT_NAME).write_bytes(data[: len(data) // 2])
+    data = (out / CHECKPOINT_PKL).read_bytes()
+    (out / CHECKPOINT_PKL).write_bytes(data[: len(data) // 2])
     assert cli.main(args) == 2
     err = capsys.readouterr().err
-    assert f"{out / CHECKPOINT_NAME}: not a readable softcoevo pickle" in err and "delete it" in err
+    assert f"{out / CHECKPOINT_PKL}: not a readable softcoevo pickle" in err and "delete it" in err
 
 
 def test_real_checkpoints_and_genome_files_load(tmp_path):
@@ -67,6 +67,6 @@ def test_real_checkpoints_and_genome_files_load(tmp_path):
     assert cli.main(["coevolve", "--config", cfg, "--strategy", "NF", "--n", "1", "--seed", "0", "--out", str(tmp_path / "c")]) == 0
     assert cli.main(["afpo", "--config", cfg, "--seed", "0", "--out", str(tmp_path / "a")]) == 0
     for run in ("c", "a"):
-        for name in (CHECKPOINT_NAME, "genomes.pkl"):
+        for name in (CHECKPOINT_PKL, "genomes.pkl"):
             path = tmp_path / run / name
             assert safepickle.load(path).keys() == pickle.loads(path.read_bytes()).keys()

@@ -15,17 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
-DIMS: tuple[int, int, int] = (20, 8, 8)
-"""Canvas of the study, ``(nx, ny, nz)``."""
-
-VALID_MATERIALS: frozenset[int] = frozenset({0, 1, 2, 3, 4})
-"""Material ids: 0 empty, 1 passive soft, 2 passive hard, 3 active +, 4 active -."""
-
-ACTIVE_MATERIALS: frozenset[int] = frozenset({3, 4})
-PASSIVE_MATERIALS: frozenset[int] = frozenset({1, 2})
-
-BEST_SCHEMA = "softcoevo/best/v1"
-PUBLISHED_SCHEMA = "published_sams/v1"
+from softcoevo.canvas import ACTIVE_MATERIALS, DIMS, MATERIAL_IDS, MATERIAL_NAMES, PASSIVE_MATERIALS, flat_to_xyz
+from softcoevo.layout import BEST_SCHEMA, PUBLISHED_SAMS_SCHEMA, locate
 
 
 @dataclass(frozen=True)
@@ -39,17 +30,6 @@ class LoadedSam:
     fitness: float | None = None  # the fitness stored in the file, where it has one
 
 
-def flat_to_xyz(flat: np.ndarray, dims: tuple[int, int, int]) -> np.ndarray:
-    """Turn a flat list in ``x + nx*(y + ny*z)`` order into an ``[x, y, z]`` array."""
-    nx, ny, nz = dims
-    return np.asarray(flat).reshape(nz, ny, nx).transpose(2, 1, 0)
-
-
-def xyz_to_flat(arr: np.ndarray) -> np.ndarray:
-    """Inverse of :func:`flat_to_xyz`: ``[x, y, z]`` array to flat ``x + nx*(y + ny*z)`` order."""
-    return np.asarray(arr).transpose(2, 1, 0).ravel()
-
-
 def validate_materials(materials: np.ndarray, *, source: str, dims: tuple[int, int, int] | None = DIMS) -> np.ndarray:
     """Check shape and material ids of a body and return it as uint8; raise ValueError naming ``source``."""
     arr = np.asarray(materials)
@@ -59,15 +39,15 @@ def validate_materials(materials: np.ndarray, *, source: str, dims: tuple[int, i
         raise ValueError(f"{source}: SAM must be a 3-D array [x, y, z], got {arr.ndim} dimensions")
     if arr.dtype.kind == "f":
         if not np.all(np.isfinite(arr)) or not np.all(arr == np.round(arr)):
-            raise ValueError(f"{source}: material ids must be integers in {sorted(VALID_MATERIALS)}")
+            raise ValueError(f"{source}: material ids must be integers in {sorted(MATERIAL_IDS)}")
     elif arr.dtype.kind not in "iub":
         raise ValueError(f"{source}: material ids must be integers, got dtype {arr.dtype}")
     values = set(np.unique(arr).astype(np.int64).tolist())
-    unknown = sorted(values - VALID_MATERIALS)
+    unknown = sorted(values - MATERIAL_IDS)
     if unknown:
         raise ValueError(
-            f"{source}: unknown material ids {unknown}; expected only {sorted(VALID_MATERIALS)} "
-            "(0 empty, 1 passive soft, 2 passive hard, 3 active +, 4 active -)"
+            f"{source}: unknown material ids {unknown}; expected only {sorted(MATERIAL_IDS)} "
+            f"({', '.join(f'{k} {v}' for k, v in sorted(MATERIAL_NAMES.items()))})"
         )
     if not (values & (ACTIVE_MATERIALS | PASSIVE_MATERIALS)):
         raise ValueError(f"{source}: SAM has no voxels (every site is empty)")
@@ -105,7 +85,7 @@ def _flat_field(values, *, source: str, key: str, dims: tuple[int, int, int]) ->
 
 def _read_json(path: Path) -> dict:
     """A JSON object from ``path`` or its ``.gz`` (a published folder)."""
-    from softcoevo.published import locate, read_text
+    from softcoevo.published import read_text
 
     if locate(path) is None:
         raise FileNotFoundError(f"SAM file {str(path)!r} does not exist")
@@ -160,8 +140,8 @@ def load_published(path: str | Path, entry: str, *, label: str | None = None, di
     path = Path(path)
     data = _read_json(path)
     source = f"{path}#{entry}"
-    if data.get("schema") != PUBLISHED_SCHEMA:
-        raise ValueError(f"{path}: key 'schema' is {data.get('schema')!r}, expected {PUBLISHED_SCHEMA!r}")
+    if data.get("schema") != PUBLISHED_SAMS_SCHEMA:
+        raise ValueError(f"{path}: key 'schema' is {data.get('schema')!r}, expected {PUBLISHED_SAMS_SCHEMA!r}")
     file_dims = _dims_of(data, source=str(path))
     if dims is not None and file_dims != tuple(dims):
         raise ValueError(f"{path}: SAMs have dims {list(file_dims)}, expected {list(dims)}")
@@ -217,14 +197,14 @@ def load_sam(spec: str | Path, *, label: str | None = None, dims: tuple[int, int
         if entry is not None:
             raise ValueError(f"{spec}: '#entry' applies only to a published-SAMs file, this is a best.json")
         return _best_from_dict(data, source=str(path), label=label, dims=dims)
-    if schema == PUBLISHED_SCHEMA:
+    if schema == PUBLISHED_SAMS_SCHEMA:
         if entry is None:
             names = sorted(data.get("sams", {}) or {})
             if len(names) != 1:
                 raise ValueError(f"{path}: holds SAMs {names}; name one as {path}#NAME")
             entry = names[0]
         return load_published(path, entry, label=label, dims=dims)
-    raise ValueError(f"{path}: key 'schema' is {schema!r}, expected {BEST_SCHEMA!r} or {PUBLISHED_SCHEMA!r}")
+    raise ValueError(f"{path}: key 'schema' is {schema!r}, expected {BEST_SCHEMA!r} or {PUBLISHED_SAMS_SCHEMA!r}")
 
 
 def fittest(paths: "list[str | Path]", *, label: str | None = None, dims: tuple[int, int, int] | None = DIMS) -> LoadedSam:

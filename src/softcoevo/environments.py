@@ -22,10 +22,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from softcoevo.stats.groups import coevolution_run_dir
-
-TABLES = ("cross_runs", "cross_robustness", "tests")
-"""The tables :func:`write_environment_study` writes (``{name}.tsv``), besides summary.md and the figure."""
+from softcoevo import layout
 
 
 @dataclass(frozen=True)
@@ -66,8 +63,8 @@ def environment_config(config: dict[str, Any], preset: str) -> dict[str, Any]:
 
 def run_dir(results: str | Path, study: EnvironmentStudy, preset: str, seed: int) -> Path:
     """Directory of the run evolved in ``preset`` with ``seed``."""
-    root = Path(results) if preset == study.home else Path(results) / "environments" / preset
-    return coevolution_run_dir(root, study.strategy, study.n, seed)
+    root = Path(results) if preset == study.home else layout.environment_results(results, preset)
+    return layout.coevolution_run_dir(root, study.strategy, study.n, seed)
 
 
 def _params(config: dict[str, Any], preset: str) -> Any:
@@ -88,7 +85,7 @@ def cross_runs(config: dict[str, Any], results: str | Path, *, threads: int = 1)
 
     study = EnvironmentStudy.from_config(config)
     diverged = float(config["coevolution"]["diverged_fitness"])
-    sams = [(e, k, load_best_json(run_dir(results, study, e, k) / "best.json")) for e in study.presets for k in study.seeds]
+    sams = [(e, k, load_best_json(run_dir(results, study, e, k) / layout.BEST_JSON)) for e in study.presets for k in study.seeds]
     rows = []
     for tested in study.presets:
         res = simulate_many([s.materials for _, _, s in sams], [s.offsets for _, _, s in sams], _params(config, tested),
@@ -114,7 +111,7 @@ def cross_robustness(config: dict[str, Any], results: str | Path, runs: pd.DataF
     for evolved in study.presets:
         mine = home[home["evolved_in"] == evolved]
         seed = int(mine.loc[mine["recorded_fitness_m"].idxmax(), "seed"])
-        sam = load_best_json(run_dir(results, study, evolved, seed) / "best.json")
+        sam = load_best_json(run_dir(results, study, evolved, seed) / layout.BEST_JSON)
         for tested in study.presets:
             params = _params(config, tested)
             fit = np.concatenate([
@@ -188,11 +185,11 @@ def write_environment_study(config: dict[str, Any], results: str | Path, out: st
     robustness = cross_robustness(config, results, runs, threads=threads)
     tests = home_advantage_tests(runs, p_adjust=config["stats"]["p_adjust"])
     written = []
-    for name, df in zip(TABLES, (runs, robustness, tests)):
+    for name, df in zip(layout.ENVIRONMENT_TABLES, (runs, robustness, tests)):
         path = out / f"{name}.tsv"
         atomic_write_text(path, df.to_csv(sep="\t", index=False, float_format="%.10g", lineterminator="\n"))
         written.append(path)
-    summary = out / "summary.md"
+    summary = out / layout.SUMMARY_MD
     atomic_write_text(summary, render_summary(runs, robustness, tests, alpha=float(config["stats"]["alpha"])))
     from softcoevo.figures.environments import plot_environments
 

@@ -24,8 +24,11 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from softcoevo.bodies import ACTIVE_MATERIALS, PASSIVE_MATERIALS, LoadedSam, fittest, load_best_json, load_published
-from softcoevo.stats.groups import LATTICE_M, afpo_run_dir, coevolution_run_dir, collect_runs, threshold_table
+from softcoevo import layout
+from softcoevo.bodies import LoadedSam, fittest, load_best_json, load_published
+from softcoevo.canvas import is_active, material_counts
+from softcoevo.layout import afpo_run_dir, coevolution_run_dir, locate
+from softcoevo.stats.groups import LATTICE_M, collect_runs, threshold_table
 
 AUTHORS_DESIGNS: dict[str, float] = {"GA": 5.73e-3, "NEAT": 7.41e-3, "HyperNEAT": 7.39e-3}
 """Fitness (m) of the authors' fittest controllers in their earlier controller study, as they report it."""
@@ -52,26 +55,21 @@ class Arm:
 
 
 def _counts(materials: np.ndarray) -> dict[str, int]:
-    return {
-        "n_empty": int((materials == 0).sum()),
-        "n_passive": int(np.isin(materials, list(PASSIVE_MATERIALS)).sum()),
-        "n_active": int(np.isin(materials, list(ACTIVE_MATERIALS)).sum()),
-    }
+    counts = material_counts(materials)
+    return {k: counts[k] for k in ("n_empty", "n_passive", "n_active")}  # the column order of bodies.tsv
 
 
 def run_groups(arm: Arm) -> dict[tuple[str, int], list[Path]]:
     """best.json paths per (method or strategy, n) of the runs present in the folder (n = 0 for AFPO)."""
-    from softcoevo.published import locate
-
     coev = arm.config["coevolution"]
     groups: dict[tuple[str, int], list[Path]] = {}
     for s in coev["strategies"]:
         for n in coev["n_values"]:
-            paths = [coevolution_run_dir(arm.folder, s, n, k) / "best.json" for k in coev["seeds"]]
+            paths = [coevolution_run_dir(arm.folder, s, n, k) / layout.BEST_JSON for k in coev["seeds"]]
             found = [p for p in paths if locate(p) is not None]
             if found:
                 groups[(s, int(n))] = found
-    afpo = [afpo_run_dir(arm.folder, k) / "best.json" for k in arm.config["afpo"]["seeds"]]
+    afpo = [afpo_run_dir(arm.folder, k) / layout.BEST_JSON for k in arm.config["afpo"]["seeds"]]
     found = [p for p in afpo if locate(p) is not None]
     if found:
         groups[("AFPO", 0)] = found
@@ -175,7 +173,7 @@ def runs_table(arms: list[Arm], *, params) -> pd.DataFrame:
             for path in paths:
                 info = json.loads(read_text(path))
                 sam = load_best_json(path)
-                active = np.isin(sam.materials, list(ACTIVE_MATERIALS))
+                active = is_active(sam.materials)
                 phase = np.mod(sam.offsets[active], 1.0)  # only the fraction of an offset in cycles matters
                 rows.append({"arm": arm.name, "group": group, "n": n, "seed": info["seed"], "fitness_m": sam.fitness,
                              "generation_found": info.get("generation"), **_counts(sam.materials),
@@ -249,15 +247,13 @@ def _short(numbers: str, parts: int = 2) -> str:
 def claims_side_by_side(arms: list[Arm]) -> str:
     """A markdown table: each claim, what the paper states, and per arm its verdicts under every reading of
     stats.samples (final / pooled / auc) with its main numbers (from each folder's stats/claims*.tsv)."""
-    from softcoevo.published import locate
-
     per_arm = {}
     for arm in arms:
-        stats = arm.folder / "stats"
-        readings = list(arm.config["stats"].get("samples", ["final"]))
+        stats = layout.stats_dir(arm.folder)
+        samples = arm.config["stats"].get("samples")
         tables = {}
-        for r in readings:
-            path = stats / ("claims.tsv" if r == readings[0] else f"claims_{r}.tsv")
+        for r in layout.stats_readings(samples):
+            path = stats / f"{layout.claims_table(r, samples)}.tsv"
             if locate(path) is not None:
                 tables[r] = pd.read_csv(path, sep="\t").fillna("")
         per_arm[arm.name] = tables

@@ -9,7 +9,7 @@ statistics, the figures and the determinism check need, so that it stays small e
   drawn again from ``robustness.seed`` by ``softcoevo robustness``);
 - ``stats/`` and ``figures/`` (PNG and the GIF), rebuilt from the files above by :func:`regenerate`.
 
-Every reader of run files resolves a name through :func:`locate`, which falls back to ``NAME.gz``, so
+Every reader of run files resolves a name through :func:`softcoevo.layout.locate`, which falls back to ``NAME.gz``, so
 ``softcoevo stats`` and ``softcoevo figures`` read a published folder as they read a results directory;
 :func:`restore_runs` unpacks the runs into a results directory, where Snakemake counts them as done (a
 study that did not finish in one session continues from its published runs).
@@ -25,26 +25,19 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from softcoevo.runio import FILES, atomic_write_bytes, outputs_complete
+from softcoevo import layout
+from softcoevo.layout import locate
+from softcoevo.runio import atomic_write_bytes, outputs_complete
 
 MANIFEST = "published.json"
 """The folder's manifest: which config made it and the matplotlib version its PNG files come from."""
 MANIFEST_SCHEMA = "softcoevo/published/v1"
 
-RUN_FILES: tuple[str, ...] = FILES
+RUN_FILES: tuple[str, ...] = layout.RUN_FILES
 """The files of a run that a published folder keeps (compressed): all of its outputs."""
 
 FIGURE_SUFFIXES: tuple[str, ...] = (".png",)
 """Figure formats kept in a published folder (PDFs and the animation are rebuilt on demand by `softcoevo figures`)."""
-
-
-def locate(path: str | Path) -> Path | None:
-    """``path`` if it is a file, else ``path.gz`` if that is a file, else None."""
-    path = Path(path)
-    if path.is_file():
-        return path
-    packed = path.with_name(path.name + ".gz")
-    return packed if packed.is_file() else None
 
 
 def read_bytes(path: str | Path) -> bytes:
@@ -102,15 +95,6 @@ class PublishReport:
     robustness: bool
 
 
-def expected_run_dirs(config: dict[str, Any], results: str | Path) -> list[Path]:
-    """Every run directory the study config plans: coevolution (strategy, n, seed), then AFPO seeds."""
-    from softcoevo.stats.groups import afpo_run_dir, coevolution_run_dir
-
-    coev = config["coevolution"]
-    dirs = [coevolution_run_dir(results, s, n, k) for s in coev["strategies"] for n in coev["n_values"] for k in coev["seeds"]]
-    return dirs + [afpo_run_dir(results, k) for k in config["afpo"]["seeds"]]
-
-
 def publish_runs(config: dict[str, Any], *, results: str | Path, out: str | Path) -> PublishReport:
     """Copy the finished runs and the robustness test of ``results`` into the published folder ``out``.
 
@@ -119,7 +103,7 @@ def publish_runs(config: dict[str, Any], *, results: str | Path, out: str | Path
     """
     results, out = Path(results), Path(out)
     copied, incomplete = 0, []
-    for run_dir in expected_run_dirs(config, results):
+    for run_dir in layout.planned_run_dirs(config, results):
         if not outputs_complete(run_dir):
             incomplete.append(str(run_dir.relative_to(results)))
             continue
@@ -128,12 +112,12 @@ def publish_runs(config: dict[str, Any], *, results: str | Path, out: str | Path
         for name in RUN_FILES:
             write_gzip(target / f"{name}.gz", (run_dir / name).read_bytes())
         copied += 1
-    rob = results / "robustness"
-    has_rob = (rob / "robustness.tsv").is_file() and (rob / "sams.json").is_file()
+    rob, rob_out = layout.robustness_dir(results), layout.robustness_dir(out)
+    has_rob = (rob / layout.ROBUSTNESS_TSV).is_file() and (rob / layout.SAMS_JSON).is_file()
     if has_rob:
-        (out / "robustness").mkdir(parents=True, exist_ok=True)
-        write_gzip(out / "robustness" / "robustness.tsv.gz", (rob / "robustness.tsv").read_bytes())
-        atomic_write_bytes(out / "robustness" / "sams.json", (rob / "sams.json").read_bytes())
+        rob_out.mkdir(parents=True, exist_ok=True)
+        write_gzip(rob_out / f"{layout.ROBUSTNESS_TSV}.gz", (rob / layout.ROBUSTNESS_TSV).read_bytes())
+        atomic_write_bytes(rob_out / layout.SAMS_JSON, (rob / layout.SAMS_JSON).read_bytes())
     return PublishReport(runs=copied, incomplete=incomplete, robustness=has_rob)
 
 
@@ -145,7 +129,7 @@ def restore_runs(config: dict[str, Any], *, published: str | Path, results: str 
     """
     published, results = Path(published), Path(results)
     restored = 0
-    for run_dir in expected_run_dirs(config, published):
+    for run_dir in layout.planned_run_dirs(config, published):
         if not all(locate(run_dir / name) for name in RUN_FILES):
             continue
         target = results / run_dir.relative_to(published)
@@ -156,13 +140,13 @@ def restore_runs(config: dict[str, Any], *, published: str | Path, results: str 
                 atomic_write_bytes(target / name, read_bytes(run_dir / name))
                 wrote = True
         restored += wrote
-    rob = published / "robustness"
-    if locate(rob / "robustness.tsv") and (rob / "sams.json").is_file():
-        (results / "robustness").mkdir(parents=True, exist_ok=True)
-        for name in ("robustness.tsv", "sams.json"):
-            if not (results / "robustness" / name).exists():
-                atomic_write_bytes(results / "robustness" / name, read_bytes(rob / name))
-        sets = results / "robustness" / "offset_sets.npy"
+    rob, rob_out = layout.robustness_dir(published), layout.robustness_dir(results)
+    if locate(rob / layout.ROBUSTNESS_TSV) and (rob / layout.SAMS_JSON).is_file():
+        rob_out.mkdir(parents=True, exist_ok=True)
+        for name in (layout.ROBUSTNESS_TSV, layout.SAMS_JSON):
+            if not (rob_out / name).exists():
+                atomic_write_bytes(rob_out / name, read_bytes(rob / name))
+        sets = rob_out / layout.OFFSET_SETS_NPY
         if not sets.exists():  # not published: drawn again, exactly, from the seed
             import io
 
@@ -189,9 +173,9 @@ def regenerate(config: dict[str, Any], *, published: str | Path, out: str | Path
 
     published = Path(published)
     out = published if out is None else Path(out)
-    stats_dir = out / "stats"
+    stats_dir = layout.stats_dir(out)
     summary = run_stats(config, results=published, out=stats_dir)
-    figures_dir = out / "figures"
+    figures_dir = layout.figures_dir(out)
     staging = out / ".figures-staging"
     shutil.rmtree(staging, ignore_errors=True)
     written, gaps = build_figures(config, results=published, out=staging, animate=False)

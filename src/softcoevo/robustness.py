@@ -8,7 +8,6 @@ index and the paired tests of ``softcoevo.stats.robust`` apply.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
@@ -16,7 +15,9 @@ from typing import Sequence
 import numpy as np
 import pandas as pd
 
-from softcoevo.bodies import ACTIVE_MATERIALS, DIMS, PASSIVE_MATERIALS, LoadedSam, xyz_to_flat
+from softcoevo import layout
+from softcoevo.bodies import LoadedSam
+from softcoevo.canvas import DIMS, FLAT_ORDER, material_counts, xyz_to_flat
 
 OFFSET_LOW = -2.0 * np.pi
 OFFSET_HIGH = 2.0 * np.pi
@@ -130,11 +131,9 @@ def sams_record(arms: Sequence[Arm]) -> dict[str, dict]:
             "source": a.sam.source,
             "fitness": a.sam.fitness,
             "dims": list(m.shape),
-            "flat_order": "x + nx*(y + ny*z)",
+            "flat_order": FLAT_ORDER,
             "materials": xyz_to_flat(m).astype(int).tolist(),
-            "n_active": int(np.isin(m, list(ACTIVE_MATERIALS)).sum()),
-            "n_passive": int(np.isin(m, list(PASSIVE_MATERIALS)).sum()),
-            "n_empty": int((m == 0).sum()),
+            **material_counts(m),  # n_active, n_passive, n_empty
         }
     return out
 
@@ -146,12 +145,12 @@ def write_outputs(out_dir: str | Path, *, offset_sets: np.ndarray, table: pd.Dat
     from softcoevo.runio import atomic_write_bytes, atomic_write_text, output_dir
 
     out = output_dir(out_dir)
-    paths = [out / "offset_sets.npy", out / "robustness.tsv", out / "sams.json"]
+    paths = [out / name for name in layout.ROBUSTNESS_FILES]  # offset_sets.npy, robustness.tsv, sams.json
     buf = io.BytesIO()
     np.save(buf, np.asarray(offset_sets, dtype=np.float64))
     atomic_write_bytes(paths[0], buf.getvalue())
     t = table.copy()
     t["diverged"] = t["diverged"].map({True: "true", False: "false"})
     atomic_write_text(paths[1], t.to_csv(sep="\t", index=False, float_format="%.12g", na_rep="nan"))
-    atomic_write_text(paths[2], json.dumps(sams_record(arms), indent=1))
+    layout.write_sams_json(paths[2], sams_record(arms))
     return paths

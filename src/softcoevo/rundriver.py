@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from softcoevo import runio
+from softcoevo import layout, runio
 from softcoevo.coevolution.neatpop import load_population_config
 from softcoevo.evaluation import BatchStats, Evaluator, PairOutcome, physics_params_from_config
 
@@ -192,7 +192,7 @@ class CheckpointedRun:
         runio.write_generations_tsv(self.out, self.rows)
 
     def _restore(self, state: Mapping[str, Any]) -> None:
-        runio.check_resume_identity(state["identity"], self.s.identity(), path=self.out / runio.CHECKPOINT_NAME)
+        runio.check_resume_identity(state["identity"], self.s.identity(), path=self.out / layout.CHECKPOINT_PKL)
         self._restore_state(state)
         random.setstate(state["random_state"])
         self.step = state[self.step_field]
@@ -221,7 +221,7 @@ class CheckpointedRun:
                 runio.check_output_digests(self.out, self.outputs_sha256)
             if self.finished and runio.outputs_complete(self.out):
                 self.log(f"[{self.prefix}] finished run in {self.out}; nothing to do")
-                return runio.load_json(self.out / "run.json")
+                return runio.load_json(self.out / layout.RUN_JSON)
             runio.write_generations_tsv(self.out, self.rows)  # the TSV may lag the checkpoint by one row
             if self.finished:
                 self.log(f"[{self.prefix}] finished run with missing outputs: writing them again")
@@ -248,7 +248,7 @@ class CheckpointedRun:
                                          total_steps=self.total))
         info = self._finalize()
         self.finished = True
-        self.outputs_sha256 = runio.file_digests(self.out, runio.FILES)
+        self.outputs_sha256 = runio.file_digests(self.out, layout.RUN_FILES)
         self._save()
         return info
 
@@ -268,7 +268,7 @@ class CheckpointedRun:
             self.log(f"[{self.prefix}] warning: {what} re-simulated to {refit!r}, evolution recorded {recorded!r}")
         runio.write_best_json(self.out, runio.best_record(
             method=self.method, seed=self.s.seed, materials=materials, offsets=offsets, resimulated=resim, **record))
-        write_vxa(self.out / "best.vxa", materials, offsets, self.params)
+        write_vxa(self.out / layout.BEST_VXA, materials, offsets, self.params)
 
     def _write_run_json(self, *, strategy: str | None, n: int | None, counts: Mapping[str, Any],
                         best_fitness: float) -> dict[str, Any]:
@@ -288,7 +288,7 @@ class CheckpointedRun:
             "execution": {"threads": self.threads, "wall_s": wall,
                           "pairs_per_s": t.n_pairs / wall if wall > 0 else None, "sessions": self.sessions,
                           # written before run.json; generations.tsv holds wall times, so this sits here
-                          "outputs_sha256": runio.file_digests(self.out, [f for f in runio.FILES if f != "run.json"])},
+                          "outputs_sha256": runio.file_digests(self.out, [f for f in layout.RUN_FILES if f != layout.RUN_JSON])},
         }
         runio.write_run_json(self.out, info)
         return info

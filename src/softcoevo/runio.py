@@ -28,6 +28,8 @@ from pathlib import Path
 from typing import Any
 
 from softcoevo import safepickle
+from softcoevo.canvas import FLAT_ORDER, xyz_to_flat
+from softcoevo.layout import BEST_JSON, BEST_SCHEMA, CHECKPOINT_PKL, GENERATIONS_TSV, GENOMES_PKL, LOCK, RUN_FILES, RUN_JSON
 
 GENERATION_COLUMNS: tuple[str, ...] = (
     "half_step",
@@ -43,9 +45,7 @@ GENERATION_COLUMNS: tuple[str, ...] = (
     "n_diverged",
     "wall_s",
 )
-CHECKPOINT_NAME = "checkpoint.pkl"
 CHECKPOINT_SCHEMA = "softcoevo/checkpoint/v1"
-FILES = ("generations.tsv", "best.json", "best.vxa", "genomes.pkl", "run.json")
 
 
 def _current_umask() -> int:
@@ -99,9 +99,6 @@ def output_dir(path: str | Path, *, option: str = "--out") -> Path:
     return path
 
 
-LOCK_NAME = ".lock"
-
-
 class RunDirLock:
     """An exclusive lock on a run directory, so that one process at a time writes it.
 
@@ -115,7 +112,7 @@ class RunDirLock:
         import socket
         import time
 
-        self.path = run_dir / LOCK_NAME
+        self.path = run_dir / LOCK
         self._fd: int | None = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
         try:
             fcntl.flock(self._fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -150,12 +147,12 @@ def prepare_run_dir(path: str | Path) -> RunDirLock:
 def save_checkpoint(run_dir: str | Path, state: Mapping[str, Any]) -> None:
     """Pickle the run state atomically into ``run_dir/checkpoint.pkl``."""
     payload = {"schema": CHECKPOINT_SCHEMA, **state}
-    atomic_write_bytes(Path(run_dir) / CHECKPOINT_NAME, pickle.dumps(payload, protocol=pickle.HIGHEST_PROTOCOL))
+    atomic_write_bytes(Path(run_dir) / CHECKPOINT_PKL, pickle.dumps(payload, protocol=pickle.HIGHEST_PROTOCOL))
 
 
 def load_checkpoint(run_dir: str | Path) -> dict[str, Any] | None:
     """The state saved by :func:`save_checkpoint`, or None when the directory holds none."""
-    path = Path(run_dir) / CHECKPOINT_NAME
+    path = Path(run_dir) / CHECKPOINT_PKL
     if not path.is_file():
         return None
     state = safepickle.load(path)
@@ -196,7 +193,7 @@ def format_generations_tsv(rows: Sequence[Mapping[str, Any]]) -> str:
 
 
 def write_generations_tsv(run_dir: str | Path, rows: Sequence[Mapping[str, Any]]) -> None:
-    atomic_write_text(Path(run_dir) / "generations.tsv", format_generations_tsv(rows))
+    atomic_write_text(Path(run_dir) / GENERATIONS_TSV, format_generations_tsv(rows))
 
 
 # -- best.json / best.vxa / genomes.pkl / run.json -----------------------------------------------
@@ -212,7 +209,7 @@ def write_best_json(run_dir: str | Path, best: Mapping[str, Any]) -> None:
     missing = [k for k in required if k not in best]
     if missing:
         raise ValueError(f"best.json record lacks keys {missing}")
-    atomic_write_text(Path(run_dir) / "best.json", _json_text(dict(best)))
+    atomic_write_text(Path(run_dir) / BEST_JSON, _json_text(dict(best)))
 
 
 def canonical_genome(genome: Any) -> Any:
@@ -252,7 +249,7 @@ def write_genomes_pkl(run_dir: str | Path, content: Mapping[str, Any]) -> None:
         return value
 
     data = {k: canon(v) for k, v in content.items()}
-    atomic_write_bytes(Path(run_dir) / "genomes.pkl", pickle.dumps(data, protocol=4))
+    atomic_write_bytes(Path(run_dir) / GENOMES_PKL, pickle.dumps(data, protocol=4))
 
 
 def package_versions() -> dict[str, str]:
@@ -270,11 +267,11 @@ def write_run_json(run_dir: str | Path, info: Mapping[str, Any]) -> None:
     """run.json: reproducible fields first; everything run-history-specific sits under ``execution``."""
     if "execution" not in info:
         raise ValueError("run.json record needs an 'execution' section (threads, wall times)")
-    atomic_write_text(Path(run_dir) / "run.json", _json_text(dict(info)))
+    atomic_write_text(Path(run_dir) / RUN_JSON, _json_text(dict(info)))
 
 
 def outputs_complete(run_dir: str | Path) -> bool:
-    return all((Path(run_dir) / name).is_file() for name in FILES)
+    return all((Path(run_dir) / name).is_file() for name in RUN_FILES)
 
 
 def file_digests(run_dir: str | Path, names: Sequence[str]) -> dict[str, str]:
@@ -337,15 +334,15 @@ def best_record(
     m = np.asarray(materials)
     o = np.asarray(offsets, dtype=np.float64)
     return {
-        "schema": "softcoevo/best/v1",
+        "schema": BEST_SCHEMA,
         "method": method,
         "strategy": strategy,
         "n": n,
         "seed": seed,
         "dims": list(m.shape),
-        "flat_order": "x + nx*(y + ny*z)",
-        "materials": [int(v) for v in m.transpose(2, 1, 0).ravel()],
-        "phase_offsets": [float(v) for v in o.transpose(2, 1, 0).ravel()],
+        "flat_order": FLAT_ORDER,
+        "materials": [int(v) for v in xyz_to_flat(m)],
+        "phase_offsets": [float(v) for v in xyz_to_flat(o)],
         "fitness": float(fitness),
         "resimulated": {
             "displacement_z": _finite_or_none(float(resimulated.displacement_z)),

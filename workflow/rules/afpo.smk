@@ -4,11 +4,7 @@
 rule afpo:
     """Evolve SAMs with Age-Fitness Pareto Optimisation for one seed."""
     output:
-        best=f"{RESULTS}/afpo/seed{{seed}}/best.json",
-        generations=f"{RESULTS}/afpo/seed{{seed}}/generations.tsv",
-        vxa=f"{RESULTS}/afpo/seed{{seed}}/best.vxa",
-        genomes=f"{RESULTS}/afpo/seed{{seed}}/genomes.pkl",
-        run=f"{RESULTS}/afpo/seed{{seed}}/run.json",
+        **run_outputs(AFPO_RUN),
     params:
         config=used_config,
         out=output_dir,

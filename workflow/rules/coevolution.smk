@@ -10,11 +10,7 @@ rule coevolution:
     input:
         neat_configs=neat_config_files,
     output:
-        best=f"{RESULTS}/coevolution/{{strategy}}/n{{n}}/seed{{seed}}/best.json",
-        generations=f"{RESULTS}/coevolution/{{strategy}}/n{{n}}/seed{{seed}}/generations.tsv",
-        vxa=f"{RESULTS}/coevolution/{{strategy}}/n{{n}}/seed{{seed}}/best.vxa",
-        genomes=f"{RESULTS}/coevolution/{{strategy}}/n{{n}}/seed{{seed}}/genomes.pkl",
-        run=f"{RESULTS}/coevolution/{{strategy}}/n{{n}}/seed{{seed}}/run.json",
+        **run_outputs(COEVOLUTION_RUN),
     params:
         config=used_config,
         out=output_dir,

@@ -27,6 +27,7 @@ from snakemake.exceptions import WorkflowError
 
 from softcoevo import environments as sc_environments
 from softcoevo import estimate as sc_estimate
+from softcoevo import layout
 from softcoevo.studyconfig import StudyConfigError, load_schema, validate_study_config
 
 DEFAULT_CONFIGFILE = "config/config.yaml"
@@ -86,7 +87,7 @@ def _write_used_config(cfg):
     """Write the validated config under results_dir, named by its content; return its path."""
     text = yaml.safe_dump(cfg, sort_keys=True, default_flow_style=False)
     digest = hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
-    path = Path(cfg["results_dir"]) / "configs" / f"config-{digest}.yaml"
+    path = Path(cfg["results_dir"]) / layout.CONFIGS / f"config-{digest}.yaml"
     if not path.is_file():
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
@@ -111,69 +112,60 @@ wildcard_constraints:
 
 
 # ---------------------------------------------------------------------------------------------
-# Paths
+# Paths: every directory and file name comes from softcoevo.layout (docs/architecture.md)
+
+COEVOLUTION_RUN = f"{RESULTS}/{layout.COEVOLUTION_RUN}"
+"""A coevolution run directory as a pattern over the wildcards strategy, n and seed."""
+AFPO_RUN = f"{RESULTS}/{layout.AFPO_RUN}"
+ENVIRONMENT_RUN = f"{RESULTS}/{layout.ENVIRONMENT_RESULTS}/{layout.COEVOLUTION_RUN}"
+"""A run of the environment study evolved in another preset (as softcoevo.environments.run_dir)."""
+
+
+def run_outputs(run_dir):
+    """The outputs of a coevolution or AFPO run directory (a pattern or a path), by name; best.json first
+    (output_dir takes the directory of the first output)."""
+    names = {"best": layout.BEST_JSON, "generations": layout.GENERATIONS_TSV, "vxa": layout.BEST_VXA,
+             "genomes": layout.GENOMES_PKL, "run": layout.RUN_JSON}
+    assert sorted(names.values()) == sorted(layout.RUN_FILES)
+    return {key: f"{run_dir}/{name}" for key, name in names.items()}
 
 
 def coevolution_dir(strategy, n, seed):
-    return f"{RESULTS}/coevolution/{strategy}/n{n}/seed{seed}"
+    return COEVOLUTION_RUN.format(strategy=strategy, n=n, seed=seed)
 
 
 def afpo_dir(seed):
-    return f"{RESULTS}/afpo/seed{seed}"
+    return AFPO_RUN.format(seed=seed)
 
 
-COEVOLUTION_RUNS = [(s, n, k) for s in COEV["strategies"] for n in COEV["n_values"] for k in COEV["seeds"]]
-COEVOLUTION_BEST = [f"{coevolution_dir(s, n, k)}/best.json" for s, n, k in COEVOLUTION_RUNS]
-COEVOLUTION_GENERATIONS = [f"{coevolution_dir(s, n, k)}/generations.tsv" for s, n, k in COEVOLUTION_RUNS]
-AFPO_BEST = [f"{afpo_dir(k)}/best.json" for k in AFPO["seeds"]]
-AFPO_GENERATIONS = [f"{afpo_dir(k)}/generations.tsv" for k in AFPO["seeds"]]
-ROBUSTNESS_DIR = f"{RESULTS}/robustness"
-ROBUSTNESS_OUTPUTS = [f"{ROBUSTNESS_DIR}/{f}" for f in ("offset_sets.npy", "robustness.tsv", "sams.json")]
-STATS_DIR = f"{RESULTS}/stats"
-_READINGS = list(config["stats"].get("samples", ["final"]))
-STATS_TABLES = (
-    ["final_fitness", "threshold", "shapiro_final", "kruskal", "dunn", "ranking", "robustness_summary",
-     "robustness_tests", "claims"]
-    + [f"{t}_{r}" for r in _READINGS if r != "final" for t in ("shapiro", "kruskal", "dunn", "ranking")]
-    + [f"claims_{r}" for r in _READINGS[1:]]
-    + (["versus"] if config["stats"].get("compare_with") else [])
-)
-"""Every table `softcoevo stats` writes for this config (commands/stats.py)."""
-STATS_OUTPUTS = [f"{STATS_DIR}/summary.md"] + [f"{STATS_DIR}/{t}.tsv" for t in STATS_TABLES]
-FIGURES_DIR = f"{RESULTS}/figures"
-FIGURE_NAMES = [
-    "fig1_convergence.png",
-    "fig1_convergence.pdf",
-    "fig2_robustness.png",
-    "fig2_robustness.pdf",
-    "fig3_morphologies.png",
-    "fig3_morphologies.pdf",
-    "best_sam_animation.gif",
-    "best_sam_phase_map.png",
-    "best_sam_phase_map.pdf",
-]
-FIGURE_OUTPUTS = [f"{FIGURES_DIR}/{f}" for f in FIGURE_NAMES]
-LOGS = f"{RESULTS}/logs"
-BENCHMARKS = f"{RESULTS}/benchmarks"
+COEVOLUTION_RUNS = layout.planned_coevolution_runs(config)
+COEVOLUTION_BEST = [f"{coevolution_dir(s, n, k)}/{layout.BEST_JSON}" for s, n, k in COEVOLUTION_RUNS]
+COEVOLUTION_GENERATIONS = [f"{coevolution_dir(s, n, k)}/{layout.GENERATIONS_TSV}" for s, n, k in COEVOLUTION_RUNS]
+AFPO_BEST = [f"{afpo_dir(k)}/{layout.BEST_JSON}" for k in AFPO["seeds"]]
+AFPO_GENERATIONS = [f"{afpo_dir(k)}/{layout.GENERATIONS_TSV}" for k in AFPO["seeds"]]
+ROBUSTNESS_DIR = f"{RESULTS}/{layout.ROBUSTNESS}"
+ROBUSTNESS_OUTPUTS = [f"{ROBUSTNESS_DIR}/{f}" for f in layout.ROBUSTNESS_FILES]
+STATS_DIR = f"{RESULTS}/{layout.STATS}"
+STATS_OUTPUTS = [f"{STATS_DIR}/{f}" for f in layout.stats_files(config)]
+"""summary.md, then every table `softcoevo stats` writes for this config (layout.stats_tables)."""
+FIGURES_DIR = f"{RESULTS}/{layout.FIGURES}"
+FIGURE_OUTPUTS = [f"{FIGURES_DIR}/{f}" for f in layout.FIGURE_NAMES]
+LOGS = f"{RESULTS}/{layout.LOGS}"
+BENCHMARKS = f"{RESULTS}/{layout.BENCHMARKS}"
 
 # The environment study (config `environments`, softcoevo.environments): runs evolved in the other
 # presets under ENVIRONMENTS_DIR, each with its config written out; the config's own preset's runs
 # are the main study's.
 ENV = sc_environments.EnvironmentStudy.from_config(config)
-ENVIRONMENTS_DIR = f"{RESULTS}/environments"
+ENVIRONMENTS_DIR = f"{RESULTS}/{layout.ENVIRONMENTS}"
 ENV_CONFIGS = {p: _write_used_config(sc_environments.environment_config(config, p)) for p in ENV.presets} if ENV else {}
 ENV_AWAY = [p for p in ENV.presets if p != ENV.home] if ENV else []
 ENV_BEST = (
-    [str(sc_environments.run_dir(RESULTS, ENV, p, k) / "best.json") for p in ENV.presets for k in ENV.seeds]
+    [str(sc_environments.run_dir(RESULTS, ENV, p, k) / layout.BEST_JSON) for p in ENV.presets for k in ENV.seeds]
     if ENV
     else []
 )
-ENV_OUTPUTS = (
-    [f"{ENVIRONMENTS_DIR}/{t}.tsv" for t in sc_environments.TABLES]
-    + [f"{ENVIRONMENTS_DIR}/{f}" for f in ("summary.md", "fig_environments.png", "fig_environments.pdf")]
-    if ENV
-    else []
-)
+ENV_OUTPUTS = [f"{ENVIRONMENTS_DIR}/{f}" for f in layout.ENVIRONMENT_FILES] if ENV else []
 
 
 # ---------------------------------------------------------------------------------------------
@@ -222,12 +214,6 @@ def results_dir(wildcards, input):
     return RESULTS
 
 
-def results_root(wildcards, input):
-    """results_dir, derived from the robustness table two levels below it."""
-    table = input.robustness if isinstance(input.robustness, str) else input.robustness[0]
-    return str(Path(table).parents[1])
-
-
 def report_figure(name, label):
     """A figure output that `snakemake --report` includes, under the category Figures."""
     return report(f"{FIGURES_DIR}/{name}", category="Figures", labels={"figure": label, "file": name})
@@ -239,7 +225,7 @@ def neat_config_files(wildcards):
 
 def robustness_coevolution_best(wildcards):
     """best.json of every run of the strategy whose fittest SAM the robustness test uses."""
-    return [f"{coevolution_dir(ROB['strategy'], n, k)}/best.json" for n in COEV["n_values"] for k in COEV["seeds"]]
+    return [f"{coevolution_dir(ROB['strategy'], n, k)}/{layout.BEST_JSON}" for n in COEV["n_values"] for k in COEV["seeds"]]
 
 
 def published_sams_file(wildcards):

@@ -8,11 +8,7 @@ rule environment_coevolution:
     input:
         neat_configs=neat_config_files,
     output:
-        best=f"{ENVIRONMENTS_DIR}/{{preset}}/coevolution/{{strategy}}/n{{n}}/seed{{seed}}/best.json",
-        generations=f"{ENVIRONMENTS_DIR}/{{preset}}/coevolution/{{strategy}}/n{{n}}/seed{{seed}}/generations.tsv",
-        vxa=f"{ENVIRONMENTS_DIR}/{{preset}}/coevolution/{{strategy}}/n{{n}}/seed{{seed}}/best.vxa",
-        genomes=f"{ENVIRONMENTS_DIR}/{{preset}}/coevolution/{{strategy}}/n{{n}}/seed{{seed}}/genomes.pkl",
-        run=f"{ENVIRONMENTS_DIR}/{{preset}}/coevolution/{{strategy}}/n{{n}}/seed{{seed}}/run.json",
+        **run_outputs(ENVIRONMENT_RUN),
     wildcard_constraints:
         preset="|".join(ENV_AWAY) or "(?!)",
     params:
@@ -41,10 +37,10 @@ rule environments:
     input:
         best=ENV_BEST,
     output:
-        tables=[f"{ENVIRONMENTS_DIR}/{t}.tsv" for t in sc_environments.TABLES],
-        summary=report(f"{ENVIRONMENTS_DIR}/summary.md", category="Environments", labels={"table": "environment study"}),
-        figure=report(f"{ENVIRONMENTS_DIR}/fig_environments.png", category="Environments", labels={"figure": "environments"}),
-        figure_pdf=f"{ENVIRONMENTS_DIR}/fig_environments.pdf",
+        tables=[f"{ENVIRONMENTS_DIR}/{t}.tsv" for t in layout.ENVIRONMENT_TABLES],
+        summary=report(f"{ENVIRONMENTS_DIR}/{layout.SUMMARY_MD}", category="Environments", labels={"table": "environment study"}),
+        figure=report(f"{ENVIRONMENTS_DIR}/{layout.ENVIRONMENT_FIGURE}.png", category="Environments", labels={"figure": "environments"}),
+        figure_pdf=f"{ENVIRONMENTS_DIR}/{layout.ENVIRONMENT_FIGURE}.pdf",
     params:
         config=used_config,
         results=results_dir,

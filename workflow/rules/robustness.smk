@@ -9,9 +9,9 @@ rule robustness:
         afpo=AFPO_BEST,
         published=published_sams_file,
     output:
-        offsets=f"{ROBUSTNESS_DIR}/offset_sets.npy",
-        table=f"{ROBUSTNESS_DIR}/robustness.tsv",
-        sams=f"{ROBUSTNESS_DIR}/sams.json",
+        offsets=f"{ROBUSTNESS_DIR}/{layout.OFFSET_SETS_NPY}",
+        table=f"{ROBUSTNESS_DIR}/{layout.ROBUSTNESS_TSV}",
+        sams=f"{ROBUSTNESS_DIR}/{layout.SAMS_JSON}",
     params:
         config=used_config,
         out=output_dir,

@@ -6,18 +6,18 @@ rule stats:
     input:
         coevolution=COEVOLUTION_GENERATIONS,
         afpo=AFPO_GENERATIONS,
-        robustness=f"{ROBUSTNESS_DIR}/robustness.tsv",
-        environments=[f"{ENVIRONMENTS_DIR}/tests.tsv"] if ENV else [],
+        robustness=f"{ROBUSTNESS_DIR}/{layout.ROBUSTNESS_TSV}",
+        environments=[f"{ENVIRONMENTS_DIR}/{layout.ENVIRONMENT_TESTS}.tsv"] if ENV else [],
     output:
         summary=report(
-            f"{STATS_DIR}/summary.md",
+            STATS_OUTPUTS[0],
             category="Statistics",
             labels={"table": "summary and claims"},
         ),
-        tables=[f"{STATS_DIR}/{t}.tsv" for t in STATS_TABLES],
+        tables=STATS_OUTPUTS[1:],
     params:
         config=used_config,
-        results=results_root,
+        results=results_dir,
         out=output_dir,
         settings=STATS_SETTINGS,
     log:

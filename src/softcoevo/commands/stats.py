@@ -8,6 +8,7 @@ from typing import Any
 
 import pandas as pd
 
+from softcoevo import layout
 from softcoevo.commands._args import add_results_arguments
 from softcoevo.runio import atomic_write_text, output_dir
 
@@ -46,7 +47,7 @@ def run_stats(config: dict[str, Any], *, results: str | Path, out: str | Path) -
             path.unlink(missing_ok=True)
             continue
         atomic_write_text(path, df.to_csv(sep="\t", index=False, float_format="%.10g"))
-    summary = out / "summary.md"
+    summary = out / layout.SUMMARY_MD
     atomic_write_text(summary, render_summary(a, claims))
     for gap in a.gaps:
         print(f"softcoevo stats: warning: {gap}")

@@ -9,10 +9,12 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from softcoevo.bodies import LoadedSam, fittest, flat_to_xyz, validate_materials
+from softcoevo import layout
+from softcoevo.bodies import LoadedSam, fittest, validate_materials
+from softcoevo.canvas import DIMS, flat_to_xyz
 from softcoevo.figures.common import save_figure
-from softcoevo.published import locate
-from softcoevo.stats.groups import afpo_run_dir, coevolution_run_dir, collect_runs, threshold_metres
+from softcoevo.layout import locate, read_sams_json
+from softcoevo.stats.groups import collect_runs, threshold_metres
 
 
 def physics_params(config: dict[str, Any]):
@@ -27,9 +29,9 @@ def best_json_paths(results_dir: str | Path, config: dict[str, Any], *, method: 
     if method == "coevolution":
         strategy = config["robustness"]["strategy"]
         coev = config["coevolution"]
-        paths = [coevolution_run_dir(results_dir, strategy, n, s) / "best.json" for n in coev["n_values"] for s in coev["seeds"]]
+        paths = [layout.coevolution_run_dir(results_dir, strategy, n, s) / layout.BEST_JSON for n in coev["n_values"] for s in coev["seeds"]]
     elif method == "afpo":
-        paths = [afpo_run_dir(results_dir, s) / "best.json" for s in config["afpo"]["seeds"]]
+        paths = [layout.afpo_run_dir(results_dir, s) / layout.BEST_JSON for s in config["afpo"]["seeds"]]
     else:
         raise ValueError(f"method must be 'coevolution' or 'afpo', got {method!r}")
     return [p for p in paths if locate(p) is not None]
@@ -37,15 +39,13 @@ def best_json_paths(results_dir: str | Path, config: dict[str, Any], *, method: 
 
 def _sams_for_fig3(results_dir: Path, config: dict[str, Any], gaps: list[str]) -> list[tuple[str, object]]:
     """(title, materials) of the tested SAMs: robustness/sams.json when present, else the best.json files."""
-    from softcoevo.stats.analysis import read_sams_json
-
-    sams_json = results_dir / "robustness" / "sams.json"
+    sams_json = layout.robustness_dir(results_dir) / layout.SAMS_JSON
     out: list[tuple[str, object]] = []
     if sams_json.is_file():
         data = read_sams_json(sams_json)
         order = {"afpo": 0, "published": 1, "user": 2, "coevolution": 3}
         for label, info in sorted(data.items(), key=lambda kv: order.get(kv[1].get("role", "user"), 2)):
-            m = validate_materials(flat_to_xyz(info["materials"], tuple(info.get("dims", (20, 8, 8)))), source=f"{sams_json}[{label}]")
+            m = validate_materials(flat_to_xyz(info["materials"], tuple(info.get("dims", DIMS))), source=f"{sams_json}[{label}]")
             out.append((_fig3_title(label, info.get("role", "user"), str(info.get("source", ""))), m))
         return out
     gaps.append(f"{sams_json}: missing; Fig. 3 uses the fittest best.json of each method instead")
@@ -78,7 +78,6 @@ def build_figures(config: dict[str, Any], *, results: str | Path, out: str | Pat
     from softcoevo.figures.morphology import plot_morphologies
     from softcoevo.figures.phasemap import plot_phase_map
     from softcoevo.figures.violins import plot_robustness
-    from softcoevo.stats.analysis import read_sams_json
     from softcoevo.stats.robust import read_robustness
 
     results = Path(results)
@@ -89,22 +88,22 @@ def build_figures(config: dict[str, Any], *, results: str | Path, out: str | Pat
     gaps = list(collected.gaps)
     thr = threshold_metres(float(config.get("stats", {}).get("threshold_voxel_lengths", 0.1)))
     fig, _ = plot_convergence(collected.curves, strategies=coev["strategies"], n_values=coev["n_values"], threshold_m=thr)
-    written += save_figure(fig, out, "fig1_convergence")
+    written += save_figure(fig, out, layout.FIG_CONVERGENCE)
 
-    rob_dir = results / "robustness"
+    rob_dir = layout.robustness_dir(results)
     try:
-        rob = read_robustness(rob_dir / "robustness.tsv")
-        sams = read_sams_json(rob_dir / "sams.json")
+        rob = read_robustness(rob_dir / layout.ROBUSTNESS_TSV)
+        sams = read_sams_json(rob_dir / layout.SAMS_JSON)
         roles = {k: v.get("role", "user") for k, v in sams.items()}
         fig, _, _ = plot_robustness(rob, roles=roles)
-        written += save_figure(fig, out, "fig2_robustness")
+        written += save_figure(fig, out, layout.FIG_ROBUSTNESS)
     except (FileNotFoundError, ValueError) as exc:
         gaps.append(f"Fig. 2 skipped: {exc}")
 
     fig3 = _sams_for_fig3(results, config, gaps)
     if fig3:
         fig, _ = plot_morphologies(fig3)
-        written += save_figure(fig, out, "fig3_morphologies")
+        written += save_figure(fig, out, layout.FIG_MORPHOLOGIES)
     else:
         gaps.append("Fig. 3 skipped: no SAM found")
 
@@ -115,13 +114,13 @@ def build_figures(config: dict[str, Any], *, results: str | Path, out: str | Pat
     best: LoadedSam = fittest(paths)
     title = f"fittest {best.label} (fitness {best.fitness:.4g} m)"
     fig, _ = plot_phase_map(best.materials, best.offsets, title=title)
-    written += save_figure(fig, out, "best_sam_phase_map")
+    written += save_figure(fig, out, layout.PHASE_MAP)
     if animate:
         from softcoevo.figures.animation import animate_sam
 
         try:
-            animate_sam(best.materials, best.offsets, out / "best_sam_animation.gif", params=physics_params(config), title=best.label)
-            written.append(out / "best_sam_animation.gif")
+            animate_sam(best.materials, best.offsets, out / layout.ANIMATION_GIF, params=physics_params(config), title=best.label)
+            written.append(out / layout.ANIMATION_GIF)
         except ValueError as exc:
             gaps.append(f"animation skipped: {exc}")
     return written, gaps

@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from softcoevo import layout
 from softcoevo.figures.common import plt, save_figure
 
 
@@ -32,4 +33,4 @@ def plot_environments(runs: pd.DataFrame, robustness: pd.DataFrame, out_dir: str
             ax.text(j, i, f"{v:.2f}", ha="center", va="center", fontsize=9, color="black" if v > mid else "white")
         fig.colorbar(im, ax=ax, shrink=0.8)
     fig.tight_layout()
-    return save_figure(fig, out_dir, "fig_environments", dpi=150)
+    return save_figure(fig, out_dir, layout.ENVIRONMENT_FIGURE, dpi=150)

@@ -19,7 +19,9 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from softcoevo.stats.groups import Collected, collect_runs, read_tsv, strategies_reaching, threshold_metres, threshold_table
+from softcoevo import layout
+from softcoevo.layout import read_sams_json, read_tsv
+from softcoevo.stats.groups import Collected, collect_runs, strategies_reaching, threshold_metres, threshold_table
 from softcoevo.stats.robust import pairwise_table, read_robustness, summary_table
 from softcoevo.stats.tests import kruskal, pairwise_long, rank_groups, shapiro_table, dunn
 
@@ -146,23 +148,12 @@ class Analysis:
     gaps: list[str] = field(default_factory=list)
 
 
-def read_sams_json(path: Path) -> dict[str, dict]:
-    """Labels and metadata of the robustness SAMs (``sams.json``); {} if absent."""
-    if not path.is_file():
-        return {}
-    with open(path, encoding="utf-8") as fh:
-        data = json.load(fh)
-    if not isinstance(data, dict):
-        raise ValueError(f"{path}: expected a JSON object label -> SAM description")
-    return data
-
-
 def _run_seeds(results_dir: Path, strategy: str, n: int) -> list[int]:
     """The seeds of the runs a results directory (or published folder) holds for (strategy, n)."""
     import re
 
-    base = results_dir / "coevolution" / strategy / f"n{n}"
-    seeds = {int(m.group(1)) for p in base.glob("seed*/generations.tsv*") if (m := re.fullmatch(r"seed(\d+)", p.parent.name))}
+    base = layout.coevolution_run_dir(results_dir, strategy, n, 0).parent
+    seeds = {int(m.group(1)) for p in base.glob(f"seed*/{layout.GENERATIONS_TSV}*") if (m := re.fullmatch(r"seed(\d+)", p.parent.name))}
     return sorted(seeds)
 
 
@@ -231,18 +222,18 @@ def analyse(results_dir: str | Path, *, config: dict[str, Any]) -> Analysis:
     if "final" not in st.get("samples", DEFAULT_READINGS):
         del readings["final"]
 
-    rob_dir = results_dir / "robustness"
+    rob_dir = layout.robustness_dir(results_dir)
     rob = rob_sum = rob_tests = None
     roles: dict[str, str] = {}
     try:
-        rob = read_robustness(rob_dir / "robustness.tsv")
+        rob = read_robustness(rob_dir / layout.ROBUSTNESS_TSV)
     except (FileNotFoundError, ValueError) as exc:
         gaps.append(str(exc))
     if rob is not None:
         try:
-            sams = read_sams_json(rob_dir / "sams.json")
+            sams = read_sams_json(rob_dir / layout.SAMS_JSON)
         except (ValueError, json.JSONDecodeError) as exc:
-            gaps.append(f"{rob_dir / 'sams.json'}: {exc}")
+            gaps.append(f"{rob_dir / layout.SAMS_JSON}: {exc}")
             sams = {}
         for label in dict.fromkeys(rob["sam"].tolist()):
             roles[label] = str(sams.get(label, {}).get("role", label if label in ("coevolution", "afpo") else "user"))
@@ -250,7 +241,7 @@ def analyse(results_dir: str | Path, *, config: dict[str, Any]) -> Analysis:
         if rob["sam"].nunique() >= 2:
             rob_tests = pairwise_table(rob)
         else:
-            gaps.append(f"{rob_dir / 'robustness.tsv'}: only one SAM ({rob['sam'].iloc[0]!r}); no paired test")
+            gaps.append(f"{rob_dir / layout.ROBUSTNESS_TSV}: only one SAM ({rob['sam'].iloc[0]!r}); no paired test")
     versus = None
     other = st.get("compare_with")
     if other:
@@ -261,10 +252,8 @@ def analyse(results_dir: str | Path, *, config: dict[str, Any]) -> Analysis:
             versus = versus_table(collected, other_dir, strategy="NF", n_values=list(coev["n_values"]), p_adjust=p_adjust)
     environment_tests = None
     if config.get("environments"):
-        from softcoevo.published import locate
-
-        path = results_dir / "environments" / "tests.tsv"
-        if locate(path) is None:
+        path = layout.environments_dir(results_dir) / f"{layout.ENVIRONMENT_TESTS}.tsv"
+        if layout.locate(path) is None:
             gaps.append(f"{path}: missing (softcoevo environments); no environment claim")
         else:
             environment_tests = read_tsv(path)

@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats as sps
 
-from softcoevo.published import locate
+from softcoevo.layout import GENERATIONS_TSV, afpo_run_dir, coevolution_run_dir, read_tsv
 from softcoevo.runio import GENERATION_COLUMNS  # the generations.tsv columns; only the first seven are used here
 
 _NEEDED = ("population", "generation", "best_ever_fitness")
@@ -29,31 +29,6 @@ def threshold_metres(threshold_voxel_lengths: float, *, lattice_m: float = LATTI
     if not np.isfinite(threshold_voxel_lengths) or threshold_voxel_lengths < 0:
         raise ValueError(f"threshold_voxel_lengths must be a finite number >= 0, got {threshold_voxel_lengths!r}")
     return float(threshold_voxel_lengths) * float(lattice_m)
-
-
-def coevolution_run_dir(results_dir: str | Path, strategy: str, n: int, seed: int) -> Path:
-    """``results/coevolution/{strategy}/n{n}/seed{seed}`` (docs/architecture.md)."""
-    return Path(results_dir) / "coevolution" / str(strategy) / f"n{int(n)}" / f"seed{int(seed)}"
-
-
-def afpo_run_dir(results_dir: str | Path, seed: int) -> Path:
-    """``results/afpo/seed{seed}`` (docs/architecture.md)."""
-    return Path(results_dir) / "afpo" / f"seed{int(seed)}"
-
-
-def read_tsv(path: str | Path, **read_csv_kwargs) -> pd.DataFrame:
-    """``pd.read_csv(path, sep="\\t")`` of ``path`` or its ``.gz`` (a published folder); FileNotFoundError /
-    ValueError naming the file when it is missing or empty."""
-    path = Path(path)
-    found = locate(path)
-    if found is None:
-        raise FileNotFoundError(f"{path}: file is missing")
-    if found.stat().st_size == 0:
-        raise ValueError(f"{path}: file is empty")
-    try:
-        return pd.read_csv(found, sep="\t", **read_csv_kwargs)
-    except pd.errors.EmptyDataError:
-        raise ValueError(f"{path}: file is empty") from None
 
 
 def read_generations(path: str | Path, *, population: str) -> pd.DataFrame:
@@ -118,10 +93,10 @@ def collect_runs(
     for strategy in strategies:
         for n in n_values:
             for seed in seeds:
-                path = coevolution_run_dir(results_dir, strategy, n, seed) / "generations.tsv"
+                path = coevolution_run_dir(results_dir, strategy, n, seed) / GENERATIONS_TSV
                 jobs.append(("coevolution", str(strategy), int(n), int(seed), path, "sam", coevolution_generations))
     for seed in afpo_seeds:
-        path = afpo_run_dir(results_dir, seed) / "generations.tsv"
+        path = afpo_run_dir(results_dir, seed) / GENERATIONS_TSV
         jobs.append(("afpo", "AFPO", 0, int(seed), path, "afpo", afpo_generations))
     for method, strategy, n, seed, path, population, expected in jobs:
         try:

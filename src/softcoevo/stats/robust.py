@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats as sps
 
-from softcoevo.stats.groups import read_tsv
+from softcoevo.layout import read_tsv
 from softcoevo.stats.tests import shapiro
 
 ROBUSTNESS_COLUMNS: tuple[str, ...] = ("sam", "set_index", "displacement_z", "displacement_yz", "diverged")
