@@ -312,6 +312,17 @@ def test_smoke_study_runs_through_a_cluster_executor(workdir: Path) -> None:
     ]:
         assert (results / rel).stat().st_size > 0, rel
 
+    # Every file the jobs left under the results directory is a declared output, log or benchmark of the
+    # plan, or one of the bookkeeping files no rule may declare (docs/architecture.md): no rule writes
+    # anything Snakemake does not know about.
+    plan = snakemake(workdir, "-n", "--forceall", "--configfile", "config/smoke.yaml")
+    assert plan.returncode == 0, plan.stderr[-3000:]
+    declared = {workdir / p.strip() for line in re.findall(r"^\s+(?:output|log|benchmark): (.+)$", plan.stdout + plan.stderr, re.M)
+                for p in line.split(",")}
+    left = {p for p in results.rglob("*") if p.is_file()}
+    bookkeeping = {p for p in left if p.name in ("checkpoint.pkl", ".lock") or p.parent == results / "configs"}
+    assert left - bookkeeping == declared, sorted(str(p) for p in (left - bookkeeping) ^ declared)
+
     # The estimate counts every (SAM, controller) pair a run evaluates (simulated or cache hit) plus
     # the resimulation of the best SAM: compare with the runs' own bookkeeping.
     def evaluated(run_dir: Path) -> int:
