@@ -155,7 +155,8 @@ def planned_run_dirs(config: dict[str, Any], results: str | Path) -> list[Path]:
 
 def stats_readings(samples: Iterable[str] | None) -> list[str]:
     """The readings of ``stats.samples`` in the order the analysis keeps them: ``final`` first when it is
-    asked for, then the others in the config's order; ``[final]`` when the key is absent."""
+    asked for, then the others in the config's order; ``[final]`` when the key is absent (not a schema
+    default: a filled-in key would change the study config every run records in run.json)."""
     wanted = list(samples) if samples is not None else ["final"]
     return (["final"] if "final" in wanted else []) + [r for r in wanted if r != "final"]
 

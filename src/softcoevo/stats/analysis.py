@@ -29,9 +29,6 @@ from softcoevo.stats.tests import kruskal, pairwise_long, rank_groups, shapiro_t
 READINGS: tuple[str, ...] = ("final", "pooled", "auc")
 """The readings of "all the data collected" that ``stats.samples`` can ask for."""
 
-DEFAULT_READINGS: tuple[str, ...] = ("final",)
-"""Readings when ``stats.samples`` is absent. Not a schema default: a filled-in key would change the study
-config recorded in every run's run.json, and with it every existing run's bytes."""
 
 
 def reading_values(collected: Collected, reading: str) -> pd.DataFrame:
@@ -211,16 +208,15 @@ def analyse(results_dir: str | Path, *, config: dict[str, Any]) -> Analysis:
     gaps = list(collected.gaps)
     thresholds = threshold_table(collected.curves, threshold_m=thr)
     kept = set(strategies_reaching(thresholds))
-    wanted = list(dict.fromkeys(["final", *st.get("samples", DEFAULT_READINGS)]))
-    readings = {
+    order = layout.stats_readings(st.get("samples"))  # also names the tables (layout.stats_tables)
+    tests = {
         r: group_tests(reading_values(collected, r), reading=r, strategies=list(coev["strategies"]), n_values=list(coev["n_values"]),
                        kept=kept, alpha=alpha, p_adjust=p_adjust)
-        for r in wanted
+        for r in dict.fromkeys(["final", *order])  # final always: shapiro_final, kruskal, dunn, ranking are its tables
     }
-    final = readings["final"]
+    final = tests["final"]
     gaps += final.gaps
-    if "final" not in st.get("samples", DEFAULT_READINGS):
-        del readings["final"]
+    readings = {r: tests[r] for r in order}
 
     rob_dir = layout.robustness_dir(results_dir)
     rob = rob_sum = rob_tests = None
