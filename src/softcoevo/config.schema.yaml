@@ -288,7 +288,7 @@ properties:
           Dunn ranking) are tested, one verdict column each in summary.md: `final` (one value per run:
           the best-ever fitness at the last generation), `pooled` (every generation's best-ever value of
           every run; pseudo-replicated), `auc` (one value per run: its mean best-ever fitness over
-          generations). The first one gives claims.tsv and the table's numbers. Absent means [final]; it
+          generations). `final` when listed, else the first one, gives claims.tsv and the table's numbers. Absent means [final]; it
           has no schema default because a filled-in key would change the study config that every
           existing run records in its run.json.
   environments:

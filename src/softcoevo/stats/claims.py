@@ -305,12 +305,13 @@ def claims_for(a: Analysis, t: GroupTests) -> list[Claim]:
 
 
 def primary_reading(a: Analysis) -> str:
-    """The first reading of stats.samples: its claims are claims.tsv and the table's numbers."""
+    """The primary reading (``final`` when listed, else the first of stats.samples; layout.stats_readings):
+    its claims are claims.tsv and the table's numbers."""
     return next(iter(a.readings), "final")
 
 
 def all_claims(a: Analysis) -> list[Claim]:
-    """The claims under the primary reading (``final`` unless stats.samples starts with another)."""
+    """The claims under the primary reading (``final`` unless stats.samples leaves it out)."""
     return claims_for(a, a.readings.get(primary_reading(a)) or _final_tests(a))
 
 
