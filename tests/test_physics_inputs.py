@@ -388,3 +388,31 @@ def test_simd_kernels_with_fixed_voxels_and_holes(monkeypatch, width):
     for name in ("final_positions", "final_orientations", "final_scales", "trace", "free_end_per_step",
                  "collision_pairs_final"):
         np.testing.assert_array_equal(getattr(scalar, name), getattr(vector, name))
+
+
+@pytest.mark.parametrize("width", ["4", "8"])
+@pytest.mark.parametrize("environment", ["fluid", "fluid_gravity", "mixed_stiffness"])
+def test_vector_lanes_cover_every_branch_of_the_lane_model(monkeypatch, width, environment):
+    """The vector kernels take every bond and the fluid's drag through the lane model, like the scalar path.
+
+    Mixed bonds (moduli 5e6 and 5e8: the stresses are balanced, F2 != -F1), large turns (strong
+    actuation: both bond modes, mode changes, align() away from the axis) and a fluid around the body
+    all run in the vector lanes; every width must give the scalar path's bits.
+    """
+    rng = np.random.default_rng(23)
+    m = rng.choice(np.array([0, 1, 2, 3, 4], dtype=np.uint8), p=[0.15, 0.2, 0.25, 0.2, 0.2], size=(10, 5, 5))
+    m[-1, -1, -1] = 3
+    o = rng.uniform(-1, 1, size=m.shape)
+    changes = {"stop_time": 0.12, "temp_amplitude": 40.0}
+    if environment.startswith("fluid"):
+        changes |= {"fluid_viscosity": 0.1, "fluid_density": 9e5, "fluid_drag_coefficient": 1.05}
+    if environment == "fluid_gravity":
+        changes |= {"gravity_enabled": True, "gravity_acc": -0.5}
+    params = PhysicsParams.paper().replace(**changes)
+    monkeypatch.setenv("VOXSIM_SIMD", "1")
+    scalar = simulate(m, o, params)
+    monkeypatch.setenv("VOXSIM_SIMD", width)
+    vector = simulate(m, o, params)
+    assert scalar.diverged == vector.diverged
+    for name in ("final_positions", "final_orientations", "final_scales", "trace", "free_end_per_step"):
+        np.testing.assert_array_equal(getattr(scalar, name), getattr(vector, name))

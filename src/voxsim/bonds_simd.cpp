@@ -100,11 +100,11 @@ namespace avx512 {
 #undef VW
 #pragma GCC pop_options
 
-int bond_kernel_avx2(Simulation& sim, int k, double dt_var, bool& diverged) {
-    return avx2::bond_kernel_avx2_impl(sim, k, dt_var, diverged);
+void bond_kernel_avx2(Simulation& sim, int k, double dt_var, bool& diverged) {
+    avx2::bond_kernel_avx2_impl(sim, k, dt_var, diverged);
 }
-int bond_kernel_avx512(Simulation& sim, int k, double dt_var, bool& diverged) {
-    return avx512::bond_kernel_avx512_impl(sim, k, dt_var, diverged);
+void bond_kernel_avx512(Simulation& sim, int k, double dt_var, bool& diverged) {
+    avx512::bond_kernel_avx512_impl(sim, k, dt_var, diverged);
 }
 int voxel_kernel_avx2(Simulation& sim, size_t f) { return avx2::voxel_kernel_avx2_impl(sim, f); }
 int voxel_kernel_avx512(Simulation& sim, size_t f) { return avx512::voxel_kernel_avx512_impl(sim, f); }
@@ -117,8 +117,8 @@ size_t scale_kernel(Simulation& sim, bool cte_on, bool act_on, double base, doub
 #else
 
 int detect_simd_width() { return 1; }
-int bond_kernel_avx2(Simulation&, int, double, bool&) { return 0; }
-int bond_kernel_avx512(Simulation&, int, double, bool&) { return 0; }
+void bond_kernel_avx2(Simulation&, int, double, bool&) {}
+void bond_kernel_avx512(Simulation&, int, double, bool&) {}
 int voxel_kernel_avx2(Simulation&, size_t) { return 0; }
 int voxel_kernel_avx512(Simulation&, size_t) { return 0; }
 size_t scale_kernel(Simulation&, bool, bool, double, double, double) { return 0; }

@@ -6,7 +6,7 @@
 #include <string>
 #include <thread>
 
-#include "model.hpp"
+#include "scalar_lanes.hpp"
 
 namespace voxsim {
 
@@ -31,82 +31,75 @@ void Simulation::voxel_loads(int i) {
     const int dof = dof_[i];
     const double dt = dt_;
     const int* sl = &slot_[size_t(i) * 6];
-        const Vec3 v = vel_[i];
-        const double zs = -p_->slow_damping_z;
-        Vec3 F{(zs * v.x) * c_slow_[i], (zs * v.y) * c_slow_[i], (zs * v.z) * c_slow_[i]};
-        for (int k = 0; k < 6; ++k) {
-            const int b = sl[k];
-            if (b < 0) continue;
-            const int c0 = (k % 2 == 0) ? O_F1X : O_F2X;
-            F = F + Vec3{col(c0)[b], col(c0 + 1)[b], col(c0 + 2)[b]};
+    const Vec3 v = vel_[i];
+    Vec3 F = scalar::vec3(scalar::slow_damping(scalar::lane(v), c_slow_[i], -p_->slow_damping_z));
+    for (int k = 0; k < 6; ++k) {
+        const int b = sl[k];
+        if (b < 0) continue;
+        const int c0 = (k % 2 == 0) ? O_F1X : O_F2X;
+        F = F + Vec3{col(c0)[b], col(c0 + 1)[b], col(c0 + 2)[b]};
+    }
+    if (!pairs_.empty()) {
+        for (int c = contact_start_[size_t(i)]; c < contact_start_[size_t(i) + 1]; ++c) {
+            const int e = contact_list_[size_t(c)];
+            const Vec3& f2 = pair_f2_[size_t(e >> 1)];
+            F = F + ((e & 1) ? f2 : -f2);
         }
-        if (!pairs_.empty()) {
-            for (int c = contact_start_[size_t(i)]; c < contact_start_[size_t(i) + 1]; ++c) {
-                const int e = contact_list_[size_t(c)];
-                const Vec3& f2 = pair_f2_[size_t(e >> 1)];
-                F = F + ((e & 1) ? f2 : -f2);
+    }
+    if (fluid_)  // drag of the fluid at rest (docs/environment.md)
+        F = scalar::vec3(scalar::add_fluid_drag(scalar::lane(F), scalar::lane(v), scale_[i], face_share_[size_t(i)], *p_));
+    if (p_->gravity_enabled) F.z = F.z + mass_[i] * p_->gravity_acc;
+    if (p_->floor_enabled && p_->floor_slope_deg != 0.0) {
+        bool flag = false;
+        const Vec3 Ff = floor_sloped(i, F, flag);
+        F = F + Ff;
+        if (flag) {  // static friction: no force along the floor
+            const Vec3 n{-sin_slope_, 0.0, cos_slope_};
+            const double fn = F.x * n.x + F.y * n.y + F.z * n.z;
+            F = n * fn;
+        }
+    } else if (p_->floor_enabled) {
+        bool flag = false;
+        Vec3 Ff{0.0, 0.0, 0.0};
+        const Vec3& p = pos_[i];
+        const double pen = 0.5 * scale_[i] - p.z + p.x * tan_slope_;
+        if (pen > 0.0) {
+            const double kf = (2.0 * E_[i]) * L_;
+            const double N = kf * pen;
+            Ff.z = Ff.z + N;
+            Ff.z = Ff.z - (p_->col_damping_z * c_slow_[i]) * v.z;
+            const double vs = std::sqrt(v.x * v.x + v.y * v.y);
+            const double ang = std::atan2(v.y, v.x);
+            const double Fs = std::sqrt(F.x * F.x + F.y * F.y);
+            const double Fd = mud_[i] * N;
+            if (v.x == 0.0 && v.y == 0.0) {
+                if (Fs < mus_[i] * N) flag = true;
+            } else if (Fd * dt < mass_[i] * vs) {
+                Ff = Ff + Vec3{-(std::cos(ang) * Fd), -(std::sin(ang) * Fd), 0.0};
+            } else {
+                flag = true;
+                mom_[i].x = 0.0;
+                mom_[i].y = 0.0;
             }
         }
-        if (fluid_) {  // drag of the fluid at rest (docs/environment.md)
-            const double sz = scale_[i];
-            const double speed = std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
-            const double c = ((3.0 * kPiLong) * p_->fluid_viscosity * sz +
-                              (0.5 * p_->fluid_density * p_->fluid_drag_coefficient) * (sz * sz) * speed) *
-                             face_share_[size_t(i)];
-            F = F - v * c;
+        F = F + Ff;
+        if (flag) {
+            F.x = 0.0;
+            F.y = 0.0;
         }
-        if (p_->gravity_enabled) F.z = F.z + mass_[i] * p_->gravity_acc;
-        if (p_->floor_enabled && p_->floor_slope_deg != 0.0) {
-            bool flag = false;
-            const Vec3 Ff = floor_sloped(i, F, flag);
-            F = F + Ff;
-            if (flag) {  // static friction: no force along the floor
-                const Vec3 n{-sin_slope_, 0.0, cos_slope_};
-                const double fn = F.x * n.x + F.y * n.y + F.z * n.z;
-                F = n * fn;
-            }
-        } else if (p_->floor_enabled) {
-            bool flag = false;
-            Vec3 Ff{0.0, 0.0, 0.0};
-            const Vec3& p = pos_[i];
-            const double pen = 0.5 * scale_[i] - p.z + p.x * tan_slope_;
-            if (pen > 0.0) {
-                const double kf = (2.0 * E_[i]) * L_;
-                const double N = kf * pen;
-                Ff.z = Ff.z + N;
-                Ff.z = Ff.z - (p_->col_damping_z * c_slow_[i]) * v.z;
-                const double vs = std::sqrt(v.x * v.x + v.y * v.y);
-                const double ang = std::atan2(v.y, v.x);
-                const double Fs = std::sqrt(F.x * F.x + F.y * F.y);
-                const double Fd = mud_[i] * N;
-                if (v.x == 0.0 && v.y == 0.0) {
-                    if (Fs < mus_[i] * N) flag = true;
-                } else if (Fd * dt < mass_[i] * vs) {
-                    Ff = Ff + Vec3{-(std::cos(ang) * Fd), -(std::sin(ang) * Fd), 0.0};
-                } else {
-                    flag = true;
-                    mom_[i].x = 0.0;
-                    mom_[i].y = 0.0;
-                }
-            }
-            F = F + Ff;
-            if (flag) {
-                F.x = 0.0;
-                F.y = 0.0;
-            }
-        }
-        Vec3 tau{0.0, 0.0, 0.0};
-        for (int k = 0; k < 6; ++k) {
-            const int b = sl[k];
-            if (b < 0) continue;
-            const int c0 = (k % 2 == 0) ? O_M1X : O_M2X;
-            tau = tau - Vec3{col(c0)[b], col(c0 + 1)[b], col(c0 + 2)[b]};
-        }
-        if (dof & 8) tau.x = 0.0;
-        if (dof & 16) tau.y = 0.0;
-        if (dof & 32) tau.z = 0.0;
-        force_[i] = F;
-        torque_[i] = tau;
+    }
+    Vec3 tau{0.0, 0.0, 0.0};
+    for (int k = 0; k < 6; ++k) {
+        const int b = sl[k];
+        if (b < 0) continue;
+        const int c0 = (k % 2 == 0) ? O_M1X : O_M2X;
+        tau = tau - Vec3{col(c0)[b], col(c0 + 1)[b], col(c0 + 2)[b]};
+    }
+    if (dof & 8) tau.x = 0.0;
+    if (dof & 16) tau.y = 0.0;
+    if (dof & 32) tau.z = 0.0;
+    force_[i] = F;
+    torque_[i] = tau;
 }
 
 // Floor force on free voxel i when the floor is inclined (our model; the original only raises the floor
@@ -143,34 +136,25 @@ Vec3 Simulation::floor_sloped(int i, const Vec3& F, bool& flag) {
 // Motion of free voxel i from its loads (MODEL.md 6.4, 6.5): semi-implicit Euler for P and p,
 // damped angular momentum and the quaternion update.
 void Simulation::voxel_motion(int i) {
-    const double dt = dt_;
+    using scalar::lane;
     const int dof = dof_[i];
-    const Vec3 F = force_[i];
+    const scalar::VoxelMotion s = scalar::voxel_motion_l(lane(mom_[i]), lane(pos_[i]), lane(amom_[i]), lane(quat_[i]),
+                                                         lane(force_[i]), lane(torque_[i]), m_inv_[i], i_inv_[i],
+                                                         k_ang_[i], dt_);
     Vec3& P = mom_[i];
-    P = P + F * dt;
     Vec3& pos = pos_[i];
-    pos = pos + P * (dt * m_inv_[i]);
+    P = scalar::vec3(s.P);
+    pos = scalar::vec3(s.pos);
     if (dof & 7) {
         if (dof & 1) { pos.x = p0_[i].x + 0.0; P.x = 0.0; }
         if (dof & 2) { pos.y = p0_[i].y + 0.0; P.y = 0.0; }
         if (dof & 4) { pos.z = p0_[i].z + 0.0; P.z = 0.0; }
     }
-    Vec3& Hm = amom_[i];
-    Hm = Hm + torque_[i] * dt;
-    Hm = Hm * k_ang_[i];
-    const Vec3 w = Hm * i_inv_[i];
-    Quat& q = quat_[i];
-    const Quat spin = Quat{0.0, 0.5 * w.x, 0.5 * w.y, 0.5 * w.z} * q;
-    q = Quat{q.w + spin.w * dt, q.x + spin.x * dt, q.y + spin.y * dt, q.z + spin.z * dt};
-    const double l = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
-    if (l != 0.0) {
-        const double il = 1.0 / l;
-        q = Quat{q.w * il, q.x * il, q.y * il, q.z * il};
-    }
-    if (q.w >= 1.0) q = Quat{};
+    amom_[i] = scalar::vec3(s.H);
+    quat_[i] = scalar::quat(s.q);
     if ((dof & 56) == 56) {
-        q = Quat{};
-        Hm = {0.0, 0.0, 0.0};
+        quat_[i] = Quat{};
+        amom_[i] = {0.0, 0.0, 0.0};
     }
 }
 
@@ -194,7 +178,7 @@ double Simulation::update_voxels(double t) {
     // vectorised loads and motion where possible (no floor: its friction branches stay scalar)
     v2max_ = 0.0;
     size_t f = 0;
-    const int w = (p_->floor_enabled || fluid_) ? 1 : simd_width_;
+    const int w = p_->floor_enabled ? 1 : simd_width_;
     if (w > 1) {
         const int full = (1 << w) - 1;
         for (; f + size_t(w) <= free_.size(); f += size_t(w)) {
@@ -237,12 +221,9 @@ double Simulation::update_voxels(double t) {
         for (size_t u = 0; u < uphi_.size(); ++u) usin_[u] = std::sin(P32_ * ((phase_t + uphi_[u]) + 0.0));
     for (int i = int(scale_kernel(*this, cte_on, act_on, base, lower, upper)); i < n_; ++i) {
         const double cte = cte_on ? cte_[i] : 0.0;
-        double act = 0.0;
-        // (0*A)*sin(...) is +-0 and adds nothing to the scale, so passive voxels skip the sine
-        if (act_on && cte * A32_ != 0.0) act = (cte * A32_) * usin_[size_t(uidx_[i])];
-        const double s_new = (act * L + base) + 0.0 * L;
-        const double s_last = scale_[i];
-        if (!((s_new < s_last && s_new < lower) || (s_new > s_last && s_new > upper))) scale_[i] = s_new;
+        const double sine = act_on && cte != 0.0 ? usin_[size_t(uidx_[i])] : 0.0;  // (uidx_ of actuating voxels)
+        const double act = act_on ? scalar::actuation(cte, sine, A32_) : 0.0;
+        scale_[i] = scalar::next_scale(act, scale_[i], L, base, lower, upper);
     }
     // the velocities came with the motion, every voxel's once; their largest squared speed does not
     // depend on the order (a maximum of non-negative numbers, NaN never taken)

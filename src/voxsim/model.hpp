@@ -66,34 +66,15 @@ struct LoopState {
     int64_t n = 0;
 };
 
-// rotation vector of a unit quaternion, no shortest-rotation flip (MODEL.md 7.2)
-inline Vec3 rotvec(const Quat& q) {
-    const double c = 1.0 - q.w * q.w;
-    const double w = q.w < 1.0 ? q.w : 1.0;
-    if (c <= 0.0) return {0.0, 0.0, 0.0};
-    const Vec3 v2{q.x * 2.0, q.y * 2.0, q.z * 2.0};
-    if (c < kRotvecSmall) return v2 * std::sqrt((2.0 - 2.0 * w) / c);
-    return (v2 * std::acos(w)) * (1.0 / std::sqrt(c));
-}
-
-// rotation that turns a onto +x (MODEL.md 7.2)
-inline Quat align(const Vec3& a) {
-    if (a.x == 0.0 && a.y == 0.0 && a.z == 0.0) return {1.0, 0.0, 0.0, 0.0};
-    const double ry = a.y / a.x;
-    const double rz = a.z / a.x;
-    if (std::fabs(ry) < kSmallAngle && std::fabs(rz) < kSmallAngle) {
-        const double y = 0.5 * rz;
-        const double z = -0.5 * ry;
-        const double w = 1.0 + 0.5 * ((-y) * y - z * z);
-        return {w, 0.0, y, z};
-    }
-    const Vec3 nv = a * (1.0 / length(a));
-    const double theta = std::acos(nv.x);
+// The libm part of align() (MODEL.md 7.2) away from the x axis, for a unit vector nv not along +x and
+// k = 1 / |(nv.y, nv.z)|: the turn by acos(nv.x) about (0, nv.z, -nv.y); a half turn about y when nv
+// points along -x. The rest of align() is in the lane model (lane_model.inc).
+inline Quat align_turn(double nvx, double nvy, double nvz, double k) {
+    const double theta = std::acos(nvx);
     if (theta > kPiLong - 1e-7) return {0.0, 0.0, 1.0, 0.0};
-    const double k = 1.0 / std::sqrt(nv.z * nv.z + nv.y * nv.y);
     const double h = 0.5 * theta;
     const double sh = std::sin(h);
-    return {std::cos(h), 0.0, (nv.z * k) * sh, ((-nv.y) * k) * sh};
+    return {std::cos(h), 0.0, (nvz * k) * sh, ((-nvy) * k) * sh};
 }
 
 
@@ -101,16 +82,17 @@ inline Quat align(const Vec3& a) {
 // outputs (world-frame forces and moments on voxel 1 and voxel 2).
 enum BondCol : int {
     C_E1, C_A2, C_B1, C_B2, C_B3, C_CA1A, C_CB1A, C_CB2A, C_CB2B, C_CA2A, C_CA2B, C_CB3A, C_CB3B,
+    C_E2, C_CA1B, C_CB1B,  // read only for bonds that are not symmetric
     S_DX, S_DY, S_DZ, S_T1X, S_T1Y, S_T1Z, S_T2X, S_T2Y, S_T2Z,
     O_F1X, O_F1Y, O_F1Z, O_F2X, O_F2Y, O_F2Z, O_M1X, O_M1Y, O_M1Z, O_M2X, O_M2Y, O_M2Z,
     NCOL
 };
 
-// Vectorised bond kernels (bonds_simd.cpp): evaluate bonds [k, k+W) when possible and return the
-// mask of lanes done. Lanes not done are left untouched for the scalar path.
+// Vectorised kernels (bonds_simd.cpp). The bond kernels evaluate the bonds [k, k+W) of one axis group.
+// The voxel kernels return the mask of the lanes they did, the others are left to the scalar path.
 class Simulation;
-int bond_kernel_avx2(Simulation& sim, int k, double dt_var, bool& diverged);
-int bond_kernel_avx512(Simulation& sim, int k, double dt_var, bool& diverged);
+void bond_kernel_avx2(Simulation& sim, int k, double dt_var, bool& diverged);
+void bond_kernel_avx512(Simulation& sim, int k, double dt_var, bool& diverged);
 int voxel_kernel_avx2(Simulation& sim, size_t f);
 int voxel_kernel_avx512(Simulation& sim, size_t f);
 // scale update of the voxels [0, returned count) (a vectorised prefix; 0 at the scalar width)
