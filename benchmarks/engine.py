@@ -98,8 +98,22 @@ def main(argv: list[str] | None = None) -> int:
               f"{voxel_steps / t1:.3g} voxel-steps/s), {tr * 1e3:.3f} ms rewound ({t1 / tr:.2f}x); "
               f"simulate_many (both cases) 1 thread {per_b1 * 1e3:.3f} ms/sim, 2 threads {per_b2 * 1e3:.3f} ms/sim; "
               f"2-thread throughput ratio {per_b1 / per_b2:.2f}x")
+    # same-body batches (a SAM with its collaborators, the robustness test): one body, B offset sets, one
+    # thread; the engine sets the body up once and rewinds for the others
+    case = cases[CASES[0]]
+    r0 = simulate(case.materials, case.phase_offsets, case.params)
+    voxel_steps = r0.num_voxels * r0.num_steps
+    rng = np.random.default_rng(0)
+    batch_ms = []
+    for size in (2, 10, 25, 1000):
+        offsets = [rng.uniform(-1.0, 1.0, size=case.phase_offsets.shape) for _ in range(size)]
+        bodies = [case.materials] * size
+        repeats = 1 if size >= 1000 else max(3, args.repeats // 4)
+        t = _best_of(lambda: simulate_many(bodies, offsets, case.params, threads=1), repeats)
+        batch_ms.append(f"{size}: {t / size * 1e3:.3f} ms/sim ({voxel_steps / (t / size):.3g} voxel-steps/s)")
+    print(f"{CASES[0]} same-body batches, 1 thread: " + "; ".join(batch_ms))
     # the environment features (docs/environment.md): the same body with a fluid, with a floor, and without,
-    # interleaved; both switch the voxel update to the scalar path
+    # interleaved; the floor switches the voxel update to the scalar path (its friction branches)
     case = cases[CASES[0]]
     m, o, p = case.materials, case.phase_offsets, case.params
     variants = {"no fluid": p, "fluid (blood-like, linear + quadratic)": p.replace(
