@@ -183,36 +183,33 @@ inline V4 get4(const Lanes& v, const double* a) {
 }  // namespace
 
 static_assert(sizeof(Vec3) == 3 * sizeof(double) && sizeof(Quat) == 4 * sizeof(double),
-              "the gathers index Vec3/Quat arrays as plain doubles");
+              "the kernels read Vec3/Quat arrays as plain doubles");
 
 namespace {
 // the columns of VW consecutive bonds
 struct BondLanes {
-    const Simulation& sim;
+    const BondView& v;
     size_t k;
-    VD col(int c) const { return load(sim.col(c) + k); }
+    VD col(int c) const { return load(v.col(c) + k); }
 };
 }  // namespace
 
-void KERNEL_NAME(Simulation& sim, int k0, double dt_var, bool& diverged) {
+void KERNEL_NAME(const BondView& v, int k0, double dt_var, bool& diverged) {
     const size_t k = size_t(k0);
-    const int ax = k0 >= sim.axis_start_[2] ? 2 : (k0 >= sim.axis_start_[1] ? 1 : 0);
-    const double* pos = &sim.pos_.data()->x;    // Vec3 = 3 doubles
-    const double* quat = &sim.quat_.data()->w;  // Quat = 4 doubles (w, x, y, z)
-    const double* scale = sim.scale_.data();
-    const Lanes e1 = lanes_of(&sim.bv1_[k]), e2 = lanes_of(&sim.bv2_[k]);  // the voxels at either end
-    const BondInputs in{ax,           get3(e1, pos),   get3(e2, pos),  get4(e1, quat), get4(e2, quat),
-                        get1(e1, scale), get1(e2, scale), lane_mask(lane_bits(&sim.small_[k]))};
-    const int symmetric = lane_bits(&sim.symmetric_[k]);
-    const BondLanes src{sim, k};
-    const double damping = sim.p_->bond_damping_z;
+    const int ax = k0 >= v.axis_start[2] ? 2 : (k0 >= v.axis_start[1] ? 1 : 0);
+    const Lanes e1 = lanes_of(v.v1 + k), e2 = lanes_of(v.v2 + k);  // the voxels at either end
+    const BondInputs in{ax,                 get3(e1, v.pos),     get3(e2, v.pos),
+                        get4(e1, v.quat),   get4(e2, v.quat),    get1(e1, v.scale),
+                        get1(e2, v.scale),  lane_mask(lane_bits(v.small + k))};
+    const int symmetric = lane_bits(v.symmetric + k);
+    const BondLanes src{v, k};
     const BondOutputs o =
         symmetric == (1 << VW) - 1
-            ? bond_model<true>(in, src, lane_mask(symmetric), sim.L_, dt_var, damping, diverged)
-            : bond_model<false>(in, src, lane_mask(symmetric), sim.L_, dt_var, damping, diverged);
+            ? bond_model<true>(in, src, lane_mask(symmetric), v.L, dt_var, v.bond_damping_z, diverged)
+            : bond_model<false>(in, src, lane_mask(symmetric), v.L, dt_var, v.bond_damping_z, diverged);
     // state and outputs: columns S_DX .. O_M2Z, in that order; the state only where the mode held
-    double* o_ = sim.bcol_.data() + size_t(S_DX) * size_t(sim.nbp_) + k;
-    const size_t np = size_t(sim.nbp_);
+    double* o_ = v.col(S_DX) + k;
+    const size_t np = v.stride;
     const int changed = mask_bits(o.changed);
     if (changed == 0) {
         store(o_, o.del.x); store(o_ += np, o.del.y); store(o_ += np, o.del.z);
@@ -225,7 +222,7 @@ void KERNEL_NAME(Simulation& sim, int k0, double dt_var, bool& diverged) {
         store_mask(o_ += np, o.t2.x, keep); store_mask(o_ += np, o.t2.y, keep); store_mask(o_ += np, o.t2.z, keep);
         const int small = mask_bits(o.small);
         for (int l = 0; l < VW; ++l)
-            if (changed >> l & 1) sim.small_[k + size_t(l)] = (small >> l) & 1;
+            if (changed >> l & 1) v.small[k + size_t(l)] = (small >> l) & 1;
     }
     store(o_ += np, o.F1w.x); store(o_ += np, o.F1w.y); store(o_ += np, o.F1w.z);
     store(o_ += np, o.F2w.x); store(o_ += np, o.F2w.y); store(o_ += np, o.F2w.z);
@@ -236,14 +233,14 @@ void KERNEL_NAME(Simulation& sim, int k0, double dt_var, bool& diverged) {
 namespace {
 
 // contact forces of the lanes in `touching`, added per lane in contact-list order
-__attribute__((noinline)) void add_contact_lanes(const Simulation& sim, const int* ids, int touching, LaneArr& fx,
+__attribute__((noinline)) void add_contact_lanes(const VoxelView& v, const int* ids, int touching, LaneArr& fx,
                                                  LaneArr& fy, LaneArr& fz) {
     for (int l = 0; l < VW; ++l) {
         if (!(touching >> l & 1)) continue;
         const size_t i = size_t(ids[l]);
-        for (int c = sim.contact_start_[i]; c < sim.contact_start_[i + 1]; ++c) {
-            const int e = sim.contact_list_[size_t(c)];
-            const Vec3& f2 = sim.pair_f2_[size_t(e >> 1)];
+        for (int c = v.contact_start[i]; c < v.contact_start[i + 1]; ++c) {
+            const int e = v.contact_list[size_t(c)];
+            const Vec3& f2 = v.pair_f2[size_t(e >> 1)];
             const Vec3 f = (e & 1) ? f2 : -f2;
             fx.v[l] = fx.v[l] + f.x;
             fy.v[l] = fy.v[l] + f.y;
@@ -252,20 +249,24 @@ __attribute__((noinline)) void add_contact_lanes(const Simulation& sim, const in
     }
 }
 
-// new state of the lanes in `ok` (voxels not consecutive): P, position, angular momentum, orientation,
-// velocity
+// the new state of the lanes in `ok` (voxels not consecutive), one lane at a time
 struct VoxelLanes {
     LaneArr px, py, pz, x, y, z, hx, hy, hz, qw, qx, qy, qz, vx, vy, vz;
 };
-__attribute__((noinline)) void store_voxel_lanes(Simulation& sim, const int* ids, int ok, const VoxelLanes& s) {
+__attribute__((noinline)) void store_voxel_lanes(const VoxelView& v, const int* ids, int ok, const VoxelLanes& s) {
     for (int l = 0; l < VW; ++l) {
         if (!(ok >> l & 1)) continue;
         const size_t i = size_t(ids[l]);
-        sim.mom_[i] = {s.px.v[l], s.py.v[l], s.pz.v[l]};
-        sim.pos_[i] = {s.x.v[l], s.y.v[l], s.z.v[l]};
-        sim.amom_[i] = {s.hx.v[l], s.hy.v[l], s.hz.v[l]};
-        sim.quat_[i] = {s.qw.v[l], s.qx.v[l], s.qy.v[l], s.qz.v[l]};
-        sim.vel_[i] = {s.vx.v[l], s.vy.v[l], s.vz.v[l]};
+        double* P = v.mom + 3 * i;
+        double* x = v.pos + 3 * i;
+        double* H = v.amom + 3 * i;
+        double* q = v.quat + 4 * i;
+        double* u = v.vel + 3 * i;
+        P[0] = s.px.v[l], P[1] = s.py.v[l], P[2] = s.pz.v[l];
+        x[0] = s.x.v[l], x[1] = s.y.v[l], x[2] = s.z.v[l];
+        H[0] = s.hx.v[l], H[1] = s.hy.v[l], H[2] = s.hz.v[l];
+        q[0] = s.qw.v[l], q[1] = s.qx.v[l], q[2] = s.qy.v[l], q[3] = s.qz.v[l];
+        u[0] = s.vx.v[l], u[1] = s.vy.v[l], u[2] = s.vz.v[l];
     }
 }
 
@@ -274,33 +275,23 @@ __attribute__((noinline)) void store_voxel_lanes(Simulation& sim, const int* ids
 // Loads and motion of VW free voxels (MODEL.md 6.2, 6.4, 6.5) for the common case: no fixed DOF
 // and no floor. The loads are summed in voxel_loads()'s order (a lane's contact forces per lane, in
 // list order) and the motion is the lane model's (voxel_motion_l), as on the scalar path.
-int VOXEL_KERNEL_NAME(Simulation& sim, size_t f) {
-    const int* ids = &sim.free_[f];
+int VOXEL_KERNEL_NAME(const VoxelView& v, size_t f) {
+    const int* ids = v.free + f;
     int ok = 0;
     for (int l = 0; l < VW; ++l)
-        if (sim.dof_[size_t(ids[l])] == 0) ok |= 1 << l;
+        if (v.dof[size_t(ids[l])] == 0) ok |= 1 << l;
     if (ok == 0) return 0;
     const Lanes vox = lanes_of(ids);
-    // VW consecutive voxels, all free: contiguous stores instead of per-lane stores
-    const bool contig = ok == (1 << VW) - 1 && vox.run;
-    const size_t i0 = vox.i0;
-    const double* vel = &sim.vel_.data()->x;
-    const V3 v = get3(vox, vel);
-    V3 F = slow_damping(v, get1(vox, sim.c_slow_.data()), -sim.p_->slow_damping_z);
+    const V3 vel = get3(vox, v.vel);
+    V3 F = slow_damping(vel, get1(vox, v.c_slow), -v.p->slow_damping_z);
     V3 tau{splat(0.0), splat(0.0), splat(0.0)};
     // a missing bond reads the dummy bond (F = -0.0, M = +0.0): x + (-0.0) == x and x - (+0.0) == x
     // for every double x, so the sums equal the scalar path's, which skips the slot
-    const int* fs = &sim.fslot_[f];
-    const size_t nfp = sim.nfp_;
+    const int* fs = v.fslot + f;
+    const size_t np = v.stride;
     // slots in order +x -x +y -y +z -z: even slots hold the voxel's bonds as voxel 1 (F1, M1), odd
-    // slots as voxel 2 (F2, M2)
-    const double* const f1x = sim.col(O_F1X);
-    const double* const f2x = sim.col(O_F2X);
-    const double* const m1x = sim.col(O_M1X);
-    const double* const m2x = sim.col(O_M2X);
-    const size_t np = size_t(sim.nbp_);
-    // one slot's bond outputs (columns fc, mc): consecutive bonds (the common case inside a body) by
-    // plain loads, others by gathers
+    // slots as voxel 2 (F2, M2); consecutive bonds (the common case inside a body) by plain loads,
+    // others by gathers
     auto add_slot = [&](const int* b, const double* fc, const double* mc) {
         if (idx_run(b)) {
             const size_t b0 = size_t(b[0]);
@@ -312,64 +303,66 @@ int VOXEL_KERNEL_NAME(Simulation& sim, size_t f) {
         F = V3{F.x + gather(fc, bi), F.y + gather(fc + np, bi), F.z + gather(fc + 2 * np, bi)};
         tau = V3{tau.x - gather(mc, bi), tau.y - gather(mc + np, bi), tau.z - gather(mc + 2 * np, bi)};
     };
+    const double* const f1 = v.bcol + O_F1X * np;
+    const double* const f2 = v.bcol + O_F2X * np;
+    const double* const m1 = v.bcol + O_M1X * np;
+    const double* const m2 = v.bcol + O_M2X * np;
+    const size_t nfp = v.nfp;
     for (int a = 0; a < 3; ++a) {
-        add_slot(fs + size_t(2 * a) * nfp, f1x, m1x);
-        add_slot(fs + size_t(2 * a + 1) * nfp, f2x, m2x);
+        add_slot(fs + size_t(2 * a) * nfp, f1, m1);
+        add_slot(fs + size_t(2 * a + 1) * nfp, f2, m2);
     }
-    if (!sim.pairs_.empty()) {
+    if (v.contacts) {
         int touching = 0;
         for (int l = 0; l < VW; ++l)
-            if (sim.contact_start_[size_t(ids[l])] != sim.contact_start_[size_t(ids[l]) + 1]) touching |= 1 << l;
+            if (v.contact_start[size_t(ids[l])] != v.contact_start[size_t(ids[l]) + 1]) touching |= 1 << l;
         if (touching != 0) {
             LaneArr fx = arr(F.x), fy = arr(F.y), fz = arr(F.z);
-            add_contact_lanes(sim, ids, touching, fx, fy, fz);
+            add_contact_lanes(v, ids, touching, fx, fy, fz);
             F = V3{vec(fx), vec(fy), vec(fz)};
         }
     }
-    if (sim.fluid_)
-        F = add_fluid_drag(F, v, get1(vox, sim.scale_.data()), get1(vox, sim.face_share_.data()), *sim.p_);
-    if (sim.p_->gravity_enabled) F.z = F.z + get1(vox, sim.mass_.data()) * sim.p_->gravity_acc;
+    if (v.fluid) F = add_fluid_drag(F, vel, get1(vox, v.scale), get1(vox, v.face_share), *v.p);
+    if (v.p->gravity_enabled) F.z = F.z + get1(vox, v.mass) * v.p->gravity_acc;
 
-    double* momp = &sim.mom_.data()->x;
-    double* posp = &sim.pos_.data()->x;
-    double* amomp = &sim.amom_.data()->x;
-    double* quatp = &sim.quat_.data()->w;
-    const VD minv = get1(vox, sim.m_inv_.data());
-    const VoxelMotion m = voxel_motion_l(get3(vox, momp), get3(vox, posp), get3(vox, amomp), get4(vox, quatp), F, tau,
-                                         minv, get1(vox, sim.i_inv_.data()), get1(vox, sim.k_ang_.data()), sim.dt_);
-    const V3 P = m.P, pos = m.pos, Hm = m.H, v_new = m.vel;
-    const V4 q = m.q;
+    const VoxelMotion m = voxel_motion_l(get3(vox, v.mom), get3(vox, v.pos), get3(vox, v.amom), get4(vox, v.quat), F,
+                                         tau, get1(vox, v.m_inv), get1(vox, v.i_inv), get1(vox, v.k_ang), v.dt);
     // the largest squared speed of the lanes
-    const LaneArr v2 = arr(v_new.x * v_new.x + v_new.y * v_new.y + v_new.z * v_new.z);
+    const LaneArr v2 = arr(m.vel.x * m.vel.x + m.vel.y * m.vel.y + m.vel.z * m.vel.z);
+    double v2max = *v.v2max;
     for (int l = 0; l < VW; ++l)
-        if ((ok >> l & 1) && v2.v[l] > sim.v2max_) sim.v2max_ = v2.v[l];
-    if (contig) {
-        store_v3(momp + 3 * i0, P);
-        store_v3(posp + 3 * i0, pos);
-        store_v3(amomp + 3 * i0, Hm);
-        store_v4(quatp + 4 * i0, q);
-        store_v3(&sim.vel_.data()->x + 3 * i0, v_new);
+        if ((ok >> l & 1) && v2.v[l] > v2max) v2max = v2.v[l];
+    *v.v2max = v2max;
+    if (ok == (1 << VW) - 1 && vox.run) {  // VW consecutive voxels, all free: contiguous stores
+        const size_t i0 = vox.i0;
+        store_v3(v.mom + 3 * i0, m.P);
+        store_v3(v.pos + 3 * i0, m.pos);
+        store_v3(v.amom + 3 * i0, m.H);
+        store_v4(v.quat + 4 * i0, m.q);
+        store_v3(v.vel + 3 * i0, m.vel);
         return ok;
     }
-    store_voxel_lanes(sim, ids, ok, {arr(P.x), arr(P.y), arr(P.z), arr(pos.x), arr(pos.y), arr(pos.z), arr(Hm.x),
-                                     arr(Hm.y), arr(Hm.z), arr(q.w), arr(q.x), arr(q.y), arr(q.z), arr(v_new.x),
-                                     arr(v_new.y), arr(v_new.z)});
+    store_voxel_lanes(v, ids, ok, {arr(m.P.x), arr(m.P.y), arr(m.P.z), arr(m.pos.x), arr(m.pos.y), arr(m.pos.z),
+                                   arr(m.H.x), arr(m.H.y), arr(m.H.z), arr(m.q.w), arr(m.q.x), arr(m.q.y),
+                                   arr(m.q.z), arr(m.vel.x), arr(m.vel.y), arr(m.vel.z)});
     return ok;
 }
 
-// The scale update of MODEL.md 6.7 for the voxels [0, returned count), VW at a time (the caller does
-// the rest): per lane the operations of update_voxels(), in the same order. With no actuating voxel
-// (usin_ empty) no sine is read.
-size_t SCALE_KERNEL_NAME(Simulation& sim, bool cte_on, bool act_on, double base, double lower, double upper) {
-    const double L = sim.L_;
-    const double A32 = sim.A32_;
-    const bool sines = act_on && !sim.usin_.empty();
-    const size_t n = size_t(sim.n_);
+// The scale update of MODEL.md 6.7 for the voxels [0, returned count), VW at a time, by the lane
+// model (the caller does the rest). With no actuating voxel no sine is read.
+size_t SCALE_KERNEL_NAME(const ScaleView& v, bool cte_on, double base, double lower, double upper) {
+    // locals: the stores to the scales could otherwise alias the view's fields
+    double* const scale = v.scale;
+    const double *const cte = v.cte, *const usin = v.usin;
+    const int* const uidx = v.uidx;
+    const double L = v.L, A = v.A;
+    const bool sines = v.sines;
+    const size_t n = v.n;
     size_t i = 0;
     for (; i + VW <= n; i += VW) {
-        const VD cte = cte_on ? load(sim.cte_.data() + i) : splat(0.0);
-        const VD act = sines ? actuation(cte, gather(sim.usin_.data(), load_idx(sim.uidx_.data() + i)), A32) : splat(0.0);
-        store(sim.scale_.data() + i, next_scale(act, load(sim.scale_.data() + i), L, base, lower, upper));
+        const VD c = cte_on ? load(cte + i) : splat(0.0);
+        const VD act = sines ? actuation(c, gather(usin, load_idx(uidx + i)), A) : splat(0.0);
+        store(scale + i, next_scale(act, load(scale + i), L, base, lower, upper));
     }
     return i;
 }

@@ -100,28 +100,28 @@ namespace avx512 {
 #undef VW
 #pragma GCC pop_options
 
-void bond_kernel_avx2(Simulation& sim, int k, double dt_var, bool& diverged) {
-    avx2::bond_kernel_avx2_impl(sim, k, dt_var, diverged);
+void bond_kernel_avx2(const BondView& v, int k, double dt_var, bool& diverged) {
+    avx2::bond_kernel_avx2_impl(v, k, dt_var, diverged);
 }
-void bond_kernel_avx512(Simulation& sim, int k, double dt_var, bool& diverged) {
-    avx512::bond_kernel_avx512_impl(sim, k, dt_var, diverged);
+void bond_kernel_avx512(const BondView& v, int k, double dt_var, bool& diverged) {
+    avx512::bond_kernel_avx512_impl(v, k, dt_var, diverged);
 }
-int voxel_kernel_avx2(Simulation& sim, size_t f) { return avx2::voxel_kernel_avx2_impl(sim, f); }
-int voxel_kernel_avx512(Simulation& sim, size_t f) { return avx512::voxel_kernel_avx512_impl(sim, f); }
-size_t scale_kernel(Simulation& sim, bool cte_on, bool act_on, double base, double lower, double upper) {
-    if (sim.simd_width() == 8) return avx512::scale_kernel_avx512_impl(sim, cte_on, act_on, base, lower, upper);
-    if (sim.simd_width() == 4) return avx2::scale_kernel_avx2_impl(sim, cte_on, act_on, base, lower, upper);
+int voxel_kernel_avx2(const VoxelView& v, size_t f) { return avx2::voxel_kernel_avx2_impl(v, f); }
+int voxel_kernel_avx512(const VoxelView& v, size_t f) { return avx512::voxel_kernel_avx512_impl(v, f); }
+size_t scale_kernel(int width, const ScaleView& v, bool cte_on, double base, double lower, double upper) {
+    if (width == 8) return avx512::scale_kernel_avx512_impl(v, cte_on, base, lower, upper);
+    if (width == 4) return avx2::scale_kernel_avx2_impl(v, cte_on, base, lower, upper);
     return 0;
 }
 
 #else
 
 int detect_simd_width() { return 1; }
-void bond_kernel_avx2(Simulation&, int, double, bool&) {}
-void bond_kernel_avx512(Simulation&, int, double, bool&) {}
-int voxel_kernel_avx2(Simulation&, size_t) { return 0; }
-int voxel_kernel_avx512(Simulation&, size_t) { return 0; }
-size_t scale_kernel(Simulation&, bool, bool, double, double, double) { return 0; }
+void bond_kernel_avx2(const BondView&, int, double, bool&) {}
+void bond_kernel_avx512(const BondView&, int, double, bool&) {}
+int voxel_kernel_avx2(const VoxelView&, size_t) { return 0; }
+int voxel_kernel_avx512(const VoxelView&, size_t) { return 0; }
+size_t scale_kernel(int, const ScaleView&, bool, double, double, double) { return 0; }
 
 #endif
 

@@ -181,9 +181,16 @@ double Simulation::update_voxels(double t) {
     const int w = p_->floor_enabled ? 1 : simd_width_;
     if (w > 1) {
         const int full = (1 << w) - 1;
+        const VoxelView v{free_.data(),     dof_.data(),     fslot_.data(),  nfp_,
+                          bcol_.data(),     size_t(nbp_),    &pos_.data()->x, &quat_.data()->w,
+                          &mom_.data()->x,  &amom_.data()->x, &vel_.data()->x, scale_.data(),
+                          c_slow_.data(),   m_inv_.data(),   i_inv_.data(),  k_ang_.data(),
+                          mass_.data(),     face_share_.data(), contact_start_.data(), contact_list_.data(),
+                          pair_f2_.data(),  !pairs_.empty(), fluid_,         dt_,
+                          p_,               &v2max_};
         for (; f + size_t(w) <= free_.size(); f += size_t(w)) {
             const int* ids = &free_[f];
-            const int done = w == 8 ? voxel_kernel_avx512(*this, f) : voxel_kernel_avx2(*this, f);
+            const int done = w == 8 ? voxel_kernel_avx512(v, f) : voxel_kernel_avx2(v, f);
             if (done != full)
                 for (int l = 0; l < w; ++l)
                     if (!(done >> l & 1)) {
@@ -219,7 +226,9 @@ double Simulation::update_voxels(double t) {
     // the sine depends on the voxel only through its float32 offset: once per distinct offset
     if (act_on)
         for (size_t u = 0; u < uphi_.size(); ++u) usin_[u] = std::sin(P32_ * ((phase_t + uphi_[u]) + 0.0));
-    for (int i = int(scale_kernel(*this, cte_on, act_on, base, lower, upper)); i < n_; ++i) {
+    const ScaleView sv{scale_.data(), cte_.data(), usin_.data(), uidx_.data(), size_t(n_), act_on && !usin_.empty(),
+                       L, A32_};
+    for (int i = int(scale_kernel(simd_width_, sv, cte_on, base, lower, upper)); i < n_; ++i) {
         const double cte = cte_on ? cte_[i] : 0.0;
         const double sine = act_on && cte != 0.0 ? usin_[size_t(uidx_[i])] : 0.0;  // (uidx_ of actuating voxels)
         const double act = act_on ? scalar::actuation(cte, sine, A32_) : 0.0;
@@ -457,7 +466,7 @@ Result simulate(const Body& body, const Params& params, int64_t record_every) {
             out = sim.run(record_every);
         }
         // a very large body's arrays are not kept for the thread's later (typically small) bodies
-        if (sim.bcol_.capacity() > (size_t(32) << 20) / sizeof(double)) sim = detail::Simulation(body, params);
+        if (sim.column_bytes() > (size_t(32) << 20)) sim = detail::Simulation(body, params);
         return out;
     } catch (const std::bad_alloc&) {
         r = Result{};

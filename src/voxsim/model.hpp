@@ -88,15 +88,56 @@ enum BondCol : int {
     NCOL
 };
 
-// Vectorised kernels (bonds_simd.cpp). The bond kernels evaluate the bonds [k, k+W) of one axis group.
-// The voxel kernels return the mask of the lanes they did, the others are left to the scalar path.
-class Simulation;
-void bond_kernel_avx2(Simulation& sim, int k, double dt_var, bool& diverged);
-void bond_kernel_avx512(Simulation& sim, int k, double dt_var, bool& diverged);
-int voxel_kernel_avx2(Simulation& sim, size_t f);
-int voxel_kernel_avx512(Simulation& sim, size_t f);
-// scale update of the voxels [0, returned count) (a vectorised prefix; 0 at the scalar width)
-size_t scale_kernel(Simulation& sim, bool cte_on, bool act_on, double base, double lower, double upper);
+// What the vectorised kernels (bonds_simd.cpp) read and write, taken from a Simulation once per step:
+// plain pointers and values, so that the kernels see nothing else of it.
+struct BondView {
+    const double* pos;    // per voxel: x, y, z
+    const double* quat;   // per voxel: w, x, y, z
+    const double* scale;  // per voxel
+    const int* v1;        // per bond: its voxels
+    const int* v2;
+    const unsigned char* symmetric;
+    unsigned char* small;  // per bond: the mode flag (state)
+    double* bcol;          // the bond columns (BondCol), `stride` values apart
+    size_t stride;
+    int axis_start[4];
+    double L, bond_damping_z;
+    double* col(int c) const { return bcol + size_t(c) * stride; }
+};
+struct VoxelView {
+    const int* free;   // the free voxels
+    const int* dof;    // per voxel
+    const int* fslot;  // slot k of free voxel f: fslot[k * nfp + f] (see Simulation::fslot_)
+    size_t nfp;
+    const double* bcol;  // the bond columns (outputs)
+    size_t stride;
+    double *pos, *quat, *mom, *amom, *vel;
+    const double *scale, *c_slow, *m_inv, *i_inv, *k_ang, *mass, *face_share;
+    const int* contact_start;  // per voxel: its contacts (see Simulation::contact_list_)
+    const int* contact_list;
+    const Vec3* pair_f2;
+    bool contacts, fluid;
+    double dt;
+    const Params* p;
+    double* v2max;  // raised to the largest squared speed of the voxels done
+};
+struct ScaleView {
+    double* scale;
+    const double* cte;
+    const double* usin;  // the sines of the distinct offsets; uidx per voxel indexes them
+    const int* uidx;
+    size_t n;
+    bool sines;  // act_on and some voxel actuates
+    double L, A;
+};
+// The bond kernels evaluate the bonds [k, k+W) of one axis group. The voxel kernels return the mask of
+// the lanes they did (the others are left to the scalar path). The scale kernel updates the voxels
+// [0, returned count) and leaves the rest to the caller (0 at the scalar width).
+void bond_kernel_avx2(const BondView& v, int k, double dt_var, bool& diverged);
+void bond_kernel_avx512(const BondView& v, int k, double dt_var, bool& diverged);
+int voxel_kernel_avx2(const VoxelView& v, size_t f);
+int voxel_kernel_avx512(const VoxelView& v, size_t f);
+size_t scale_kernel(int width, const ScaleView& v, bool cte_on, double base, double lower, double upper);
 int detect_simd_width();
 
 class Simulation {
@@ -123,7 +164,11 @@ public:
     double* col(int c) { return &bcol_[size_t(c) * size_t(nbp_)]; }
     const double* col(int c) const { return &bcol_[size_t(c) * size_t(nbp_)]; }
 
-    // Internal class: the members are open to the vectorised kernels of bonds_simd.cpp.
+    // heap storage held by the bond columns (simulate() drops a very large body's arrays)
+    size_t column_bytes() const { return bcol_.capacity() * sizeof(double); }
+
+private:
+    // the kernels get views (BondView, VoxelView, ScaleView), never the object
     bool setup(Result& r);
     void build_collision_list();
     bool build_collision_list_nominal();
@@ -131,6 +176,7 @@ public:
     bool nearby(int i, int j) const;
     void bond_forces(int b, double dt_var, bool& diverged);
     void all_bond_forces(double dt_var, bool& diverged);
+    BondView bond_view();
     int simd_width() const { return simd_width_; }
     void voxel_loads(int i);
     double update_voxels(double t_prev);  // returns the largest squared voxel speed
