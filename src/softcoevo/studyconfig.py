@@ -1,20 +1,35 @@
-"""Loading and validating the study configuration (config/*.yaml).
+"""The study configuration (config/*.yaml) as one typed, frozen :class:`StudyConfig`.
 
 The JSON schema ``config.schema.yaml`` (package data of softcoevo, so that an installed package finds it)
-is the single source of keys, defaults and descriptions. :func:`validate_study_config` is the one
-validation of a study config: the command-line tools and the Snakemake workflow (common.smk) both call
-it, so a bad config stops with one message naming the key before any simulation runs.
+is the single source of keys, defaults and descriptions. :func:`from_mapping` (and :func:`load` for a
+file) is the one validation of a study config: the schema with its defaults, then every rule that
+crosses keys. The command-line tools and the Snakemake workflow (common.smk) both call it, so a bad
+config stops with one message naming the key before any simulation runs, and the code that receives a
+:class:`StudyConfig` never checks a value again.
+
+The validated plain mapping stays available (:meth:`StudyConfig.as_dict`, :meth:`StudyConfig.section`):
+run.json and the workflow's rerun triggers record config sections as they were written, key order
+included, so those bytes do not depend on this module.
 """
 
 from __future__ import annotations
 
 import copy
+import dataclasses
+import functools
 import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import jsonschema
 import yaml
+
+from softcoevo.encoding.hyperneat import HyperNeatSettings
+
+if TYPE_CHECKING:
+    from softcoevo.physics.params import PhysicsParams
 
 SCHEMA_PATH = Path(__file__).resolve().with_name("config.schema.yaml")
 
@@ -23,12 +38,204 @@ class StudyConfigError(ValueError):
     """A study configuration that cannot be run; the message names the file and the key."""
 
 
-def load_schema() -> dict[str, Any]:
-    """The config schema (``softcoevo/config.schema.yaml``)."""
+# -- the sections ---------------------------------------------------------------------------------
+# One frozen dataclass per schema section, a field per key. Fields have no defaults: the schema's are
+# filled in before a section is built; an optional key the schema gives no default is None when absent.
+# Lists become tuples. Numbers keep the type the file gave them (an integer stays one), so that text
+# made from them reads as before.
+
+
+@dataclass(frozen=True)
+class PhysicsConfig:
+    """``physics``: a preset and the overrides the config names (None: the preset's value)."""
+
+    preset: str
+    stop_time_s: float | None
+    gravity_m_s2: float | None
+    floor: bool | None
+    floor_static_friction: float | None
+    floor_kinetic_friction: float | None
+    floor_slope_deg: float | None
+    fluid_viscosity_pa_s: float | None
+    fluid_density_kg_m3: float | None
+    fluid_drag_coefficient: float | None
+    settle_time_s: float | None
+
+    def params(self) -> "PhysicsParams":
+        """The engine's parameters for this section (the evaluation layer's rule: preset, then overrides)."""
+        from softcoevo.evaluation import physics_params_from_config
+
+        return physics_params_from_config(
+            {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if getattr(self, f.name) is not None})
+
+
+@dataclass(frozen=True)
+class EncodingConfig:
+    """``encoding``: how genomes become bodies and offsets; ``controller`` None means cppn."""
+
+    mode: str
+    sam_neat_config: str
+    controller_neat_config: str
+    controller: str | None
+
+    @property
+    def hyperneat(self) -> bool:
+        """Whether controllers are HyperNEAT ones (then the ``hyperneat`` section shapes the runs)."""
+        return self.controller == "hyperneat"
+
+
+@dataclass(frozen=True)
+class CoevolutionConfig:
+    """``coevolution``: the cooperative coevolution runs."""
+
+    strategies: tuple[str, ...]
+    n_values: tuple[int, ...]
+    seeds: tuple[int, ...]
+    generations: int
+    population_size: int
+    aggregation: str
+    diverged_fitness: float
+
+
+@dataclass(frozen=True)
+class AfpoConfig:
+    """``afpo``: the AFPO baseline runs."""
+
+    seeds: tuple[int, ...]
+    generations: int
+    population_size: int
+    active_voxels_objective: bool
+
+
+@dataclass(frozen=True)
+class RobustnessConfig:
+    """``robustness``: the fittest SAMs under random controllers."""
+
+    n_controllers: int
+    seed: int
+    strategy: str
+    published_sams: str
+
+
+@dataclass(frozen=True)
+class CompareWith:
+    """``stats.compare_with``: another study to compare with."""
+
+    label: str
+    results: str
+
+
+@dataclass(frozen=True)
+class StatsConfig:
+    """``stats``: the statistics; ``compare_with`` and ``samples`` are None when absent (no schema default)."""
+
+    threshold_voxel_lengths: float
+    p_adjust: str
+    alpha: float
+    compare_with: CompareWith | None
+    samples: tuple[str, ...] | None
+
+
+@dataclass(frozen=True)
+class EnvironmentsConfig:
+    """``environments``: the environment study (the section itself is optional)."""
+
+    presets: tuple[str, ...]
+    strategy: str
+    n: int
+
+
+@dataclass(frozen=True)
+class ResourcesConfig:
+    """``resources``: scheduler hints of the workflow (they never change results)."""
+
+    seconds_per_simulation: float
+    runtime_safety_factor: float
+    min_runtime_minutes: int
+
+
+@dataclass(frozen=True)
+class StudyConfig:
+    """A validated study config; build it with :func:`load` or :func:`from_mapping`, never directly.
+
+    ``hyperneat`` is the encoding's own :class:`~softcoevo.encoding.hyperneat.HyperNeatSettings`;
+    ``environments`` is None when the config has no environment study.
+    """
+
+    results_dir: str
+    threads: int
+    physics: PhysicsConfig
+    encoding: EncodingConfig
+    hyperneat: HyperNeatSettings
+    coevolution: CoevolutionConfig
+    afpo: AfpoConfig
+    robustness: RobustnessConfig
+    stats: StatsConfig
+    environments: EnvironmentsConfig | None
+    resources: ResourcesConfig
+    source: str = field(default="<config>", compare=False)
+    _mapping: Mapping[str, Any] = field(default_factory=dict, repr=False, compare=False)
+
+    def as_dict(self) -> dict[str, Any]:
+        """The validated mapping (every default filled, keys in the file's order), a fresh copy."""
+        return copy.deepcopy(dict(self._mapping))
+
+    def section(self, name: str) -> dict[str, Any] | None:
+        """One section of :meth:`as_dict` (a fresh copy); None for an optional section that is absent."""
+        value = self._mapping.get(name)
+        return copy.deepcopy(value) if value is not None else None
+
+    def with_physics(self, physics: Mapping[str, Any]) -> "StudyConfig":
+        """This config with another physics section, validated as any config (NEAT files aside: unchanged)."""
+        data = self.as_dict()
+        data["physics"] = dict(physics)
+        return from_mapping(data, source=self.source, check_files=False)
+
+
+_SECTIONS = {"physics": PhysicsConfig, "encoding": EncodingConfig, "coevolution": CoevolutionConfig,
+             "afpo": AfpoConfig, "robustness": RobustnessConfig, "stats": StatsConfig,
+             "environments": EnvironmentsConfig, "resources": ResourcesConfig}
+"""Schema section -> dataclass (``hyperneat`` is built by the encoding's HyperNeatSettings)."""
+
+
+def _frozen(value: Any) -> Any:
+    return tuple(value) if isinstance(value, list) else value
+
+
+def _section(cls: type, data: Mapping[str, Any]) -> Any:
+    values = {f.name: _frozen(data.get(f.name)) for f in dataclasses.fields(cls)}
+    if cls is StatsConfig and values["compare_with"] is not None:
+        values["compare_with"] = CompareWith(**values["compare_with"])
+    return cls(**values)
+
+
+def _build(data: dict[str, Any], source: str) -> StudyConfig:
+    """The typed view of a schema-valid mapping (HyperNeatSettings' own rules raise ValueError)."""
+    env = data.get("environments")
+    return StudyConfig(
+        results_dir=data["results_dir"],
+        threads=data["threads"],
+        hyperneat=HyperNeatSettings.from_config(data["hyperneat"]),
+        environments=_section(EnvironmentsConfig, env) if env is not None else None,
+        **{name: _section(cls, data[name]) for name, cls in _SECTIONS.items() if name != "environments"},
+        source=source,
+        _mapping=data,
+    )
+
+
+# -- the schema -----------------------------------------------------------------------------------
+@functools.lru_cache(maxsize=1)
+def _schema_and_validator() -> tuple[dict[str, Any], Any]:
     if not SCHEMA_PATH.is_file():
         raise StudyConfigError(f"config schema {str(SCHEMA_PATH)!r} is missing: the softcoevo installation is incomplete")
     with open(SCHEMA_PATH, encoding="utf-8") as fh:
-        return yaml.safe_load(fh)
+        schema = yaml.safe_load(fh)
+    return schema, jsonschema.validators.validator_for(schema)(schema)  # the draft the schema declares
+
+
+def load_schema() -> dict[str, Any]:
+    """The config schema (``softcoevo/config.schema.yaml``), a fresh copy."""
+    return copy.deepcopy(_schema_and_validator()[0])
 
 
 def _fill_defaults(instance: Any, schema: dict[str, Any]) -> Any:
@@ -47,31 +254,40 @@ def _key_path(error: jsonschema.ValidationError) -> str:
     return ".".join(str(p) for p in error.absolute_path) or "<top level>"
 
 
-def validate_study_config(config: dict[str, Any], *, source: str = "<config>") -> dict[str, Any]:
-    """Validate ``config`` against the schema, fill defaults, and check cross-key rules.
+# -- validation -----------------------------------------------------------------------------------
+def from_mapping(config: Mapping[str, Any], *, source: str = "<config>", check_files: bool = True) -> StudyConfig:
+    """Validate ``config`` (the schema with its defaults, then every cross-key rule) and return it typed.
 
-    Returns a new dict; raises :class:`StudyConfigError` naming ``source`` and the offending key.
+    ``check_files=False`` leaves out the NEAT files (for a config read on another machine than the one
+    that runs it). Raises :class:`StudyConfigError` naming ``source`` and the offending key.
     """
-    if not isinstance(config, dict):
+    if not isinstance(config, Mapping):
         raise StudyConfigError(f"{source}: the config must be a mapping of keys, got {type(config).__name__}")
-    schema = load_schema()
-    filled = _fill_defaults(copy.deepcopy(config), schema)
-    validator = jsonschema.validators.validator_for(schema)(schema)  # the draft the schema declares
+    schema, validator = _schema_and_validator()
+    filled = _fill_defaults(copy.deepcopy(dict(config)), schema)
     errors = sorted(validator.iter_errors(filled), key=lambda e: list(e.absolute_path))
     if errors:
         err = errors[0]
         raise StudyConfigError(f"{source}: key '{_key_path(err)}': {err.message}")
-    check_study_config(filled, source=source)
-    return filled
+    try:
+        study = _build(filled, source)
+    except ValueError as exc:  # HyperNeatSettings' rules beyond the schema (finite maxima); its message names the key
+        raise StudyConfigError(f"{source}: key 'hyperneat': {exc}") from None
+    _check(study, check_files=check_files)
+    return study
 
 
-def check_study_config(config: dict[str, Any], *, source: str = "<config>", check_files: bool = True) -> None:
-    """Rules the schema cannot express: collaborator counts that fit the population, files that exist."""
-    coev = config["coevolution"]
-    pop = coev["population_size"]
-    for strategy in coev["strategies"]:
+def _check(study: StudyConfig, *, check_files: bool) -> None:
+    """The rules the schema cannot express, all of them: collaborators that fit the population and the
+    aggregation, names that refer to the study's lists, a finite diverged fitness, physics the engine
+    accepts, NEAT files that exist and parse."""
+    from softcoevo.coevolution.aggregation import weighted_k_values
+
+    source, coev = study.source, study.coevolution
+    pop = coev.population_size
+    for strategy in coev.strategies:
         factor = 2 if strategy == "NFW" else 1
-        for n in coev["n_values"]:
+        for n in coev.n_values:
             if factor * n > pop:
                 need = "2n" if factor == 2 else "n"
                 raise StudyConfigError(
@@ -79,41 +295,69 @@ def check_study_config(config: dict[str, Any], *, source: str = "<config>", chec
                     f"{factor * n} collaborators but coevolution.population_size is {pop}; "
                     f"use n <= {pop // factor}"
                 )
-    if config["robustness"]["strategy"] not in coev["strategies"]:
+            if coev.aggregation == "weighted" and factor * n not in weighted_k_values():
+                raise StudyConfigError(
+                    f"{source}: key 'coevolution.aggregation': 'weighted' has no weight vector for the k={factor * n} "
+                    f"collaborator results of strategy {strategy} with n={n}; allowed k: "
+                    f"{', '.join(map(str, weighted_k_values()))}"
+                )
+    if study.robustness.strategy not in coev.strategies:
         raise StudyConfigError(
-            f"{source}: key 'robustness.strategy': {config['robustness']['strategy']!r} is not one of "
-            f"coevolution.strategies {coev['strategies']}"
+            f"{source}: key 'robustness.strategy': {study.robustness.strategy!r} is not one of "
+            f"coevolution.strategies {list(coev.strategies)}"
         )
-    env = config.get("environments")
+    env = study.environments
     if env is not None:
         for key, listed in (("strategy", "strategies"), ("n", "n_values")):
-            if env[key] not in coev[listed]:
-                raise StudyConfigError(f"{source}: key 'environments.{key}': {env[key]!r} is not one of "
-                                       f"coevolution.{listed} {coev[listed]}")
-    diverged = config["coevolution"]["diverged_fitness"]
-    if not math.isfinite(diverged):
-        raise StudyConfigError(f"{source}: key 'coevolution.diverged_fitness': expected a finite number, got {diverged!r}")
+            if getattr(env, key) not in getattr(coev, listed):
+                raise StudyConfigError(f"{source}: key 'environments.{key}': {getattr(env, key)!r} is not one of "
+                                       f"coevolution.{listed} {list(getattr(coev, listed))}")
+    if not math.isfinite(coev.diverged_fitness):
+        raise StudyConfigError(f"{source}: key 'coevolution.diverged_fitness': expected a finite number, "
+                               f"got {coev.diverged_fitness!r}")
+    _check_physics(study)
     if check_files:
-        from softcoevo.encoding import load_neat_config
-
-        for key in ("sam_neat_config", "controller_neat_config"):
-            path = Path(config["encoding"][key])
-            if not path.is_file():
-                raise StudyConfigError(
-                    f"{source}: key 'encoding.{key}': file {str(path)!r} does not exist "
-                    f"(paths are relative to the working directory {str(Path.cwd())!r})"
-                )
-            try:  # what every job would do first: fail here, before any job is planned
-                load_neat_config(path)
-            except Exception as exc:  # neat-python raises several types (configparser, RuntimeError, ...)
-                raise StudyConfigError(
-                    f"{source}: key 'encoding.{key}': {str(path)!r} is not a valid NEAT config "
-                    f"({type(exc).__name__}: {exc})"
-                ) from None
+        _check_neat_files(study)
 
 
-def load_study_config(path: str | Path) -> dict[str, Any]:
-    """Read a study YAML file, validate it and return it with every default filled in."""
+def _check_physics(study: StudyConfig) -> None:
+    """The physics section, and that of every environment the study evolves in, give engine parameters."""
+    from softcoevo.environments import environment_physics
+    from softcoevo.evaluation import physics_params_from_config
+
+    try:
+        study.physics.params()
+    except ValueError as exc:
+        raise StudyConfigError(f"{study.source}: key 'physics': {exc}") from None
+    for preset in study.environments.presets if study.environments is not None else ():
+        try:
+            physics_params_from_config(environment_physics(study.as_dict(), preset))
+        except ValueError as exc:
+            raise StudyConfigError(f"{study.source}: key 'environments.presets': in preset {preset!r} "
+                                   f"with this config's physics overrides: {exc}") from None
+
+
+def _check_neat_files(study: StudyConfig) -> None:
+    from softcoevo.encoding import load_neat_config
+
+    for key in ("sam_neat_config", "controller_neat_config"):
+        path = Path(getattr(study.encoding, key))
+        if not path.is_file():
+            raise StudyConfigError(
+                f"{study.source}: key 'encoding.{key}': file {str(path)!r} does not exist "
+                f"(paths are relative to the working directory {str(Path.cwd())!r})"
+            )
+        try:  # what every job would do first: fail here, before any job is planned
+            load_neat_config(path)
+        except Exception as exc:  # neat-python raises several types (configparser, RuntimeError, ...)
+            raise StudyConfigError(
+                f"{study.source}: key 'encoding.{key}': {str(path)!r} is not a valid NEAT config "
+                f"({type(exc).__name__}: {exc})"
+            ) from None
+
+
+def load(path: str | Path) -> StudyConfig:
+    """Read a study YAML file and validate it (:func:`from_mapping`, its path as the source)."""
     path = Path(path)
     if not path.is_file():
         raise StudyConfigError(f"study config file {str(path)!r} does not exist")
@@ -125,5 +369,14 @@ def load_study_config(path: str | Path) -> dict[str, Any]:
     if raw is None:
         raise StudyConfigError(f"{path}: the file is empty; a study config names at least what differs from the "
                                "defaults (see config/README.md), e.g. config/config.yaml")
-    return validate_study_config(raw, source=str(path))
+    return from_mapping(raw, source=str(path))
 
+
+def validate_study_config(config: Mapping[str, Any], *, source: str = "<config>") -> dict[str, Any]:
+    """Transitional: :func:`from_mapping` as the plain dict, for the callers that still take one."""
+    return from_mapping(config, source=source).as_dict()
+
+
+def load_study_config(path: str | Path) -> dict[str, Any]:
+    """Transitional: :func:`load` as the plain dict, for the callers that still take one."""
+    return load(path).as_dict()
