@@ -128,9 +128,12 @@ def test_params_from_config_and_bad_input(setup):
     with pytest.raises(ValueError, match="physics.preset.*'fast'.*paper"):
         physics_params_from_config({"preset": "fast"})
     sam_cfg, ctrl_cfg, _, _ = setup
-    with pytest.raises(ValueError, match="encoding.mode.*'cnn'"):
-        Evaluator(sam_cfg, ctrl_cfg, mode="cnn")
     with pytest.raises(ValueError, match="threads"):
         Evaluator(sam_cfg, ctrl_cfg, threads=0)
-    with pytest.raises(ValueError, match="diverged_fitness"):
-        Evaluator(sam_cfg, ctrl_cfg, diverged_fitness=float("nan"))
+    # encoding.mode and coevolution.diverged_fitness are config values: studyconfig checks them, once
+    from softcoevo.studyconfig import StudyConfigError, from_mapping
+
+    with pytest.raises(StudyConfigError, match="key 'encoding.mode'.*'cnn'"):
+        from_mapping({"encoding": {"mode": "cnn"}}, check_files=False)
+    with pytest.raises(StudyConfigError, match="key 'coevolution.diverged_fitness'"):
+        from_mapping({"coevolution": {"diverged_fitness": float("nan")}}, check_files=False)

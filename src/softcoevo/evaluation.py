@@ -129,12 +129,10 @@ class Evaluator:
         decode_controller: Callable[..., np.ndarray] | None = None,
         simulate_many: Callable[..., list] | None = None,
     ) -> None:
-        if mode not in ("feedforward", "authors"):
-            raise ValueError(f"encoding.mode: unknown mode {mode!r}; allowed values: feedforward, authors")
+        # mode and diverged_fitness come from a validated study config (the decoders check mode too);
+        # threads may come from a caller or --threads
         if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
             raise ValueError(f"threads: expected an integer >= 1, got {threads!r}")
-        if not isinstance(diverged_fitness, (int, float)) or not math.isfinite(diverged_fitness):
-            raise ValueError(f"coevolution.diverged_fitness: expected a finite number, got {diverged_fitness!r}")
         if decode_morphology is None or decode_controller is None:
             from softcoevo import encoding
 
