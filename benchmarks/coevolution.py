@@ -30,7 +30,7 @@ from pathlib import Path
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # as the CLI (softcoevo/cli.py): before numpy loads
 
 from softcoevo.coevolution.loop import CoevolutionRun, CoevolutionSettings, expected_simulations  # noqa: E402
-from softcoevo.studyconfig import validate_study_config  # noqa: E402
+from softcoevo import studyconfig  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -60,7 +60,7 @@ def measure(threads: int, *, strategy: str, n: int, generations: int, seed: int 
                 "controller_neat_config": str(ROOT / CONTROLLER_CONFIGS[controller])}
     if controller != "cppn":
         encoding["controller"] = controller
-    cfg = validate_study_config({
+    cfg = studyconfig.from_mapping({
         "encoding": encoding,
         "coevolution": {"generations": generations, "n_values": [n], "strategies": [strategy]},
         "robustness": {"strategy": strategy},

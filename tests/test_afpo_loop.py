@@ -1,6 +1,5 @@
 """AFPO loop: the generation scheme, progress beyond random search, reproducibility and resume."""
 
-import copy
 import json
 import os
 import pickle
@@ -15,19 +14,23 @@ import pytest
 import yaml
 
 from softcoevo.afpo.loop import AfpoSettings, run_afpo
-from softcoevo.studyconfig import validate_study_config
+from softcoevo.studyconfig import StudyConfig, StudyConfigError, from_mapping
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _config(pop=6, generations=4, stop=0.02, active=False):
+def _raw(pop=6, generations=4, stop=0.02, active=False) -> dict:
     physics = {} if stop is None else {"stop_time_s": stop}
-    return validate_study_config({
+    return {
         "physics": physics,
         "encoding": {"sam_neat_config": str(ROOT / "config/neat/morphology.cfg"),
                      "controller_neat_config": str(ROOT / "config/neat/controller.cfg")},
         "afpo": {"population_size": pop, "generations": generations, "active_voxels_objective": active},
-    })
+    }
+
+
+def _config(**kwargs) -> StudyConfig:
+    return from_mapping(_raw(**kwargs))
 
 
 def _rows(out):
@@ -47,17 +50,15 @@ def _same(a, b):
 
 
 def test_bad_input():
-    cfg = _config()
+    # the seed is the run's own argument: the loop checks it
     with pytest.raises(ValueError, match="seed"):
-        AfpoSettings.from_study_config(cfg, seed=-1)
-    broken = copy.deepcopy(cfg)
-    del broken["afpo"]["population_size"]
-    with pytest.raises(ValueError, match="missing key 'afpo.population_size'"):
-        AfpoSettings.from_study_config(broken, seed=0)
-    broken = copy.deepcopy(cfg)
-    broken["afpo"]["active_voxels_objective"] = "yes"
-    with pytest.raises(ValueError, match="afpo.active_voxels_objective"):
-        AfpoSettings.from_study_config(broken, seed=0)
+        AfpoSettings.from_study_config(_config(), seed=-1)
+    # config values are checked once, by studyconfig
+    for key, value in (("population_size", 1), ("generations", -1), ("active_voxels_objective", "yes")):
+        raw = _raw()
+        raw["afpo"][key] = value
+        with pytest.raises(StudyConfigError, match=f"key 'afpo.{key}'"):
+            from_mapping(raw)
 
 
 @pytest.fixture(scope="module")
@@ -110,10 +111,10 @@ def _random_search_best(cfg, budget, seed):
     from neat.innovation import InnovationTracker
 
     from softcoevo.coevolution.neatpop import load_population_config
-    from softcoevo.evaluation import Evaluator, physics_params_from_config
+    from softcoevo.evaluation import Evaluator
 
-    sam_cfg = load_population_config(cfg["encoding"]["sam_neat_config"], 2)
-    ctrl_cfg = load_population_config(cfg["encoding"]["controller_neat_config"], 2)
+    sam_cfg = load_population_config(cfg.encoding.sam_neat_config, 2)
+    ctrl_cfg = load_population_config(cfg.encoding.controller_neat_config, 2)
     sam_cfg.genome_config.innovation_tracker = InnovationTracker()
     ctrl_cfg.genome_config.innovation_tracker = InnovationTracker()
     random.seed(seed)
@@ -123,7 +124,7 @@ def _random_search_best(cfg, budget, seed):
         s.configure_new(sam_cfg.genome_config)
         c.configure_new(ctrl_cfg.genome_config)
         pairs.append((s, c))
-    ev = Evaluator(sam_cfg, ctrl_cfg, params=physics_params_from_config(cfg["physics"]), threads=2)
+    ev = Evaluator(sam_cfg, ctrl_cfg, params=cfg.physics.params(), threads=2)
     return float(ev.evaluate(pairs).fitness.max())
 
 
@@ -144,7 +145,7 @@ def test_afpo_beats_random_search_at_equal_budget(tmp_path):
 
 def test_sigkill_and_resume(tmp_path):
     cfg_path = tmp_path / "c.yaml"
-    cfg_path.write_text(yaml.safe_dump(_config(pop=6, generations=20)))
+    cfg_path.write_text(yaml.safe_dump(_config(pop=6, generations=20).as_dict()))
     cmd = lambda out: [sys.executable, "-m", "softcoevo.cli", "afpo", "--config", str(cfg_path), "--seed", "5",  # noqa: E731
                        "--out", str(out)]
     subprocess.run(cmd(tmp_path / "ref"), check=True, capture_output=True, cwd=ROOT, timeout=120)

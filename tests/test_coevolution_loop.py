@@ -1,6 +1,5 @@
 """The round-robin loop: schedule, bad input, outputs, reproducibility (repeat, threads, SIGKILL + resume)."""
 
-import copy
 import json
 import os
 import pickle
@@ -20,20 +19,24 @@ from softcoevo.coevolution.loop import (
     n_half_steps,
     run_coevolution,
 )
-from softcoevo.studyconfig import validate_study_config
+from softcoevo.studyconfig import StudyConfig, StudyConfigError, from_mapping
 
 ROOT = Path(__file__).resolve().parents[1]
 COMPARED = ("best.json", "best.vxa", "genomes.pkl")
 
 
-def _config(pop=5, generations=3, aggregation="arithmetic", stop=0.02):
-    return validate_study_config({
+def _raw(pop=5, generations=3, aggregation="arithmetic", stop=0.02) -> dict:
+    return {
         "physics": {"stop_time_s": stop},
         "encoding": {"sam_neat_config": str(ROOT / "config/neat/morphology.cfg"),
                      "controller_neat_config": str(ROOT / "config/neat/controller.cfg")},
         "coevolution": {"population_size": pop, "generations": generations, "aggregation": aggregation,
                         "n_values": [1, 2]},
-    })
+    }
+
+
+def _config(**kwargs) -> StudyConfig:
+    return from_mapping(_raw(**kwargs))
 
 
 def _tsv_without_wall(path):
@@ -66,41 +69,48 @@ def test_half_step_count_and_order():
     # study-setup.md section 5 totals
     assert [expected_simulations("NF", n, 25, 200) for n in (1, 2, 3, 5, 10)] == [10650, 20675, 30700, 50750, 100875]
     assert expected_simulations("NFW", 10, 25, 200) == 201125
-    with pytest.raises(ValueError, match="coevolution.generations"):
-        n_half_steps(-1)
 
 
 # -- bad input ---------------------------------------------------------------------------------------
 @pytest.mark.parametrize(
-    "change, kwargs, message",
+    "config, kwargs, message",
     [
-        (None, dict(strategy="NX", n=1), r"strategy.*'NX'.*NF, NW, NFW, NR"),
-        (None, dict(strategy="NF", n=0), r"n: .*>= 1"),
-        (None, dict(strategy="NF", n=6), r"n=6.*population_size is 5.*n <= 5"),
-        (None, dict(strategy="NFW", n=3), r"2n=6.*population_size is 5.*n <= 2"),
-        (("coevolution", "aggregation", "mode"), dict(strategy="NF", n=1), r"coevolution.aggregation.*'mode'.*arithmetic, weighted"),
-        (("coevolution", "aggregation", "weighted"), dict(strategy="NFW", n=2), r"'weighted' has no weight vector for k=4|XX"),
-        (("coevolution", "population_size", None), dict(strategy="NF", n=1), r"missing key 'coevolution.population_size'"),
-        (("encoding", "sam_neat_config", "/nonexistent.cfg"), dict(strategy="NF", n=1), r"encoding.sam_neat_config.*nonexistent"),
+        ({}, dict(strategy="NX", n=1), r"strategy.*'NX'.*NF, NW, NFW, NR"),
+        ({}, dict(strategy="NF", n=0), r"n: .*>= 1"),
+        ({}, dict(strategy="NF", n=6), r"n=6.*population_size is 5.*n <= 5"),
+        ({}, dict(strategy="NFW", n=3), r"2n=6.*population_size is 5.*n <= 2"),
+        ({}, dict(strategy="NF", n=1, seed=-1), r"seed: expected an integer >= 0"),
+        # k = 4 is allowed (adjacent pairs averaged); k = 8 (NFW, n = 4, not in the config's n_values) has no weight vector
+        (dict(pop=8, aggregation="weighted"), dict(strategy="NFW", n=4),
+         r"'weighted' has no weight vector for k=8.*allowed k: 1, 2, 3, 4, 5, 6, 7, 10, 20"),
     ],
 )
-def test_bad_input_is_refused_before_anything_runs(tmp_path, change, kwargs, message):
-    cfg = copy.deepcopy(_config())
-    if change is not None:
-        section, key, value = change
-        if value is None:
-            del cfg[section][key]
-        else:
-            cfg[section][key] = value
-    if change == ("coevolution", "aggregation", "weighted"):
-        # k = 4 is allowed (adjacent pairs averaged); k = 8 (NFW, n = 4) has no weight vector
-        cfg["coevolution"]["population_size"] = 8
-        kwargs = dict(strategy="NFW", n=4)
-        message = r"'weighted' has no weight vector for k=8.*allowed k: 1, 2, 3, 4, 5, 6, 7, 10, 20"
+def test_bad_run_arguments_are_refused_before_anything_runs(tmp_path, config, kwargs, message):
+    """The run's own arguments (strategy, n, seed) are checked against the config by the loop."""
     out = tmp_path / "run"
     with pytest.raises(ValueError, match=message):
-        run_coevolution(cfg, out, seed=0, **kwargs)
+        run_coevolution(_config(**config), out, **{"seed": 0, **kwargs})
     assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        (("coevolution", "aggregation", "mode"), r"key 'coevolution.aggregation'.*'mode' is not one of"),
+        (("coevolution", "population_size", 1), r"key 'coevolution.population_size'"),
+        (("coevolution", "generations", -1), r"key 'coevolution.generations'"),
+        (("coevolution", "diverged_fitness", float("inf")), r"key 'coevolution.diverged_fitness': expected a finite number"),
+        (("encoding", "mode", "cnn"), r"key 'encoding.mode'"),
+        (("encoding", "sam_neat_config", "/nonexistent.cfg"), r"key 'encoding.sam_neat_config'.*nonexistent"),
+    ],
+)
+def test_bad_config_values_are_refused_by_the_config(change, message):
+    """Config values are checked once, by studyconfig; the loop receives them typed and never again."""
+    raw = _raw()
+    section, key, value = change
+    raw[section][key] = value
+    with pytest.raises(StudyConfigError, match=message):
+        from_mapping(raw)
 
 
 def test_cli_bad_strategy_exits_2_with_message(tmp_path):
@@ -220,7 +230,7 @@ def _rows(out):
 
 def test_sigkill_and_resume_gives_the_same_files(tmp_path):
     cfg_path = tmp_path / "c.yaml"
-    cfg_path.write_text(yaml.safe_dump(_config(pop=5, generations=12)))
+    cfg_path.write_text(yaml.safe_dump(_config(pop=5, generations=12).as_dict()))
     ref, killed = tmp_path / "ref", tmp_path / "killed"
     subprocess.run(_cli(cfg_path, ref), check=True, capture_output=True, cwd=ROOT, timeout=120)
     total = 1 + n_half_steps(12)

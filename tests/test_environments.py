@@ -15,7 +15,7 @@ import pytest
 from softcoevo.coevolution.loop import run_coevolution
 from softcoevo.environments import (EnvironmentStudy, environment_config, home_advantage_tests, run_dir,
                                     write_environment_study)
-from softcoevo.studyconfig import validate_study_config
+from softcoevo.studyconfig import from_mapping, validate_study_config
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -39,7 +39,7 @@ def study(tmp_path_factory):
     s = EnvironmentStudy.from_config(cfg)
     for preset in s.presets:
         for seed in s.seeds:
-            run_coevolution(environment_config(cfg, preset), run_dir(results, s, preset, seed), strategy="NF", n=1,
+            run_coevolution(from_mapping(environment_config(cfg, preset)), run_dir(results, s, preset, seed), strategy="NF", n=1,
                             seed=seed, log=lambda m: None)
     written = write_environment_study(cfg, results, results / "environments")
     return cfg, results, written

@@ -18,14 +18,14 @@ import yaml
 from softcoevo.afpo.loop import run_afpo
 from softcoevo.coevolution.loop import run_coevolution
 from softcoevo.bodies import load_best_json
-from softcoevo.studyconfig import validate_study_config
+from softcoevo.studyconfig import StudyConfig, from_mapping
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _config(generations: int = 3, substrate: str = "standard") -> dict:
+def _config(generations: int = 3, substrate: str = "standard") -> StudyConfig:
     neat_file = "config/neat/hyperneat_controller.cfg" if substrate == "standard" else "config/neat/authors/hyperneat_controller.cfg"
-    return validate_study_config({
+    return from_mapping({
         "physics": {"stop_time_s": 0.02},
         "encoding": {"controller": "hyperneat", "sam_neat_config": str(ROOT / "config/neat/morphology.cfg"),
                      "controller_neat_config": str(ROOT / neat_file)},
@@ -65,10 +65,10 @@ def test_afpo_with_hyperneat_controllers(tmp_path):
 
 
 def test_a_cppn_run_records_no_hyperneat(tmp_path):
-    cfg = validate_study_config({"physics": {"stop_time_s": 0.02},
-                                 "encoding": {"sam_neat_config": str(ROOT / "config/neat/morphology.cfg"),
-                                              "controller_neat_config": str(ROOT / "config/neat/controller.cfg")},
-                                 "coevolution": {"population_size": 4, "generations": 1, "n_values": [1]}})
+    cfg = from_mapping({"physics": {"stop_time_s": 0.02},
+                        "encoding": {"sam_neat_config": str(ROOT / "config/neat/morphology.cfg"),
+                                     "controller_neat_config": str(ROOT / "config/neat/controller.cfg")},
+                        "coevolution": {"population_size": 4, "generations": 1, "n_values": [1]}})
     info = run_coevolution(cfg, tmp_path / "c", strategy="NF", n=1, seed=0, log=lambda s: None)
     assert "hyperneat" not in info["settings"] and "hyperneat" not in info["study_config"]
 
@@ -76,7 +76,7 @@ def test_a_cppn_run_records_no_hyperneat(tmp_path):
 @pytest.mark.slow
 def test_sigkill_and_resume_gives_the_same_files(tmp_path):
     cfg_path = tmp_path / "c.yaml"
-    cfg_path.write_text(yaml.safe_dump(_config(generations=12)))
+    cfg_path.write_text(yaml.safe_dump(_config(generations=12).as_dict()))
     cli = lambda out: [sys.executable, "-m", "softcoevo.cli", "coevolve", "--config", str(cfg_path), "--strategy",  # noqa: E731
                        "NF", "--n", "2", "--seed", "3", "--out", str(out)]
     ref, killed = tmp_path / "ref", tmp_path / "killed"

@@ -12,7 +12,7 @@ import pytest
 from softcoevo.afpo.loop import run_afpo
 from softcoevo.coevolution.loop import run_coevolution
 from softcoevo.layout import RUN_FILES as FILES
-from softcoevo.studyconfig import validate_study_config
+from softcoevo.studyconfig import from_mapping
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -26,7 +26,7 @@ def _config(**extra):
         "afpo": {"population_size": 4, "generations": 1},
     }
     cfg.update(extra)
-    return validate_study_config(cfg)
+    return from_mapping(cfg)
 
 
 def _coevolve(out: Path, cfg=None) -> dict:

@@ -22,55 +22,30 @@ import time
 from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any
-
-import numpy as np
+from typing import TYPE_CHECKING, Any
 
 from softcoevo import layout, runio
 from softcoevo.coevolution.neatpop import load_population_config
 from softcoevo.evaluation import BatchStats, Evaluator, PairOutcome, physics_params_from_config
 
-
-def config_get(cfg: Mapping[str, Any], dotted: str) -> Any:
-    """``cfg["a"]["b"]`` for ``"a.b"``; ValueError naming the key when it is missing."""
-    node: Any = cfg
-    for part in dotted.split("."):
-        if not isinstance(node, Mapping) or part not in node:
-            raise ValueError(f"study config: missing key '{dotted}'")
-        node = node[part]
-    return node
+if TYPE_CHECKING:
+    from softcoevo.studyconfig import StudyConfig
 
 
 def check_seed(seed: Any) -> None:
+    """A seed is a command-line argument, not a config value: it is checked here, before the run starts."""
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ValueError(f"seed: expected an integer >= 0, got {seed!r}")
 
 
-def encoding_physics_settings(cfg: Mapping[str, Any]) -> dict[str, Any]:
-    """Validate encoding.mode, coevolution.diverged_fitness, the NEAT config files and the physics section
-    (ValueError naming the key); return them as the settings fields ``mode``, ``diverged_fitness``,
-    ``sam_neat_config``, ``controller_neat_config`` and ``physics``."""
-    mode = config_get(cfg, "encoding.mode")
-    if mode not in ("feedforward", "authors"):
-        raise ValueError(f"encoding.mode: unknown mode {mode!r}; allowed values: feedforward, authors")
-    diverged = config_get(cfg, "coevolution.diverged_fitness")
-    if isinstance(diverged, bool) or not isinstance(diverged, (int, float)) or not np.isfinite(diverged):
-        raise ValueError(f"coevolution.diverged_fitness: expected a finite number, got {diverged!r}")
-    paths = {}
-    for key in ("sam_neat_config", "controller_neat_config"):
-        p = config_get(cfg, f"encoding.{key}")
-        if not Path(p).is_file():
-            raise ValueError(f"encoding.{key}: NEAT config file {str(p)!r} does not exist")
-        paths[key] = str(p)
-    physics = dict(config_get(cfg, "physics"))
-    physics_params_from_config(physics)  # validates the preset/overrides
-    hyperneat = None
-    if cfg.get("encoding", {}).get("controller", "cppn") == "hyperneat":
-        from softcoevo.encoding.hyperneat import HyperNeatSettings
-
-        hyperneat = dict(cfg.get("hyperneat", {}))
-        HyperNeatSettings.from_config(hyperneat)  # validates it
-    return {"diverged_fitness": float(diverged), "mode": mode, "physics": physics, "hyperneat": hyperneat, **paths}
+def study_settings(study: StudyConfig) -> dict[str, Any]:
+    """The settings fields both methods take from a validated study config: ``mode``, ``diverged_fitness``,
+    ``sam_neat_config``, ``controller_neat_config``, ``physics`` (the section as written) and ``hyperneat``
+    (the section of a HyperNEAT controller, else None)."""
+    enc = study.encoding
+    return {"diverged_fitness": float(study.coevolution.diverged_fitness), "mode": enc.mode,
+            "physics": study.section("physics"), "hyperneat": study.section("hyperneat") if enc.hyperneat else None,
+            "sam_neat_config": enc.sam_neat_config, "controller_neat_config": enc.controller_neat_config}
 
 
 class RunSettings:
@@ -113,7 +88,7 @@ class CheckpointedRun:
     step: int
 
     def __init__(self, settings: Any, out_dir: str | Path, *, threads: int = 1,
-                 log: Callable[[str], None] | None = None, study_config: Mapping[str, Any] | None = None) -> None:
+                 log: Callable[[str], None] | None = None, study_config: StudyConfig | None = None) -> None:
         self.s = settings
         self.study_config = runio.study_record(study_config)
         self.lock = runio.prepare_run_dir(out_dir)  # held until run() returns

@@ -25,11 +25,14 @@ import tempfile
 from collections.abc import Mapping, Sequence
 from importlib import metadata
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from softcoevo import safepickle
 from softcoevo.canvas import FLAT_ORDER, xyz_to_flat
 from softcoevo.layout import BEST_JSON, BEST_SCHEMA, CHECKPOINT_PKL, GENERATIONS_TSV, GENOMES_PKL, LOCK, RUN_FILES, RUN_JSON
+
+if TYPE_CHECKING:
+    from softcoevo.studyconfig import StudyConfig
 
 GENERATION_COLUMNS: tuple[str, ...] = (
     "half_step",
@@ -299,14 +302,14 @@ STUDY_RECORD_SECTIONS: tuple[str, ...] = ("physics", "encoding", "coevolution", 
 run, so editing them must not change its files."""
 
 
-def study_record(study_config: Mapping[str, Any] | None) -> dict[str, Any] | None:
-    """The part of the study config that run.json records (:data:`STUDY_RECORD_SECTIONS`)."""
-    if study_config is None:
+def study_record(study: StudyConfig | None) -> dict[str, Any] | None:
+    """The part of the study config that run.json records (:data:`STUDY_RECORD_SECTIONS`), as written."""
+    if study is None:
         return None
     sections = list(STUDY_RECORD_SECTIONS)
-    if study_config.get("encoding", {}).get("controller") == "hyperneat":
+    if study.encoding.hyperneat:
         sections.append("hyperneat")  # it shapes the run only then
-    return {k: copy.deepcopy(study_config[k]) for k in sections if k in study_config}
+    return {k: study.section(k) for k in sections}
 
 
 # -- helpers shared by the coevolution and AFPO loops --------------------------------------------

@@ -31,14 +31,8 @@ from softcoevo.afpo.pareto import pareto_fronts, pareto_select
 from softcoevo.canvas import is_active
 from softcoevo.coevolution.neatpop import next_node_key, restore_node_key, use_innovation_tracker
 from softcoevo.evaluation import BatchStats
-from softcoevo.rundriver import (
-    CheckpointedRun,
-    RunSettings,
-    StepResult,
-    check_seed,
-    config_get,
-    encoding_physics_settings,
-)
+from softcoevo.rundriver import CheckpointedRun, RunSettings, StepResult, check_seed, study_settings
+from softcoevo.studyconfig import StudyConfig
 
 
 
@@ -58,20 +52,12 @@ class AfpoSettings(RunSettings):
     hyperneat: dict | None = None  # the substrate settings of a HyperNEAT controller, else None
 
     @classmethod
-    def from_study_config(cls, cfg: Mapping[str, Any], *, seed: int) -> "AfpoSettings":
-        """Validate the study config's afpo section; raises ValueError naming the key."""
+    def from_study_config(cls, study: StudyConfig, *, seed: int) -> "AfpoSettings":
+        """The settings of one run; the seed (an argument, not a config value) is checked, ValueError naming it."""
         check_seed(seed)
-        pop = config_get(cfg, "afpo.population_size")
-        if isinstance(pop, bool) or not isinstance(pop, int) or pop < 2:
-            raise ValueError(f"afpo.population_size: expected an integer >= 2, got {pop!r}")
-        gens = config_get(cfg, "afpo.generations")
-        if isinstance(gens, bool) or not isinstance(gens, int) or gens < 0:
-            raise ValueError(f"afpo.generations: expected an integer >= 0, got {gens!r}")
-        active = config_get(cfg, "afpo.active_voxels_objective")
-        if not isinstance(active, bool):
-            raise ValueError(f"afpo.active_voxels_objective: expected true or false, got {active!r}")
-        return cls(seed=seed, generations=gens, population_size=pop, active_voxels_objective=active,
-                   **encoding_physics_settings(cfg))
+        afpo = study.afpo
+        return cls(seed=seed, generations=afpo.generations, population_size=afpo.population_size,
+                   active_voxels_objective=afpo.active_voxels_objective, **study_settings(study))
 
 
 @dataclass
@@ -229,8 +215,8 @@ class AfpoRun(CheckpointedRun):
                                     best_fitness=b["fitness"])
 
 
-def run_afpo(study_config: Mapping[str, Any], out_dir: str | Path, *, seed: int, threads: int = 1,
+def run_afpo(study_config: StudyConfig, out_dir: str | Path, *, seed: int, threads: int = 1,
              log: Callable[[str], None] | None = None) -> dict[str, Any]:
-    """Validate everything, then run (or resume) one AFPO run into ``out_dir``."""
+    """Check the seed, then run (or resume) one AFPO run into ``out_dir``."""
     settings = AfpoSettings.from_study_config(study_config, seed=seed)
     return AfpoRun(settings, out_dir, threads=threads, log=log, study_config=study_config).run()

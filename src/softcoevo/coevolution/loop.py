@@ -30,20 +30,12 @@ from softcoevo.evaluation import BatchStats
 from softcoevo.coevolution.aggregation import aggregate, check_aggregation
 from softcoevo.coevolution.collaborators import check_collaborators, choose_collaborators, collaborator_count
 from softcoevo.coevolution.neatpop import NeatPopulation
-from softcoevo.rundriver import (
-    CheckpointedRun,
-    RunSettings,
-    StepResult,
-    check_seed,
-    config_get,
-    encoding_physics_settings,
-)
+from softcoevo.rundriver import CheckpointedRun, RunSettings, StepResult, check_seed, study_settings
+from softcoevo.studyconfig import StudyConfig
 
 
 def n_half_steps(generations: int) -> int:
     """Half-steps after the initial full evaluation: 2*generations + 1 (SAMs first and last)."""
-    if isinstance(generations, bool) or not isinstance(generations, (int, np.integer)) or generations < 0:
-        raise ValueError(f"coevolution.generations: expected an integer >= 0, got {generations!r}")
     return 2 * int(generations) + 1
 
 
@@ -77,19 +69,15 @@ class CoevolutionSettings(RunSettings):
     hyperneat: dict | None = None  # the substrate settings of a HyperNEAT controller, else None
 
     @classmethod
-    def from_study_config(cls, cfg: Mapping[str, Any], *, strategy: str, n: int, seed: int) -> "CoevolutionSettings":
-        """Validate the CLI choices against the study config; raises ValueError naming the key."""
-        pop = config_get(cfg, "coevolution.population_size")
-        if isinstance(pop, bool) or not isinstance(pop, int) or pop < 2:
-            raise ValueError(f"coevolution.population_size: expected an integer >= 2, got {pop!r}")
-        check_collaborators(strategy, n, pop)
-        aggregation = config_get(cfg, "coevolution.aggregation")
-        check_aggregation(aggregation, collaborator_count(strategy, n))
+    def from_study_config(cls, study: StudyConfig, *, strategy: str, n: int, seed: int) -> "CoevolutionSettings":
+        """The settings of one run; the run's own arguments (strategy, n, seed: not config values) are
+        checked against the config here, ValueError naming them."""
+        coev = study.coevolution
+        check_collaborators(strategy, n, coev.population_size)
+        check_aggregation(coev.aggregation, collaborator_count(strategy, n))
         check_seed(seed)
-        generations = config_get(cfg, "coevolution.generations")
-        n_half_steps(generations)
-        return cls(strategy=strategy, n=int(n), seed=int(seed), generations=int(generations), population_size=pop,
-                   aggregation=aggregation, **encoding_physics_settings(cfg))
+        return cls(strategy=strategy, n=int(n), seed=int(seed), generations=int(coev.generations),
+                   population_size=coev.population_size, aggregation=coev.aggregation, **study_settings(study))
 
 
 def _stats(values: list[float]) -> tuple[float, float, float]:
@@ -234,8 +222,8 @@ class CoevolutionRun(CheckpointedRun):
                                     best_fitness=b["fitness"])
 
 
-def run_coevolution(study_config: Mapping[str, Any], out_dir: str | Path, *, strategy: str, n: int, seed: int,
+def run_coevolution(study_config: StudyConfig, out_dir: str | Path, *, strategy: str, n: int, seed: int,
                     threads: int = 1, log: Callable[[str], None] | None = None) -> dict[str, Any]:
-    """Validate everything, then run (or resume) one coevolution run into ``out_dir``."""
+    """Check the run's arguments, then run (or resume) one coevolution run into ``out_dir``."""
     settings = CoevolutionSettings.from_study_config(study_config, strategy=strategy, n=n, seed=seed)
     return CoevolutionRun(settings, out_dir, threads=threads, log=log, study_config=study_config).run()

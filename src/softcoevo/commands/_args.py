@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import argparse
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from softcoevo.studyconfig import StudyConfig
 
 
 def add_config_argument(p: argparse.ArgumentParser) -> None:
@@ -24,15 +27,21 @@ def add_results_arguments(p: argparse.ArgumentParser, *, out_example: str) -> No
     p.add_argument("--out", required=True, help=f"output directory, e.g. {out_example}")
 
 
-def load_config_and_threads(args: argparse.Namespace) -> tuple[dict[str, Any], int]:
-    """The validated study config of --config and the thread count (--threads, else the config's)."""
-    from softcoevo.studyconfig import load_study_config
+def load_config_and_threads(args: argparse.Namespace) -> tuple[StudyConfig, int]:
+    """The study config of --config and the thread count (--threads, else the config's)."""
+    from softcoevo import studyconfig
 
-    config = load_study_config(args.config)
-    threads = config["threads"] if args.threads is None else args.threads
-    if threads < 1:
-        raise ValueError(f"--threads: expected an integer >= 1, got {threads}")
-    return config, threads
+    study = studyconfig.load(args.config)
+    return study, threads_option(args, study)
+
+
+def threads_option(args: argparse.Namespace, study: StudyConfig) -> int:
+    """--threads (checked here: it is no config value), else the config's ``threads``."""
+    if args.threads is None:
+        return study.threads
+    if args.threads < 1:
+        raise ValueError(f"--threads: expected an integer >= 1, got {args.threads}")
+    return args.threads
 
 
 def print_run_summary(info: dict[str, Any], out: str) -> None:
