@@ -82,10 +82,19 @@ def make_study(root: Path, *, seeds=(0, 1, 2), generations: int = 20, strategies
         "physics": {"preset": "paper"},
         "coevolution": {"strategies": list(strategies), "n_values": list(n_values), "seeds": list(seeds),
                         "generations": generations, "population_size": 25},
-        "afpo": {"seeds": list(afpo_seeds), "generations": generations, "population_size": 50},
+        # the schema asks for at least one AFPO seed: without AFPO runs, the config names one whose run is absent
+        "afpo": {"seeds": list(afpo_seeds) or [0], "generations": generations, "population_size": 50},
         "robustness": {"n_controllers": 50, "seed": 2024, "strategy": "NF", "published_sams": str(root / "absent.json")},
         "stats": {"threshold_voxel_lengths": 0.1, "p_adjust": "holm", "alpha": 0.05},
     }
+
+
+def study(config: dict):
+    """The StudyConfig of a :func:`make_study` dict (edited or not), as the commands get it; the synthetic
+    studies run nothing, so their NEAT files are not looked for."""
+    from softcoevo import studyconfig
+
+    return studyconfig.from_mapping(config, check_files=False)
 
 
 def write_robustness(root: Path, *, k: int = 200, coev_shift: float = 0.001, seed: int = 0) -> None:

@@ -15,13 +15,13 @@ import pytest
 from softcoevo.coevolution.loop import run_coevolution
 from softcoevo.environments import (EnvironmentStudy, environment_config, home_advantage_tests, run_dir,
                                     write_environment_study)
-from softcoevo.studyconfig import from_mapping, validate_study_config
+from softcoevo.studyconfig import StudyConfig, from_mapping
 
 REPO = Path(__file__).resolve().parents[1]
 
 
-def _config(results: Path) -> dict:
-    return validate_study_config({
+def _config(results: Path) -> StudyConfig:
+    return from_mapping({
         "results_dir": str(results),
         "physics": {"stop_time_s": 0.02},
         "encoding": {"sam_neat_config": str(REPO / "config/neat/morphology.cfg"),
@@ -39,7 +39,7 @@ def study(tmp_path_factory):
     s = EnvironmentStudy.from_config(cfg)
     for preset in s.presets:
         for seed in s.seeds:
-            run_coevolution(from_mapping(environment_config(cfg, preset)), run_dir(results, s, preset, seed), strategy="NF", n=1,
+            run_coevolution(environment_config(cfg, preset), run_dir(results, s, preset, seed), strategy="NF", n=1,
                             seed=seed, log=lambda m: None)
     written = write_environment_study(cfg, results, results / "environments")
     return cfg, results, written
@@ -62,7 +62,6 @@ def test_each_run_scores_in_its_own_environment_what_it_recorded(study):
 
 def test_the_robustness_cell_equals_the_robustness_test_of_that_sam(study):
     from softcoevo.bodies import load_best_json
-    from softcoevo.evaluation import physics_params_from_config
     from softcoevo.robustness import Arm, draw_offset_sets, simulate_arms
 
     cfg, results, _ = study
@@ -71,7 +70,7 @@ def test_the_robustness_cell_equals_the_robustness_test_of_that_sam(study):
     row = rob[(rob["evolved_in"] == "paper") & (rob["tested_in"] == "paper")].iloc[0]
     sam = load_best_json(results / "coevolution" / "NF" / "n1" / f"seed{int(row.seed)}" / "best.json", label="x")
     table = simulate_arms([Arm(sam, "coevolution")], draw_offset_sets(6, seed=2024),
-                          params=physics_params_from_config(cfg["physics"]))
+                          params=cfg.physics.params())
     assert row.mean_m == pytest.approx(table["displacement_z"].mean(), rel=1e-12)
 
 
@@ -104,9 +103,9 @@ def test_an_environments_section_must_name_runs_of_the_study():
     from softcoevo.studyconfig import StudyConfigError
 
     with pytest.raises(StudyConfigError, match="environments.n"):
-        validate_study_config({"coevolution": {"n_values": [1, 2]}, "environments": {"presets": ["paper", "bench"], "n": 3}})
+        from_mapping({"coevolution": {"n_values": [1, 2]}, "environments": {"presets": ["paper", "bench"], "n": 3}})
     with pytest.raises(StudyConfigError, match="environments"):
-        validate_study_config({"environments": {"presets": ["paper"]}})  # one environment compares nothing
+        from_mapping({"environments": {"presets": ["paper"]}})  # one environment compares nothing
 
 
 def test_the_workflow_plans_the_environment_study(tmp_path):

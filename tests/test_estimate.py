@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from softcoevo import estimate
-from softcoevo.studyconfig import load_study_config
+from softcoevo import studyconfig
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -45,7 +45,7 @@ def test_small_run_counted_by_hand() -> None:
 
 
 def test_paper_study_totals() -> None:
-    config = load_study_config(REPO / "config/paper.yaml")
+    config = studyconfig.load(REPO / "config/paper.yaml")
     rules = {r.rule: r for r in estimate.study_simulations(config)}
     per_seed_nf = 5 * 625 + 401 * 25 * (1 + 2 + 3 + 5 + 10) + 5  # one strategy, all n, one seed
     per_seed_nfw = 5 * 625 + 401 * 50 * (1 + 2 + 3 + 5 + 10) + 5
@@ -60,8 +60,11 @@ def test_paper_study_totals() -> None:
 def test_published_sams_add_an_arm_only_when_the_file_exists(tmp_path: Path) -> None:
     existing = tmp_path / "catheters.json"
     existing.write_text("{}")
-    assert estimate.robustness_sam_count({"robustness": {"published_sams": str(existing)}}) == 3
-    assert estimate.robustness_sam_count({"robustness": {"published_sams": str(tmp_path / "no.json")}}) == 2
+    def study(published: Path) -> studyconfig.StudyConfig:
+        return studyconfig.from_mapping({"robustness": {"published_sams": str(published)}}, check_files=False)
+
+    assert estimate.robustness_sam_count(study(existing)) == 3
+    assert estimate.robustness_sam_count(study(tmp_path / "no.json")) == 2
 
 
 def test_runtime_request_by_hand() -> None:
@@ -152,26 +155,22 @@ def test_command_rejects_a_bad_config(tmp_path: Path) -> None:
 
 
 def test_duration_factor_is_the_simulated_time_over_the_presets():
-    from softcoevo.studyconfig import validate_study_config
-
-    assert estimate.duration_factor(validate_study_config({})) == 1.0
-    longer = validate_study_config({"physics": {"stop_time_s": 0.7}})
+    paper = studyconfig.from_mapping({})
+    assert estimate.duration_factor(paper) == 1.0
+    longer = studyconfig.from_mapping({"physics": {"stop_time_s": 0.7}})
     assert estimate.duration_factor(longer) == pytest.approx(10.0, rel=1e-12)
     # and the engine agrees: ten times the simulated time is ten times the steps
-    from softcoevo.evaluation import physics_params_from_config
     from softcoevo.physics import simulate
 
     m = np.ones((4, 2, 2), dtype=np.uint8)
-    steps = [simulate(m, np.zeros(m.shape), physics_params_from_config(c["physics"])).num_steps
-             for c in (validate_study_config({}), longer)]
+    steps = [simulate(m, np.zeros(m.shape), c.physics.params()).num_steps for c in (paper, longer)]
     assert steps[1] == pytest.approx(10 * steps[0], rel=0.02)
 
 
 def test_the_environment_study_counts_its_runs_in_main_study_lengths():
     from softcoevo.estimate import study_simulations
-    from softcoevo.studyconfig import load_study_config
 
-    rules = {e.rule: e for e in study_simulations(load_study_config(REPO / "config/environments.yaml"))}
+    rules = {e.rule: e for e in study_simulations(studyconfig.load(REPO / "config/environments.yaml"))}
     run = rules["coevolution"].largest_job  # one NF n=2 run of the vacuum
     bench = round(run * 0.57 / 0.07)  # 0.5 s of settling, then the 0.07 s of actuation
     assert rules["environment_coevolution"].jobs == 20

@@ -43,7 +43,7 @@ def test_the_authors_design_gets_most_of_its_lift_from_self_collision():
 
 def test_threshold_readings_reach_what_the_curves_reach(tmp_path):
     cfg = syn.make_study(tmp_path, seeds=(0, 1, 2), generations=4)  # NF finals 4-10 mm, the others 3 mm
-    t = threshold_units_table(Arm("syn", tmp_path, cfg)).set_index("reading")
+    t = threshold_units_table(Arm("syn", tmp_path, syn.study(cfg))).set_index("reading")
     assert t.loc["0.1 voxel lengths (ours)", "strategies_reaching"] == "NF"  # 5 mm: only NF's 6-10 mm groups
     assert t.loc["0.1 voxel lengths (ours)", "nf_only_verdict"] == "supported"
     assert t.loc["0.1 cm", "strategies_reaching"] == "NF,NFW,NR,NW"  # 1 mm: every strategy

@@ -118,7 +118,7 @@ def test_build_figures_files(tmp_path):
     cfg = syn.make_study(tmp_path / "res", seeds=(0, 1), generations=4, strategies=("NF", "NW"), n_values=(1, 2))
     syn.write_robustness(tmp_path / "res", k=60)
     out = tmp_path / "figs"
-    written, gaps = build_figures(cfg, results=tmp_path / "res", out=out)
+    written, gaps = build_figures(syn.study(cfg), results=tmp_path / "res", out=out)
     assert gaps == []
     names = {p.name for p in written}
     expected = {f"{s}.{e}" for s in ("fig1_convergence", "fig2_robustness", "fig3_morphologies", "best_sam_phase_map") for e in ("png", "pdf")}
@@ -138,7 +138,7 @@ def test_build_figures_partial_inputs(tmp_path):
 
     cfg = syn.make_study(tmp_path / "res", seeds=(0, 1), generations=3, strategies=("NF",), n_values=(1,), afpo_seeds=())
     (tmp_path / "res/coevolution/NF/n1/seed1/generations.tsv").unlink()
-    written, gaps = build_figures(cfg, results=tmp_path / "res", out=tmp_path / "f", animate=False)
+    written, gaps = build_figures(syn.study(cfg), results=tmp_path / "res", out=tmp_path / "f", animate=False)
     names = {p.name for p in written}
     assert "fig1_convergence.png" in names and "fig2_robustness.png" not in names
     assert any("seed1/generations.tsv: file is missing" in g for g in gaps)

@@ -14,7 +14,7 @@ import yaml
 
 import synthetic_results as syn
 from softcoevo import layout
-from softcoevo.studyconfig import validate_study_config
+from softcoevo import studyconfig
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -25,7 +25,8 @@ def test_run_directories_are_the_documented_ones():
     assert layout.environment_results("res", "bench") == Path("res/environments/bench")
     assert layout.robustness_dir("res") / layout.SAMS_JSON == Path("res/robustness/sams.json")
     assert layout.RUN_FILES == ("generations.tsv", "best.json", "best.vxa", "genomes.pkl", "run.json")
-    cfg = {"coevolution": {"strategies": ["NF", "NR"], "n_values": [1, 5], "seeds": [0, 2]}, "afpo": {"seeds": [4]}}
+    cfg = studyconfig.from_mapping({"coevolution": {"strategies": ["NF", "NR"], "n_values": [1, 5], "seeds": [0, 2]},
+                                    "afpo": {"seeds": [4]}, "robustness": {"strategy": "NF"}}, check_files=False)
     dirs = [str(p) for p in layout.planned_run_dirs(cfg, "r")]
     assert dirs == [f"r/coevolution/{s}/n{n}/seed{k}" for s in ("NF", "NR") for n in (1, 5) for k in (0, 2)] + ["r/afpo/seed4"]
 
@@ -66,9 +67,9 @@ def test_stats_writes_exactly_the_tables_the_layout_names(tmp_path, samples, exp
     syn.write_robustness(results, k=30)
     if samples is not None:
         cfg["stats"]["samples"] = samples
-    run_stats(cfg, results=results, out=tmp_path / "stats")
+    run_stats(syn.study(cfg), results=results, out=tmp_path / "stats")
     written = sorted(p.name for p in (tmp_path / "stats").iterdir())
-    assert written == sorted(layout.stats_files(cfg))
+    assert written == sorted(layout.stats_files(syn.study(cfg)))
     claims = sorted(n for n in written if n.startswith("claims_"))
     assert claims == sorted(f"{c}.tsv" for c in expected_claims)
 
@@ -87,21 +88,20 @@ def _planned_outputs(workdir: Path, configfile: str) -> set[str]:
     return outputs
 
 
-def _layout_outputs(cfg: dict) -> set[str]:
+def _layout_outputs(cfg: studyconfig.StudyConfig) -> set[str]:
     """The same list built from softcoevo.layout alone."""
-    root = Path(cfg["results_dir"])
+    root = Path(cfg.results_dir)
     out = {str(d / f) for d in layout.planned_run_dirs(cfg, root) for f in layout.RUN_FILES}
     out |= {str(layout.robustness_dir(root) / f) for f in layout.ROBUSTNESS_FILES}
     out |= {str(layout.stats_dir(root) / f) for f in layout.stats_files(cfg)}
     out |= {str(layout.figures_dir(root) / f) for f in layout.FIGURE_NAMES}
-    env = cfg.get("environments")
-    if env:
-        home = cfg["physics"].get("preset", "paper")
-        for preset in env["presets"]:
-            if preset != home:
+    env = cfg.environments
+    if env is not None:
+        for preset in env.presets:
+            if preset != cfg.physics.preset:
                 base = layout.environment_results(root, preset)
-                out |= {str(layout.coevolution_run_dir(base, env["strategy"], env["n"], k) / f)
-                        for k in cfg["coevolution"]["seeds"] for f in layout.RUN_FILES}
+                out |= {str(layout.coevolution_run_dir(base, env.strategy, env.n, k) / f)
+                        for k in cfg.coevolution.seeds for f in layout.RUN_FILES}
         out |= {str(layout.environments_dir(root) / f) for f in layout.ENVIRONMENT_FILES}
     return out
 
@@ -110,5 +110,5 @@ def _layout_outputs(cfg: dict) -> set[str]:
 def test_the_rules_plan_the_layout_paths(tmp_path, configfile):
     for name in ("Snakefile", "workflow", "config", "profiles"):
         (tmp_path / name).symlink_to(REPO / name)
-    cfg = validate_study_config(yaml.safe_load((REPO / configfile).read_text(encoding="utf-8")))
+    cfg = studyconfig.from_mapping(yaml.safe_load((REPO / configfile).read_text(encoding="utf-8")), check_files=False)
     assert _planned_outputs(tmp_path, configfile) == _layout_outputs(cfg)

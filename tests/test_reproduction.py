@@ -16,10 +16,9 @@ from pathlib import Path
 import matplotlib
 import pytest
 
-from softcoevo import cli
+from softcoevo import cli, studyconfig
 from softcoevo.coevolution.loop import expected_simulations
 from softcoevo.published import read_bytes, read_manifest
-from softcoevo.studyconfig import load_study_config
 
 REPO = Path(__file__).resolve().parents[1]
 FOLDERS = sorted(p.parent for p in (REPO / "reproduction").glob("*/published.json"))
@@ -51,12 +50,12 @@ def test_regenerate_reproduces_the_published_statistics_and_figures(folder: Path
 
 
 def _cheapest_runs(folder: Path, count: int = 2) -> list[tuple[str, int, int]]:
-    config = load_study_config(REPO / read_manifest(folder)["config"])
-    coev = config["coevolution"]
+    config = studyconfig.load(REPO / read_manifest(folder)["config"])
+    coev = config.coevolution
     runs = []
     for run_json in folder.glob("coevolution/*/n*/seed*/run.json.gz"):
         info = json.loads(gzip.decompress(run_json.read_bytes()))
-        cost = expected_simulations(info["strategy"], info["n"], coev["population_size"], coev["generations"])
+        cost = expected_simulations(info["strategy"], info["n"], coev.population_size, coev.generations)
         runs.append((cost, info["strategy"], info["n"], info["seed"]))
     return [(s, n, k) for _, s, n, k in sorted(runs)[:count]]
 

@@ -19,7 +19,7 @@ REPO = Path(__file__).parents[1]
 def test_analysis_tables_match_direct_computation(tmp_path):
     cfg = syn.make_study(tmp_path, seeds=(0, 1, 2, 3), generations=3, strategies=("NF", "NW"), n_values=(1, 2, 5), spread=3e-4)
     cfg["stats"]["p_adjust"] = "bonferroni"
-    a = analyse(tmp_path, config=cfg)
+    a = analyse(tmp_path, config=syn.study(cfg))
     # finals: NF n=2 seeds at 0.01 + 3e-4*(seed-1.5)
     nf2 = a.groups["NF"][2]
     assert np.allclose(np.sort(nf2), 0.01 + 3e-4 * (np.arange(4) - 1.5))
@@ -41,7 +41,7 @@ def test_run_stats_writes_tables_and_summary(tmp_path):
     cfg = syn.make_study(tmp_path, seeds=(0, 1, 2), generations=3, strategies=("NF",), n_values=(1, 2))
     syn.write_robustness(tmp_path, k=60)
     out = tmp_path / "stats"
-    summary = run_stats(cfg, results=tmp_path, out=out)
+    summary = run_stats(syn.study(cfg), results=tmp_path, out=out)
     names = {p.name for p in out.iterdir()}
     assert names == {"final_fitness.tsv", "threshold.tsv", "shapiro_final.tsv", "kruskal.tsv", "dunn.tsv", "ranking.tsv",
                      "robustness_summary.tsv", "robustness_tests.tsv", "claims.tsv", "summary.md"}

@@ -50,7 +50,7 @@ def _expected(reading: str) -> dict[int, np.ndarray]:
 
 @pytest.mark.parametrize("reading", ["final", "pooled", "auc"])
 def test_each_reading_tests_the_values_it_names(tmp_path, reading):
-    a = analyse(tmp_path, config=_study(tmp_path, samples=["final", "pooled", "auc"]))
+    a = analyse(tmp_path, config=syn.study(_study(tmp_path, samples=["final", "pooled", "auc"])))
     t = a.readings[reading]
     expected = _expected(reading)
     for n in N_VALUES:
@@ -70,7 +70,7 @@ def test_each_reading_tests_the_values_it_names(tmp_path, reading):
 
 
 def test_pooled_reading_is_labelled_pseudo_replicated(tmp_path):
-    a = analyse(tmp_path, config=_study(tmp_path, samples=["final", "pooled"]))
+    a = analyse(tmp_path, config=syn.study(_study(tmp_path, samples=["final", "pooled"])))
     by = {c.key: c for c in claims_by_reading(a)["pooled"]}
     assert f"pseudo-replicated: [{len(SEEDS) * (GENERATIONS + 1)}] values per group from [{len(SEEDS)}] runs" in by["normality_pooled"].note
     summary = render_summary(a, all_claims(a))
@@ -81,7 +81,7 @@ def test_pooled_values_make_the_paper_ranking_reachable_where_final_cannot(tmp_p
     # the paper's five groups, perfectly separated in its order, 10 runs each
     cfg = syn.make_study(tmp_path, seeds=tuple(range(10)), generations=200, strategies=("NF",), afpo_seeds=(), spread=1e-6)
     cfg["stats"]["samples"] = ["final", "pooled", "auc"]
-    a = analyse(tmp_path, config=cfg)
+    a = analyse(tmp_path, config=syn.study(cfg))
     ranking = {r: next(c for c in cs if c.key.startswith("ranking")) for r, cs in claims_by_reading(a).items()}
     # one value per run: even ideal data of 10 runs cannot give the four strict steps
     assert ranking["final"].verdict == NOT_TESTABLE and "even perfectly separated groups of [10] runs" in ranking["final"].note
@@ -103,9 +103,9 @@ def test_power_check_per_reading(sizes, reachable):
 def test_default_output_is_what_final_alone_gives(tmp_path):
     cfg = _study(tmp_path / "r")
     syn.write_robustness(tmp_path / "r", k=50)
-    run_stats(cfg, results=tmp_path / "r", out=tmp_path / "default")
+    run_stats(syn.study(cfg), results=tmp_path / "r", out=tmp_path / "default")
     cfg["stats"]["samples"] = ["final"]
-    run_stats(cfg, results=tmp_path / "r", out=tmp_path / "final")
+    run_stats(syn.study(cfg), results=tmp_path / "r", out=tmp_path / "final")
     names = sorted(p.name for p in (tmp_path / "default").iterdir())
     assert names == sorted(p.name for p in (tmp_path / "final").iterdir())
     assert not [n for n in names if n.endswith(("_pooled.tsv", "_auc.tsv"))]
@@ -116,10 +116,10 @@ def test_default_output_is_what_final_alone_gives(tmp_path):
 
 
 def test_unknown_reading_is_refused_by_the_schema(tmp_path):
-    from softcoevo.studyconfig import StudyConfigError, validate_study_config
+    from softcoevo.studyconfig import StudyConfigError, from_mapping
 
     with pytest.raises(StudyConfigError, match="stats.samples"):
-        validate_study_config({"stats": {"samples": ["median"]}})
+        from_mapping({"stats": {"samples": ["median"]}})
 
 
 def test_comparison_with_another_study(tmp_path, monkeypatch):
@@ -136,7 +136,7 @@ def test_comparison_with_another_study(tmp_path, monkeypatch):
                          afpo_seeds=())
     cfg["stats"]["compare_with"] = {"label": "CPPN controllers", "results": str(other)}
     cfg["encoding"] = {"controller": "hyperneat"}
-    a = analyse(tmp_path / "ours", config=cfg)
+    a = analyse(tmp_path / "ours", config=syn.study(cfg))
     v = a.versus.set_index("n")
     assert v.loc[1, "U"] == 100.0 and v.loc[1, "p_greater"] == pytest.approx(1 / math.comb(20, 10), rel=1e-9)
     assert v.loc[2, "U"] == 0.0

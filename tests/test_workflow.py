@@ -17,7 +17,7 @@ import pytest
 import yaml
 
 from softcoevo import estimate
-from softcoevo.studyconfig import validate_study_config
+from softcoevo import studyconfig
 
 REPO = Path(__file__).resolve().parents[1]
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
@@ -97,7 +97,7 @@ def test_plan_calls_the_cli_with_the_contract_forms(workdir: Path) -> None:
     with open(workdir / used, encoding="utf-8") as fh:
         received = yaml.safe_load(fh)
     with open(REPO / "config/smoke.yaml", encoding="utf-8") as fh:
-        assert received == validate_study_config(yaml.safe_load(fh))
+        assert received == studyconfig.from_mapping(yaml.safe_load(fh)).as_dict()
     res_dir = "results/smoke"
     assert (
         f"softcoevo coevolve --config {used} --strategy NFW --n 2 --seed 1 "
@@ -152,12 +152,12 @@ def test_default_config_keeps_the_study_shape(workdir: Path) -> None:
     res = snakemake(workdir, "-n", "--quiet", "rules")
     assert res.returncode == 0, res.stderr
     with open(REPO / "config/config.yaml", encoding="utf-8") as fh:
-        cfg = validate_study_config(yaml.safe_load(fh))
-    assert sorted(cfg["coevolution"]["strategies"]) == ["NF", "NFW", "NR", "NW"]
-    assert sorted(cfg["coevolution"]["n_values"]) == [1, 2, 3, 5, 10]
+        cfg = studyconfig.from_mapping(yaml.safe_load(fh))
+    assert sorted(cfg.coevolution.strategies) == ["NF", "NFW", "NR", "NW"]
+    assert sorted(cfg.coevolution.n_values) == [1, 2, 3, 5, 10]
     counts = job_counts(res.stdout + res.stderr)
-    assert counts["coevolution"] == 4 * 5 * len(cfg["coevolution"]["seeds"])
-    assert counts["afpo"] == len(cfg["afpo"]["seeds"])
+    assert counts["coevolution"] == 4 * 5 * len(cfg.coevolution.seeds)
+    assert counts["afpo"] == len(cfg.afpo.seeds)
     assert counts["robustness"] == counts["stats"] == counts["figures"] == 1
 
 
@@ -347,13 +347,13 @@ def test_smoke_study_runs_through_a_cluster_executor(workdir: Path) -> None:
     assert {k: len(v) for k, v in by_rule.items()} == {
         "coevolution": 12, "afpo": 3, "robustness": 1, "stats": 1, "figures": 1,
     }
-    smoke = validate_study_config(yaml.safe_load((REPO / "config/smoke.yaml").read_text()))
-    res_cfg = smoke["resources"]
+    smoke = studyconfig.load(REPO / "config/smoke.yaml")
+    res_cfg = smoke.resources
 
     def runtime(sims: int) -> str:
         return str(estimate.runtime_minutes(
-            sims, seconds_per_simulation=res_cfg["seconds_per_simulation"], threads=1,
-            safety_factor=res_cfg["runtime_safety_factor"], minimum_minutes=res_cfg["min_runtime_minutes"],
+            sims, seconds_per_simulation=res_cfg.seconds_per_simulation, threads=1,
+            safety_factor=res_cfg.runtime_safety_factor, minimum_minutes=res_cfg.min_runtime_minutes,
         ))
 
     expected = {

@@ -14,15 +14,17 @@ is that preset's settings written out (:func:`environment_config`), so that run.
 
 from __future__ import annotations
 
-import copy
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
 
 from softcoevo import layout
+
+if TYPE_CHECKING:
+    from softcoevo.studyconfig import StudyConfig
 
 
 @dataclass(frozen=True)
@@ -36,29 +38,27 @@ class EnvironmentStudy:
     home: str  # the config's own physics.preset: its runs are the main study's
 
     @classmethod
-    def from_config(cls, config: dict[str, Any]) -> "EnvironmentStudy | None":
-        env = config.get("environments")
-        if not env:
+    def from_config(cls, study: StudyConfig) -> "EnvironmentStudy | None":
+        """The study's environment study, None when the config has none."""
+        env = study.environments
+        if env is None:
             return None
-        return cls(tuple(env["presets"]), env["strategy"], int(env["n"]), tuple(int(k) for k in config["coevolution"]["seeds"]),
-                   config["physics"].get("preset", "paper"))
+        return cls(env.presets, env.strategy, env.n, study.coevolution.seeds, study.physics.preset)
 
 
-def environment_physics(config: dict[str, Any], preset: str) -> dict[str, Any]:
+def environment_physics(study: StudyConfig, preset: str) -> dict[str, Any]:
     """The physics section of ``preset``: its keys written out, then the config's own keys besides the preset."""
     from softcoevo.physics.presets import environment_settings
 
-    own = {k: v for k, v in config["physics"].items() if k != "preset"}
+    own = {k: v for k, v in study.section("physics").items() if k != "preset"}
     return {"preset": preset, **environment_settings({"preset": preset, **own})}
 
 
-def environment_config(config: dict[str, Any], preset: str) -> dict[str, Any]:
+def environment_config(study: StudyConfig, preset: str) -> StudyConfig:
     """The study config of the runs evolved in ``preset`` (the config itself for its own preset)."""
-    if preset == config["physics"].get("preset", "paper"):
-        return config
-    out = copy.deepcopy(config)
-    out["physics"] = environment_physics(config, preset)
-    return out
+    if preset == study.physics.preset:
+        return study
+    return study.with_physics(environment_physics(study, preset))
 
 
 def run_dir(results: str | Path, study: EnvironmentStudy, preset: str, seed: int) -> Path:
@@ -67,10 +67,10 @@ def run_dir(results: str | Path, study: EnvironmentStudy, preset: str, seed: int
     return layout.coevolution_run_dir(root, study.strategy, study.n, seed)
 
 
-def _params(config: dict[str, Any], preset: str) -> Any:
+def _params(study: StudyConfig, preset: str) -> Any:
     from softcoevo.evaluation import physics_params_from_config
 
-    return physics_params_from_config(environment_physics(config, preset))
+    return physics_params_from_config(environment_physics(study, preset))
 
 
 def _fitness(results: list, diverged_fitness: float) -> np.ndarray:
@@ -78,17 +78,17 @@ def _fitness(results: list, diverged_fitness: float) -> np.ndarray:
                      for r in results])
 
 
-def cross_runs(config: dict[str, Any], results: str | Path, *, threads: int = 1) -> pd.DataFrame:
+def cross_runs(study: StudyConfig, results: str | Path, *, threads: int = 1) -> pd.DataFrame:
     """Each run's fittest SAM with its own controller's offsets, simulated in every environment."""
     from softcoevo.bodies import load_best_json
     from softcoevo.physics import simulate_many
 
-    study = EnvironmentStudy.from_config(config)
-    diverged = float(config["coevolution"]["diverged_fitness"])
-    sams = [(e, k, load_best_json(run_dir(results, study, e, k) / layout.BEST_JSON)) for e in study.presets for k in study.seeds]
+    env = EnvironmentStudy.from_config(study)
+    diverged = float(study.coevolution.diverged_fitness)
+    sams = [(e, k, load_best_json(run_dir(results, env, e, k) / layout.BEST_JSON)) for e in env.presets for k in env.seeds]
     rows = []
-    for tested in study.presets:
-        res = simulate_many([s.materials for _, _, s in sams], [s.offsets for _, _, s in sams], _params(config, tested),
+    for tested in env.presets:
+        res = simulate_many([s.materials for _, _, s in sams], [s.offsets for _, _, s in sams], _params(study, tested),
                             threads=threads)
         for (evolved, seed, sam), fit in zip(sams, _fitness(res, diverged)):
             rows.append({"evolved_in": evolved, "seed": seed, "tested_in": tested, "fitness_m": float(fit),
@@ -96,24 +96,23 @@ def cross_runs(config: dict[str, Any], results: str | Path, *, threads: int = 1)
     return pd.DataFrame(rows)
 
 
-def cross_robustness(config: dict[str, Any], results: str | Path, runs: pd.DataFrame, *, threads: int = 1) -> pd.DataFrame:
+def cross_robustness(study: StudyConfig, results: str | Path, runs: pd.DataFrame, *, threads: int = 1) -> pd.DataFrame:
     """The fittest SAM evolved in each environment (highest recorded fitness over its seeds, the first seed on
     ties) under the robustness test's K random controllers, in every environment: mean, median, spread."""
     from softcoevo.bodies import load_best_json
     from softcoevo.physics import simulate_many
     from softcoevo.robustness import CHUNK, draw_offset_sets
 
-    study = EnvironmentStudy.from_config(config)
-    rob = config["robustness"]
-    sets = draw_offset_sets(int(rob["n_controllers"]), seed=int(rob["seed"]))
+    env = EnvironmentStudy.from_config(study)
+    sets = draw_offset_sets(study.robustness.n_controllers, seed=study.robustness.seed)
     home = runs[runs["evolved_in"] == runs["tested_in"]]
     rows = []
-    for evolved in study.presets:
+    for evolved in env.presets:
         mine = home[home["evolved_in"] == evolved]
         seed = int(mine.loc[mine["recorded_fitness_m"].idxmax(), "seed"])
-        sam = load_best_json(run_dir(results, study, evolved, seed) / layout.BEST_JSON)
-        for tested in study.presets:
-            params = _params(config, tested)
+        sam = load_best_json(run_dir(results, env, evolved, seed) / layout.BEST_JSON)
+        for tested in env.presets:
+            params = _params(study, tested)
             fit = np.concatenate([
                 _fitness(simulate_many([sam.materials] * len(chunk), list(chunk), params, threads=threads), np.nan)
                 for chunk in (sets[i:i + CHUNK] for i in range(0, len(sets), CHUNK))])
@@ -175,22 +174,22 @@ def render_summary(runs: pd.DataFrame, robustness: pd.DataFrame, tests: pd.DataF
     return "\n".join(lines) + "\n"
 
 
-def write_environment_study(config: dict[str, Any], results: str | Path, out: str | Path, *, threads: int = 1) -> list[Path]:
+def write_environment_study(study: StudyConfig, results: str | Path, out: str | Path, *, threads: int = 1) -> list[Path]:
     """Every table of the environment study, summary.md and its figure, written under ``out``."""
     from softcoevo.runio import atomic_write_text
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    runs = cross_runs(config, results, threads=threads)
-    robustness = cross_robustness(config, results, runs, threads=threads)
-    tests = home_advantage_tests(runs, p_adjust=config["stats"]["p_adjust"])
+    runs = cross_runs(study, results, threads=threads)
+    robustness = cross_robustness(study, results, runs, threads=threads)
+    tests = home_advantage_tests(runs, p_adjust=study.stats.p_adjust)
     written = []
     for name, df in zip(layout.ENVIRONMENT_TABLES, (runs, robustness, tests)):
         path = out / f"{name}.tsv"
         atomic_write_text(path, df.to_csv(sep="\t", index=False, float_format="%.10g", lineterminator="\n"))
         written.append(path)
     summary = out / layout.SUMMARY_MD
-    atomic_write_text(summary, render_summary(runs, robustness, tests, alpha=float(config["stats"]["alpha"])))
+    atomic_write_text(summary, render_summary(runs, robustness, tests, alpha=float(study.stats.alpha)))
     from softcoevo.figures.environments import plot_environments
 
     return written + [summary, *plot_environments(runs, robustness, out)]

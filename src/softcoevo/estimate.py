@@ -12,13 +12,15 @@ import math
 import os
 import time
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from softcoevo.canvas import DIMS
 from softcoevo.coevolution.collaborators import collaborator_count
 
+if TYPE_CHECKING:
+    from softcoevo.studyconfig import StudyConfig
 
 
 def _check_count(name: str, value: Any, *, minimum: int) -> int:
@@ -56,10 +58,10 @@ def robustness_simulations(*, n_controllers: int, n_sams: int) -> int:
     return k * s
 
 
-def robustness_sam_count(config: dict[str, Any]) -> int:
+def robustness_sam_count(study: StudyConfig) -> int:
     """SAMs the robustness test drives: the fittest coevolution SAM, the fittest AFPO SAM, and the
     published AFPO SAM when robustness.published_sams names an existing file."""
-    published = config["robustness"].get("published_sams")
+    published = study.robustness.published_sams
     return 2 + (1 if published and os.path.isfile(published) else 0)
 
 
@@ -73,66 +75,63 @@ class RuleEstimate:
     largest_job: int
 
 
-def study_simulations(config: dict[str, Any]) -> list[RuleEstimate]:
-    """Per-rule simulation counts of a validated study config (studyconfig.load_study_config).
+def study_simulations(study: StudyConfig) -> list[RuleEstimate]:
+    """Per-rule simulation counts of a study config.
 
     Statistics and figures run no simulations of the study (the figures' animation reruns one
     recorded simulation, counted here for completeness).
     """
-    coev, afpo, rob = config["coevolution"], config["afpo"], config["robustness"]
+    coev, afpo = study.coevolution, study.afpo
     per_run = [
-        coevolution_simulations(
-            strategy=s, n=n, population_size=coev["population_size"], generations=coev["generations"]
-        )
-        for s in coev["strategies"]
-        for n in coev["n_values"]
+        coevolution_simulations(strategy=s, n=n, population_size=coev.population_size, generations=coev.generations)
+        for s in coev.strategies
+        for n in coev.n_values
     ]
-    n_seeds = len(coev["seeds"])
-    afpo_run = afpo_simulations(population_size=afpo["population_size"], generations=afpo["generations"])
-    rob_sims = robustness_simulations(n_controllers=rob["n_controllers"], n_sams=robustness_sam_count(config))
+    n_seeds = len(coev.seeds)
+    afpo_run = afpo_simulations(population_size=afpo.population_size, generations=afpo.generations)
+    rob_sims = robustness_simulations(n_controllers=study.robustness.n_controllers, n_sams=robustness_sam_count(study))
     return [
         RuleEstimate("coevolution", len(per_run) * n_seeds, sum(per_run) * n_seeds, max(per_run)),
-        RuleEstimate("afpo", len(afpo["seeds"]), afpo_run * len(afpo["seeds"]), afpo_run),
+        RuleEstimate("afpo", len(afpo.seeds), afpo_run * len(afpo.seeds), afpo_run),
         RuleEstimate("robustness", 1, rob_sims, rob_sims),
-        *_environment_estimates(config),
+        *_environment_estimates(study),
         RuleEstimate("stats", 1, 0, 0),
         RuleEstimate("figures", 1, 1, 1),
     ]
 
 
-def _environment_estimates(config: dict[str, Any]) -> list[RuleEstimate]:
+def _environment_estimates(study: StudyConfig) -> list[RuleEstimate]:
     """The environment study's rules (config ``environments``), their simulations counted in lengths of
     the main study's (a bench run settles first: each of its simulations counts for its simulated time
     over the main study's). Settled states that the engine restores make the real cost lower."""
     from softcoevo.environments import EnvironmentStudy, environment_config
 
-    env = EnvironmentStudy.from_config(config)
+    env = EnvironmentStudy.from_config(study)
     if env is None:
         return []
-    coev = config["coevolution"]
-    base = duration_factor(config)
-    factor = {p: duration_factor(environment_config(config, p)) / base for p in env.presets}
-    run = coevolution_simulations(strategy=env.strategy, n=env.n, population_size=coev["population_size"],
-                                  generations=coev["generations"])
+    coev = study.coevolution
+    base = duration_factor(study)
+    factor = {p: duration_factor(environment_config(study, p)) / base for p in env.presets}
+    run = coevolution_simulations(strategy=env.strategy, n=env.n, population_size=coev.population_size,
+                                  generations=coev.generations)
     away = [p for p in env.presets if p != env.home]
     runs = [round(run * factor[p]) for p in away]
     tested = sum(factor.values())
-    cross = round(tested * (len(env.presets) * len(env.seeds) + len(env.presets) * config["robustness"]["n_controllers"]))
+    cross = round(tested * (len(env.presets) * len(env.seeds) + len(env.presets) * study.robustness.n_controllers))
     out = [RuleEstimate("environment_coevolution", len(away) * len(env.seeds), sum(runs) * len(env.seeds), max(runs))] if away else []
     return out + [RuleEstimate("environments", 1, cross, cross)]
 
 
-def duration_factor(config: dict[str, Any]) -> float:
+def duration_factor(study: StudyConfig) -> float:
     """How many times longer than the paper preset's one a simulation of this study runs.
 
     The engine's cost is per step and the step count is the simulated time over the step size (which
     depends on the body only), so a study with ``physics.stop_time_s`` 0.7 s costs 10x the 0.07 s that
     the per-simulation figures (the benchmark, ``resources.seconds_per_simulation``) are measured at.
     """
-    from softcoevo.evaluation import physics_params_from_config
     from softcoevo.physics import PhysicsParams
 
-    return physics_params_from_config(config["physics"]).stop_time / PhysicsParams.paper().stop_time
+    return study.physics.params().stop_time / PhysicsParams.paper().stop_time
 
 
 def random_study_bodies(count: int, *, seed: int = 0) -> tuple[list[np.ndarray], list[np.ndarray]]:

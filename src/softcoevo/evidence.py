@@ -19,7 +19,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -29,6 +28,7 @@ from softcoevo.bodies import LoadedSam, fittest, load_best_json, load_published
 from softcoevo.canvas import is_active, material_counts
 from softcoevo.layout import afpo_run_dir, coevolution_run_dir, locate
 from softcoevo.stats.groups import LATTICE_M, collect_runs, threshold_table
+from softcoevo.studyconfig import StudyConfig
 
 AUTHORS_DESIGNS: dict[str, float] = {"GA": 5.73e-3, "NEAT": 7.41e-3, "HyperNEAT": 7.39e-3}
 """Fitness (m) of the authors' fittest controllers in their earlier controller study, as they report it."""
@@ -51,7 +51,7 @@ class Arm:
 
     name: str
     folder: Path
-    config: dict[str, Any]
+    config: StudyConfig
 
 
 def _counts(materials: np.ndarray) -> dict[str, int]:
@@ -61,15 +61,15 @@ def _counts(materials: np.ndarray) -> dict[str, int]:
 
 def run_groups(arm: Arm) -> dict[tuple[str, int], list[Path]]:
     """best.json paths per (method or strategy, n) of the runs present in the folder (n = 0 for AFPO)."""
-    coev = arm.config["coevolution"]
+    coev = arm.config.coevolution
     groups: dict[tuple[str, int], list[Path]] = {}
-    for s in coev["strategies"]:
-        for n in coev["n_values"]:
-            paths = [coevolution_run_dir(arm.folder, s, n, k) / layout.BEST_JSON for k in coev["seeds"]]
+    for s in coev.strategies:
+        for n in coev.n_values:
+            paths = [coevolution_run_dir(arm.folder, s, n, k) / layout.BEST_JSON for k in coev.seeds]
             found = [p for p in paths if locate(p) is not None]
             if found:
                 groups[(s, int(n))] = found
-    afpo = [afpo_run_dir(arm.folder, k) / layout.BEST_JSON for k in arm.config["afpo"]["seeds"]]
+    afpo = [afpo_run_dir(arm.folder, k) / layout.BEST_JSON for k in arm.config.afpo.seeds]
     found = [p for p in afpo if locate(p) is not None]
     if found:
         groups[("AFPO", 0)] = found
@@ -186,8 +186,8 @@ def runs_table(arms: list[Arm], *, params) -> pd.DataFrame:
 def threshold_units_table(arm: Arm) -> pd.DataFrame:
     """Per reading of the threshold's unit: the strategies whose mean best curve reaches it, and the verdict
     of "NF is the only strategy reaching the threshold"."""
-    coev = arm.config["coevolution"]
-    collected = collect_runs(arm.folder, strategies=coev["strategies"], n_values=coev["n_values"], seeds=coev["seeds"])
+    coev = arm.config.coevolution
+    collected = collect_runs(arm.folder, strategies=coev.strategies, n_values=coev.n_values, seeds=coev.seeds)
     base = threshold_table(collected.curves, threshold_m=0.0)
     best_final_mean = float(base["peak_mean_best_m"].max()) if len(base) else np.nan
     rows = []
@@ -213,9 +213,9 @@ def encoding_table(a: Arm, b: Arm, *, strategy: str = "NF") -> pd.DataFrame:
     from scipy.stats import mannwhitneyu
 
     def finals(arm: Arm) -> pd.DataFrame:
-        coev = arm.config["coevolution"]
-        return collect_runs(arm.folder, strategies=[strategy], n_values=coev["n_values"], seeds=coev["seeds"],
-                            afpo_seeds=arm.config["afpo"]["seeds"]).finals
+        coev = arm.config.coevolution
+        return collect_runs(arm.folder, strategies=[strategy], n_values=coev.n_values, seeds=coev.seeds,
+                            afpo_seeds=arm.config.afpo.seeds).finals
 
     fa, fb = finals(a), finals(b)
     rows = []
@@ -250,7 +250,7 @@ def claims_side_by_side(arms: list[Arm]) -> str:
     per_arm = {}
     for arm in arms:
         stats = layout.stats_dir(arm.folder)
-        samples = arm.config["stats"].get("samples")
+        samples = arm.config.stats.samples
         tables = {}
         for r in layout.stats_readings(samples):
             path = stats / f"{layout.claims_table(r, samples)}.tsv"
@@ -280,11 +280,10 @@ def claims_side_by_side(arms: list[Arm]) -> str:
 
 def write_evidence(arms: list[Arm], out: str | Path, *, reference_dir: Path | None, published_sams: Path | None) -> list[Path]:
     """Compute every evidence table for the arms and write them as TSV into ``out``; return the paths."""
-    from softcoevo.evaluation import physics_params_from_config
     from softcoevo.runio import atomic_write_text, output_dir
 
     out = output_dir(out)
-    params = physics_params_from_config(arms[0].config["physics"])
+    params = arms[0].config.physics.params()
     tables = {
         "fitness": fitness_table(arms, reference_dir=reference_dir),
         "bodies": bodies_table(arms, published_sams=published_sams, params=params),

@@ -28,7 +28,10 @@ from __future__ import annotations
 import json
 from collections.abc import Iterable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from softcoevo.studyconfig import StudyConfig
 
 # -- run directories ----------------------------------------------------------------------------
 COEVOLUTION_RUN = "coevolution/{strategy}/n{n}/seed{seed}"
@@ -141,16 +144,16 @@ def environments_dir(results: str | Path) -> Path:
     return Path(results) / ENVIRONMENTS
 
 
-def planned_coevolution_runs(config: dict[str, Any]) -> list[tuple[str, int, int]]:
+def planned_coevolution_runs(study: StudyConfig) -> list[tuple[str, int, int]]:
     """(strategy, n, seed) of every coevolution run the study config plans, in the study's order."""
-    coev = config["coevolution"]
-    return [(s, n, k) for s in coev["strategies"] for n in coev["n_values"] for k in coev["seeds"]]
+    coev = study.coevolution
+    return [(s, n, k) for s in coev.strategies for n in coev.n_values for k in coev.seeds]
 
 
-def planned_run_dirs(config: dict[str, Any], results: str | Path) -> list[Path]:
+def planned_run_dirs(study: StudyConfig, results: str | Path) -> list[Path]:
     """Every run directory the study config plans: coevolution (strategy, n, seed), then AFPO seeds."""
-    dirs = [coevolution_run_dir(results, s, n, k) for s, n, k in planned_coevolution_runs(config)]
-    return dirs + [afpo_run_dir(results, k) for k in config["afpo"]["seeds"]]
+    dirs = [coevolution_run_dir(results, s, n, k) for s, n, k in planned_coevolution_runs(study)]
+    return dirs + [afpo_run_dir(results, k) for k in study.afpo.seeds]
 
 
 def stats_readings(samples: Iterable[str] | None) -> list[str]:
@@ -182,10 +185,9 @@ def stats_tables(samples: Iterable[str] | None = None, *, compare_with: bool = F
     )
 
 
-def stats_files(config: dict[str, Any]) -> list[str]:
+def stats_files(study: StudyConfig) -> list[str]:
     """``summary.md`` and the tables of :func:`stats_tables` for a study config."""
-    st = config.get("stats", {})
-    tables = stats_tables(st.get("samples"), compare_with=bool(st.get("compare_with")))
+    tables = stats_tables(study.stats.samples, compare_with=study.stats.compare_with is not None)
     return [SUMMARY_MD] + [f"{t}.tsv" for t in tables]
 
 

@@ -26,11 +26,14 @@ import json
 import shutil
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 from softcoevo import layout
 from softcoevo.layout import locate
 from softcoevo.runio import atomic_write_bytes, outputs_complete
+
+if TYPE_CHECKING:
+    from softcoevo.studyconfig import StudyConfig
 
 MANIFEST = "published.json"
 """The folder's manifest: which config made it and the matplotlib version its PNG files come from."""
@@ -98,7 +101,7 @@ class PublishReport:
     robustness: bool
 
 
-def run_dirs(config: dict[str, Any], results: str | Path) -> list[Path]:
+def run_dirs(config: StudyConfig, results: str | Path) -> list[Path]:
     """Every run directory a published folder of the study holds: the planned runs (softcoevo.layout),
     then the environment study's runs in the presets other than the config's own."""
     from softcoevo.environments import EnvironmentStudy, run_dir
@@ -114,7 +117,7 @@ ENVIRONMENT_KEPT: tuple[str, ...] = tuple(f for f in layout.ENVIRONMENT_FILES if
 """The environment study's files a published folder keeps, as written (see the module docstring)."""
 
 
-def publish_runs(config: dict[str, Any], *, results: str | Path, out: str | Path) -> PublishReport:
+def publish_runs(config: StudyConfig, *, results: str | Path, out: str | Path) -> PublishReport:
     """Copy the finished runs and the robustness test of ``results`` into the published folder ``out``.
 
     A run is copied only once all its outputs exist (a run still in progress is listed as incomplete
@@ -138,14 +141,14 @@ def publish_runs(config: dict[str, Any], *, results: str | Path, out: str | Path
         write_gzip(rob_out / f"{layout.ROBUSTNESS_TSV}.gz", (rob / layout.ROBUSTNESS_TSV).read_bytes())
         atomic_write_bytes(rob_out / layout.SAMS_JSON, (rob / layout.SAMS_JSON).read_bytes())
     env, env_out = layout.environments_dir(results), layout.environments_dir(out)
-    if config.get("environments") and all((env / f).is_file() for f in ENVIRONMENT_KEPT):
+    if config.environments is not None and all((env / f).is_file() for f in ENVIRONMENT_KEPT):
         env_out.mkdir(parents=True, exist_ok=True)
         for f in ENVIRONMENT_KEPT:
             atomic_write_bytes(env_out / f, (env / f).read_bytes())
     return PublishReport(runs=copied, incomplete=incomplete, robustness=has_rob)
 
 
-def restore_runs(config: dict[str, Any], *, published: str | Path, results: str | Path) -> int:
+def restore_runs(config: StudyConfig, *, published: str | Path, results: str | Path) -> int:
     """Unpack the published runs (and the robustness test) of ``published`` into the results directory.
 
     Files already in ``results`` are left as they are. The robustness files are written after the runs,
@@ -179,13 +182,13 @@ def restore_runs(config: dict[str, Any], *, published: str | Path, results: str 
             from softcoevo.robustness import draw_offset_sets
 
             buf = io.BytesIO()
-            r = config["robustness"]
-            np.save(buf, draw_offset_sets(int(r["n_controllers"]), seed=int(r["seed"])))
+            r = config.robustness
+            np.save(buf, draw_offset_sets(r.n_controllers, seed=r.seed))
             atomic_write_bytes(sets, buf.getvalue())
     return restored
 
 
-def regenerate(config: dict[str, Any], *, published: str | Path, out: str | Path | None = None) -> list[Path]:
+def regenerate(config: StudyConfig, *, published: str | Path, out: str | Path | None = None) -> list[Path]:
     """Rebuild ``stats/`` and the PNG/GIF figures from a published folder, without evolving anything.
 
     ``out`` defaults to the folder itself. Only the animation simulates (its one SAM, for one

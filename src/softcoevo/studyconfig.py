@@ -331,7 +331,7 @@ def _check_physics(study: StudyConfig) -> None:
         raise StudyConfigError(f"{study.source}: key 'physics': {exc}") from None
     for preset in study.environments.presets if study.environments is not None else ():
         try:
-            physics_params_from_config(environment_physics(study.as_dict(), preset))
+            physics_params_from_config(environment_physics(study, preset))
         except ValueError as exc:
             raise StudyConfigError(f"{study.source}: key 'environments.presets': in preset {preset!r} "
                                    f"with this config's physics overrides: {exc}") from None
@@ -370,13 +370,3 @@ def load(path: str | Path) -> StudyConfig:
         raise StudyConfigError(f"{path}: the file is empty; a study config names at least what differs from the "
                                "defaults (see config/README.md), e.g. config/config.yaml")
     return from_mapping(raw, source=str(path))
-
-
-def validate_study_config(config: Mapping[str, Any], *, source: str = "<config>") -> dict[str, Any]:
-    """Transitional: :func:`from_mapping` as the plain dict, for the callers that still take one."""
-    return from_mapping(config, source=source).as_dict()
-
-
-def load_study_config(path: str | Path) -> dict[str, Any]:
-    """Transitional: :func:`load` as the plain dict, for the callers that still take one."""
-    return load(path).as_dict()

@@ -2,10 +2,12 @@
 #
 # Config sources, in order: config/config.yaml, unless --configfile names other files (then only
 # those, so that each config file is complete on its own together with the schema's defaults),
-# then --config KEY=VALUE overrides. The merged config is validated by softcoevo.studyconfig, exactly as
-# the commands validate theirs (the schema softcoevo/config.schema.yaml with its defaults, then the rules
-# a schema cannot express: collaborators that fit the population, NEAT files that exist and parse). A bad
-# config stops here, before any job, with a message naming the key.
+# then --config KEY=VALUE overrides. The merged config is validated by softcoevo.studyconfig.from_mapping,
+# the function the commands validate theirs with (the schema softcoevo/config.schema.yaml with its
+# defaults, then the rules a schema cannot express: collaborators that fit the population, physics the
+# engine accepts, NEAT files that exist and parse). A bad config stops here, before any job, with a
+# message naming the key. Snakemake's `config` keeps the validated dict (the settings params below are
+# JSON of its sections); the softcoevo functions the rules call get the typed STUDY.
 #
 # The validated config is written once to {results_dir}/configs/config-<sha256 prefix>.yaml (named by
 # its content, never overwritten) and that file is what every `softcoevo` command receives: the CLI
@@ -27,8 +29,8 @@ from snakemake.exceptions import WorkflowError
 
 from softcoevo import environments as sc_environments
 from softcoevo import estimate as sc_estimate
-from softcoevo import layout
-from softcoevo.studyconfig import StudyConfigError, load_schema, validate_study_config
+from softcoevo import layout, studyconfig
+from softcoevo.studyconfig import StudyConfigError, load_schema
 
 DEFAULT_CONFIGFILE = "config/config.yaml"
 
@@ -71,16 +73,16 @@ def _coerce_override_scalars(value, schema):
 
 
 def _validate_config(cfg):
-    """The commands' own validation (softcoevo.studyconfig: schema, defaults, cross-key rules, NEAT
-    files), applied in place to Snakemake's config."""
+    """The commands' own validation (softcoevo.studyconfig.from_mapping: schema, defaults, cross-key
+    rules, NEAT files); Snakemake's config becomes the validated dict in place. Returns the StudyConfig."""
     _coerce_override_scalars(cfg, load_schema())
     try:
-        filled = validate_study_config(cfg, source=_config_source())
+        study = studyconfig.from_mapping(cfg, source=_config_source())
     except StudyConfigError as exc:
         raise WorkflowError(f"invalid config: {exc}") from None
     cfg.clear()
-    cfg.update(filled)
-    return cfg
+    cfg.update(study.as_dict())
+    return study
 
 
 def _write_used_config(cfg):
@@ -96,7 +98,7 @@ def _write_used_config(cfg):
     return str(path)
 
 
-_validate_config(config)
+STUDY = _validate_config(config)
 RESULTS = os.path.normpath(config["results_dir"])
 USED_CONFIG = _write_used_config(config)
 COEV = config["coevolution"]
@@ -138,7 +140,7 @@ def afpo_dir(seed):
     return AFPO_RUN.format(seed=seed)
 
 
-COEVOLUTION_RUNS = layout.planned_coevolution_runs(config)
+COEVOLUTION_RUNS = layout.planned_coevolution_runs(STUDY)
 COEVOLUTION_BEST = [f"{coevolution_dir(s, n, k)}/{layout.BEST_JSON}" for s, n, k in COEVOLUTION_RUNS]
 COEVOLUTION_GENERATIONS = [f"{coevolution_dir(s, n, k)}/{layout.GENERATIONS_TSV}" for s, n, k in COEVOLUTION_RUNS]
 AFPO_BEST = [f"{afpo_dir(k)}/{layout.BEST_JSON}" for k in AFPO["seeds"]]
@@ -146,7 +148,7 @@ AFPO_GENERATIONS = [f"{afpo_dir(k)}/{layout.GENERATIONS_TSV}" for k in AFPO["see
 ROBUSTNESS_DIR = f"{RESULTS}/{layout.ROBUSTNESS}"
 ROBUSTNESS_OUTPUTS = [f"{ROBUSTNESS_DIR}/{f}" for f in layout.ROBUSTNESS_FILES]
 STATS_DIR = f"{RESULTS}/{layout.STATS}"
-STATS_OUTPUTS = [f"{STATS_DIR}/{f}" for f in layout.stats_files(config)]
+STATS_OUTPUTS = [f"{STATS_DIR}/{f}" for f in layout.stats_files(STUDY)]
 """summary.md, then every table `softcoevo stats` writes for this config (layout.stats_tables)."""
 FIGURES_DIR = f"{RESULTS}/{layout.FIGURES}"
 FIGURE_OUTPUTS = [f"{FIGURES_DIR}/{f}" for f in layout.FIGURE_NAMES]
@@ -156,9 +158,10 @@ BENCHMARKS = f"{RESULTS}/{layout.BENCHMARKS}"
 # The environment study (config `environments`, softcoevo.environments): runs evolved in the other
 # presets under ENVIRONMENTS_DIR, each with its config written out; the config's own preset's runs
 # are the main study's.
-ENV = sc_environments.EnvironmentStudy.from_config(config)
+ENV = sc_environments.EnvironmentStudy.from_config(STUDY)
 ENVIRONMENTS_DIR = f"{RESULTS}/{layout.ENVIRONMENTS}"
-ENV_CONFIGS = {p: _write_used_config(sc_environments.environment_config(config, p)) for p in ENV.presets} if ENV else {}
+ENV_STUDIES = {p: sc_environments.environment_config(STUDY, p) for p in ENV.presets} if ENV else {}
+ENV_CONFIGS = {p: _write_used_config(s.as_dict()) for p, s in ENV_STUDIES.items()}
 ENV_AWAY = [p for p in ENV.presets if p != ENV.home] if ENV else []
 ENV_BEST = (
     [str(sc_environments.run_dir(RESULTS, ENV, p, k) / layout.BEST_JSON) for p in ENV.presets for k in ENV.seeds]
@@ -230,7 +233,7 @@ def robustness_coevolution_best(wildcards):
 
 def published_sams_file(wildcards):
     """The optional published SAMs file: an input (for rerun tracking) only when it exists."""
-    path = ROB.get("published_sams")
+    path = STUDY.robustness.published_sams
     return [path] if path and os.path.isfile(path) else []
 
 
@@ -250,7 +253,7 @@ def _without(section, *keys):
 # left out on purpose: adding a seed must not rerun the other seeds, and thread counts never change
 # results.
 # the HyperNEAT substrate shapes the runs only when the controllers are HyperNEAT ones
-HYPERNEAT = {"hyperneat": config["hyperneat"]} if config["encoding"].get("controller") == "hyperneat" else {}
+HYPERNEAT = {"hyperneat": config["hyperneat"]} if STUDY.encoding.hyperneat else {}
 COEVOLUTION_SETTINGS = _settings(
     physics=config["physics"],
     encoding=config["encoding"],
@@ -261,7 +264,7 @@ AFPO_SETTINGS = _settings(physics=config["physics"], encoding=config["encoding"]
                           diverged_fitness=COEV["diverged_fitness"], **HYPERNEAT)
 ENV_COEVOLUTION_SETTINGS = {
     p: _settings(
-        physics=sc_environments.environment_physics(config, p),
+        physics=sc_environments.environment_physics(STUDY, p),
         encoding=config["encoding"],
         coevolution=_without(COEV, "strategies", "n_values", "seeds"),
         **HYPERNEAT,
@@ -281,7 +284,8 @@ FIGURES_SETTINGS = _settings(stats=config["stats"], robustness_strategy=ROB["str
 # Resources: runtime (minutes) from the number of simulations a job runs (softcoevo.estimate)
 
 
-DURATION_FACTOR = sc_estimate.duration_factor(config)  # physics.stop_time_s over the paper preset's
+DURATION_FACTOR = sc_estimate.duration_factor(STUDY)  # physics.stop_time_s over the paper preset's
+ENV_DURATION_FACTORS = {p: sc_estimate.duration_factor(s) for p, s in ENV_STUDIES.items()}
 
 
 def _runtime(simulations, threads):
@@ -310,7 +314,7 @@ def afpo_runtime(wildcards, threads):
 
 
 def environment_coevolution_runtime(wildcards, threads):
-    factor = sc_estimate.duration_factor(sc_environments.environment_config(config, wildcards.preset))
+    factor = ENV_DURATION_FACTORS[wildcards.preset]
     return max(1, round(coevolution_runtime(wildcards, threads) * factor / DURATION_FACTOR))
 
 
@@ -328,13 +332,13 @@ def environment_attempt(wildcards, input):
 
 
 def environments_runtime(wildcards, threads):
-    slowest = max(sc_estimate.duration_factor(sc_environments.environment_config(config, p)) for p in ENV.presets)
+    slowest = max(ENV_DURATION_FACTORS.values())
     sims = len(ENV.presets) * (len(ENV_BEST) + len(ENV.presets) * ROB["n_controllers"])
     return _runtime(int(sims * slowest / DURATION_FACTOR) + 1, threads)
 
 
 def robustness_runtime(wildcards, threads):
     sims = sc_estimate.robustness_simulations(
-        n_controllers=ROB["n_controllers"], n_sams=sc_estimate.robustness_sam_count(config)
+        n_controllers=ROB["n_controllers"], n_sams=sc_estimate.robustness_sam_count(STUDY)
     )
     return _runtime(sims, threads)

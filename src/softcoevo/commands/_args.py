@@ -54,9 +54,9 @@ def add_published_arguments(p: argparse.ArgumentParser, *, what: str) -> None:
     p.add_argument("--config", default=None, help="study config YAML (default: the one named in the folder's published.json)")
 
 
-def published_config(args: argparse.Namespace) -> dict[str, Any]:
-    """The validated study config of --config, else of the one the published folder's manifest names."""
+def published_config(args: argparse.Namespace) -> StudyConfig:
+    """The study config of --config, else of the one the published folder's manifest names."""
+    from softcoevo import studyconfig
     from softcoevo.published import read_manifest
-    from softcoevo.studyconfig import load_study_config
 
-    return load_study_config(args.config or read_manifest(args.published)["config"])
+    return studyconfig.load(args.config or read_manifest(args.published)["config"])

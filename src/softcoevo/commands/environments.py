@@ -4,20 +4,16 @@ from __future__ import annotations
 
 import argparse
 
-from softcoevo.commands._args import add_results_arguments
+from softcoevo.commands._args import add_results_arguments, load_config_and_threads
 
 
 def _main(args: argparse.Namespace) -> int:
-    from softcoevo.environments import EnvironmentStudy, write_environment_study
-    from softcoevo.studyconfig import load_study_config
+    from softcoevo.environments import write_environment_study
 
-    config = load_study_config(args.config)
-    if EnvironmentStudy.from_config(config) is None:
+    study, threads = load_config_and_threads(args)
+    if study.environments is None:
         raise ValueError(f"{args.config}: no 'environments' section: nothing to compare")
-    threads = config["threads"] if args.threads is None else args.threads
-    if threads < 1:
-        raise ValueError(f"--threads: expected an integer >= 1, got {threads}")
-    for path in write_environment_study(config, args.results, args.out, threads=threads):
+    for path in write_environment_study(study, args.results, args.out, threads=threads):
         print(f"softcoevo environments: wrote {path}")
     return 0
 

@@ -6,8 +6,7 @@ import argparse
 import json
 import os
 
-from softcoevo import estimate
-from softcoevo.studyconfig import load_study_config
+from softcoevo import estimate, studyconfig
 
 
 def _positive_float(text: str) -> float:
@@ -51,13 +50,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Print the estimate for ``args.config``."""
-    config = load_study_config(args.config)
-    rules = estimate.study_simulations(config)
+    study = studyconfig.load(args.config)
+    rules = estimate.study_simulations(study)
     seconds = args.seconds_per_simulation
     measured = seconds is None
     if measured:
         # measured at the paper preset's duration, scaled to the study's (physics.stop_time_s)
-        seconds = estimate.benchmark_seconds_per_simulation(duration_s=args.benchmark_seconds) * estimate.duration_factor(config)
+        seconds = estimate.benchmark_seconds_per_simulation(duration_s=args.benchmark_seconds) * estimate.duration_factor(study)
     if args.json:
         total = sum(r.simulations for r in rules)
         print(json.dumps({

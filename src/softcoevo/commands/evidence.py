@@ -7,11 +7,11 @@ from pathlib import Path
 
 
 def _main(args: argparse.Namespace) -> int:
+    from softcoevo import studyconfig
     from softcoevo.evidence import Arm, write_evidence
     from softcoevo.published import read_manifest
-    from softcoevo.studyconfig import load_study_config
 
-    arms = [Arm(Path(f).name, Path(f), load_study_config(read_manifest(f)["config"])) for f in args.published]
+    arms = [Arm(Path(f).name, Path(f), studyconfig.load(read_manifest(f)["config"])) for f in args.published]
     reference = Path(args.reference) if args.reference else None
     sams = Path(args.published_sams) if args.published_sams else None
     for path in write_evidence(arms, args.out, reference_dir=reference, published_sams=sams):

@@ -8,11 +8,10 @@ from softcoevo.commands._args import add_results_arguments
 
 
 def _main(args: argparse.Namespace) -> int:
+    from softcoevo import studyconfig
     from softcoevo.figures.build import build_figures
-    from softcoevo.studyconfig import load_study_config
 
-    config = load_study_config(args.config)
-    written, gaps = build_figures(config, results=args.results, out=args.out)
+    written, gaps = build_figures(studyconfig.load(args.config), results=args.results, out=args.out)
     for gap in gaps:
         print(f"softcoevo figures: warning: {gap}")
     for path in written:

@@ -6,11 +6,11 @@ import argparse
 
 
 def _main(args: argparse.Namespace) -> int:
+    from softcoevo import studyconfig
     from softcoevo.published import publish_runs, regenerate, write_manifest
-    from softcoevo.studyconfig import load_study_config
 
-    config = load_study_config(args.config)
-    report = publish_runs(config, results=args.results, out=args.out)
+    study = studyconfig.load(args.config)
+    report = publish_runs(study, results=args.results, out=args.out)
     write_manifest(args.out, config_path=args.config)
     print(f"softcoevo publish: {report.runs} finished runs copied into {args.out}")
     if report.incomplete:
@@ -18,7 +18,7 @@ def _main(args: argparse.Namespace) -> int:
               + ", ".join(report.incomplete[:10]) + (" ..." if len(report.incomplete) > 10 else ""))
     if not report.robustness:
         print("softcoevo publish: no robustness test in the results yet")
-    for path in regenerate(config, published=args.out):
+    for path in regenerate(study, published=args.out):
         print(f"softcoevo publish: wrote {path}")
     return 0
 

@@ -10,9 +10,9 @@ from softcoevo.commands._args import add_published_arguments, published_config
 def _main(args: argparse.Namespace) -> int:
     from softcoevo.published import restore_runs
 
-    config = published_config(args)
-    results = args.results or config["results_dir"]
-    n = restore_runs(config, published=args.published, results=results)
+    study = published_config(args)
+    results = args.results or study.results_dir
+    n = restore_runs(study, published=args.published, results=results)
     print(f"softcoevo restore: {n} runs unpacked into {results}; Snakemake now counts them as done")
     return 0
 

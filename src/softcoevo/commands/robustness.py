@@ -7,19 +7,17 @@ import time
 
 
 def _main(args: argparse.Namespace) -> int:
-    from softcoevo.evaluation import physics_params_from_config
+    from softcoevo.commands._args import load_config_and_threads
     from softcoevo.robustness import choose_arms, draw_offset_sets, simulate_arms, write_outputs
-    from softcoevo.studyconfig import load_study_config
 
-    config = load_study_config(args.config)
-    rob = config["robustness"]
-    arms, notes = choose_arms(args.coevolution, args.afpo, user_sams=args.sam or [], published=rob.get("published_sams"))
+    study, threads = load_config_and_threads(args)
+    rob = study.robustness
+    arms, notes = choose_arms(args.coevolution, args.afpo, user_sams=args.sam or [], published=rob.published_sams)
     for note in notes:
         print(f"softcoevo robustness: note: {note}")
-    sets = draw_offset_sets(int(rob["n_controllers"]), seed=int(rob["seed"]))
-    threads = args.threads if args.threads is not None else int(config.get("threads", 1))
+    sets = draw_offset_sets(rob.n_controllers, seed=rob.seed)
     t0 = time.perf_counter()
-    table = simulate_arms(arms, sets, params=physics_params_from_config(config.get("physics", {})), threads=threads)
+    table = simulate_arms(arms, sets, params=study.physics.params(), threads=threads)
     wall = time.perf_counter() - t0
     paths = write_outputs(args.out, offset_sets=sets, table=table, arms=arms)
     for a in arms:

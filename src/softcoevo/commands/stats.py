@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 import pandas as pd
 
@@ -12,8 +12,11 @@ from softcoevo import layout
 from softcoevo.commands._args import add_results_arguments
 from softcoevo.runio import atomic_write_text, output_dir
 
+if TYPE_CHECKING:
+    from softcoevo.studyconfig import StudyConfig
 
-def run_stats(config: dict[str, Any], *, results: str | Path, out: str | Path) -> Path:
+
+def run_stats(config: StudyConfig, *, results: str | Path, out: str | Path) -> Path:
     """Analyse ``results`` and write ``out/*.tsv`` and ``out/summary.md``; returns the summary path."""
     from softcoevo.stats.analysis import analyse
     from softcoevo.stats.claims import all_claims, claims_by_reading, claims_frame, primary_reading, render_summary
@@ -55,10 +58,9 @@ def run_stats(config: dict[str, Any], *, results: str | Path, out: str | Path) -
 
 
 def _main(args: argparse.Namespace) -> int:
-    from softcoevo.studyconfig import load_study_config
+    from softcoevo import studyconfig
 
-    config = load_study_config(args.config)
-    summary = run_stats(config, results=args.results, out=args.out)
+    summary = run_stats(studyconfig.load(args.config), results=args.results, out=args.out)
     print(f"softcoevo stats: wrote {summary}")
     return 0
 

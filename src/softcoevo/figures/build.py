@@ -7,7 +7,7 @@ still drawn.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 from softcoevo import layout
 from softcoevo.bodies import LoadedSam, fittest, validate_materials
@@ -16,28 +16,24 @@ from softcoevo.figures.common import save_figure
 from softcoevo.layout import locate, read_sams_json
 from softcoevo.stats.groups import collect_runs, threshold_metres
 
-
-def physics_params(config: dict[str, Any]):
-    """PhysicsParams of the study config (the evaluation layer's rule: paper preset plus overrides)."""
-    from softcoevo.evaluation import physics_params_from_config
-
-    return physics_params_from_config(config.get("physics", {}))
+if TYPE_CHECKING:
+    from softcoevo.studyconfig import StudyConfig
 
 
-def best_json_paths(results_dir: str | Path, config: dict[str, Any], *, method: str) -> list[Path]:
+def best_json_paths(results_dir: str | Path, config: StudyConfig, *, method: str) -> list[Path]:
     """The existing best.json files of the robustness strategy (method coevolution) or of AFPO."""
     if method == "coevolution":
-        strategy = config["robustness"]["strategy"]
-        coev = config["coevolution"]
-        paths = [layout.coevolution_run_dir(results_dir, strategy, n, s) / layout.BEST_JSON for n in coev["n_values"] for s in coev["seeds"]]
+        strategy = config.robustness.strategy
+        coev = config.coevolution
+        paths = [layout.coevolution_run_dir(results_dir, strategy, n, s) / layout.BEST_JSON for n in coev.n_values for s in coev.seeds]
     elif method == "afpo":
-        paths = [layout.afpo_run_dir(results_dir, s) / layout.BEST_JSON for s in config["afpo"]["seeds"]]
+        paths = [layout.afpo_run_dir(results_dir, s) / layout.BEST_JSON for s in config.afpo.seeds]
     else:
         raise ValueError(f"method must be 'coevolution' or 'afpo', got {method!r}")
     return [p for p in paths if locate(p) is not None]
 
 
-def _sams_for_fig3(results_dir: Path, config: dict[str, Any], gaps: list[str]) -> list[tuple[str, object]]:
+def _sams_for_fig3(results_dir: Path, config: StudyConfig, gaps: list[str]) -> list[tuple[str, object]]:
     """(title, materials) of the tested SAMs: robustness/sams.json when present, else the best.json files."""
     sams_json = layout.robustness_dir(results_dir) / layout.SAMS_JSON
     out: list[tuple[str, object]] = []
@@ -72,7 +68,7 @@ def _fig3_title(label: str, role: str, source: str = "") -> str:
     return f"{title} {run}".strip()
 
 
-def build_figures(config: dict[str, Any], *, results: str | Path, out: str | Path, animate: bool = True) -> tuple[list[Path], list[str]]:
+def build_figures(config: StudyConfig, *, results: str | Path, out: str | Path, animate: bool = True) -> tuple[list[Path], list[str]]:
     """Draw Fig. 1-3, the animation and the phase map into ``out``; return (files written, gaps)."""
     from softcoevo.figures.convergence import plot_convergence
     from softcoevo.figures.morphology import plot_morphologies
@@ -83,11 +79,11 @@ def build_figures(config: dict[str, Any], *, results: str | Path, out: str | Pat
     results = Path(results)
     out = Path(out)
     written: list[Path] = []
-    coev = config["coevolution"]
-    collected = collect_runs(results, strategies=coev["strategies"], n_values=coev["n_values"], seeds=coev["seeds"])
+    coev = config.coevolution
+    collected = collect_runs(results, strategies=coev.strategies, n_values=coev.n_values, seeds=coev.seeds)
     gaps = list(collected.gaps)
-    thr = threshold_metres(float(config.get("stats", {}).get("threshold_voxel_lengths", 0.1)))
-    fig, _ = plot_convergence(collected.curves, strategies=coev["strategies"], n_values=coev["n_values"], threshold_m=thr)
+    thr = threshold_metres(float(config.stats.threshold_voxel_lengths))
+    fig, _ = plot_convergence(collected.curves, strategies=list(coev.strategies), n_values=list(coev.n_values), threshold_m=thr)
     written += save_figure(fig, out, layout.FIG_CONVERGENCE)
 
     rob_dir = layout.robustness_dir(results)
@@ -109,7 +105,7 @@ def build_figures(config: dict[str, Any], *, results: str | Path, out: str | Pat
 
     paths = best_json_paths(results, config, method="coevolution")
     if not paths:
-        gaps.append(f"animation and phase map skipped: no best.json of strategy {config['robustness']['strategy']} under {results / 'coevolution'}")
+        gaps.append(f"animation and phase map skipped: no best.json of strategy {config.robustness.strategy} under {results / 'coevolution'}")
         return written, gaps
     best: LoadedSam = fittest(paths)
     title = f"fittest {best.label} (fitness {best.fitness:.4g} m)"
@@ -119,7 +115,7 @@ def build_figures(config: dict[str, Any], *, results: str | Path, out: str | Pat
         from softcoevo.figures.animation import animate_sam
 
         try:
-            animate_sam(best.materials, best.offsets, out / layout.ANIMATION_GIF, params=physics_params(config), title=best.label)
+            animate_sam(best.materials, best.offsets, out / layout.ANIMATION_GIF, params=config.physics.params(), title=best.label)
             written.append(out / layout.ANIMATION_GIF)
         except ValueError as exc:
             gaps.append(f"animation skipped: {exc}")

@@ -14,7 +14,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
@@ -24,6 +24,9 @@ from softcoevo.layout import read_sams_json, read_tsv
 from softcoevo.stats.groups import Collected, collect_runs, strategies_reaching, threshold_metres, threshold_table
 from softcoevo.stats.robust import pairwise_table, read_robustness, summary_table
 from softcoevo.stats.tests import kruskal, pairwise_long, rank_groups, shapiro_table, dunn
+
+if TYPE_CHECKING:
+    from softcoevo.studyconfig import StudyConfig
 
 
 READINGS: tuple[str, ...] = ("final", "pooled", "auc")
@@ -121,7 +124,7 @@ def group_tests(values: pd.DataFrame, *, reading: str, strategies: list[str], n_
 class Analysis:
     """Every table of the statistics step; ``gaps`` lists what was missing or could not be computed."""
 
-    config: dict[str, Any]
+    config: StudyConfig
     results_dir: Path
     threshold_m: float
     alpha: float
@@ -188,29 +191,28 @@ def versus_table(ours: Collected, other_dir: Path, *, strategy: str, n_values: l
     return df
 
 
-def analyse(results_dir: str | Path, *, config: dict[str, Any]) -> Analysis:
+def analyse(results_dir: str | Path, *, config: StudyConfig) -> Analysis:
     """Run every statistic the study config asks for on ``results_dir``."""
     results_dir = Path(results_dir)
-    coev = config["coevolution"]
-    st = config.get("stats", {})
-    alpha = float(st.get("alpha", 0.05))
-    p_adjust = str(st.get("p_adjust", "holm"))
-    thr = threshold_metres(float(st.get("threshold_voxel_lengths", 0.1)))
+    coev, st = config.coevolution, config.stats
+    alpha = float(st.alpha)
+    p_adjust = st.p_adjust
+    thr = threshold_metres(float(st.threshold_voxel_lengths))
     collected = collect_runs(
         results_dir,
-        strategies=coev["strategies"],
-        n_values=coev["n_values"],
-        seeds=coev["seeds"],
-        afpo_seeds=config.get("afpo", {}).get("seeds", []),
-        coevolution_generations=coev.get("generations"),
-        afpo_generations=config.get("afpo", {}).get("generations"),
+        strategies=coev.strategies,
+        n_values=coev.n_values,
+        seeds=coev.seeds,
+        afpo_seeds=config.afpo.seeds,
+        coevolution_generations=coev.generations,
+        afpo_generations=config.afpo.generations,
     )
     gaps = list(collected.gaps)
     thresholds = threshold_table(collected.curves, threshold_m=thr)
     kept = set(strategies_reaching(thresholds))
-    order = layout.stats_readings(st.get("samples"))  # also names the tables (layout.stats_tables)
+    order = layout.stats_readings(st.samples)  # also names the tables (layout.stats_tables)
     tests = {
-        r: group_tests(reading_values(collected, r), reading=r, strategies=list(coev["strategies"]), n_values=list(coev["n_values"]),
+        r: group_tests(reading_values(collected, r), reading=r, strategies=list(coev.strategies), n_values=list(coev.n_values),
                        kept=kept, alpha=alpha, p_adjust=p_adjust)
         for r in dict.fromkeys(["final", *order])  # final always: shapiro_final, kruskal, dunn, ranking are its tables
     }
@@ -239,15 +241,15 @@ def analyse(results_dir: str | Path, *, config: dict[str, Any]) -> Analysis:
         else:
             gaps.append(f"{rob_dir / layout.ROBUSTNESS_TSV}: only one SAM ({rob['sam'].iloc[0]!r}); no paired test")
     versus = None
-    other = st.get("compare_with")
-    if other:
-        other_dir = Path(other["results"])
+    other = st.compare_with
+    if other is not None:
+        other_dir = Path(other.results)
         if not other_dir.is_dir():
             gaps.append(f"stats.compare_with: {str(other_dir)!r} is not a directory; no comparison")
         else:
-            versus = versus_table(collected, other_dir, strategy="NF", n_values=list(coev["n_values"]), p_adjust=p_adjust)
+            versus = versus_table(collected, other_dir, strategy="NF", n_values=list(coev.n_values), p_adjust=p_adjust)
     environment_tests = None
-    if config.get("environments"):
+    if config.environments is not None:
         path = layout.environments_dir(results_dir) / f"{layout.ENVIRONMENT_TESTS}.tsv"
         if layout.locate(path) is None:
             gaps.append(f"{path}: missing (softcoevo environments); no environment claim")

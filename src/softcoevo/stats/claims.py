@@ -255,27 +255,27 @@ def claim_normality_robustness(a: Analysis, *, metric: str = "displacement_yz") 
 
 def claim_versus(a: Analysis) -> Claim:
     """This study's controllers against another study's (stats.compare_with), NF per n."""
-    other = a.config["stats"]["compare_with"]
-    ours = "HyperNEAT" if a.config["encoding"].get("controller") == "hyperneat" else "CPPN"
-    text = (f"{ours} controllers reach a higher final best fitness than {other['label']} (NF, per n; "
+    other = a.config.stats.compare_with
+    ours = "HyperNEAT" if a.config.encoding.hyperneat else "CPPN"
+    text = (f"{ours} controllers reach a higher final best fitness than {other.label} (NF, per n; "
             f"one-sided Mann-Whitney U, {a.p_adjust} across n, p < {a.alpha})")
     v = a.versus
     if v is None or v.empty:
-        return Claim("versus", text, f"no runs to compare in {other['results']}", "—", NOT_TESTABLE, "")
+        return Claim("versus", text, f"no runs to compare in {other.results}", "—", NOT_TESTABLE, "")
     numbers = "; ".join(f"n={int(r.n)}: median {_fmt(r.median, ' m')} vs {_fmt(r.median_other, ' m')} ({int(r.runs)} vs "
                         f"{int(r.runs_other)} runs)" for r in v.itertuples())
     pv = "; ".join(f"n={int(r.n)}: {_p(r.p_greater_adjusted)} (two-sided {_p(r.p_two_sided)})" for r in v.itertuples())
     better = [int(r.n) for r in v.itertuples() if r.p_greater_adjusted < a.alpha]
     worse = [int(r.n) for r in v.itertuples() if r.p_two_sided < a.alpha and r.median < r.median_other]
-    note = f"higher for n = {better or 'none'}; lower for n = {worse or 'none'}; compared with {other['results']}"
+    note = f"higher for n = {better or 'none'}; lower for n = {worse or 'none'}; compared with {other.results}"
     return Claim("versus", text, numbers, pv, SUPPORTED if len(better) == len(v) else NOT_SUPPORTED, note)
 
 
 def claim_environments(a: Analysis) -> Claim:
     """The environment study: SAMs evolved in an environment do better there than those evolved elsewhere."""
-    env = a.config["environments"]
+    env = a.config.environments
     text = (f"SAMs evolved in an environment reach a higher fitness there than SAMs evolved in another one "
-            f"({env['strategy']} n={env['n']}; each run's fittest SAM with its own controller; one-sided "
+            f"({env.strategy} n={env.n}; each run's fittest SAM with its own controller; one-sided "
             f"Mann-Whitney U, {a.p_adjust} across pairs, p < {a.alpha})")
     t = a.environment_tests
     if t is None or t.empty:
@@ -297,9 +297,9 @@ def claims_for(a: Analysis, t: GroupTests) -> list[Claim]:
     claims = [claim_threshold(a), claim_normality(a, t), claim_ranking(a, t), claim_normality_robustness(a), claim_robustness(a, other_role="afpo")]
     if "published" in a.sam_roles.values():
         claims.append(claim_robustness(a, other_role="published"))
-    if a.config.get("stats", {}).get("compare_with"):
+    if a.config.stats.compare_with is not None:
         claims.append(claim_versus(a))
-    if a.config.get("environments"):
+    if a.config.environments is not None:
         claims.append(claim_environments(a))
     return claims
 
@@ -331,14 +331,14 @@ def _cell(s: str) -> str:
 
 def render_summary(a: Analysis, claims: list[Claim]) -> str:
     """summary.md: the claims table, the rankings of every strategy and the gaps in the inputs."""
-    coev = a.config["coevolution"]
-    lines = [
+    coev = a.config.coevolution
+    lines = [  # the config's lists written as lists, as they read in the YAML file
         "# softcoevo: the paper's claims against our results",
         "",
-        f"Results directory: `{a.results_dir}`. Strategies {coev['strategies']}, n values {coev['n_values']}, "
-        f"seeds {coev['seeds']}; AFPO seeds {a.config.get('afpo', {}).get('seeds', [])}. "
+        f"Results directory: `{a.results_dir}`. Strategies {list(coev.strategies)}, n values {list(coev.n_values)}, "
+        f"seeds {list(coev.seeds)}; AFPO seeds {list(a.config.afpo.seeds)}. "
         f"Significance level {a.alpha}; Dunn's p-values adjusted by {a.p_adjust}. Threshold "
-        f"{a.config.get('stats', {}).get('threshold_voxel_lengths', 0.1)} voxel lengths = {a.threshold_m:.4g} m "
+        f"{a.config.stats.threshold_voxel_lengths} voxel lengths = {a.threshold_m:.4g} m "
         "(see docs/statistics.md). Fitness unit: metres (free-end corner z rise).",
         "",
         "| # | Claim of the paper | Our numbers | p-values | Verdict | Note |",
@@ -352,7 +352,7 @@ def render_summary(a: Analysis, claims: list[Claim]) -> str:
     else:
         lines = lines[:-2] + _reading_table(a)
     if a.robustness_summary is not None and len(a.robustness_summary):
-        k = a.config.get("robustness", {}).get("n_controllers")
+        k = a.config.robustness.n_controllers
         lines += ["", f"## Robustness per SAM (same {k} random offset sets; metres)", "",
                   "| SAM | role | metric | mean | median | min | max | diverged | Shapiro-Wilk p |", "|---|---|---|---|---|---|---|---|---|"]
         for r in a.robustness_summary.itertuples():
@@ -371,7 +371,7 @@ def _ranking_lines(a: Analysis, t: GroupTests) -> list[str]:
     """One line per strategy: its ranking of n under the reading ``t`` and the Kruskal-Wallis test."""
     kept = set(a.thresholds.loc[a.thresholds["reaches"], "strategy"]) if len(a.thresholds) else set()
     lines = []
-    for s in a.config["coevolution"]["strategies"]:
+    for s in a.config.coevolution.strategies:
         if s not in t.ranking_strings:
             lines.append(f"- {s}: no ranking (too few groups with data)")
             continue
