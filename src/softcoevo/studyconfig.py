@@ -322,14 +322,17 @@ def _check(study: StudyConfig, *, check_files: bool) -> None:
 
 def _check_physics(study: StudyConfig) -> None:
     """The physics section, and that of every environment the study evolves in, give engine parameters."""
-    from softcoevo.environments import environment_physics
     from softcoevo.evaluation import physics_params_from_config
 
     try:
         study.physics.params()
     except ValueError as exc:
         raise StudyConfigError(f"{study.source}: key 'physics': {exc}") from None
-    for preset in study.environments.presets if study.environments is not None else ():
+    if study.environments is None:
+        return
+    from softcoevo.environments import environment_physics  # (pandas: only for configs with the study)
+
+    for preset in study.environments.presets:
         try:
             physics_params_from_config(environment_physics(study, preset))
         except ValueError as exc:
