@@ -353,6 +353,26 @@ def test_random_bodies_rewound_equal_fresh(case, seed):
     np.testing.assert_array_equal(fresh.positions_history, rewound.positions_history)
 
 
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(random_case(), st.integers(2, 8), st.booleans())
+def test_random_bodies_equal_at_every_simd_width(case, stretch, fluid):
+    # the lane model gives the same bits with one lane (VOXSIM_SIMD=1) and with the machine's vectors,
+    # for any body and parameters (stretched along x so that whole vectors of bonds and voxels occur)
+    materials, offsets, params = case
+    materials, offsets = np.tile(materials, (stretch, 1, 1)), np.tile(offsets, (stretch, 1, 1))
+    if fluid:
+        params = params.replace(fluid_viscosity=0.05, fluid_density=5e5, fluid_drag_coefficient=1.05)
+    runs = {}
+    with pytest.MonkeyPatch.context() as mp:
+        for width in ("1", "8"):  # 8 falls back to the widest the machine has
+            mp.setenv("VOXSIM_SIMD", width)
+            runs[width] = simulate(materials, offsets, params)
+    scalar, vector = runs["1"], runs["8"]
+    assert scalar.diverged == vector.diverged and scalar.num_steps == vector.num_steps
+    for name in ("final_positions", "final_orientations", "final_scales", "trace", "free_end_per_step"):
+        np.testing.assert_array_equal(getattr(scalar, name), getattr(vector, name))
+
+
 @pytest.mark.parametrize("width", ["4", "8"])
 @pytest.mark.parametrize("floor", [False, True])
 def test_simd_kernels_equal_the_scalar_path_bit_for_bit(monkeypatch, width, floor):
