@@ -118,7 +118,7 @@ def hyperneat_lines(args: argparse.Namespace) -> None:
           f"{'CPPN ctrl us/body':>18s}  genomes")
     for substrate, path in (("standard", CFG / "hyperneat_controller.cfg"), ("authors", CFG / "authors" / "hyperneat_controller.cfg")):
         cfg, gens = evolved_genomes(path, n=args.genomes, generations=args.generations, seed=args.seed + 2)
-        s = HyperNeatSettings(substrate=substrate)
+        s = HyperNeatSettings.with_schema_defaults(substrate=substrate)
         t_build = loop_time(lambda g: build_substrate(g, cfg, s), [(g,) for g in gens], args.repeat)
         subs = [build_substrate(g, cfg, s) for g in gens]
         items = [(g, sub, bodies[i % len(bodies)]) for i, (g, sub) in enumerate(zip(gens, subs))]

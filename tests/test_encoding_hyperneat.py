@@ -18,7 +18,7 @@ from softcoevo.encoding.hyperneat import HyperNeatSettings, build_substrate, dec
 REPO = Path(__file__).resolve().parents[1]
 CONFIGS = {"standard": REPO / "config/neat/hyperneat_controller.cfg",
            "authors": REPO / "config/neat/authors/hyperneat_controller.cfg"}
-SETTINGS = {"standard": HyperNeatSettings(), "authors": HyperNeatSettings(substrate="authors")}
+SETTINGS = {"standard": HyperNeatSettings.with_schema_defaults(), "authors": HyperNeatSettings.with_schema_defaults(substrate="authors")}
 
 # The substrate of ../shared/notes/hyperneat.md, written out again here from the notes
 IN = [(-1.0, -1.0), (-0.5, -1.0), (0.5, -1.0), (1.0, -1.0)]
@@ -115,7 +115,7 @@ def test_a_hand_worked_substrate():
         return math.sin(max(-60.0, min(60.0, 5.0 * z)))
 
     m = np.full((2, 2, 2), 3, dtype=np.uint8)
-    offsets = decode_hyperneat_controller(g, config, m, HyperNeatSettings())
+    offsets = decode_hyperneat_controller(g, config, m, HyperNeatSettings.with_schema_defaults())
     for x, y, z in np.ndindex(m.shape):
         s_in = (2 * x - 1) + (2 * y - 1) + (2 * z - 1) + 3 / 4  # inputs scaled to [-1, 1], material / 4
         h0 = sin5(b + w * s_in)  # the five neurons of layer 0 are equal

@@ -104,7 +104,7 @@ def test_the_evaluator_simulates_the_actuated_sites_and_records_every_site():
 
     scfg, sams = evolved_genomes(ROOT / "config/neat/morphology.cfg", n=6, generations=2, seed=1)
     ccfg, ctrls = evolved_genomes(ROOT / "config/neat/hyperneat_controller.cfg", n=4, generations=2, seed=2)
-    s = HyperNeatSettings()
+    s = HyperNeatSettings.with_schema_defaults()
     params = PhysicsParams.paper().replace(stop_time=0.02)
     sparse = Evaluator(scfg, ccfg, params=params, decode_controller=HyperNeatDecoder(s))
     full = Evaluator(scfg, ccfg, params=params,

@@ -55,14 +55,15 @@ ACTIVATIONS: tuple[str, ...] = ("relu", "identity", "tanh", "sigmoid", "sin")
 
 @dataclass(frozen=True)
 class HyperNeatSettings:
-    """The ``hyperneat`` section of the study config (every field has a schema default)."""
+    """The ``hyperneat`` section of the study config. Its defaults are the schema's
+    (:meth:`with_schema_defaults`), not restated here."""
 
-    substrate: str = "standard"
-    link_threshold: float = 0.2
-    weight_max: float = 1.0
-    bias_max: float = 1.0
-    hidden_activation: str = "sin"
-    output_activation: str = "identity"
+    substrate: str
+    link_threshold: float
+    weight_max: float
+    bias_max: float
+    hidden_activation: str
+    output_activation: str
 
     def __post_init__(self) -> None:
         if self.substrate not in SUBSTRATES:
@@ -79,6 +80,14 @@ class HyperNeatSettings:
     @classmethod
     def from_config(cls, section: dict[str, Any]) -> "HyperNeatSettings":
         return cls(**section)
+
+    @classmethod
+    def with_schema_defaults(cls, **changes: Any) -> "HyperNeatSettings":
+        """The settings a study config gets when its ``hyperneat`` section names only ``changes``."""
+        from softcoevo.studyconfig import load_schema
+
+        props = load_schema()["properties"]["hyperneat"]["properties"]
+        return cls(**({key: spec["default"] for key, spec in props.items()} | changes))
 
     @property
     def activations(self) -> tuple[str, str]:
