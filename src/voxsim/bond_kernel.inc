@@ -66,6 +66,7 @@ struct V3;
 struct V4;
 V3 acos_lanes(VD w, const V3& v2, VD inv, VL need, const V3& r);
 V4 align_turn_lanes(const V3& nv, VD k, VL need, const V4& P);
+V3 floor_slide_lanes(const V3& v, VD Fd, VL need, const V3& s);
 
 #include "lane_model.inc"
 
@@ -99,6 +100,21 @@ __attribute__((noinline)) V4 align_turn_lanes(const V3& nv, VD k, VL need, const
         pz.v[l] = q.z;
     }
     return {vec(pw), vec(px), vec(py), vec(pz)};
+}
+
+// the kinetic friction of the flat floor for the lanes in `need`, one lane at a time
+__attribute__((noinline)) V3 floor_slide_lanes(const V3& v, VD Fd, VL need, const V3& s) {
+    const LaneArr vx = arr(v.x), vy = arr(v.y), fd = arr(Fd);
+    LaneArr sx = arr(s.x), sy = arr(s.y), sz = arr(s.z);
+    const int bits = mask_bits(need);
+    for (int l = 0; l < VW; ++l) {
+        if (!(bits >> l & 1)) continue;
+        const double ang = std::atan2(vy.v[l], vx.v[l]);
+        sx.v[l] = -(std::cos(ang) * fd.v[l]);
+        sy.v[l] = -(std::sin(ang) * fd.v[l]);
+        sz.v[l] = 0.0;
+    }
+    return {vec(sx), vec(sy), vec(sz)};
 }
 
 // Lanes of VW consecutive voxels: array-of-structures <-> one vector per component, by shuffles
@@ -272,8 +288,8 @@ __attribute__((noinline)) void store_voxel_lanes(const VoxelView& v, const int* 
 
 }  // namespace
 
-// Loads and motion of VW free voxels (MODEL.md 6.2, 6.4, 6.5) for the common case: no fixed DOF
-// and no floor. The loads are summed in voxel_loads()'s order (a lane's contact forces per lane, in
+// Loads and motion of VW free voxels (MODEL.md 6.2, 6.3, 6.4, 6.5) for the common case: no fixed DOF
+// and no inclined floor. The loads are summed in voxel_loads()'s order (a lane's contact forces per lane, in
 // list order) and the motion is the lane model's (voxel_motion_l), as on the scalar path.
 int VOXEL_KERNEL_NAME(const VoxelView& v, size_t f) {
     const int* ids = v.free + f;
@@ -324,9 +340,14 @@ int VOXEL_KERNEL_NAME(const VoxelView& v, size_t f) {
     }
     if (v.fluid) F = add_fluid_drag(F, vel, get1(vox, v.scale), get1(vox, v.face_share), *v.p);
     if (v.p->gravity_enabled) F.z = F.z + get1(vox, v.mass) * v.p->gravity_acc;
+    const V3 pos = get3(vox, v.pos);
+    V3 P = get3(vox, v.mom);
+    if (v.flat_floor)
+        F = add_flat_floor(F, pos, vel, P, get1(vox, v.scale), get1(vox, v.E), get1(vox, v.c_slow), get1(vox, v.mus),
+                           get1(vox, v.mud), get1(vox, v.mass), v.L, v.tan_slope, v.p->col_damping_z, v.dt);
 
-    const VoxelMotion m = voxel_motion_l(get3(vox, v.mom), get3(vox, v.pos), get3(vox, v.amom), get4(vox, v.quat), F,
-                                         tau, get1(vox, v.m_inv), get1(vox, v.i_inv), get1(vox, v.k_ang), v.dt);
+    const VoxelMotion m = voxel_motion_l(P, pos, get3(vox, v.amom), get4(vox, v.quat), F, tau, get1(vox, v.m_inv),
+                                         get1(vox, v.i_inv), get1(vox, v.k_ang), v.dt);
     // the largest squared speed of the lanes
     const LaneArr v2 = arr(m.vel.x * m.vel.x + m.vel.y * m.vel.y + m.vel.z * m.vel.z);
     double v2max = *v.v2max;

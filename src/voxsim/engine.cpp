@@ -59,34 +59,11 @@ void Simulation::voxel_loads(int i) {
             F = n * fn;
         }
     } else if (p_->floor_enabled) {
-        bool flag = false;
-        Vec3 Ff{0.0, 0.0, 0.0};
-        const Vec3& p = pos_[i];
-        const double pen = 0.5 * scale_[i] - p.z + p.x * tan_slope_;
-        if (pen > 0.0) {
-            const double kf = (2.0 * E_[i]) * L_;
-            const double N = kf * pen;
-            Ff.z = Ff.z + N;
-            Ff.z = Ff.z - (p_->col_damping_z * c_slow_[i]) * v.z;
-            const double vs = std::sqrt(v.x * v.x + v.y * v.y);
-            const double ang = std::atan2(v.y, v.x);
-            const double Fs = std::sqrt(F.x * F.x + F.y * F.y);
-            const double Fd = mud_[i] * N;
-            if (v.x == 0.0 && v.y == 0.0) {
-                if (Fs < mus_[i] * N) flag = true;
-            } else if (Fd * dt < mass_[i] * vs) {
-                Ff = Ff + Vec3{-(std::cos(ang) * Fd), -(std::sin(ang) * Fd), 0.0};
-            } else {
-                flag = true;
-                mom_[i].x = 0.0;
-                mom_[i].y = 0.0;
-            }
-        }
-        F = F + Ff;
-        if (flag) {
-            F.x = 0.0;
-            F.y = 0.0;
-        }
+        scalar::V3 P = scalar::lane(mom_[i]);
+        F = scalar::vec3(scalar::add_flat_floor(scalar::lane(F), scalar::lane(pos_[i]), scalar::lane(v), P, scale_[i],
+                                                E_[i], c_slow_[i], mus_[i], mud_[i], mass_[i], L_, tan_slope_,
+                                                p_->col_damping_z, dt));
+        mom_[i] = scalar::vec3(P);
     }
     Vec3 tau{0.0, 0.0, 0.0};
     for (int k = 0; k < 6; ++k) {
@@ -178,7 +155,7 @@ double Simulation::update_voxels(double t) {
     // vectorised loads and motion where possible (no floor: its friction branches stay scalar)
     v2max_ = 0.0;
     size_t f = 0;
-    const int w = p_->floor_enabled ? 1 : simd_width_;
+    const int w = p_->floor_enabled && p_->floor_slope_deg != 0.0 ? 1 : simd_width_;
     if (w > 1) {
         const int full = (1 << w) - 1;
         const VoxelView v{free_.data(),     dof_.data(),     fslot_.data(),  nfp_,
@@ -186,8 +163,9 @@ double Simulation::update_voxels(double t) {
                           &mom_.data()->x,  &amom_.data()->x, &vel_.data()->x, scale_.data(),
                           c_slow_.data(),   m_inv_.data(),   i_inv_.data(),  k_ang_.data(),
                           mass_.data(),     face_share_.data(), contact_start_.data(), contact_list_.data(),
-                          pair_f2_.data(),  !pairs_.empty(), fluid_,         dt_,
-                          p_,               &v2max_};
+                          pair_f2_.data(),  E_.data(),       mus_.data(),    mud_.data(),
+                          !pairs_.empty(),  fluid_,          p_->floor_enabled, dt_,
+                          L_,               tan_slope_,      p_,             &v2max_};
         for (; f + size_t(w) <= free_.size(); f += size_t(w)) {
             const int* ids = &free_[f];
             const int done = w == 8 ? voxel_kernel_avx512(v, f) : voxel_kernel_avx2(v, f);

@@ -6,8 +6,9 @@
 //   Lane, Mask (the type of a Lane comparison: bool or a vector of 64-bit masks), splat(double),
 //   sel(Mask, Lane, Lane), any(Mask), all(Mask), mnot(Mask), vsqrt(Lane), vabs(Lane),
 //   acos_lanes(w, v2, inv, Mask, V3 r) -> r with the acos branch of rotvec() in the lanes of the mask
-//   and align_turn_lanes(V3 nv, k, Mask, V4 P) -> P with align_turn() in the lanes of the mask (libm,
-//   one lane at a time).
+//   align_turn_lanes(V3 nv, k, Mask, V4 P) -> P with align_turn() in the lanes of the mask, and
+//   floor_slide_lanes(V3 v, Fd, Mask, V3 s) -> s with the kinetic friction (-(cos a) Fd, -(sin a) Fd, 0),
+//   a = atan2(v.y, v.x), in the lanes of the mask (libm, one lane at a time).
 // Including it in a namespace (not defining a template once) lets each copy compile for its
 // instruction set.
 
@@ -290,4 +291,39 @@ inline Lane next_scale(Lane act, Lane s_last, double L, double base, double lowe
     const Lane s_new = (act * L + base) + 0.0 * L;
     const Mask hold = ((s_new < s_last) & (s_new < lower)) | ((s_new > s_last) & (s_new > upper));
     return sel(hold, s_last, s_new);
+}
+
+// ---- the flat floor (MODEL.md 6.3) ----
+
+// The flat floor's force on the voxels of the lanes, added to their load F (after gravity): a contact
+// spring with damping under the voxels that touch it, and friction: static where a voxel at rest is held
+// (F keeps no component along the floor), kinetic where it slides (through floor_slide_lanes(), libm one
+// lane at a time), and a stop where friction ends the sliding within the step (P loses its components
+// along the floor, F too).
+inline V3 add_flat_floor(const V3& F, const V3& pos, const V3& v, V3& P, Lane size, Lane E, Lane c_slow, Lane mus,
+                         Lane mud, Lane mass, double L, double tan_slope, double col_damping_z, double dt) {
+    const Lane zero = splat(0.0);
+    const Lane pen = 0.5 * size - pos.z + pos.x * tan_slope;
+    const Mask touch = pen > 0.0;
+    V3 Ff{zero, zero, zero};
+    Mask flag = touch & mnot(touch);  // none
+    if (any(touch)) {
+        const Lane N = ((2.0 * E) * L) * pen;
+        Lane fz = zero + N;
+        fz = fz - (col_damping_z * c_slow) * v.z;
+        const Lane Fs = vsqrt(F.x * F.x + F.y * F.y);
+        const Lane Fd = mud * N;
+        const Mask still = (v.x == 0.0) & (v.y == 0.0);
+        const Mask slows = Fd * dt < mass * vsqrt(v.x * v.x + v.y * v.y);
+        const Mask slide = touch & mnot(still) & slows;
+        const Mask stop = touch & mnot(still) & mnot(slows);
+        flag = (touch & still & (Fs < mus * N)) | stop;
+        V3 s{zero, zero, zero};
+        if (any(slide)) s = floor_slide_lanes(v, Fd, slide, s);  // (-(cos(ang) Fd), -(sin(ang) Fd)), ang of v
+        Ff = V3{sel(touch, sel(slide, zero + s.x, zero), zero), sel(touch, sel(slide, zero + s.y, zero), zero),
+                sel(touch, sel(slide, fz + 0.0, fz), zero)};
+        P = V3{sel(stop, zero, P.x), sel(stop, zero, P.y), P.z};
+    }
+    const V3 out{F.x + Ff.x, F.y + Ff.y, F.z + Ff.z};
+    return {sel(flag, zero, out.x), sel(flag, zero, out.y), out.z};
 }

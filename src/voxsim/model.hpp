@@ -116,8 +116,9 @@ struct VoxelView {
     const int* contact_start;  // per voxel: its contacts (see Simulation::contact_list_)
     const int* contact_list;
     const Vec3* pair_f2;
-    bool contacts, fluid;
-    double dt;
+    const double *E, *mus, *mud;  // the flat floor's contact and friction
+    bool contacts, fluid, flat_floor;
+    double dt, L, tan_slope;
     const Params* p;
     double* v2max;  // raised to the largest squared speed of the voxels done
 };

@@ -19,6 +19,7 @@ struct V3;
 struct V4;
 inline V3 acos_lanes(double w, const V3& v2, double inv, bool, const V3& r);
 inline V4 align_turn_lanes(const V3& nv, double k, bool, const V4& P);
+inline V3 floor_slide_lanes(const V3& v, double Fd, bool, const V3& s);
 
 #include "lane_model.inc"
 
@@ -29,6 +30,10 @@ inline V3 acos_lanes(double w, const V3& v2, double inv, bool, const V3&) {
 inline V4 align_turn_lanes(const V3& nv, double k, bool, const V4&) {
     const Quat q = align_turn(nv.x, nv.y, nv.z, k);
     return {q.w, q.x, q.y, q.z};
+}
+inline V3 floor_slide_lanes(const V3& v, double Fd, bool, const V3&) {
+    const double ang = std::atan2(v.y, v.x);
+    return {-(std::cos(ang) * Fd), -(std::sin(ang) * Fd), 0.0};
 }
 inline V3 lane(const Vec3& v) { return {v.x, v.y, v.z}; }
 inline V4 lane(const Quat& q) { return {q.w, q.x, q.y, q.z}; }
