@@ -11,27 +11,7 @@ struct OneBond {
     const Simulation& sim;
     const Bond& b;
     size_t k;
-    double col(int c) const {
-        switch (c) {
-            case C_E1: return b.E1;
-            case C_E2: return b.E2;
-            case C_A2: return b.a2;
-            case C_B1: return b.b1;
-            case C_B2: return b.b2;
-            case C_B3: return b.b3;
-            case C_CA1A: return b.cA1[0];
-            case C_CA1B: return b.cA1[1];
-            case C_CB1A: return b.cB1[0];
-            case C_CB1B: return b.cB1[1];
-            case C_CB2A: return b.cB2[0];
-            case C_CB2B: return b.cB2[1];
-            case C_CA2A: return b.cA2[0];
-            case C_CA2B: return b.cA2[1];
-            case C_CB3A: return b.cB3[0];
-            case C_CB3B: return b.cB3[1];
-            default: return sim.col(c)[k];
-        }
-    }
+    double col(int c) const { return c < S_DX ? bond_constant(b, c) : sim.col(c)[k]; }
 };
 
 }  // namespace scalar

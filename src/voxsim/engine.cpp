@@ -149,6 +149,43 @@ void Simulation::build_free_slots() {
         }
 }
 
+VoxelView Simulation::voxel_view() {
+    VoxelView v;
+    v.free = free_.data();
+    v.dof = dof_.data();
+    v.fslot = fslot_.data();
+    v.nfp = nfp_;
+    v.bcol = bcol_.data();
+    v.stride = size_t(nbp_);
+    v.pos = &pos_.data()->x;
+    v.quat = &quat_.data()->w;
+    v.mom = &mom_.data()->x;
+    v.amom = &amom_.data()->x;
+    v.vel = &vel_.data()->x;
+    v.scale = scale_.data();
+    v.c_slow = c_slow_.data();
+    v.m_inv = m_inv_.data();
+    v.i_inv = i_inv_.data();
+    v.k_ang = k_ang_.data();
+    v.mass = mass_.data();
+    v.face_share = face_share_.data();
+    v.contact_start = contact_start_.data();
+    v.contact_list = contact_list_.data();
+    v.pair_f2 = pair_f2_.data();
+    v.E = E_.data();
+    v.mus = mus_.data();
+    v.mud = mud_.data();
+    v.contacts = !pairs_.empty();
+    v.fluid = fluid_;
+    v.flat_floor = p_->floor_enabled;
+    v.dt = dt_;
+    v.L = L_;
+    v.tan_slope = tan_slope_;
+    v.p = p_;
+    v.v2max = &v2max_;
+    return v;
+}
+
 // Step 6 of MODEL.md 6.0 for every voxel. The voxels are independent, so the update runs as
 // separate passes (loads, motion and velocity; fixed voxels; scale), vectorised where possible.
 double Simulation::update_voxels(double t) {
@@ -158,14 +195,7 @@ double Simulation::update_voxels(double t) {
     const int w = p_->floor_enabled && p_->floor_slope_deg != 0.0 ? 1 : simd_width_;
     if (w > 1) {
         const int full = (1 << w) - 1;
-        const VoxelView v{free_.data(),     dof_.data(),     fslot_.data(),  nfp_,
-                          bcol_.data(),     size_t(nbp_),    &pos_.data()->x, &quat_.data()->w,
-                          &mom_.data()->x,  &amom_.data()->x, &vel_.data()->x, scale_.data(),
-                          c_slow_.data(),   m_inv_.data(),   i_inv_.data(),  k_ang_.data(),
-                          mass_.data(),     face_share_.data(), contact_start_.data(), contact_list_.data(),
-                          pair_f2_.data(),  E_.data(),       mus_.data(),    mud_.data(),
-                          !pairs_.empty(),  fluid_,          p_->floor_enabled, dt_,
-                          L_,               tan_slope_,      p_,             &v2max_};
+        const VoxelView v = voxel_view();
         for (; f + size_t(w) <= free_.size(); f += size_t(w)) {
             const int* ids = &free_[f];
             const int done = w == 8 ? voxel_kernel_avx512(v, f) : voxel_kernel_avx2(v, f);

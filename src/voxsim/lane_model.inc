@@ -302,28 +302,23 @@ inline Lane next_scale(Lane act, Lane s_last, double L, double base, double lowe
 // along the floor, F too).
 inline V3 add_flat_floor(const V3& F, const V3& pos, const V3& v, V3& P, Lane size, Lane E, Lane c_slow, Lane mus,
                          Lane mud, Lane mass, double L, double tan_slope, double col_damping_z, double dt) {
-    const Lane zero = splat(0.0);
     const Lane pen = 0.5 * size - pos.z + pos.x * tan_slope;
     const Mask touch = pen > 0.0;
-    V3 Ff{zero, zero, zero};
-    Mask flag = touch & mnot(touch);  // none
-    if (any(touch)) {
-        const Lane N = ((2.0 * E) * L) * pen;
-        Lane fz = zero + N;
-        fz = fz - (col_damping_z * c_slow) * v.z;
-        const Lane Fs = vsqrt(F.x * F.x + F.y * F.y);
-        const Lane Fd = mud * N;
-        const Mask still = (v.x == 0.0) & (v.y == 0.0);
-        const Mask slows = Fd * dt < mass * vsqrt(v.x * v.x + v.y * v.y);
-        const Mask slide = touch & mnot(still) & slows;
-        const Mask stop = touch & mnot(still) & mnot(slows);
-        flag = (touch & still & (Fs < mus * N)) | stop;
-        V3 s{zero, zero, zero};
-        if (any(slide)) s = floor_slide_lanes(v, Fd, slide, s);  // (-(cos(ang) Fd), -(sin(ang) Fd)), ang of v
-        Ff = V3{sel(touch, sel(slide, zero + s.x, zero), zero), sel(touch, sel(slide, zero + s.y, zero), zero),
-                sel(touch, sel(slide, fz + 0.0, fz), zero)};
-        P = V3{sel(stop, zero, P.x), sel(stop, zero, P.y), P.z};
-    }
+    if (!any(touch)) return {F.x + 0.0, F.y + 0.0, F.z + 0.0};  // the floor's force is zero
+    const Lane zero = splat(0.0);
+    const Lane N = ((2.0 * E) * L) * pen;
+    const Lane fz = (zero + N) - (col_damping_z * c_slow) * v.z;
+    const Lane Fs = vsqrt(F.x * F.x + F.y * F.y);
+    const Lane Fd = mud * N;
+    const Mask still = (v.x == 0.0) & (v.y == 0.0);
+    const Mask slows = Fd * dt < mass * vsqrt(v.x * v.x + v.y * v.y);
+    const Mask slide = touch & mnot(still) & slows;
+    const Mask stop = touch & mnot(still) & mnot(slows);
+    const Mask flag = (touch & still & (Fs < mus * N)) | stop;
+    V3 s{zero, zero, zero};
+    if (any(slide)) s = floor_slide_lanes(v, Fd, slide, s);  // (-(cos(ang) Fd), -(sin(ang) Fd)), ang of v
+    const V3 Ff{sel(slide, zero + s.x, zero), sel(slide, zero + s.y, zero), sel(touch, sel(slide, fz + 0.0, fz), zero)};
+    P = V3{sel(stop, zero, P.x), sel(stop, zero, P.y), P.z};
     const V3 out{F.x + Ff.x, F.y + Ff.y, F.z + Ff.z};
     return {sel(flag, zero, out.x), sel(flag, zero, out.y), out.z};
 }

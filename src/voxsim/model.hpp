@@ -88,6 +88,30 @@ enum BondCol : int {
     NCOL
 };
 
+// Constant column c (< S_DX) of a bond with constants b: the one mapping of Bond fields to columns, used
+// by the set-up (which fills the columns) and by the scalar path (which reads its Bond record instead).
+inline double bond_constant(const Bond& b, int c) {
+    switch (c) {
+        case C_E1: return b.E1;
+        case C_A2: return b.a2;
+        case C_B1: return b.b1;
+        case C_B2: return b.b2;
+        case C_B3: return b.b3;
+        case C_CA1A: return b.cA1[0];
+        case C_CB1A: return b.cB1[0];
+        case C_CB2A: return b.cB2[0];
+        case C_CB2B: return b.cB2[1];
+        case C_CA2A: return b.cA2[0];
+        case C_CA2B: return b.cA2[1];
+        case C_CB3A: return b.cB3[0];
+        case C_CB3B: return b.cB3[1];
+        case C_E2: return b.E2;
+        case C_CA1B: return b.cA1[1];
+        case C_CB1B: return b.cB1[1];
+        default: return 0.0;  // not a constant column
+    }
+}
+
 // What the vectorised kernels (bonds_simd.cpp) read and write, taken from a Simulation once per step:
 // plain pointers and values, so that the kernels see nothing else of it.
 struct BondView {
@@ -178,6 +202,7 @@ private:
     void bond_forces(int b, double dt_var, bool& diverged);
     void all_bond_forces(double dt_var, bool& diverged);
     BondView bond_view();
+    VoxelView voxel_view();
     int simd_width() const { return simd_width_; }
     void voxel_loads(int i);
     double update_voxels(double t_prev);  // returns the largest squared voxel speed

@@ -189,9 +189,7 @@ bool Simulation::setup(Result& r) {
         bv1_[size_t(k)] = br.v1;
         bv2_[size_t(k)] = br.v2;
         symmetric_[size_t(k)] = b.symmetric;
-        const double vals[S_DX] = {b.E1,     b.a2,     b.b1,     b.b2,     b.b3,     b.cA1[0], b.cB1[0], b.cB2[0],
-                                   b.cB2[1], b.cA2[0], b.cA2[1], b.cB3[0], b.cB3[1], b.E2,     b.cA1[1], b.cB1[1]};
-        for (int c = 0; c < S_DX; ++c) col(c)[k] = vals[c];
+        for (int c = 0; c < S_DX; ++c) col(c)[k] = bond_constant(b, c);
     }
 
     // stable time step (MODEL.md 5)
