@@ -1,7 +1,7 @@
 // Body of the vectorised kernels, included by bonds_simd.cpp once per instruction set with VW
-// (lanes), VD (double vector type), VL (64-bit integer vector type), vsqrt(), gather() and the
-// kernel names defined. The bond kernel evaluates VW consecutive bonds of one axis group through the
-// lane model (lane_model.inc, one bond per lane); the voxel and scale kernels follow voxel_loads(),
+// (lanes), VD (double vector type), VL (64-bit integer vector type), vsqrt(), gather(), load_flags() and
+// the kernel names defined. The bond kernel evaluates the bonds of one axis group, VW consecutive bonds
+// at a time, through the lane model (lane_model.inc, one bond per lane); the voxel and scale kernels follow voxel_loads(),
 // voxel_motion() and the scale update of update_voxels() lane by lane. IEEE add, sub, mul, div and
 // sqrt are correctly rounded per lane, so every width gives the bits of the scalar path.
 
@@ -40,6 +40,8 @@ inline VD vabs(VD a) { return (VD)((VL)a & splat_l(0x7fffffffffffffffLL)); }
 inline VD sel(VL m, VD a, VD b) { return m ? a : b; }  // per lane: m all ones -> a, 0 -> b
 inline bool any(VL m) { return mask_bits(m) != 0; }
 inline VL mnot(VL m) { return ~m; }
+// all ones in lane l where flag byte p[l] (0 or 1) is 1, l < VW
+inline VL flag_mask(const unsigned char* p) { return load_flags(p) != 0; }
 // all ones in lane l where bit l of `bits` is set
 inline VL lane_mask(int bits) {
 #if VW == 8
@@ -117,67 +119,9 @@ __attribute__((noinline)) V3 floor_slide_lanes(const V3& v, VD Fd, VL need, cons
     return {vec(sx), vec(sy), vec(sz)};
 }
 
-// Lanes of VW consecutive voxels: array-of-structures <-> one vector per component, by shuffles
-// (moves of whole doubles, so the values are exactly those a gather or a per-lane store would give).
-inline VD sh(VD a, VD b, VL m) { return __builtin_shuffle(a, b, m); }
-#if VW == 8
-inline V3 load_v3(const double* p) {
-    const VD a0 = load(p), a1 = load(p + 8), a2 = load(p + 16);
-    return {sh(sh(a0, a1, VL{0, 3, 6, 9, 12, 15, 0, 0}), a2, VL{0, 1, 2, 3, 4, 5, 10, 13}),
-            sh(sh(a0, a1, VL{1, 4, 7, 10, 13, 0, 0, 0}), a2, VL{0, 1, 2, 3, 4, 8, 11, 14}),
-            sh(sh(a0, a1, VL{2, 5, 8, 11, 14, 0, 0, 0}), a2, VL{0, 1, 2, 3, 4, 9, 12, 15})};
-}
-inline void store_v3(double* p, const V3& v) {
-    store(p, sh(sh(v.x, v.y, VL{0, 8, 0, 1, 9, 0, 2, 10}), v.z, VL{0, 1, 8, 3, 4, 9, 6, 7}));
-    store(p + 8, sh(sh(v.x, v.y, VL{0, 3, 11, 0, 4, 12, 0, 5}), v.z, VL{10, 1, 2, 11, 4, 5, 12, 7}));
-    store(p + 16, sh(sh(v.x, v.y, VL{13, 0, 6, 14, 0, 7, 15, 0}), v.z, VL{0, 13, 2, 3, 14, 5, 6, 15}));
-}
-inline V4 load_v4(const double* p) {
-    const VD a0 = load(p), a1 = load(p + 8), a2 = load(p + 16), a3 = load(p + 24);
-    const VL lo{0, 4, 8, 12, 1, 5, 9, 13}, hi{2, 6, 10, 14, 3, 7, 11, 15};
-    const VL first{0, 1, 2, 3, 8, 9, 10, 11}, second{4, 5, 6, 7, 12, 13, 14, 15};
-    const VD s01 = sh(a0, a1, lo), s23 = sh(a2, a3, lo), u01 = sh(a0, a1, hi), u23 = sh(a2, a3, hi);
-    return {sh(s01, s23, first), sh(s01, s23, second), sh(u01, u23, first), sh(u01, u23, second)};
-}
-inline void store_v4(double* p, const V4& q) {
-    const VL lo{0, 4, 8, 12, 1, 5, 9, 13}, hi{2, 6, 10, 14, 3, 7, 11, 15};
-    const VL first{0, 1, 2, 3, 8, 9, 10, 11}, second{4, 5, 6, 7, 12, 13, 14, 15};
-    const VD s01 = sh(q.w, q.x, first), s23 = sh(q.w, q.x, second), u01 = sh(q.y, q.z, first), u23 = sh(q.y, q.z, second);
-    store(p, sh(s01, u01, lo));
-    store(p + 8, sh(s01, u01, hi));
-    store(p + 16, sh(s23, u23, lo));
-    store(p + 24, sh(s23, u23, hi));
-}
-#else
-inline V3 load_v3(const double* p) {
-    const VD a0 = load(p), a1 = load(p + 4), a2 = load(p + 8);
-    return {sh(sh(a0, a1, VL{0, 3, 6, 0}), a2, VL{0, 1, 2, 5}), sh(sh(a0, a1, VL{1, 4, 7, 0}), a2, VL{0, 1, 2, 6}),
-            sh(sh(a0, a1, VL{2, 5, 0, 0}), a2, VL{0, 1, 4, 7})};
-}
-inline void store_v3(double* p, const V3& v) {
-    store(p, sh(sh(v.x, v.y, VL{0, 4, 0, 1}), v.z, VL{0, 1, 4, 3}));
-    store(p + 4, sh(sh(v.x, v.y, VL{5, 0, 2, 6}), v.z, VL{0, 5, 2, 3}));
-    store(p + 8, sh(sh(v.x, v.y, VL{0, 3, 7, 0}), v.z, VL{6, 1, 2, 7}));
-}
-// 4x4 transpose (its own inverse)
-inline V4 transpose4(VD a0, VD a1, VD a2, VD a3) {
-    const VD t01 = sh(a0, a1, VL{0, 4, 1, 5}), t23 = sh(a2, a3, VL{0, 4, 1, 5});
-    const VD u01 = sh(a0, a1, VL{2, 6, 3, 7}), u23 = sh(a2, a3, VL{2, 6, 3, 7});
-    return {sh(t01, t23, VL{0, 1, 4, 5}), sh(t01, t23, VL{2, 3, 6, 7}), sh(u01, u23, VL{0, 1, 4, 5}),
-            sh(u01, u23, VL{2, 3, 6, 7})};
-}
-inline V4 load_v4(const double* p) { return transpose4(load(p), load(p + 4), load(p + 8), load(p + 12)); }
-inline void store_v4(double* p, const V4& q) {
-    const V4 t = transpose4(q.w, q.x, q.y, q.z);
-    store(p, t.w);
-    store(p + 4, t.x);
-    store(p + 8, t.y);
-    store(p + 12, t.z);
-}
-#endif
-
 // Per-voxel values of VW voxels (indices ids[0..VW)): consecutive voxels, the common case inside a
-// body, by plain loads and shuffles, others by gathers; both give the same values.
+// body, by plain loads, others by gathers; both give the same values. Vectors and quaternions are
+// stored by component (Vec3Columns, QuatColumns): component c of voxel i is a[c * n + i].
 struct Lanes {
     const int* ids;
     size_t i0;
@@ -185,21 +129,30 @@ struct Lanes {
 };
 inline Lanes lanes_of(const int* ids) { return {ids, size_t(ids[0]), idx_run(ids)}; }
 inline VD get1(const Lanes& v, const double* a) { return v.run ? load(a + v.i0) : gather(a, load_idx(v.ids)); }
-inline V3 get3(const Lanes& v, const double* a) {
-    if (v.run) return load_v3(a + 3 * v.i0);
-    const VI i = idx_mul_add(load_idx(v.ids), 3, 0);
-    return {gather(a, i), gather(a + 1, i), gather(a + 2, i)};
+inline V3 get3(const Lanes& v, const double* a, size_t n) {
+    if (v.run) return {load(a + v.i0), load(a + n + v.i0), load(a + 2 * n + v.i0)};
+    const VI i = load_idx(v.ids);
+    return {gather(a, i), gather(a + n, i), gather(a + 2 * n, i)};
 }
-inline V4 get4(const Lanes& v, const double* a) {
-    if (v.run) return load_v4(a + 4 * v.i0);
-    const VI i = idx_mul_add(load_idx(v.ids), 4, 0);
-    return {gather(a, i), gather(a + 1, i), gather(a + 2, i), gather(a + 3, i)};
+inline V4 get4(const Lanes& v, const double* a, size_t n) {
+    if (v.run) return {load(a + v.i0), load(a + n + v.i0), load(a + 2 * n + v.i0), load(a + 3 * n + v.i0)};
+    const VI i = load_idx(v.ids);
+    return {gather(a, i), gather(a + n, i), gather(a + 2 * n, i), gather(a + 3 * n, i)};
+}
+// the components of VW consecutive voxels from i0 on
+inline void put3(double* a, size_t n, size_t i0, const V3& v) {
+    store(a + i0, v.x);
+    store(a + n + i0, v.y);
+    store(a + 2 * n + i0, v.z);
+}
+inline void put4(double* a, size_t n, size_t i0, const V4& q) {
+    store(a + i0, q.w);
+    store(a + n + i0, q.x);
+    store(a + 2 * n + i0, q.y);
+    store(a + 3 * n + i0, q.z);
 }
 
 }  // namespace
-
-static_assert(sizeof(Vec3) == 3 * sizeof(double) && sizeof(Quat) == 4 * sizeof(double),
-              "the kernels read Vec3/Quat arrays as plain doubles");
 
 namespace {
 // the columns of VW consecutive bonds
@@ -208,21 +161,24 @@ struct BondLanes {
     size_t k;
     VD col(int c) const { return load(v.col(c) + k); }
 };
-}  // namespace
 
-void KERNEL_NAME(const BondView& v, int k0, double dt_var, bool& diverged) {
-    const size_t k = size_t(k0);
-    const int ax = k0 >= v.axis_start[2] ? 2 : (k0 >= v.axis_start[1] ? 1 : 0);
+// VW consecutive bonds [k, k + VW) of axis group ax
+__attribute__((always_inline)) inline void bond_group(const BondView& v, int ax, size_t k, double dt_var, bool& diverged) {
     const Lanes e1 = lanes_of(v.v1 + k), e2 = lanes_of(v.v2 + k);  // the voxels at either end
-    const BondInputs in{ax,                 get3(e1, v.pos),     get3(e2, v.pos),
-                        get4(e1, v.quat),   get4(e2, v.quat),    get1(e1, v.scale),
-                        get1(e2, v.scale),  lane_mask(lane_bits(v.small + k))};
-    const int symmetric = lane_bits(v.symmetric + k);
+    const size_t nv = v.nv;
+    const BondInputs in{ax,
+                        get3(e1, v.pos, nv),
+                        get3(e2, v.pos, nv),
+                        get4(e1, v.quat, nv),
+                        get4(e2, v.quat, nv),
+                        get1(e1, v.scale),
+                        get1(e2, v.scale),
+                        flag_mask(v.small + k)};
     const BondLanes src{v, k};
     const BondOutputs o =
-        symmetric == (1 << VW) - 1
-            ? bond_model<true>(in, src, lane_mask(symmetric), v.L, dt_var, v.bond_damping_z, diverged)
-            : bond_model<false>(in, src, lane_mask(symmetric), v.L, dt_var, v.bond_damping_z, diverged);
+        lane_bits(v.symmetric + k) == (1 << VW) - 1
+            ? bond_model<true>(in, src, flag_mask(v.symmetric + k), v.L, dt_var, v.bond_damping_z, diverged)
+            : bond_model<false>(in, src, flag_mask(v.symmetric + k), v.L, dt_var, v.bond_damping_z, diverged);
     // state and outputs: columns S_DX .. O_M2Z, in that order; the state only where the mode held
     double* o_ = v.col(S_DX) + k;
     const size_t np = v.stride;
@@ -244,6 +200,16 @@ void KERNEL_NAME(const BondView& v, int k0, double dt_var, bool& diverged) {
     store(o_ += np, o.F2w.x); store(o_ += np, o.F2w.y); store(o_ += np, o.F2w.z);
     store(o_ += np, o.M1w.x); store(o_ += np, o.M1w.y); store(o_ += np, o.M1w.z);
     store(o_ += np, o.M2w.x); store(o_ += np, o.M2w.y); store(o_ += np, o.M2w.z);
+}
+}  // namespace
+
+// The bonds of axis group `axis`, VW at a time (one loop here rather than a call per group: the
+// group's set-up is paid once); returns the first bond not done (the scalar path does the rest).
+int KERNEL_NAME(const BondView& v, int axis, double dt_var, bool& diverged) {
+    const int end = v.axis_start[axis + 1];
+    int k = v.axis_start[axis];
+    for (; k + VW <= end; k += VW) bond_group(v, axis, size_t(k), dt_var, diverged);
+    return k;
 }
 
 namespace {
@@ -272,17 +238,12 @@ struct VoxelLanes {
 __attribute__((noinline)) void store_voxel_lanes(const VoxelView& v, const int* ids, int ok, const VoxelLanes& s) {
     for (int l = 0; l < VW; ++l) {
         if (!(ok >> l & 1)) continue;
-        const size_t i = size_t(ids[l]);
-        double* P = v.mom + 3 * i;
-        double* x = v.pos + 3 * i;
-        double* H = v.amom + 3 * i;
-        double* q = v.quat + 4 * i;
-        double* u = v.vel + 3 * i;
-        P[0] = s.px.v[l], P[1] = s.py.v[l], P[2] = s.pz.v[l];
-        x[0] = s.x.v[l], x[1] = s.y.v[l], x[2] = s.z.v[l];
-        H[0] = s.hx.v[l], H[1] = s.hy.v[l], H[2] = s.hz.v[l];
-        q[0] = s.qw.v[l], q[1] = s.qx.v[l], q[2] = s.qy.v[l], q[3] = s.qz.v[l];
-        u[0] = s.vx.v[l], u[1] = s.vy.v[l], u[2] = s.vz.v[l];
+        const size_t i = size_t(ids[l]), n = v.nv;
+        v.mom[i] = s.px.v[l], v.mom[n + i] = s.py.v[l], v.mom[2 * n + i] = s.pz.v[l];
+        v.pos[i] = s.x.v[l], v.pos[n + i] = s.y.v[l], v.pos[2 * n + i] = s.z.v[l];
+        v.amom[i] = s.hx.v[l], v.amom[n + i] = s.hy.v[l], v.amom[2 * n + i] = s.hz.v[l];
+        v.quat[i] = s.qw.v[l], v.quat[n + i] = s.qx.v[l], v.quat[2 * n + i] = s.qy.v[l], v.quat[3 * n + i] = s.qz.v[l];
+        v.vel[i] = s.vx.v[l], v.vel[n + i] = s.vy.v[l], v.vel[2 * n + i] = s.vz.v[l];
     }
 }
 
@@ -293,12 +254,11 @@ __attribute__((noinline)) void store_voxel_lanes(const VoxelView& v, const int* 
 // list order) and the motion is the lane model's (voxel_motion_l), as on the scalar path.
 int VOXEL_KERNEL_NAME(const VoxelView& v, size_t f) {
     const int* ids = v.free + f;
-    int ok = 0;
-    for (int l = 0; l < VW; ++l)
-        if (v.dof[size_t(ids[l])] == 0) ok |= 1 << l;
+    const int ok = lane_bits(v.plain + f);
     if (ok == 0) return 0;
     const Lanes vox = lanes_of(ids);
-    const V3 vel = get3(vox, v.vel);
+    const size_t nv = v.nv;
+    const V3 vel = get3(vox, v.vel, nv);
     V3 F = slow_damping(vel, get1(vox, v.c_slow), -v.p->slow_damping_z);
     V3 tau{splat(0.0), splat(0.0), splat(0.0)};
     // a missing bond reads the dummy bond (F = -0.0, M = +0.0): x + (-0.0) == x and x - (+0.0) == x
@@ -308,8 +268,9 @@ int VOXEL_KERNEL_NAME(const VoxelView& v, size_t f) {
     // slots in order +x -x +y -y +z -z: even slots hold the voxel's bonds as voxel 1 (F1, M1), odd
     // slots as voxel 2 (F2, M2); consecutive bonds (the common case inside a body) by plain loads,
     // others by gathers
-    auto add_slot = [&](const int* b, const double* fc, const double* mc) {
-        if (idx_run(b)) {
+    auto add_slot = [&](int k, const double* fc, const double* mc) {
+        const int* b = fs + size_t(k) * v.nfp;
+        if (v.fslot_run[size_t(k) * v.nfp + f]) {
             const size_t b0 = size_t(b[0]);
             F = V3{F.x + load(fc + b0), F.y + load(fc + np + b0), F.z + load(fc + 2 * np + b0)};
             tau = V3{tau.x - load(mc + b0), tau.y - load(mc + np + b0), tau.z - load(mc + 2 * np + b0)};
@@ -323,15 +284,17 @@ int VOXEL_KERNEL_NAME(const VoxelView& v, size_t f) {
     const double* const f2 = v.bcol + O_F2X * np;
     const double* const m1 = v.bcol + O_M1X * np;
     const double* const m2 = v.bcol + O_M2X * np;
-    const size_t nfp = v.nfp;
     for (int a = 0; a < 3; ++a) {
-        add_slot(fs + size_t(2 * a) * nfp, f1, m1);
-        add_slot(fs + size_t(2 * a + 1) * nfp, f2, m2);
+        add_slot(2 * a, f1, m1);
+        add_slot(2 * a + 1, f2, m2);
     }
     if (v.contacts) {
-        int touching = 0;
-        for (int l = 0; l < VW; ++l)
-            if (v.contact_start[size_t(ids[l])] != v.contact_start[size_t(ids[l]) + 1]) touching |= 1 << l;
+        int touching = 0;  // the lanes whose voxel has contacts
+        if (vox.run)
+            touching = idx_ne_bits(v.contact_start + vox.i0, v.contact_start + vox.i0 + 1);
+        else
+            for (int l = 0; l < VW; ++l)
+                if (v.contact_start[size_t(ids[l])] != v.contact_start[size_t(ids[l]) + 1]) touching |= 1 << l;
         if (touching != 0) {
             LaneArr fx = arr(F.x), fy = arr(F.y), fz = arr(F.z);
             add_contact_lanes(v, ids, touching, fx, fy, fz);
@@ -340,27 +303,27 @@ int VOXEL_KERNEL_NAME(const VoxelView& v, size_t f) {
     }
     if (v.fluid) F = add_fluid_drag(F, vel, get1(vox, v.scale), get1(vox, v.face_share), *v.p);
     if (v.p->gravity_enabled) F.z = F.z + get1(vox, v.mass) * v.p->gravity_acc;
-    const V3 pos = get3(vox, v.pos);
-    V3 P = get3(vox, v.mom);
+    const V3 pos = get3(vox, v.pos, nv);
+    V3 P = get3(vox, v.mom, nv);
     if (v.flat_floor)
         F = add_flat_floor(F, pos, vel, P, get1(vox, v.scale), get1(vox, v.E), get1(vox, v.c_slow), get1(vox, v.mus),
                            get1(vox, v.mud), get1(vox, v.mass), v.L, v.tan_slope, v.p->col_damping_z, v.dt);
 
-    const VoxelMotion m = voxel_motion_l(P, pos, get3(vox, v.amom), get4(vox, v.quat), F, tau, get1(vox, v.m_inv),
+    const VoxelMotion m = voxel_motion_l(P, pos, get3(vox, v.amom, nv), get4(vox, v.quat, nv), F, tau, get1(vox, v.m_inv),
                                          get1(vox, v.i_inv), get1(vox, v.k_ang), v.dt);
-    // the largest squared speed of the lanes
-    const LaneArr v2 = arr(m.vel.x * m.vel.x + m.vel.y * m.vel.y + m.vel.z * m.vel.z);
-    double v2max = *v.v2max;
-    for (int l = 0; l < VW; ++l)
-        if ((ok >> l & 1) && v2.v[l] > v2max) v2max = v2.v[l];
-    *v.v2max = v2max;
+    // each lane's largest squared speed so far (update_voxels() takes the largest of the lanes: a maximum
+    // of non-negative numbers does not depend on the order, and a NaN is never taken)
+    const VD v2 = m.vel.x * m.vel.x + m.vel.y * m.vel.y + m.vel.z * m.vel.z;
+    const VD top = load(v.v2max_lanes);
+    const VL done = ok == (1 << VW) - 1 ? splat_l(-1) : lane_mask(ok);
+    store(v.v2max_lanes, sel(done & (v2 > top), v2, top));
     if (ok == (1 << VW) - 1 && vox.run) {  // VW consecutive voxels, all free: contiguous stores
         const size_t i0 = vox.i0;
-        store_v3(v.mom + 3 * i0, m.P);
-        store_v3(v.pos + 3 * i0, m.pos);
-        store_v3(v.amom + 3 * i0, m.H);
-        store_v4(v.quat + 4 * i0, m.q);
-        store_v3(v.vel + 3 * i0, m.vel);
+        put3(v.mom, nv, i0, m.P);
+        put3(v.pos, nv, i0, m.pos);
+        put3(v.amom, nv, i0, m.H);
+        put4(v.quat, nv, i0, m.q);
+        put3(v.vel, nv, i0, m.vel);
         return ok;
     }
     store_voxel_lanes(v, ids, ok, {arr(m.P.x), arr(m.P.y), arr(m.P.z), arr(m.pos.x), arr(m.pos.y), arr(m.pos.z),

@@ -38,7 +38,7 @@ void Simulation::bond_forces(int bi, double dt_var, bool& diverged) {
 
 
 BondView Simulation::bond_view() {
-    BondView v{&pos_.data()->x, &quat_.data()->w, scale_.data(), bv1_.data(), bv2_.data(), symmetric_.data(),
+    BondView v{pos_.data(), quat_.data(), size_t(n_), scale_.data(), bv1_.data(), bv2_.data(), symmetric_.data(),
                small_.data(), bcol_.data(), size_t(nbp_), {}, L_, p_->bond_damping_z};
     for (int a = 0; a < 4; ++a) v.axis_start[a] = axis_start_[a];
     return v;
@@ -48,12 +48,11 @@ void Simulation::all_bond_forces(double dt_var, bool& diverged) {
     const BondView v = bond_view();
     for (int axis = 0; axis < 3; ++axis) {
         int k = axis_start_[axis];
-        const int end = axis_start_[axis + 1];
         if (simd_width_ == 8)
-            for (; k + 8 <= end; k += 8) bond_kernel_avx512(v, k, dt_var, diverged);
+            k = bond_kernel_avx512(v, axis, dt_var, diverged);
         else if (simd_width_ == 4)
-            for (; k + 4 <= end; k += 4) bond_kernel_avx2(v, k, dt_var, diverged);
-        for (; k < end; ++k) bond_forces(k, dt_var, diverged);
+            k = bond_kernel_avx2(v, axis, dt_var, diverged);
+        for (const int end = axis_start_[axis + 1]; k < end; ++k) bond_forces(k, dt_var, diverged);
     }
 }
 

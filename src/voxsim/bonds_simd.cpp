@@ -41,15 +41,24 @@ inline VL splat_l(long long v) { return VL{v, v, v, v}; }
 inline VD vsqrt(VD a) { return (VD)_mm256_sqrt_pd((__m256d)a); }
 typedef __m128i VI;  // 4 x int32 lane indices
 inline VI load_idx(const int* p) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(p)); }
-inline VI idx_mul_add(VI i, int m, int a) { return _mm_add_epi32(_mm_mullo_epi32(i, _mm_set1_epi32(m)), _mm_set1_epi32(a)); }
 inline VD gather(const double* base, VI idx) {
     return (VD)_mm256_mask_i32gather_pd(_mm256_setzero_pd(), base, idx, _mm256_castsi256_pd(_mm256_set1_epi64x(-1)), 8);
 }
 inline int mask_bits(VL m) { return _mm256_movemask_pd(_mm256_castsi256_pd((__m256i)m)); }
+// the flag bytes p[0..4), one per 64-bit lane
+inline VL load_flags(const unsigned char* p) {
+    int x;
+    std::memcpy(&x, p, 4);
+    return (VL)_mm256_cvtepu8_epi64(_mm_cvtsi32_si128(x));
+}
 // true if p[l] == p[0] + l in every lane
 inline bool idx_run(const int* p) {
     const __m128i e = _mm_add_epi32(_mm_set1_epi32(p[0]), _mm_setr_epi32(0, 1, 2, 3));
     return _mm_movemask_epi8(_mm_cmpeq_epi32(load_idx(p), e)) == 0xFFFF;
+}
+// bit l set where p[l] != q[l]
+inline int idx_ne_bits(const int* p, const int* q) {
+    return _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(load_idx(p), load_idx(q)))) ^ 0xF;
 }
 inline void store_mask(double* p, VD v, int bits) {
     const __m256i m = _mm256_set_epi64x(bits & 8 ? -1 : 0, bits & 4 ? -1 : 0, bits & 2 ? -1 : 0, bits & 1 ? -1 : 0);
@@ -78,13 +87,22 @@ inline VL splat_l(long long v) { return VL{v, v, v, v, v, v, v, v}; }
 inline VD vsqrt(VD a) { return (VD)_mm512_maskz_sqrt_pd(0xFF, (__m512d)a); }
 typedef __m256i VI;  // 8 x int32 lane indices
 inline VI load_idx(const int* p) { return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)); }
-inline VI idx_mul_add(VI i, int m, int a) { return _mm256_add_epi32(_mm256_mullo_epi32(i, _mm256_set1_epi32(m)), _mm256_set1_epi32(a)); }
 inline VD gather(const double* base, VI idx) { return (VD)_mm512_mask_i32gather_pd(_mm512_setzero_pd(), 0xFF, idx, base, 8); }
 inline int mask_bits(VL m) { return int(_mm512_movepi64_mask((__m512i)m)); }
+// the flag bytes p[0..8), one per 64-bit lane
+inline VL load_flags(const unsigned char* p) {
+    long long x;
+    std::memcpy(&x, p, 8);
+    return (VL)_mm512_cvtepu8_epi64(_mm_cvtsi64_si128(x));
+}
 // true if p[l] == p[0] + l in every lane
 inline bool idx_run(const int* p) {
     const __m256i e = _mm256_add_epi32(_mm256_set1_epi32(p[0]), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
     return _mm256_movemask_epi8(_mm256_cmpeq_epi32(load_idx(p), e)) == -1;
+}
+// bit l set where p[l] != q[l]
+inline int idx_ne_bits(const int* p, const int* q) {
+    return _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(load_idx(p), load_idx(q)))) ^ 0xFF;
 }
 inline void store_mask(double* p, VD v, int bits) { _mm512_mask_storeu_pd(p, __mmask8(bits), (__m512d)v); }
 }  // namespace avx512
@@ -100,11 +118,11 @@ namespace avx512 {
 #undef VW
 #pragma GCC pop_options
 
-void bond_kernel_avx2(const BondView& v, int k, double dt_var, bool& diverged) {
-    avx2::bond_kernel_avx2_impl(v, k, dt_var, diverged);
+int bond_kernel_avx2(const BondView& v, int axis, double dt_var, bool& diverged) {
+    return avx2::bond_kernel_avx2_impl(v, axis, dt_var, diverged);
 }
-void bond_kernel_avx512(const BondView& v, int k, double dt_var, bool& diverged) {
-    avx512::bond_kernel_avx512_impl(v, k, dt_var, diverged);
+int bond_kernel_avx512(const BondView& v, int axis, double dt_var, bool& diverged) {
+    return avx512::bond_kernel_avx512_impl(v, axis, dt_var, diverged);
 }
 int voxel_kernel_avx2(const VoxelView& v, size_t f) { return avx2::voxel_kernel_avx2_impl(v, f); }
 int voxel_kernel_avx512(const VoxelView& v, size_t f) { return avx512::voxel_kernel_avx512_impl(v, f); }
@@ -117,8 +135,8 @@ size_t scale_kernel(int width, const ScaleView& v, bool cte_on, double base, dou
 #else
 
 int detect_simd_width() { return 1; }
-void bond_kernel_avx2(const BondView&, int, double, bool&) {}
-void bond_kernel_avx512(const BondView&, int, double, bool&) {}
+int bond_kernel_avx2(const BondView& v, int axis, double, bool&) { return v.axis_start[axis]; }
+int bond_kernel_avx512(const BondView& v, int axis, double, bool&) { return v.axis_start[axis]; }
 int voxel_kernel_avx2(const VoxelView&, size_t) { return 0; }
 int voxel_kernel_avx512(const VoxelView&, size_t) { return 0; }
 size_t scale_kernel(int, const ScaleView&, bool, double, double, double) { return 0; }

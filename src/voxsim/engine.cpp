@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <atomic>
 #include <exception>
+#include <iterator>
 #include <new>
 #include <string>
 #include <thread>
@@ -63,7 +64,7 @@ void Simulation::voxel_loads(int i) {
         F = scalar::vec3(scalar::add_flat_floor(scalar::lane(F), scalar::lane(pos_[i]), scalar::lane(v), P, scale_[i],
                                                 E_[i], c_slow_[i], mus_[i], mud_[i], mass_[i], L_, tan_slope_,
                                                 p_->col_damping_z, dt));
-        mom_[i] = scalar::vec3(P);
+        mom_.set(i, scalar::vec3(P));
     }
     Vec3 tau{0.0, 0.0, 0.0};
     for (int k = 0; k < 6; ++k) {
@@ -85,8 +86,8 @@ void Simulation::voxel_loads(int i) {
 // same static/kinetic rules as the flat floor (MODEL.md 6.3) applied to the components along the plane.
 Vec3 Simulation::floor_sloped(int i, const Vec3& F, bool& flag) {
     const Vec3 n{-sin_slope_, 0.0, cos_slope_};
-    const Vec3& p = pos_[i];
-    const Vec3& v = vel_[i];
+    const Vec3 p = pos_[i];
+    const Vec3 v = vel_[i];
     const double pen = 0.5 * scale_[i] - (p.x * n.x + p.z * n.z);  // depth below the plane, along n
     if (!(pen > 0.0)) return Vec3{0.0, 0.0, 0.0};
     const double N = ((2.0 * E_[i]) * L_) * pen;
@@ -105,7 +106,7 @@ Vec3 Simulation::floor_sloped(int i, const Vec3& F, bool& flag) {
         flag = true;
         const Vec3 P = mom_[i];
         const double pn = P.x * n.x + P.y * n.y + P.z * n.z;
-        mom_[i] = n * pn;
+        mom_.set(i, n * pn);
     }
     return Ff;
 }
@@ -118,21 +119,18 @@ void Simulation::voxel_motion(int i) {
     const scalar::VoxelMotion s = scalar::voxel_motion_l(lane(mom_[i]), lane(pos_[i]), lane(amom_[i]), lane(quat_[i]),
                                                          lane(force_[i]), lane(torque_[i]), m_inv_[i], i_inv_[i],
                                                          k_ang_[i], dt_);
-    Vec3& P = mom_[i];
-    Vec3& pos = pos_[i];
-    P = scalar::vec3(s.P);
-    pos = scalar::vec3(s.pos);
+    Vec3 P = scalar::vec3(s.P);
+    Vec3 pos = scalar::vec3(s.pos);
     if (dof & 7) {
         if (dof & 1) { pos.x = p0_[i].x + 0.0; P.x = 0.0; }
         if (dof & 2) { pos.y = p0_[i].y + 0.0; P.y = 0.0; }
         if (dof & 4) { pos.z = p0_[i].z + 0.0; P.z = 0.0; }
     }
-    amom_[i] = scalar::vec3(s.H);
-    quat_[i] = scalar::quat(s.q);
-    if ((dof & 56) == 56) {
-        quat_[i] = Quat{};
-        amom_[i] = {0.0, 0.0, 0.0};
-    }
+    mom_.set(i, P);
+    pos_.set(i, pos);
+    const bool spin_fixed = (dof & 56) == 56;
+    amom_.set(i, spin_fixed ? Vec3{0.0, 0.0, 0.0} : scalar::vec3(s.H));
+    quat_.set(i, spin_fixed ? Quat{} : scalar::quat(s.q));
 }
 
 void Simulation::build_free_slots() {
@@ -147,21 +145,36 @@ void Simulation::build_free_slots() {
             const int b = slot_[size_t(free_[f]) * 6 + size_t(k)];
             if (b >= 0) fslot_[size_t(k) * nfp_ + f] = b;
         }
+    free_plain_.assign(nfp_, 0);
+    for (size_t f = 0; f < free_.size(); ++f) free_plain_[f] = dof_[size_t(free_[f])] == 0;
+    // from the end: the length of the run of consecutive bonds that starts at f (at most W)
+    const int w = simd_width_;
+    fslot_run_.assign(6 * nfp_, 0);
+    for (size_t k = 0; k < 6; ++k) {
+        const int* b = &fslot_[k * nfp_];
+        int len = 0;
+        for (size_t f = nfp_; f-- > 0;) {
+            len = f + 1 < nfp_ && b[f + 1] == b[f] + 1 ? std::min(len + 1, w) : 1;
+            fslot_run_[k * nfp_ + f] = len == w;
+        }
+    }
 }
 
 VoxelView Simulation::voxel_view() {
     VoxelView v;
     v.free = free_.data();
-    v.dof = dof_.data();
+    v.plain = free_plain_.data();
     v.fslot = fslot_.data();
+    v.fslot_run = fslot_run_.data();
     v.nfp = nfp_;
     v.bcol = bcol_.data();
     v.stride = size_t(nbp_);
-    v.pos = &pos_.data()->x;
-    v.quat = &quat_.data()->w;
-    v.mom = &mom_.data()->x;
-    v.amom = &amom_.data()->x;
-    v.vel = &vel_.data()->x;
+    v.pos = pos_.data();
+    v.quat = quat_.data();
+    v.mom = mom_.data();
+    v.amom = amom_.data();
+    v.vel = vel_.data();
+    v.nv = size_t(n_);
     v.scale = scale_.data();
     v.c_slow = c_slow_.data();
     v.m_inv = m_inv_.data();
@@ -182,7 +195,7 @@ VoxelView Simulation::voxel_view() {
     v.L = L_;
     v.tan_slope = tan_slope_;
     v.p = p_;
-    v.v2max = &v2max_;
+    v.v2max_lanes = v2max_lanes_;
     return v;
 }
 
@@ -195,6 +208,7 @@ double Simulation::update_voxels(double t) {
     const int w = p_->floor_enabled && p_->floor_slope_deg != 0.0 ? 1 : simd_width_;
     if (w > 1) {
         const int full = (1 << w) - 1;
+        std::fill(std::begin(v2max_lanes_), std::end(v2max_lanes_), 0.0);
         const VoxelView v = voxel_view();
         for (; f + size_t(w) <= free_.size(); f += size_t(w)) {
             const int* ids = &free_[f];
@@ -207,6 +221,8 @@ double Simulation::update_voxels(double t) {
                         voxel_velocity(ids[l]);
                     }
         }
+        for (int l = 0; l < w; ++l)
+            if (v2max_lanes_[l] > v2max_) v2max_ = v2max_lanes_[l];
     }
     for (; f < free_.size(); ++f) {
         voxel_loads(free_[f]);
@@ -214,10 +230,10 @@ double Simulation::update_voxels(double t) {
         voxel_velocity(free_[f]);
     }
     for (int i : fixed_) {
-        mom_[i] = {0.0, 0.0, 0.0};
-        amom_[i] = {0.0, 0.0, 0.0};
-        pos_[i] = p0_[i] + Vec3{0.0, 0.0, 0.0};
-        quat_[i] = Quat{};
+        mom_.set(i, Vec3{0.0, 0.0, 0.0});
+        amom_.set(i, Vec3{0.0, 0.0, 0.0});
+        pos_.set(i, p0_[i] + Vec3{0.0, 0.0, 0.0});
+        quat_.set(i, Quat{});
         voxel_velocity(i);
     }
 
@@ -248,8 +264,9 @@ double Simulation::update_voxels(double t) {
 }
 
 void Simulation::voxel_velocity(int i) {
-    vel_[i] = mom_[i] * m_inv_[i];
-    const double v2 = length2(vel_[i]);
+    const Vec3 v = mom_[i] * m_inv_[i];
+    vel_.set(i, v);
+    const double v2 = length2(v);
     if (v2 > v2max_) v2max_ = v2;
 }
 

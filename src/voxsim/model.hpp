@@ -6,6 +6,7 @@
 #include <cfloat>
 #include <cmath>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "engine.hpp"
@@ -24,6 +25,54 @@ inline constexpr double kSmallAngle = 0.01732;         // align() small-angle th
 inline constexpr double kSmallTurn = 0.05;
 inline constexpr double kSmallExt = 1.3;
 inline constexpr double kModeHysteresis = 1.1;
+// Per-voxel vectors and quaternions stored by component (all x, then all y, ...; size() values each), so
+// that the kernels read the components of VW consecutive voxels with plain vector loads and write them
+// with plain stores instead of shuffling (x, y, z) records. `[i]` reads a whole value, `set` writes one.
+template <class T>
+struct ComponentsOf;
+template <>
+struct ComponentsOf<Vec3> {
+    static constexpr double Vec3::*member[3] = {&Vec3::x, &Vec3::y, &Vec3::z};
+};
+template <>
+struct ComponentsOf<Quat> {
+    static constexpr double Quat::*member[4] = {&Quat::w, &Quat::x, &Quat::y, &Quat::z};
+};
+template <class T>
+class Columns {
+public:
+    static constexpr int kComponents = int(sizeof(ComponentsOf<T>::member) / sizeof(ComponentsOf<T>::member[0]));
+    void assign(size_t count, const T& v) {
+        n_ = count;
+        d_.resize(size_t(kComponents) * count);
+        for (size_t i = 0; i < count; ++i) set(i, v);
+    }
+    void clear() {
+        d_.clear();
+        n_ = 0;
+    }
+    void swap(Columns& o) noexcept {
+        d_.swap(o.d_);
+        std::swap(n_, o.n_);
+    }
+    const T operator[](size_t i) const {
+        T v;
+        for (int c = 0; c < kComponents; ++c) v.*ComponentsOf<T>::member[c] = d_[size_t(c) * n_ + i];
+        return v;
+    }
+    void set(size_t i, const T& v) {
+        for (int c = 0; c < kComponents; ++c) d_[size_t(c) * n_ + i] = v.*ComponentsOf<T>::member[c];
+    }
+    double* data() { return d_.data(); }  // component c (in T's order) starts at data() + c * size()
+    size_t size() const { return n_; }
+
+private:
+    std::vector<double> d_;
+    size_t n_ = 0;
+};
+using Vec3Columns = Columns<Vec3>;
+using QuatColumns = Columns<Quat>;
+
 // The mode thresholds as a bond's code compares them: relative rotation as the quaternion's w.
 struct ModeThresholds {
     double enter_w, leave_w;
@@ -115,8 +164,9 @@ inline double bond_constant(const Bond& b, int c) {
 // What the vectorised kernels (bonds_simd.cpp) read and write, taken from a Simulation once per step:
 // plain pointers and values, so that the kernels see nothing else of it.
 struct BondView {
-    const double* pos;    // per voxel: x, y, z
-    const double* quat;   // per voxel: w, x, y, z
+    const double* pos;    // per voxel, by component (Vec3Columns): x, y, z columns of `nv` values
+    const double* quat;   // w, x, y, z columns (QuatColumns)
+    size_t nv;
     const double* scale;  // per voxel
     const int* v1;        // per bond: its voxels
     const int* v2;
@@ -129,13 +179,15 @@ struct BondView {
     double* col(int c) const { return bcol + size_t(c) * stride; }
 };
 struct VoxelView {
-    const int* free;   // the free voxels
-    const int* dof;    // per voxel
-    const int* fslot;  // slot k of free voxel f: fslot[k * nfp + f] (see Simulation::fslot_)
+    const int* free;               // the free voxels
+    const unsigned char* plain;    // per free voxel f: 1 if it has no fixed degree of freedom
+    const int* fslot;              // slot k of free voxel f: fslot[k * nfp + f] (see Simulation::fslot_)
+    const unsigned char* fslot_run;  // fslot_run[k * nfp + f]: slots k of free voxels f .. f+W-1 are W consecutive bonds
     size_t nfp;
     const double* bcol;  // the bond columns (outputs)
     size_t stride;
-    double *pos, *quat, *mom, *amom, *vel;
+    double *pos, *quat, *mom, *amom, *vel;  // by component (Vec3Columns, QuatColumns): columns of `nv` values
+    size_t nv;
     const double *scale, *c_slow, *m_inv, *i_inv, *k_ang, *mass, *face_share;
     const int* contact_start;  // per voxel: its contacts (see Simulation::contact_list_)
     const int* contact_list;
@@ -144,7 +196,7 @@ struct VoxelView {
     bool contacts, fluid, flat_floor;
     double dt, L, tan_slope;
     const Params* p;
-    double* v2max;  // raised to the largest squared speed of the voxels done
+    double* v2max_lanes;  // VW values: lane l is raised to the largest squared speed of the voxels it did
 };
 struct ScaleView {
     double* scale;
@@ -155,11 +207,12 @@ struct ScaleView {
     bool sines;  // act_on and some voxel actuates
     double L, A;
 };
-// The bond kernels evaluate the bonds [k, k+W) of one axis group. The voxel kernels return the mask of
+// The bond kernels evaluate the bonds of axis group `axis`, W at a time, and return the first bond they
+// left to the scalar path (the group's last bonds when its size is not a multiple of W). The voxel kernels return the mask of
 // the lanes they did (the others are left to the scalar path). The scale kernel updates the voxels
 // [0, returned count) and leaves the rest to the caller (0 at the scalar width).
-void bond_kernel_avx2(const BondView& v, int k, double dt_var, bool& diverged);
-void bond_kernel_avx512(const BondView& v, int k, double dt_var, bool& diverged);
+int bond_kernel_avx2(const BondView& v, int axis, double dt_var, bool& diverged);
+int bond_kernel_avx512(const BondView& v, int axis, double dt_var, bool& diverged);
 int voxel_kernel_avx2(const VoxelView& v, size_t f);
 int voxel_kernel_avx512(const VoxelView& v, size_t f);
 size_t scale_kernel(int width, const ScaleView& v, bool cte_on, double base, double lower, double upper);
@@ -217,8 +270,9 @@ private:
     // voxels (simulator order), structure of small arrays
     int n_ = 0;
     std::vector<int> lattice_;
-    std::vector<Vec3> pos_, p0_, mom_, amom_, vel_;
-    std::vector<Quat> quat_;
+    Vec3Columns pos_, mom_, amom_, vel_;
+    QuatColumns quat_;
+    std::vector<Vec3> p0_;  // nominal centres
     std::vector<double> scale_;
     std::vector<double> mass_, inertia_, m_inv_, i_inv_, c_slow_, k_ang_, E_, cte_, phi_, mus_, mud_;
     std::vector<int> dof_;
@@ -228,6 +282,9 @@ private:
     // +0.0 leave every double unchanged, so a missing bond needs no mask)
     std::vector<int> fslot_;
     size_t nfp_ = 0;
+    // for the voxel kernels (W = simd_width_): per free voxel f, 1 if it has no fixed DOF; per slot k and
+    // free voxel f, 1 if fslot_[k * nfp_ + f + l] == fslot_[k * nfp_ + f] + l for l < W (plain loads)
+    std::vector<unsigned char> free_plain_, fslot_run_;
     void build_free_slots();
     std::vector<Vec3> force_, torque_;  // this step's total load on each free voxel
     std::vector<int> slot_;  // 6 per voxel: bond index or -1, order +x -x +y -y +z -z
@@ -280,8 +337,9 @@ private:
         int64_t record_every = 0;
         LoopState loop;
         Result r;
-        std::vector<Vec3> pos, mom, amom, vel, force, torque, pair_f2;
-        std::vector<Quat> quat;
+        Vec3Columns pos, mom, amom, vel;
+        QuatColumns quat;
+        std::vector<Vec3> force, torque, pair_f2;
         std::vector<double> scale, bcol;
         std::vector<unsigned char> small;
         std::vector<Pair> pairs;
@@ -299,6 +357,7 @@ private:
     std::vector<double> face_share_;     // per voxel: its faces without a neighbour / 6 (fluid drag)
     Vec3 floor_sloped(int i, const Vec3& F, bool& flag);  // floor force on a non-zero slope
     double v2max_ = 0.0;  // this step's largest squared voxel speed (update_voxels)
+    alignas(64) double v2max_lanes_[8] = {};  // the voxel kernels' share of it, per lane
     std::vector<double> uphi_, usin_;  // distinct float32 offsets of actuating voxels, their sines
     std::vector<int> uidx_;            // per voxel: index into uphi_
 };

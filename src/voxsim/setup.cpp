@@ -26,7 +26,7 @@ void Simulation::reuse(const Body& body, const Params& p) {
     give(i_inv_, fresh.i_inv_); give(c_slow_, fresh.c_slow_); give(k_ang_, fresh.k_ang_); give(E_, fresh.E_);
     give(cte_, fresh.cte_); give(phi_, fresh.phi_); give(mus_, fresh.mus_); give(mud_, fresh.mud_);
     give(dof_, fresh.dof_); give(free_, fresh.free_); give(fixed_, fresh.fixed_); give(force_, fresh.force_);
-    give(torque_, fresh.torque_); give(fslot_, fresh.fslot_); give(slot_, fresh.slot_); give(nbr_, fresh.nbr_);
+    give(torque_, fresh.torque_); give(fslot_, fresh.fslot_); give(free_plain_, fresh.free_plain_); give(fslot_run_, fresh.fslot_run_); give(slot_, fresh.slot_); give(nbr_, fresh.nbr_);
     give(bonds_, fresh.bonds_); give(btempl_, fresh.btempl_); give(bcol_, fresh.bcol_); give(bv1_, fresh.bv1_); give(bv2_, fresh.bv2_);
     give(small_, fresh.small_); give(symmetric_, fresh.symmetric_); give(surface_, fresh.surface_);
     give(near_start_, fresh.near_start_); give(near_list_, fresh.near_list_); give(stamp_, fresh.stamp_);
@@ -57,7 +57,7 @@ bool Simulation::setup(Result& r) {
         r.message = "body has no voxels";
         return false;
     }
-    pos_.resize(n_); p0_.resize(n_); mom_.resize(n_); amom_.resize(n_); vel_.resize(n_);
+    pos_.assign(n_, Vec3{}); p0_.resize(n_); mom_.assign(n_, Vec3{}); amom_.assign(n_, Vec3{}); vel_.assign(n_, Vec3{});
     quat_.assign(n_, Quat{}); scale_.assign(n_, L);
     mass_.resize(n_); inertia_.resize(n_); m_inv_.resize(n_); i_inv_.resize(n_); c_slow_.resize(n_);
     k_ang_.resize(n_); E_.resize(n_); cte_.resize(n_); phi_.resize(n_); mus_.resize(n_); mud_.resize(n_);
@@ -72,7 +72,7 @@ bool Simulation::setup(Result& r) {
         matid[i] = m;
         const Material& mat = p_->materials[size_t(m)];
         p0_[i] = {L * (x + 0.5), L * (y + 0.5), L * (z + 0.5)};
-        pos_[i] = p0_[i];
+        pos_.set(i, p0_[i]);
         const double E = f32(mat.elastic_modulus);
         const double mass = ((L * L) * L) * mat.density;
         const double I = (mass * (L * L)) / 6.0;
@@ -365,11 +365,11 @@ void Simulation::rewind(const Body& body, const Params& p, int64_t record_every)
         return;
     }
     for (int i = 0; i < n_; ++i) {
-        pos_[i] = p0_[i];
-        mom_[i] = Vec3{};
-        amom_[i] = Vec3{};
-        vel_[i] = Vec3{};
-        quat_[i] = Quat{};
+        pos_.set(i, p0_[i]);
+        mom_.set(i, Vec3{});
+        amom_.set(i, Vec3{});
+        vel_.set(i, Vec3{});
+        quat_.set(i, Quat{});
         scale_[i] = L_;
     }
     for (int c = S_DX; c <= S_T2Z; ++c) std::fill(col(c), col(c) + nbp_, 0.0);
