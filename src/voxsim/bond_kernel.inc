@@ -1,9 +1,9 @@
 // Body of the vectorised kernels, included by bonds_simd.cpp once per instruction set with VW
 // (lanes), VD (double vector type), VL (64-bit integer vector type), vsqrt(), gather(), load_flags() and
 // the kernel names defined. The bond kernel evaluates the bonds of one axis group, VW consecutive bonds
-// at a time, through the lane model (lane_model.inc, one bond per lane); the voxel and scale kernels follow voxel_loads(),
-// voxel_motion() and the scale update of update_voxels() lane by lane. IEEE add, sub, mul, div and
-// sqrt are correctly rounded per lane, so every width gives the bits of the scalar path.
+// at a time, through the lane model (lane_model.inc, one bond per lane); the voxel and scale kernels
+// follow voxel_loads(), voxel_motion() and the scale update of update_voxels() lane by lane. IEEE add,
+// sub, mul, div and sqrt are correctly rounded per lane, so every width gives the bits of the scalar path.
 
 namespace {
 
