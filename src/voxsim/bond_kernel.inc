@@ -163,7 +163,8 @@ struct BondLanes {
 };
 
 // VW consecutive bonds [k, k + VW) of axis group ax
-__attribute__((always_inline)) inline void bond_group(const BondView& v, int ax, size_t k, double dt_var, bool& diverged) {
+__attribute__((always_inline)) inline void bond_group(const BondView& v, int ax, size_t k, double dt_var,
+                                                      bool& diverged) {
     const Lanes e1 = lanes_of(v.v1 + k), e2 = lanes_of(v.v2 + k);  // the voxels at either end
     const size_t nv = v.nv;
     const BondInputs in{ax,
@@ -309,8 +310,8 @@ int VOXEL_KERNEL_NAME(const VoxelView& v, size_t f) {
         F = add_flat_floor(F, pos, vel, P, get1(vox, v.scale), get1(vox, v.E), get1(vox, v.c_slow), get1(vox, v.mus),
                            get1(vox, v.mud), get1(vox, v.mass), v.L, v.tan_slope, v.p->col_damping_z, v.dt);
 
-    const VoxelMotion m = voxel_motion_l(P, pos, get3(vox, v.amom, nv), get4(vox, v.quat, nv), F, tau, get1(vox, v.m_inv),
-                                         get1(vox, v.i_inv), get1(vox, v.k_ang), v.dt);
+    const VoxelMotion m = voxel_motion_l(P, pos, get3(vox, v.amom, nv), get4(vox, v.quat, nv), F, tau,
+                                         get1(vox, v.m_inv), get1(vox, v.i_inv), get1(vox, v.k_ang), v.dt);
     // each lane's largest squared speed so far (update_voxels() takes the largest of the lanes: a maximum
     // of non-negative numbers does not depend on the order, and a NaN is never taken)
     const VD v2 = m.vel.x * m.vel.x + m.vel.y * m.vel.y + m.vel.z * m.vel.z;

@@ -25,54 +25,6 @@ inline constexpr double kSmallAngle = 0.01732;         // align() small-angle th
 inline constexpr double kSmallTurn = 0.05;
 inline constexpr double kSmallExt = 1.3;
 inline constexpr double kModeHysteresis = 1.1;
-// Per-voxel vectors and quaternions stored by component (all x, then all y, ...; size() values each), so
-// that the kernels read the components of VW consecutive voxels with plain vector loads and write them
-// with plain stores instead of shuffling (x, y, z) records. `[i]` reads a whole value, `set` writes one.
-template <class T>
-struct ComponentsOf;
-template <>
-struct ComponentsOf<Vec3> {
-    static constexpr double Vec3::*member[3] = {&Vec3::x, &Vec3::y, &Vec3::z};
-};
-template <>
-struct ComponentsOf<Quat> {
-    static constexpr double Quat::*member[4] = {&Quat::w, &Quat::x, &Quat::y, &Quat::z};
-};
-template <class T>
-class Columns {
-public:
-    static constexpr int kComponents = int(sizeof(ComponentsOf<T>::member) / sizeof(ComponentsOf<T>::member[0]));
-    void assign(size_t count, const T& v) {
-        n_ = count;
-        d_.resize(size_t(kComponents) * count);
-        for (size_t i = 0; i < count; ++i) set(i, v);
-    }
-    void clear() {
-        d_.clear();
-        n_ = 0;
-    }
-    void swap(Columns& o) noexcept {
-        d_.swap(o.d_);
-        std::swap(n_, o.n_);
-    }
-    const T operator[](size_t i) const {
-        T v;
-        for (int c = 0; c < kComponents; ++c) v.*ComponentsOf<T>::member[c] = d_[size_t(c) * n_ + i];
-        return v;
-    }
-    void set(size_t i, const T& v) {
-        for (int c = 0; c < kComponents; ++c) d_[size_t(c) * n_ + i] = v.*ComponentsOf<T>::member[c];
-    }
-    double* data() { return d_.data(); }  // component c (in T's order) starts at data() + c * size()
-    size_t size() const { return n_; }
-
-private:
-    std::vector<double> d_;
-    size_t n_ = 0;
-};
-using Vec3Columns = Columns<Vec3>;
-using QuatColumns = Columns<Quat>;
-
 // The mode thresholds as a bond's code compares them: relative rotation as the quaternion's w.
 struct ModeThresholds {
     double enter_w, leave_w;
@@ -161,6 +113,54 @@ inline double bond_constant(const Bond& b, int c) {
     }
 }
 
+// Per-voxel vectors and quaternions stored by component (all x, then all y, ...; size() values each), so
+// that the kernels read the components of VW consecutive voxels with plain vector loads and write them
+// with plain stores instead of shuffling (x, y, z) records. `[i]` reads a whole value, `set` writes one.
+template <class T>
+struct ComponentsOf;
+template <>
+struct ComponentsOf<Vec3> {
+    static constexpr double Vec3::*member[3] = {&Vec3::x, &Vec3::y, &Vec3::z};
+};
+template <>
+struct ComponentsOf<Quat> {
+    static constexpr double Quat::*member[4] = {&Quat::w, &Quat::x, &Quat::y, &Quat::z};
+};
+template <class T>
+class Columns {
+public:
+    static constexpr int kComponents = int(sizeof(ComponentsOf<T>::member) / sizeof(ComponentsOf<T>::member[0]));
+    void assign(size_t count, const T& v) {
+        n_ = count;
+        d_.resize(size_t(kComponents) * count);
+        for (size_t i = 0; i < count; ++i) set(i, v);
+    }
+    void clear() {
+        d_.clear();
+        n_ = 0;
+    }
+    void swap(Columns& o) noexcept {
+        d_.swap(o.d_);
+        std::swap(n_, o.n_);
+    }
+    const T operator[](size_t i) const {
+        T v;
+        for (int c = 0; c < kComponents; ++c) v.*ComponentsOf<T>::member[c] = d_[size_t(c) * n_ + i];
+        return v;
+    }
+    void set(size_t i, const T& v) {
+        for (int c = 0; c < kComponents; ++c) d_[size_t(c) * n_ + i] = v.*ComponentsOf<T>::member[c];
+    }
+    double* data() { return d_.data(); }  // component c (in T's order) starts at data() + c * size()
+    size_t size() const { return n_; }
+
+private:
+    std::vector<double> d_;
+    size_t n_ = 0;
+};
+using Vec3Columns = Columns<Vec3>;
+using QuatColumns = Columns<Quat>;
+
 // What the vectorised kernels (bonds_simd.cpp) read and write, taken from a Simulation once per step:
 // plain pointers and values, so that the kernels see nothing else of it.
 struct BondView {
@@ -182,7 +182,7 @@ struct VoxelView {
     const int* free;               // the free voxels
     const unsigned char* plain;    // per free voxel f: 1 if it has no fixed degree of freedom
     const int* fslot;              // slot k of free voxel f: fslot[k * nfp + f] (see Simulation::fslot_)
-    const unsigned char* fslot_run;  // fslot_run[k * nfp + f]: slots k of free voxels f .. f+W-1 are W consecutive bonds
+    const unsigned char* fslot_run;  // fslot_run[k * nfp + f]: slot k of free voxels f .. f+W-1 holds consecutive bonds
     size_t nfp;
     const double* bcol;  // the bond columns (outputs)
     size_t stride;
@@ -208,9 +208,9 @@ struct ScaleView {
     double L, A;
 };
 // The bond kernels evaluate the bonds of axis group `axis`, W at a time, and return the first bond they
-// left to the scalar path (the group's last bonds when its size is not a multiple of W). The voxel kernels return the mask of
-// the lanes they did (the others are left to the scalar path). The scale kernel updates the voxels
-// [0, returned count) and leaves the rest to the caller (0 at the scalar width).
+// left to the scalar path (the group's last bonds when its size is not a multiple of W). The voxel
+// kernels return the mask of the lanes they did (the others are left to the scalar path). The scale
+// kernel updates the voxels [0, returned count) and leaves the rest to the caller (0 at the scalar width).
 int bond_kernel_avx2(const BondView& v, int axis, double dt_var, bool& diverged);
 int bond_kernel_avx512(const BondView& v, int axis, double dt_var, bool& diverged);
 int voxel_kernel_avx2(const VoxelView& v, size_t f);

@@ -26,7 +26,8 @@ void Simulation::reuse(const Body& body, const Params& p) {
     give(i_inv_, fresh.i_inv_); give(c_slow_, fresh.c_slow_); give(k_ang_, fresh.k_ang_); give(E_, fresh.E_);
     give(cte_, fresh.cte_); give(phi_, fresh.phi_); give(mus_, fresh.mus_); give(mud_, fresh.mud_);
     give(dof_, fresh.dof_); give(free_, fresh.free_); give(fixed_, fresh.fixed_); give(force_, fresh.force_);
-    give(torque_, fresh.torque_); give(fslot_, fresh.fslot_); give(free_plain_, fresh.free_plain_); give(fslot_run_, fresh.fslot_run_); give(slot_, fresh.slot_); give(nbr_, fresh.nbr_);
+    give(torque_, fresh.torque_); give(fslot_, fresh.fslot_); give(slot_, fresh.slot_); give(nbr_, fresh.nbr_);
+    give(free_plain_, fresh.free_plain_); give(fslot_run_, fresh.fslot_run_);
     give(bonds_, fresh.bonds_); give(btempl_, fresh.btempl_); give(bcol_, fresh.bcol_); give(bv1_, fresh.bv1_); give(bv2_, fresh.bv2_);
     give(small_, fresh.small_); give(symmetric_, fresh.symmetric_); give(surface_, fresh.surface_);
     give(near_start_, fresh.near_start_); give(near_list_, fresh.near_list_); give(stamp_, fresh.stamp_);
