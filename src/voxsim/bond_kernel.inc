@@ -42,15 +42,6 @@ inline bool any(VL m) { return mask_bits(m) != 0; }
 inline VL mnot(VL m) { return ~m; }
 // all ones in lane l where flag byte p[l] (0 or 1) is 1, l < VW
 inline VL flag_mask(const unsigned char* p) { return load_flags(p) != 0; }
-// all ones in lane l where bit l of `bits` is set
-inline VL lane_mask(int bits) {
-#if VW == 8
-    const VL iota{0, 1, 2, 3, 4, 5, 6, 7};
-#else
-    const VL iota{0, 1, 2, 3};
-#endif
-    return ((splat_l(bits) >> iota) & 1) != 0;
-}
 // The rare per-lane scalar paths (libm calls) read and write plain arrays instead of subscripting
 // vectors with a loop index, which takes a vector's address and makes GCC keep it in memory (about
 // half the kernels' stack traffic went with this change).
@@ -316,8 +307,7 @@ int VOXEL_KERNEL_NAME(const VoxelView& v, size_t f) {
     // of non-negative numbers does not depend on the order, and a NaN is never taken)
     const VD v2 = m.vel.x * m.vel.x + m.vel.y * m.vel.y + m.vel.z * m.vel.z;
     const VD top = load(v.v2max_lanes);
-    const VL done = ok == (1 << VW) - 1 ? splat_l(-1) : lane_mask(ok);
-    store(v.v2max_lanes, sel(done & (v2 > top), v2, top));
+    store(v.v2max_lanes, sel(flag_mask(v.plain + f) & (v2 > top), v2, top));
     if (ok == (1 << VW) - 1 && vox.run) {  // VW consecutive voxels, all free: contiguous stores
         const size_t i0 = vox.i0;
         put3(v.mom, nv, i0, m.P);
