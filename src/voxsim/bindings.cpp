@@ -56,6 +56,13 @@ public:
     SigintToEngine& operator=(const SigintToEngine&) = delete;
 };
 
+// Before the engine starts (GIL held, SigintToEngine in place): a SIGINT that reached Python's own handler
+// after the interpreter last looked (during this call's argument conversion, say) is handled now; left
+// pending, it would wait for the whole engine call, which can take hours.
+void raise_pending_signals() {
+    if (PyErr_CheckSignals() != 0) throw nb::python_error();
+}
+
 // After the engine returned (GIL held): a SIGINT that arrived meanwhile goes to Python now.
 void deliver_interrupt() {
     if (!voxsim::interrupt_requested()) return;
@@ -199,6 +206,7 @@ NB_MODULE(_voxsim, m) {
             voxsim::Result r;
             {
                 SigintToEngine sigint;
+                raise_pending_signals();
                 nb::gil_scoped_release release;
                 r = voxsim::simulate(body, params, record_every);
             }
@@ -220,6 +228,7 @@ NB_MODULE(_voxsim, m) {
             std::vector<voxsim::Result> rs;
             {
                 SigintToEngine sigint;
+                raise_pending_signals();
                 nb::gil_scoped_release release;
                 rs = voxsim::simulate_many(bodies, params, threads);
             }
