@@ -10,7 +10,7 @@ import pytest
 
 import synthetic_results as syn
 from softcoevo.bodies import LoadedSam
-from softcoevo.evidence import Arm, _collision_share, bodies_table, threshold_units_table
+from softcoevo.evidence import CONTROLLER_SETS, Arm, _collision_share, bodies_table, controllers_table, threshold_units_table
 from softcoevo.physics import PhysicsParams
 
 SHARED = Path(__file__).resolve().parents[2] / "shared"
@@ -39,6 +39,29 @@ def test_the_authors_design_gets_most_of_its_lift_from_self_collision():
     share = _collision_share(LoadedSam(case.materials, case.phase_offsets, "neat", str(path)), case.params)
     assert share["fitness_m"] == pytest.approx(7.41e-3, abs=5e-5)  # the fitness the authors report
     assert share["collision_share"] > 0.5
+
+
+def test_controllers_table_against_physics_and_direct_simulations(tmp_path):
+    from softcoevo.physics import simulate
+    from softcoevo.robustness import draw_offset_sets
+
+    cfg = syn.make_study(tmp_path, seeds=(0, 1), strategies=("NF",), n_values=(1,), generations=2, afpo_seeds=())
+    run = tmp_path / "coevolution" / "NF" / "n1"
+    passive = np.ones((20, 8, 8), dtype=np.uint8)  # nothing actuates: every controller gives the same motion
+    syn.write_best(run / "seed0" / "best.json", method="coevolution", fitness=0.0, seed=0, materials=passive)
+    top = np.ones((20, 8, 8), dtype=np.uint8)
+    top[1:-1, 1:-1, 4:-1] = 3  # a solid beam actuated along its upper half bends up or down with the phase
+    syn.write_best(run / "seed1" / "best.json", method="coevolution", fitness=0.0, seed=1, materials=top)
+    study = syn.study(cfg)
+    t = controllers_table([Arm("syn", tmp_path, study)], params=study.physics.params()).set_index("seed")
+    values = ["own_m", "random_mean_m", "random_min_m", "random_max_m", "phase_min_m", "phase_max_m", "phase_mean_m"]
+    assert len(set(t.loc[0, values])) == 1
+    assert t.loc[1, "phase_min_m"] < 0.0 < t.loc[1, "phase_max_m"]
+    # the random controllers are the first sets of the robustness draw, each simulated on its own here
+    params = study.physics.params()
+    z = [simulate(top, o, params).displacement_z for o in draw_offset_sets(CONTROLLER_SETS, seed=study.robustness.seed)]
+    assert (t.loc[1, "random_min_m"], t.loc[1, "random_max_m"]) == (min(z), max(z))
+    assert t.loc[1, "random_mean_m"] == pytest.approx(np.mean(z), rel=1e-12)
 
 
 def test_threshold_readings_reach_what_the_curves_reach(tmp_path):

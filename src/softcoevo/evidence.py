@@ -10,6 +10,8 @@ copied):
   fittest SAM's) beside the authors' published SAMs;
 - ``self_collision.tsv``: each group's fittest SAM re-simulated with self-collision off, and the share of
   its fitness that the collision springs give;
+- ``controllers.tsv``: every run's best SAM under controllers other than its own (random ones, and every
+  active voxel at one common phase), to see which bodies rise whatever their controller does;
 - ``threshold_units.tsv``: which strategies' mean best curves reach the threshold under other readings of
   the paper's unit-less "0.1";
 - ``encoding.tsv``: per n, the final best-ever fitness of two arms compared (Mann-Whitney U).
@@ -183,6 +185,45 @@ def runs_table(arms: list[Arm], *, params) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+CONTROLLER_SETS = 20
+"""Random controllers per SAM in ``controllers.tsv``: the first sets of the arm's robustness draw."""
+COMMON_PHASES = 12
+"""Common phases (k / 12 cycle) at which every active voxel actuates, in ``controllers.tsv``."""
+
+
+def controllers_table(arms: list[Arm], *, params) -> pd.DataFrame:
+    """Every run's best SAM with its own offsets, under random controllers and under one common phase.
+
+    The random controllers are the first ``CONTROLLER_SETS`` offset sets of the arm's robustness test
+    (``draw_offset_sets`` with its seed); a common-phase controller gives every active voxel the offset
+    k / ``COMMON_PHASES`` (the evolved controllers are close to one such phase, docs/results.md 4). A body
+    that bends up only under the right controller reaches its minimum below zero; one that rises under
+    every controller does not.
+    """
+    import json
+
+    from softcoevo.physics import simulate_many
+    from softcoevo.published import read_text
+    from softcoevo.robustness import draw_offset_sets
+
+    rows = []
+    for arm in arms:
+        random_sets = draw_offset_sets(CONTROLLER_SETS, seed=arm.config.robustness.seed)
+        for (group, n), paths in run_groups(arm).items():
+            for path in paths:
+                sam = load_best_json(path)
+                active = is_active(sam.materials)
+                common = [np.where(active, k / COMMON_PHASES, 0.0) for k in range(COMMON_PHASES)]
+                offsets = [sam.offsets, *random_sets, *common]
+                z = np.array([r.displacement_z for r in simulate_many([sam.materials] * len(offsets), offsets, params)])
+                rand, phase = z[1 : 1 + CONTROLLER_SETS], z[1 + CONTROLLER_SETS :]
+                rows.append({"arm": arm.name, "group": group, "n": n, "seed": json.loads(read_text(path))["seed"],
+                             "own_m": z[0], "random_mean_m": rand.mean(), "random_min_m": rand.min(),
+                             "random_max_m": rand.max(), "phase_min_m": phase.min(), "phase_max_m": phase.max(),
+                             "phase_mean_m": phase.mean()})
+    return pd.DataFrame(rows)
+
+
 def threshold_units_table(arm: Arm) -> pd.DataFrame:
     """Per reading of the threshold's unit: the strategies whose mean best curve reaches it, and the verdict
     of "NF is the only strategy reaching the threshold"."""
@@ -290,6 +331,7 @@ def write_evidence(arms: list[Arm], out: str | Path, *, reference_dir: Path | No
         "self_collision": self_collision_table(arms, reference_dir=reference_dir, params=params),
         "threshold_units": pd.concat([threshold_units_table(a) for a in arms], ignore_index=True),
         "runs": runs_table(arms, params=params),
+        "controllers": controllers_table(arms, params=params),
     }
     if len(arms) >= 2:
         tables["encoding"] = encoding_table(arms[0], arms[1])
