@@ -11,6 +11,8 @@ cluster-generic-cancel-cmd: "profiles/cluster-generic-test/cancel.sh"
 jobs: 2
 latency-wait: 5
 max-status-checks-per-second: 5
+# a local stand-in answers at once: look every second, not every 10 s (the default, right for a real scheduler)
+seconds-between-status-checks: 1
 rerun-triggers: [mtime, input, params, software-env]
 rerun-incomplete: true
 printshellcmds: true
