@@ -345,9 +345,11 @@ bool same_params(const Params& a, const Params& b) {
 }  // namespace
 
 bool Simulation::can_rewind(const Body& body, const Params& p) const {
-    // (dimensions: the lattice is this object's; same materials bytes and same nx, ny, nz)
+    // (dimensions: the lattice is this object's; same materials bytes and same nx, ny, nz). The kernels'
+    // width must be the one the process asks for now (VOXSIM_SIMD may have changed since the set-up, which
+    // built the voxel kernels' tables for its width): a rewound run would otherwise keep the old width.
     return rewindable_ && body.nx == last_nx_ && body.ny == last_ny_ && body.nz == last_nz_ &&
-           body.materials == last_materials_ && same_params(p, last_params_);
+           body.materials == last_materials_ && same_params(p, last_params_) && simd_width_ == detect_simd_width();
 }
 
 // The state of a fresh set-up (MODEL.md 3, 6.0) for a body with the last run's materials: what a
