@@ -13,6 +13,10 @@ from hypothesis import strategies as st
 
 from softcoevo.physics import PhysicsParams, Region, simulate, simulate_many
 
+# VOXSIM_SIMD values of the width tests: the scalar path, AVX2, AVX-512 (the widest the machine has where it
+# has none) and the AVX-512 kernels' 8-lane code built for AVX2, which runs wherever AVX2 does
+WIDTHS = ("1", "4", "8", "8e")
+
 SHORT = PhysicsParams.paper().replace(stop_time=0.02)
 
 
@@ -364,19 +368,35 @@ def test_random_bodies_equal_at_every_simd_width(case, stretch, fluid):
         params = params.replace(fluid_viscosity=0.05, fluid_density=5e5, fluid_drag_coefficient=1.05)
     runs = {}
     with pytest.MonkeyPatch.context() as mp:
-        for width in ("1", "8"):  # 8 falls back to the widest the machine has
+        for width in WIDTHS:
             mp.setenv("VOXSIM_SIMD", width)
             runs[width] = simulate(materials, offsets, params)
-    scalar, vector = runs["1"], runs["8"]
-    assert scalar.diverged == vector.diverged and scalar.num_steps == vector.num_steps
-    for name in ("final_positions", "final_orientations", "final_scales", "trace", "free_end_per_step"):
-        np.testing.assert_array_equal(getattr(scalar, name), getattr(vector, name))
+    scalar = runs["1"]
+    for width in WIDTHS[1:]:
+        vector = runs[width]
+        assert scalar.diverged == vector.diverged and scalar.num_steps == vector.num_steps
+        for name in ("final_positions", "final_orientations", "final_scales", "trace", "free_end_per_step"):
+            np.testing.assert_array_equal(getattr(scalar, name), getattr(vector, name))
 
 
-@pytest.mark.parametrize("width", ["4", "8"])
+def test_each_width_asked_for_is_the_width_run(monkeypatch):
+    # the width tests mean something only if VOXSIM_SIMD selects what it names: 8e (the 8-lane code
+    # built for AVX2) runs on every machine with AVX2, 4 on every machine with AVX2, 8 only with AVX-512
+    from softcoevo import _voxsim
+
+    monkeypatch.delenv("VOXSIM_SIMD", raising=False)
+    widest = _voxsim.simd_width()
+    expected = {"1": 1, "4": min(widest, 4), "8": widest, "8e": 8 if widest >= 4 else 1}
+    for width, runs in expected.items():
+        monkeypatch.setenv("VOXSIM_SIMD", width)
+        assert _voxsim.simd_width() == runs, width
+
+
+@pytest.mark.parametrize("width", WIDTHS[1:])
 @pytest.mark.parametrize("floor", [False, True])
 def test_simd_kernels_equal_the_scalar_path_bit_for_bit(monkeypatch, width, floor):
-    """VOXSIM_SIMD selects the bond path (1 scalar, 4 AVX2, 8 AVX-512; unsupported widths fall back)."""
+    """VOXSIM_SIMD selects the bond path (1 scalar, 4 AVX2, 8 AVX-512, 8e the 8-lane code on AVX2; unsupported
+    widths fall back)."""
     rng = np.random.default_rng(7)
     m = rng.choice(np.array([0, 1, 2, 3, 4], dtype=np.uint8), p=[0.1, 0.3, 0.1, 0.3, 0.2], size=(8, 4, 4))
     m[-1, -1, -1] = 1
@@ -392,7 +412,7 @@ def test_simd_kernels_equal_the_scalar_path_bit_for_bit(monkeypatch, width, floo
     np.testing.assert_array_equal(scalar.trace, vector.trace)
 
 
-@pytest.mark.parametrize("width", ["4", "8"])
+@pytest.mark.parametrize("width", WIDTHS[1:])
 def test_simd_kernels_with_fixed_voxels_and_holes(monkeypatch, width):
     """Fixed voxels and holes split the kernels' chunks (gathered and contiguous lanes, scalar lanes)."""
     rng = np.random.default_rng(11)
@@ -410,7 +430,7 @@ def test_simd_kernels_with_fixed_voxels_and_holes(monkeypatch, width):
         np.testing.assert_array_equal(getattr(scalar, name), getattr(vector, name))
 
 
-@pytest.mark.parametrize("width", ["4", "8"])
+@pytest.mark.parametrize("width", WIDTHS[1:])
 @pytest.mark.parametrize("environment", ["fluid", "fluid_gravity", "mixed_stiffness"])
 def test_vector_lanes_cover_every_branch_of_the_lane_model(monkeypatch, width, environment):
     """The vector kernels take every bond and the fluid's drag through the lane model, like the scalar path.

@@ -47,11 +47,7 @@ BondView Simulation::bond_view() {
 void Simulation::all_bond_forces(double dt_var, bool& diverged) {
     const BondView v = bond_view();
     for (int axis = 0; axis < 3; ++axis) {
-        int k = axis_start_[axis];
-        if (simd_width_ == 8)
-            k = bond_kernel_avx512(v, axis, dt_var, diverged);
-        else if (simd_width_ == 4)
-            k = bond_kernel_avx2(v, axis, dt_var, diverged);
+        int k = kernels_->bond(v, axis, dt_var, diverged);
         for (const int end = axis_start_[axis + 1]; k < end; ++k) bond_forces(k, dt_var, diverged);
     }
 }

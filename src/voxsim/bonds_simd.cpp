@@ -1,6 +1,7 @@
-// Vectorised bond kernels: the body in bond_kernel.inc compiled for AVX2 (4 lanes) and AVX-512
-// (8 lanes), chosen at run time by detect_simd_width(). Without x86 SIMD support the engine uses
-// the scalar path only (simd width 1). -ffp-contract=off applies here too: no fused multiply-add.
+// Vectorised kernels: the body in bond_kernel.inc compiled for AVX2 (4 lanes) and AVX-512 (8 lanes), and once
+// more with 8 lanes for AVX2 (VOXSIM_SIMD=8e: the AVX-512 kernels' code, testable without AVX-512); chosen at
+// run time by select_kernels(). Without x86 SIMD support the engine uses the scalar path only (width 1).
+// -ffp-contract=off applies here too: no fused multiply-add.
 #include <cstdlib>
 #include <cstring>
 
@@ -15,21 +16,6 @@ namespace voxsim {
 namespace detail {
 
 #ifdef VOXSIM_HAVE_X86_SIMD
-
-int detect_simd_width() {
-    const char* env = std::getenv("VOXSIM_SIMD");  // "0"/"1" scalar, "4" AVX2, "8" AVX-512 (if supported)
-    __builtin_cpu_init();
-    const bool avx2 = __builtin_cpu_supports("avx2");
-    const bool avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
-    int best = avx512 ? 8 : (avx2 ? 4 : 1);
-    if (env != nullptr && *env != '\0') {
-        const int want = std::atoi(env);
-        if (want <= 1) return 1;
-        if (want == 4 && avx2) return 4;
-        if (want == 8 && avx512) return 8;
-    }
-    return best;
-}
 
 #pragma GCC push_options
 #pragma GCC target("avx2")
@@ -118,28 +104,108 @@ namespace avx512 {
 #undef VW
 #pragma GCC pop_options
 
-int bond_kernel_avx2(const BondView& v, int axis, double dt_var, bool& diverged) {
-    return avx2::bond_kernel_avx2_impl(v, axis, dt_var, diverged);
+#pragma GCC push_options
+#pragma GCC target("avx2")
+namespace wide8 {
+// 8 lanes on AVX2: GCC splits every 8-double vector into two AVX2 halves. The helpers do lane by lane what
+// the AVX-512 ones above do with single instructions, so that the rest (bond_kernel.inc at VW 8, and the
+// engine's 8-lane tables) runs as it does on AVX-512.
+typedef double VD __attribute__((vector_size(64)));
+typedef long long VL __attribute__((vector_size(64)));
+#define VW 8
+inline VL splat_l(long long v) { return VL{v, v, v, v, v, v, v, v}; }
+inline VD vsqrt(VD a) {  // the hardware's correctly rounded square root, half by half
+    __m256d h[2];
+    std::memcpy(h, &a, sizeof a);
+    h[0] = _mm256_sqrt_pd(h[0]);
+    h[1] = _mm256_sqrt_pd(h[1]);
+    std::memcpy(&a, h, sizeof a);
+    return a;
 }
-int bond_kernel_avx512(const BondView& v, int axis, double dt_var, bool& diverged) {
-    return avx512::bond_kernel_avx512_impl(v, axis, dt_var, diverged);
+struct VI {
+    int v[VW];
+};
+inline VI load_idx(const int* p) {
+    VI r;
+    std::memcpy(r.v, p, sizeof r.v);
+    return r;
 }
-int voxel_kernel_avx2(const VoxelView& v, size_t f) { return avx2::voxel_kernel_avx2_impl(v, f); }
-int voxel_kernel_avx512(const VoxelView& v, size_t f) { return avx512::voxel_kernel_avx512_impl(v, f); }
-size_t scale_kernel(int width, const ScaleView& v, bool cte_on, double base, double lower, double upper) {
-    if (width == 8) return avx512::scale_kernel_avx512_impl(v, cte_on, base, lower, upper);
-    if (width == 4) return avx2::scale_kernel_avx2_impl(v, cte_on, base, lower, upper);
-    return 0;
+inline VD gather(const double* base, VI idx) {
+    VD r;
+    for (int l = 0; l < VW; ++l) r[l] = base[idx.v[l]];
+    return r;
+}
+inline int mask_bits(VL m) {  // the sign bit of each lane, as _mm512_movepi64_mask
+    int bits = 0;
+    for (int l = 0; l < VW; ++l) bits |= int(m[l] < 0) << l;
+    return bits;
+}
+inline VL load_flags(const unsigned char* p) {
+    VL r;
+    for (int l = 0; l < VW; ++l) r[l] = p[l];
+    return r;
+}
+inline bool idx_run(const int* p) {
+    for (int l = 1; l < VW; ++l)
+        if (p[l] != p[0] + l) return false;
+    return true;
+}
+inline int idx_ne_bits(const int* p, const int* q) {
+    int bits = 0;
+    for (int l = 0; l < VW; ++l) bits |= int(p[l] != q[l]) << l;
+    return bits;
+}
+inline void store_mask(double* p, VD v, int bits) {
+    for (int l = 0; l < VW; ++l)
+        if (bits >> l & 1) p[l] = v[l];
+}
+}  // namespace wide8
+#define KERNEL_NAME bond_kernel_wide8_impl
+#define VOXEL_KERNEL_NAME voxel_kernel_wide8_impl
+#define SCALE_KERNEL_NAME scale_kernel_wide8_impl
+namespace wide8 {
+#include "bond_kernel.inc"
+}  // namespace wide8
+#undef KERNEL_NAME
+#undef VOXEL_KERNEL_NAME
+#undef SCALE_KERNEL_NAME
+#undef VW
+#pragma GCC pop_options
+
+#endif
+
+namespace {
+int no_bonds(const BondView& v, int axis, double, bool&) { return v.axis_start[axis]; }
+int no_voxels(const VoxelView&, size_t) { return 0; }
+size_t no_scales(const ScaleView&, bool, double, double, double) { return 0; }
+const Kernels kScalar{1, no_bonds, no_voxels, no_scales};
+}  // namespace
+
+#ifdef VOXSIM_HAVE_X86_SIMD
+
+const Kernels& select_kernels() {
+    static const Kernels avx2{4, avx2::bond_kernel_avx2_impl, avx2::voxel_kernel_avx2_impl, avx2::scale_kernel_avx2_impl};
+    static const Kernels avx512{8, avx512::bond_kernel_avx512_impl, avx512::voxel_kernel_avx512_impl,
+                                avx512::scale_kernel_avx512_impl};
+    static const Kernels wide8{8, wide8::bond_kernel_wide8_impl, wide8::voxel_kernel_wide8_impl,
+                               wide8::scale_kernel_wide8_impl};
+    __builtin_cpu_init();
+    const bool has_avx2 = __builtin_cpu_supports("avx2");
+    const bool has_avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
+    const Kernels& best = has_avx512 ? avx512 : (has_avx2 ? avx2 : kScalar);
+    const char* env = std::getenv("VOXSIM_SIMD");
+    if (env == nullptr || *env == '\0') return best;
+    if (std::strcmp(env, "8e") == 0) return has_avx2 ? wide8 : best;
+    const int want = std::atoi(env);
+    if (want <= 1) return kScalar;
+    if (want == 4 && has_avx2) return avx2;
+    if (want == 8 && has_avx512) return avx512;
+    return best;
 }
 
 #else
 
-int detect_simd_width() { return 1; }
-int bond_kernel_avx2(const BondView& v, int axis, double, bool&) { return v.axis_start[axis]; }
-int bond_kernel_avx512(const BondView& v, int axis, double, bool&) { return v.axis_start[axis]; }
-int voxel_kernel_avx2(const VoxelView&, size_t) { return 0; }
-int voxel_kernel_avx512(const VoxelView&, size_t) { return 0; }
-size_t scale_kernel(int, const ScaleView&, bool, double, double, double) { return 0; }
+const Kernels& select_kernels() { return kScalar; }
 
 #endif
 

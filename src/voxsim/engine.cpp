@@ -13,7 +13,7 @@ namespace voxsim {
 
 const char* version() { return "1.0.0"; }
 
-int simd_width() { return detail::detect_simd_width(); }
+int simd_width() { return detail::select_kernels().width; }
 
 namespace {
 std::atomic<bool> g_interrupt{false};
@@ -148,7 +148,7 @@ void Simulation::build_free_slots() {
     free_plain_.assign(nfp_, 0);
     for (size_t f = 0; f < free_.size(); ++f) free_plain_[f] = dof_[size_t(free_[f])] == 0;
     // from the end: the length of the run of consecutive bonds that starts at f (at most W)
-    const int w = simd_width_;
+    const int w = kernels_->width;
     fslot_run_.assign(6 * nfp_, 0);
     for (size_t k = 0; k < 6; ++k) {
         const int* b = &fslot_[k * nfp_];
@@ -205,14 +205,14 @@ double Simulation::update_voxels(double t) {
     // vectorised loads and motion where possible (no floor: its friction branches stay scalar)
     v2max_ = 0.0;
     size_t f = 0;
-    const int w = p_->floor_enabled && p_->floor_slope_deg != 0.0 ? 1 : simd_width_;
+    const int w = p_->floor_enabled && p_->floor_slope_deg != 0.0 ? 1 : kernels_->width;
     if (w > 1) {
         const int full = (1 << w) - 1;
         std::fill(std::begin(v2max_lanes_), std::end(v2max_lanes_), 0.0);
         const VoxelView v = voxel_view();
         for (; f + size_t(w) <= free_.size(); f += size_t(w)) {
             const int* ids = &free_[f];
-            const int done = w == 8 ? voxel_kernel_avx512(v, f) : voxel_kernel_avx2(v, f);
+            const int done = kernels_->voxel(v, f);
             if (done != full)
                 for (int l = 0; l < w; ++l)
                     if (!(done >> l & 1)) {
@@ -252,7 +252,7 @@ double Simulation::update_voxels(double t) {
         for (size_t u = 0; u < uphi_.size(); ++u) usin_[u] = std::sin(P32_ * ((phase_t + uphi_[u]) + 0.0));
     const ScaleView sv{scale_.data(), cte_.data(), usin_.data(), uidx_.data(), size_t(n_), act_on && !usin_.empty(),
                        L, A32_};
-    for (int i = int(scale_kernel(simd_width_, sv, cte_on, base, lower, upper)); i < n_; ++i) {
+    for (int i = int(kernels_->scale(sv, cte_on, base, lower, upper)); i < n_; ++i) {
         const double cte = cte_on ? cte_[i] : 0.0;
         const double sine = act_on && cte != 0.0 ? usin_[size_t(uidx_[i])] : 0.0;  // (uidx_ of actuating voxels)
         const double act = act_on ? scalar::actuation(cte, sine, A32_) : 0.0;

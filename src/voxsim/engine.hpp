@@ -14,7 +14,8 @@ namespace voxsim {
 const char* version();
 
 // Lanes of the bond and voxel kernels this process uses: 8 (AVX-512), 4 (AVX2) or 1 (scalar).
-// The environment variable VOXSIM_SIMD=1|4|8 lowers it (for tests); results never depend on it.
+// The environment variable VOXSIM_SIMD=1|4|8 lowers it, and VOXSIM_SIMD=8e runs the AVX-512 kernels' 8-lane
+// code compiled for AVX2 (for tests); results never depend on it.
 int simd_width();
 
 // One palette entry (linear material model). Ids index Params::materials.

@@ -207,16 +207,22 @@ struct ScaleView {
     bool sines;  // act_on and some voxel actuates
     double L, A;
 };
-// The bond kernels evaluate the bonds of axis group `axis`, W at a time, and return the first bond they
-// left to the scalar path (the group's last bonds when its size is not a multiple of W). The voxel
-// kernels return the mask of the lanes they did (the others are left to the scalar path). The scale
-// kernel updates the voxels [0, returned count) and leaves the rest to the caller (0 at the scalar width).
-int bond_kernel_avx2(const BondView& v, int axis, double dt_var, bool& diverged);
-int bond_kernel_avx512(const BondView& v, int axis, double dt_var, bool& diverged);
-int voxel_kernel_avx2(const VoxelView& v, size_t f);
-int voxel_kernel_avx512(const VoxelView& v, size_t f);
-size_t scale_kernel(int width, const ScaleView& v, bool cte_on, double base, double lower, double upper);
-int detect_simd_width();
+// The vectorised kernels of one instruction set (bonds_simd.cpp), `width` lanes each. The bond kernel evaluates
+// the bonds of axis group `axis`, width at a time, and returns the first bond it left to the scalar path (the
+// group's last bonds when its size is not a multiple of width). The voxel kernel returns the mask of the lanes it
+// did (the others are left to the scalar path). The scale kernel updates the voxels [0, returned count) and leaves
+// the rest to the caller. The width-1 set does nothing: the scalar path does all the work.
+struct Kernels {
+    int width;  // 1, 4 or 8
+    int (*bond)(const BondView& v, int axis, double dt_var, bool& diverged);
+    int (*voxel)(const VoxelView& v, size_t f);
+    size_t (*scale)(const ScaleView& v, bool cte_on, double base, double lower, double upper);
+};
+// The kernels to use now: the widest this CPU runs (AVX-512, AVX2, none), or the ones VOXSIM_SIMD asks for
+// (read at every call, since tests change it): "1" none, "4" AVX2, "8" AVX-512 where the CPU has them (the widest
+// it has otherwise), and "8e", the 8-lane code compiled for AVX2, so that the AVX-512 kernels' code runs and is
+// tested on CPUs without AVX-512 (its few AVX-512 intrinsics done lane by lane; slower, same bits).
+const Kernels& select_kernels();
 
 class Simulation {
 public:
@@ -256,7 +262,6 @@ private:
     void all_bond_forces(double dt_var, bool& diverged);
     BondView bond_view();
     VoxelView voxel_view();
-    int simd_width() const { return simd_width_; }
     void voxel_loads(int i);
     double update_voxels(double t_prev);  // returns the largest squared voxel speed
     void voxel_motion(int i);
@@ -282,7 +287,7 @@ private:
     // +0.0 leave every double unchanged, so a missing bond needs no mask)
     std::vector<int> fslot_;
     size_t nfp_ = 0;
-    // for the voxel kernels (W = simd_width_): per free voxel f, 1 if it has no fixed DOF; per slot k and
+    // for the voxel kernels (W = kernels_->width): per free voxel f, 1 if it has no fixed DOF; per slot k and
     // free voxel f, 1 if fslot_[k * nfp_ + f + l] == fslot_[k * nfp_ + f] + l for l < W (plain loads)
     std::vector<unsigned char> free_plain_, fslot_run_;
     void build_free_slots();
@@ -296,7 +301,7 @@ private:
     std::vector<double> bcol_;         // NCOL columns of nbp_ values
     std::vector<int> bv1_, bv2_;       // voxel ends per bond
     std::vector<unsigned char> small_, symmetric_;  // mode flag (state) and symmetric flag
-    int simd_width_ = 1;               // 1 scalar, 4 AVX2, 8 AVX-512
+    const Kernels* kernels_ = nullptr;  // the vector kernels (select_kernels() at set-up)
 
     // collisions
     std::vector<int> surface_;

@@ -9,7 +9,7 @@ namespace voxsim {
 namespace detail {
 
 Simulation::Simulation(const Body& body, const Params& p) : body_(&body), p_(&p) {
-    simd_width_ = detect_simd_width();
+    kernels_ = &select_kernels();
 }
 
 void Simulation::reuse(const Body& body, const Params& p) {
@@ -345,11 +345,11 @@ bool same_params(const Params& a, const Params& b) {
 }  // namespace
 
 bool Simulation::can_rewind(const Body& body, const Params& p) const {
-    // (dimensions: the lattice is this object's; same materials bytes and same nx, ny, nz). The kernels'
-    // width must be the one the process asks for now (VOXSIM_SIMD may have changed since the set-up, which
-    // built the voxel kernels' tables for its width): a rewound run would otherwise keep the old width.
+    // (dimensions: the lattice is this object's; same materials bytes and same nx, ny, nz). The kernels
+    // must be the ones the process asks for now (VOXSIM_SIMD may have changed since the set-up, which
+    // built the voxel kernels' tables for their width): a rewound run would otherwise keep the old ones.
     return rewindable_ && body.nx == last_nx_ && body.ny == last_ny_ && body.nz == last_nz_ &&
-           body.materials == last_materials_ && same_params(p, last_params_) && simd_width_ == detect_simd_width();
+           body.materials == last_materials_ && same_params(p, last_params_) && kernels_ == &select_kernels();
 }
 
 // The state of a fresh set-up (MODEL.md 3, 6.0) for a body with the last run's materials: what a
