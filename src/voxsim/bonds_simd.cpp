@@ -172,6 +172,30 @@ namespace wide8 {
 #undef VW
 #pragma GCC pop_options
 
+// Entry points for the table. Each kernel keeps one direct caller: with its own address taken instead, GCC
+// generated about 2 % more instructions in the bond kernel.
+namespace {
+int bond_avx2(const BondView& v, int axis, double dt, bool& d) { return avx2::bond_kernel_avx2_impl(v, axis, dt, d); }
+int bond_avx512(const BondView& v, int axis, double dt, bool& d) {
+    return avx512::bond_kernel_avx512_impl(v, axis, dt, d);
+}
+int bond_wide8(const BondView& v, int axis, double dt, bool& d) {
+    return wide8::bond_kernel_wide8_impl(v, axis, dt, d);
+}
+int voxel_avx2(const VoxelView& v, size_t f) { return avx2::voxel_kernel_avx2_impl(v, f); }
+int voxel_avx512(const VoxelView& v, size_t f) { return avx512::voxel_kernel_avx512_impl(v, f); }
+int voxel_wide8(const VoxelView& v, size_t f) { return wide8::voxel_kernel_wide8_impl(v, f); }
+size_t scale_avx2(const ScaleView& v, bool on, double base, double lo, double hi) {
+    return avx2::scale_kernel_avx2_impl(v, on, base, lo, hi);
+}
+size_t scale_avx512(const ScaleView& v, bool on, double base, double lo, double hi) {
+    return avx512::scale_kernel_avx512_impl(v, on, base, lo, hi);
+}
+size_t scale_wide8(const ScaleView& v, bool on, double base, double lo, double hi) {
+    return wide8::scale_kernel_wide8_impl(v, on, base, lo, hi);
+}
+}  // namespace
+
 #endif
 
 namespace {
@@ -184,11 +208,9 @@ const Kernels kScalar{1, no_bonds, no_voxels, no_scales};
 #ifdef VOXSIM_HAVE_X86_SIMD
 
 const Kernels& select_kernels() {
-    static const Kernels avx2{4, avx2::bond_kernel_avx2_impl, avx2::voxel_kernel_avx2_impl, avx2::scale_kernel_avx2_impl};
-    static const Kernels avx512{8, avx512::bond_kernel_avx512_impl, avx512::voxel_kernel_avx512_impl,
-                                avx512::scale_kernel_avx512_impl};
-    static const Kernels wide8{8, wide8::bond_kernel_wide8_impl, wide8::voxel_kernel_wide8_impl,
-                               wide8::scale_kernel_wide8_impl};
+    static const Kernels avx2{4, bond_avx2, voxel_avx2, scale_avx2};
+    static const Kernels avx512{8, bond_avx512, voxel_avx512, scale_avx512};
+    static const Kernels wide8{8, bond_wide8, voxel_wide8, scale_wide8};
     __builtin_cpu_init();
     const bool has_avx2 = __builtin_cpu_supports("avx2");
     const bool has_avx512 = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq");
