@@ -1,6 +1,6 @@
-// Body of the vectorised kernels, included by bonds_simd.cpp once per instruction set with VW
-// (lanes), VD (double vector type), VL (64-bit integer vector type), vsqrt(), gather(), load_flags() and
-// the kernel names defined. The bond kernel evaluates the bonds of one axis group, VW consecutive bonds
+// Body of the vectorised kernels bond_kernel(), voxel_kernel() and scale_kernel(), included by bonds_simd.cpp
+// once per instruction set, inside its namespace, with VW (lanes), VD (double vector type), VL (64-bit integer
+// vector type), vsqrt(), gather(), load_flags() and the other helpers defined. The bond kernel evaluates the bonds of one axis group, VW consecutive bonds
 // at a time, through the lane model (lane_model.inc, one bond per lane); the voxel and scale kernels
 // follow voxel_loads(), voxel_motion() and the scale update of update_voxels() lane by lane. IEEE add,
 // sub, mul, div and sqrt are correctly rounded per lane, so every width gives the bits of the scalar path.
@@ -197,7 +197,7 @@ __attribute__((always_inline)) inline void bond_group(const BondView& v, int ax,
 
 // The bonds of axis group `axis`, VW at a time (one loop here rather than a call per group: the
 // group's set-up is paid once); returns the first bond not done (the scalar path does the rest).
-int KERNEL_NAME(const BondView& v, int axis, double dt_var, bool& diverged) {
+int bond_kernel(const BondView& v, int axis, double dt_var, bool& diverged) {
     const int end = v.axis_start[axis + 1];
     int k = v.axis_start[axis];
     for (; k + VW <= end; k += VW) bond_group(v, axis, size_t(k), dt_var, diverged);
@@ -244,7 +244,7 @@ __attribute__((noinline)) void store_voxel_lanes(const VoxelView& v, const int* 
 // Loads and motion of VW free voxels (MODEL.md 6.2, 6.3, 6.4, 6.5) for the common case: no fixed DOF
 // and no inclined floor. The loads are summed in voxel_loads()'s order (a lane's contact forces per lane, in
 // list order) and the motion is the lane model's (voxel_motion_l), as on the scalar path.
-int VOXEL_KERNEL_NAME(const VoxelView& v, size_t f) {
+int voxel_kernel(const VoxelView& v, size_t f) {
     const int* ids = v.free + f;
     const int ok = lane_bits(v.plain + f);
     if (ok == 0) return 0;
@@ -325,7 +325,7 @@ int VOXEL_KERNEL_NAME(const VoxelView& v, size_t f) {
 
 // The scale update of MODEL.md 6.7 for the voxels [0, returned count), VW at a time, by the lane
 // model (the caller does the rest). With no actuating voxel no sine is read.
-size_t SCALE_KERNEL_NAME(const ScaleView& v, bool cte_on, double base, double lower, double upper) {
+size_t scale_kernel(const ScaleView& v, bool cte_on, double base, double lower, double upper) {
     // locals: the stores to the scales could otherwise alias the view's fields
     double* const scale = v.scale;
     const double *const cte = v.cte, *const usin = v.usin;

@@ -50,16 +50,8 @@ inline void store_mask(double* p, VD v, int bits) {
     const __m256i m = _mm256_set_epi64x(bits & 8 ? -1 : 0, bits & 4 ? -1 : 0, bits & 2 ? -1 : 0, bits & 1 ? -1 : 0);
     _mm256_maskstore_pd(p, m, (__m256d)v);
 }
-}  // namespace avx2
-#define KERNEL_NAME bond_kernel_avx2_impl
-#define VOXEL_KERNEL_NAME voxel_kernel_avx2_impl
-#define SCALE_KERNEL_NAME scale_kernel_avx2_impl
-namespace avx2 {
 #include "bond_kernel.inc"
 }  // namespace avx2
-#undef KERNEL_NAME
-#undef VOXEL_KERNEL_NAME
-#undef SCALE_KERNEL_NAME
 #undef VW
 #pragma GCC pop_options
 
@@ -91,16 +83,8 @@ inline int idx_ne_bits(const int* p, const int* q) {
     return _mm256_movemask_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(load_idx(p), load_idx(q)))) ^ 0xFF;
 }
 inline void store_mask(double* p, VD v, int bits) { _mm512_mask_storeu_pd(p, __mmask8(bits), (__m512d)v); }
-}  // namespace avx512
-#define KERNEL_NAME bond_kernel_avx512_impl
-#define VOXEL_KERNEL_NAME voxel_kernel_avx512_impl
-#define SCALE_KERNEL_NAME scale_kernel_avx512_impl
-namespace avx512 {
 #include "bond_kernel.inc"
 }  // namespace avx512
-#undef KERNEL_NAME
-#undef VOXEL_KERNEL_NAME
-#undef SCALE_KERNEL_NAME
 #undef VW
 #pragma GCC pop_options
 
@@ -159,40 +143,32 @@ inline void store_mask(double* p, VD v, int bits) {
     for (int l = 0; l < VW; ++l)
         if (bits >> l & 1) p[l] = v[l];
 }
-}  // namespace wide8
-#define KERNEL_NAME bond_kernel_wide8_impl
-#define VOXEL_KERNEL_NAME voxel_kernel_wide8_impl
-#define SCALE_KERNEL_NAME scale_kernel_wide8_impl
-namespace wide8 {
 #include "bond_kernel.inc"
 }  // namespace wide8
-#undef KERNEL_NAME
-#undef VOXEL_KERNEL_NAME
-#undef SCALE_KERNEL_NAME
 #undef VW
 #pragma GCC pop_options
 
 // Entry points for the table. Each kernel keeps one direct caller: with its own address taken instead, GCC
 // generated about 2 % more instructions in the bond kernel.
 namespace {
-int bond_avx2(const BondView& v, int axis, double dt, bool& d) { return avx2::bond_kernel_avx2_impl(v, axis, dt, d); }
+int bond_avx2(const BondView& v, int axis, double dt, bool& d) { return avx2::bond_kernel(v, axis, dt, d); }
 int bond_avx512(const BondView& v, int axis, double dt, bool& d) {
-    return avx512::bond_kernel_avx512_impl(v, axis, dt, d);
+    return avx512::bond_kernel(v, axis, dt, d);
 }
 int bond_wide8(const BondView& v, int axis, double dt, bool& d) {
-    return wide8::bond_kernel_wide8_impl(v, axis, dt, d);
+    return wide8::bond_kernel(v, axis, dt, d);
 }
-int voxel_avx2(const VoxelView& v, size_t f) { return avx2::voxel_kernel_avx2_impl(v, f); }
-int voxel_avx512(const VoxelView& v, size_t f) { return avx512::voxel_kernel_avx512_impl(v, f); }
-int voxel_wide8(const VoxelView& v, size_t f) { return wide8::voxel_kernel_wide8_impl(v, f); }
+int voxel_avx2(const VoxelView& v, size_t f) { return avx2::voxel_kernel(v, f); }
+int voxel_avx512(const VoxelView& v, size_t f) { return avx512::voxel_kernel(v, f); }
+int voxel_wide8(const VoxelView& v, size_t f) { return wide8::voxel_kernel(v, f); }
 size_t scale_avx2(const ScaleView& v, bool on, double base, double lo, double hi) {
-    return avx2::scale_kernel_avx2_impl(v, on, base, lo, hi);
+    return avx2::scale_kernel(v, on, base, lo, hi);
 }
 size_t scale_avx512(const ScaleView& v, bool on, double base, double lo, double hi) {
-    return avx512::scale_kernel_avx512_impl(v, on, base, lo, hi);
+    return avx512::scale_kernel(v, on, base, lo, hi);
 }
 size_t scale_wide8(const ScaleView& v, bool on, double base, double lo, double hi) {
-    return wide8::scale_kernel_wide8_impl(v, on, base, lo, hi);
+    return wide8::scale_kernel(v, on, base, lo, hi);
 }
 }  // namespace
 
