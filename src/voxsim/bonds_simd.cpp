@@ -10,6 +10,9 @@
 #if defined(__GNUC__) && defined(__x86_64__) && !defined(VOXSIM_NO_SIMD)
 #define VOXSIM_HAVE_X86_SIMD 1
 #include <immintrin.h>
+// -Wpsabi: the wide8 kernels pass 8-double vectors by value with the AVX2 convention, not AVX-512's; every
+// function that takes or returns one is compiled for AVX2 with its callers, so the two conventions never meet
+#pragma GCC diagnostic ignored "-Wpsabi"
 #endif
 
 namespace voxsim {
