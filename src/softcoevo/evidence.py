@@ -162,26 +162,30 @@ def self_collision_table(arms: list[Arm], *, reference_dir: Path | None, params)
     return pd.DataFrame(rows)
 
 
-def runs_table(arms: list[Arm], *, params) -> pd.DataFrame:
-    """Every run's best SAM: its fitness, when it was found, its material counts, and its fitness with
-    self-collision off (the same offsets re-simulated), to see where each run's fitness comes from."""
+def _every_run(arm: Arm):
+    """(group, n, the run's ``best.json`` record, its best SAM) for every run present in the arm's folder."""
     import json
 
     from softcoevo.published import read_text
 
+    for (group, n), paths in run_groups(arm).items():
+        for path in paths:
+            yield group, n, json.loads(read_text(path)), load_best_json(path)
+
+
+def runs_table(arms: list[Arm], *, params) -> pd.DataFrame:
+    """Every run's best SAM: its fitness, when it was found, its material counts, and its fitness with
+    self-collision off (the same offsets re-simulated), to see where each run's fitness comes from."""
     rows = []
     for arm in arms:
-        for (group, n), paths in run_groups(arm).items():
-            for path in paths:
-                info = json.loads(read_text(path))
-                sam = load_best_json(path)
-                active = is_active(sam.materials)
-                phase = np.mod(sam.offsets[active], 1.0)  # only the fraction of an offset in cycles matters
-                rows.append({"arm": arm.name, "group": group, "n": n, "seed": info["seed"], "fitness_m": sam.fitness,
-                             "generation_found": info.get("generation"), **_counts(sam.materials),
-                             "distinct_offsets": int(np.unique(sam.offsets[active]).size),
-                             "phase_median": float(np.median(phase)), "phase_sd": float(np.std(phase)),
-                             **{k: v for k, v in _collision_share(sam, params).items() if k != "fitness_m"}})
+        for group, n, info, sam in _every_run(arm):
+            active = is_active(sam.materials)
+            phase = np.mod(sam.offsets[active], 1.0)  # only the fraction of an offset in cycles matters
+            rows.append({"arm": arm.name, "group": group, "n": n, "seed": info["seed"], "fitness_m": sam.fitness,
+                         "generation_found": info.get("generation"), **_counts(sam.materials),
+                         "distinct_offsets": int(np.unique(sam.offsets[active]).size),
+                         "phase_median": float(np.median(phase)), "phase_sd": float(np.std(phase)),
+                         **{k: v for k, v in _collision_share(sam, params).items() if k != "fitness_m"}})
     return pd.DataFrame(rows)
 
 
@@ -200,27 +204,21 @@ def controllers_table(arms: list[Arm], *, params) -> pd.DataFrame:
     that bends up only under the right controller reaches its minimum below zero; one that rises under
     every controller does not.
     """
-    import json
-
     from softcoevo.physics import simulate_many
-    from softcoevo.published import read_text
     from softcoevo.robustness import draw_offset_sets
 
     rows = []
     for arm in arms:
         random_sets = draw_offset_sets(CONTROLLER_SETS, seed=arm.config.robustness.seed)
-        for (group, n), paths in run_groups(arm).items():
-            for path in paths:
-                sam = load_best_json(path)
-                active = is_active(sam.materials)
-                common = [np.where(active, k / COMMON_PHASES, 0.0) for k in range(COMMON_PHASES)]
-                offsets = [sam.offsets, *random_sets, *common]
-                z = np.array([r.displacement_z for r in simulate_many([sam.materials] * len(offsets), offsets, params)])
-                rand, phase = z[1 : 1 + CONTROLLER_SETS], z[1 + CONTROLLER_SETS :]
-                rows.append({"arm": arm.name, "group": group, "n": n, "seed": json.loads(read_text(path))["seed"],
-                             "own_m": z[0], "random_mean_m": rand.mean(), "random_min_m": rand.min(),
-                             "random_max_m": rand.max(), "phase_min_m": phase.min(), "phase_max_m": phase.max(),
-                             "phase_mean_m": phase.mean()})
+        for group, n, info, sam in _every_run(arm):
+            active = is_active(sam.materials)
+            common = [np.where(active, k / COMMON_PHASES, 0.0) for k in range(COMMON_PHASES)]
+            offsets = [sam.offsets, *random_sets, *common]
+            z = np.array([r.displacement_z for r in simulate_many([sam.materials] * len(offsets), offsets, params)])
+            rand, phase = z[1 : 1 + CONTROLLER_SETS], z[1 + CONTROLLER_SETS :]
+            rows.append({"arm": arm.name, "group": group, "n": n, "seed": info["seed"], "own_m": z[0],
+                         "random_mean_m": rand.mean(), "random_min_m": rand.min(), "random_max_m": rand.max(),
+                         "phase_min_m": phase.min(), "phase_max_m": phase.max(), "phase_mean_m": phase.mean()})
     return pd.DataFrame(rows)
 
 

@@ -71,6 +71,21 @@ void deliver_interrupt() {
     if (PyErr_CheckSignals() != 0) throw nb::python_error();
 }
 
+// Runs `call` (an engine call) with the GIL released and SIGINT routed to the engine, then hands a SIGINT
+// that arrived meanwhile to Python.
+template <class Call>
+auto in_engine(Call&& call) {
+    decltype(call()) out;
+    {
+        SigintToEngine sigint;
+        raise_pending_signals();
+        nb::gil_scoped_release release;
+        out = call();
+    }
+    deliver_interrupt();
+    return out;
+}
+
 voxsim::Body make_body(U8Array materials, F64Array offsets, int nx, int ny, int nz) {
     voxsim::Body b;
     b.nx = nx;
@@ -203,14 +218,7 @@ NB_MODULE(_voxsim, m) {
         [](U8Array materials, F64Array offsets, int nx, int ny, int nz, const voxsim::Params& params,
            int64_t record_every) {
             voxsim::Body body = make_body(materials, offsets, nx, ny, nz);
-            voxsim::Result r;
-            {
-                SigintToEngine sigint;
-                raise_pending_signals();
-                nb::gil_scoped_release release;
-                r = voxsim::simulate(body, params, record_every);
-            }
-            deliver_interrupt();
+            voxsim::Result r = in_engine([&] { return voxsim::simulate(body, params, record_every); });
             return to_dict(std::move(r), nx, ny, nz);
         },
         "materials"_a, "offsets"_a, "nx"_a, "ny"_a, "nz"_a, "params"_a, "record_every"_a = 0);
@@ -225,14 +233,7 @@ NB_MODULE(_voxsim, m) {
             bodies.reserve(materials.size());
             for (size_t i = 0; i < materials.size(); ++i)
                 bodies.push_back(make_body(materials[i], offsets[i], dims[3 * i], dims[3 * i + 1], dims[3 * i + 2]));
-            std::vector<voxsim::Result> rs;
-            {
-                SigintToEngine sigint;
-                raise_pending_signals();
-                nb::gil_scoped_release release;
-                rs = voxsim::simulate_many(bodies, params, threads);
-            }
-            deliver_interrupt();
+            std::vector<voxsim::Result> rs = in_engine([&] { return voxsim::simulate_many(bodies, params, threads); });
             nb::list out;
             for (size_t i = 0; i < rs.size(); ++i)
                 out.append(to_dict(std::move(rs[i]), dims[3 * i], dims[3 * i + 1], dims[3 * i + 2]));

@@ -1,9 +1,10 @@
 // Body of the vectorised kernels bond_kernel(), voxel_kernel() and scale_kernel(), included by bonds_simd.cpp
 // once per instruction set, inside its namespace, with VW (lanes), VD (double vector type), VL (64-bit integer
-// vector type), vsqrt(), gather(), load_flags() and the other helpers defined. The bond kernel evaluates the bonds of one axis group, VW consecutive bonds
-// at a time, through the lane model (lane_model.inc, one bond per lane); the voxel and scale kernels
-// follow voxel_loads(), voxel_motion() and the scale update of update_voxels() lane by lane. IEEE add,
-// sub, mul, div and sqrt are correctly rounded per lane, so every width gives the bits of the scalar path.
+// vector type), vsqrt(), gather(), load_flags() and the other helpers defined. The bond kernel evaluates the
+// bonds of one axis group, VW consecutive bonds at a time, through the lane model (lane_model.inc, one bond
+// per lane); the voxel and scale kernels follow voxel_loads(), voxel_motion() and the scale update of
+// update_voxels() lane by lane. IEEE add, sub, mul, div and sqrt are correctly rounded per lane, so every
+// width gives the bits of the scalar path.
 
 namespace {
 
