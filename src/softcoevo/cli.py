@@ -24,6 +24,7 @@ COMMANDS: dict[str, str] = {
     "coevolve": "coevolve",
     "afpo": "afpo",
     "robustness": "robustness",
+    "methods-robustness": "methods_robustness",
     "stats": "stats",
     "figures": "figures",
     "estimate": "estimate",

@@ -239,6 +239,34 @@ properties:
         type: string
         default: ../shared/published_sams/catheters.json
         description: The authors' published SAMs; when the file exists, their AFPO SAM (catheter_1) is a third arm. Optional.
+  methods_robustness:
+    type: object
+    default: {}
+    additionalProperties: false
+    description: >
+      The robustness of the methods (docs/statistics.md): every run's best SAM (each planned strategy x n,
+      and AFPO) under the robustness test's random controllers, so that methods are compared with their
+      runs as the unit rather than by one fittest SAM each.
+    properties:
+      enabled:
+        type: boolean
+        default: true
+        description: Run it (a rule of the workflow, a line of the claims table and a figure).
+      n_controllers:
+        type: [integer, "null"]
+        minimum: 1
+        default: null
+        description: >
+          How many of the robustness test's offset sets drive each body (the first ones of the same draw);
+          null means all robustness.n_controllers of them. At most robustness.n_controllers.
+      equivalence_margin:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.1
+        description: >
+          Equivalence margin of the methods' comparison, as a fraction of AFPO's median per-body mean
+          displacement_yz: the methods are called equivalent when a two one-sided tests procedure
+          (Mann-Whitney, shifted by the margin) rejects a difference of that size at stats.alpha.
   stats:
     type: object
     default: {}

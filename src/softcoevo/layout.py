@@ -14,6 +14,8 @@ One reader and one writer per format (docs/architecture.md has the formats):
   (``runio.write_genomes_pkl``; ``safepickle.load``), ``run.json`` (``runio.write_run_json``);
 - robustness: ``offset_sets.npy`` and ``robustness.tsv`` (``robustness.write_outputs``;
   ``stats.robust.read_robustness``), ``sams.json`` (:func:`write_sams_json`, :func:`read_sams_json`);
+- robustness of the methods: ``methods_robustness/bodies.tsv`` (``method_robustness.write_bodies``,
+  ``method_robustness.read_bodies``);
 - stats: the tables :func:`stats_tables` names and ``summary.md`` (``commands.stats.run_stats``; any
   table is read back with :func:`read_tsv`);
 - figures: :data:`FIGURE_NAMES` (``figures.build.build_figures``);
@@ -65,6 +67,12 @@ ROBUSTNESS_TSV = "robustness.tsv"
 SAMS_JSON = "sams.json"
 ROBUSTNESS_FILES: tuple[str, ...] = (OFFSET_SETS_NPY, ROBUSTNESS_TSV, SAMS_JSON)
 """What ``softcoevo robustness`` writes into its directory."""
+
+# -- the robustness of the methods ----------------------------------------------------------------
+METHODS_ROBUSTNESS = "methods_robustness"
+METHODS_BODIES_TSV = "bodies.tsv"
+"""One row per run's best SAM under the robustness test's controllers (``method_robustness.write_bodies``;
+``method_robustness.read_bodies``)."""
 
 # -- statistics and figures -----------------------------------------------------------------------
 STATS = "stats"
@@ -130,6 +138,10 @@ def environment_results(results: str | Path, preset: str) -> Path:
 
 def robustness_dir(results: str | Path) -> Path:
     return Path(results) / ROBUSTNESS
+
+
+def methods_robustness_dir(results: str | Path) -> Path:
+    return Path(results) / METHODS_ROBUSTNESS
 
 
 def stats_dir(results: str | Path) -> Path:

@@ -118,6 +118,15 @@ class RobustnessConfig:
 
 
 @dataclass(frozen=True)
+class MethodsRobustnessConfig:
+    """``methods_robustness``: every run's best SAM under the robustness test's controllers."""
+
+    enabled: bool
+    n_controllers: int | None
+    equivalence_margin: float
+
+
+@dataclass(frozen=True)
 class CompareWith:
     """``stats.compare_with``: another study to compare with."""
 
@@ -170,6 +179,7 @@ class StudyConfig:
     coevolution: CoevolutionConfig
     afpo: AfpoConfig
     robustness: RobustnessConfig
+    methods_robustness: MethodsRobustnessConfig
     stats: StatsConfig
     environments: EnvironmentsConfig | None
     resources: ResourcesConfig
@@ -193,7 +203,8 @@ class StudyConfig:
 
 
 _SECTIONS = {"physics": PhysicsConfig, "encoding": EncodingConfig, "coevolution": CoevolutionConfig,
-             "afpo": AfpoConfig, "robustness": RobustnessConfig, "stats": StatsConfig,
+             "afpo": AfpoConfig, "robustness": RobustnessConfig,
+             "methods_robustness": MethodsRobustnessConfig, "stats": StatsConfig,
              "environments": EnvironmentsConfig, "resources": ResourcesConfig}
 """Schema section -> dataclass (``hyperneat`` is built by the encoding's HyperNeatSettings)."""
 
@@ -305,6 +316,12 @@ def _check(study: StudyConfig, *, check_files: bool) -> None:
         raise StudyConfigError(
             f"{source}: key 'robustness.strategy': {study.robustness.strategy!r} is not one of "
             f"coevolution.strategies {list(coev.strategies)}"
+        )
+    mr = study.methods_robustness
+    if mr.n_controllers is not None and mr.n_controllers > study.robustness.n_controllers:
+        raise StudyConfigError(
+            f"{source}: key 'methods_robustness.n_controllers': {mr.n_controllers} is more than the "
+            f"robustness.n_controllers ({study.robustness.n_controllers}) offset sets it takes its controllers from"
         )
     env = study.environments
     if env is not None:
