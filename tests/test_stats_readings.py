@@ -112,7 +112,7 @@ def test_default_output_is_what_final_alone_gives(tmp_path):
     for n in names:
         assert (tmp_path / "default" / n).read_bytes() == (tmp_path / "final" / n).read_bytes()
     text = (tmp_path / "default" / "summary.md").read_text()
-    assert "| # | Claim of the paper | Our numbers | p-values | Verdict | Note |" in text
+    assert "| # | Claim of the paper | Our numbers | p-values | p (decisive) | p (Holm, table) | Verdict | Note |" in text
 
 
 def test_unknown_reading_is_refused_by_the_schema(tmp_path):

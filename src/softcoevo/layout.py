@@ -78,7 +78,7 @@ METHODS_BODIES_TSV = "bodies.tsv"
 STATS = "stats"
 SUMMARY_MD = "summary.md"
 STATS_BASE_TABLES: tuple[str, ...] = (
-    "final_fitness", "threshold", "shapiro_final", "kruskal", "dunn", "ranking",
+    "final_fitness", "threshold", "threshold_tests", "shapiro_final", "kruskal", "dunn", "ranking",
     "robustness_summary", "robustness_tests", "claims",
 )
 """The tables of every study (``{name}.tsv``); the robustness ones need the robustness test's outputs."""

@@ -27,6 +27,7 @@ def run_stats(config: StudyConfig, *, results: str | Path, out: str | Path) -> P
     tables: dict[str, pd.DataFrame | None] = {
         "final_fitness": a.collected.finals,
         "threshold": a.thresholds,
+        "threshold_tests": a.threshold_tests,
         "shapiro_final": a.shapiro_final,
         "kruskal": a.kruskal,
         "dunn": a.dunn,

@@ -24,6 +24,7 @@ from softcoevo.layout import read_sams_json, read_tsv
 from softcoevo.stats.groups import Collected, collect_runs, strategies_reaching, threshold_metres, threshold_table
 from softcoevo.stats.robust import pairwise_table, read_robustness, summary_table
 from softcoevo.stats.tests import kruskal, pairwise_long, rank_groups, shapiro_table, dunn
+from softcoevo.stats.threshold import curve_peaks, reach_tests, runs_reaching
 
 if TYPE_CHECKING:
     from softcoevo.studyconfig import StudyConfig
@@ -130,7 +131,8 @@ class Analysis:
     alpha: float
     p_adjust: str
     collected: Collected
-    thresholds: pd.DataFrame
+    thresholds: pd.DataFrame  # per (strategy, n): every reading of the threshold (stats.threshold)
+    threshold_tests: pd.DataFrame  # runs reaching it compared between strategies, (n, seed) blocks
     shapiro_final: pd.DataFrame
     kruskal: pd.DataFrame
     dunn: pd.DataFrame  # strategy group_a group_b p_adjusted p_raw
@@ -208,7 +210,11 @@ def analyse(results_dir: str | Path, *, config: StudyConfig) -> Analysis:
         afpo_generations=config.afpo.generations,
     )
     gaps = list(collected.gaps)
-    thresholds = threshold_table(collected.curves, threshold_m=thr)
+    keys = ["strategy", "n"]
+    thresholds = (threshold_table(collected.curves, threshold_m=thr)
+                  .merge(curve_peaks(collected.curves), on=keys, how="left")
+                  .merge(runs_reaching(collected.finals, threshold_m=thr), on=keys, how="left"))
+    threshold_tests = reach_tests(collected.finals, threshold_m=thr, strategies=list(coev.strategies), p_adjust=p_adjust)
     kept = set(strategies_reaching(thresholds))
     order = layout.stats_readings(st.samples)  # also names the tables (layout.stats_tables)
     tests = {
@@ -265,6 +271,7 @@ def analyse(results_dir: str | Path, *, config: StudyConfig) -> Analysis:
         p_adjust=p_adjust,
         collected=collected,
         thresholds=thresholds,
+        threshold_tests=threshold_tests,
         shapiro_final=final.shapiro,
         kruskal=final.kruskal,
         dunn=final.dunn,

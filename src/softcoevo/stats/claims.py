@@ -31,7 +31,8 @@ VALUE_NAMES: dict[str, str] = {
 }
 """What the n-group claims test under each reading of "all the data collected" (stats.samples)."""
 
-READING_INDEPENDENT: frozenset[str] = frozenset({"threshold", "normality_robustness", "versus"})
+READING_INDEPENDENT: frozenset[str] = frozenset({"threshold", "threshold_interval", "threshold_median", "threshold_runs",
+                                                 "normality_robustness", "versus"})
 """Claims whose verdict does not depend on the reading (with every ``robustness_*`` claim): the threshold rule
 reads the mean best-ever curve, which every reading shares, and the robustness claims read robustness.tsv."""
 
@@ -52,6 +53,7 @@ class Claim:
     p_values: str
     verdict: str
     note: str = ""
+    p: float = float("nan")  # the p-value that decides the verdict (the largest a composite claim needs); nan without a test
 
 
 def _fmt(x: float, unit: str = "") -> str:
@@ -66,39 +68,111 @@ def _p(x: float) -> str:
     return f"{x:.3g}"
 
 
-def claim_threshold(a: Analysis) -> Claim:
-    """NF is the only strategy whose mean best curve reaches the threshold."""
-    thr = a.threshold_m
-    t = a.thresholds
-    parts, missing = [], []
-    reach: dict[str, bool] = {}
-    for s in PAPER_STRATEGIES:
-        sub = t[t["strategy"] == s] if len(t) else t
-        if sub is None or sub.empty:
-            missing.append(s)
-            continue
-        peak = float(sub["peak_mean_best_m"].max())
-        reach[s] = bool(sub["reaches"].any())
-        parts.append(f"{s}: peak {_fmt(peak, ' m')} ({_fmt(peak / LATTICE_M)} vl){' reaches' if reach[s] else ''}")
-    numbers = f"threshold {_fmt(thr, ' m')} ({_fmt(thr / LATTICE_M)} voxel lengths); " + "; ".join(parts)
-    seeds = sorted(set(t["n_seeds"].tolist())) if len(t) else []
-    note = f"mean over {', '.join(map(str, seeds)) or 0} seeds per (strategy, n); descriptive rule, no test"
-    others = [s for s in PAPER_STRATEGIES if s != "NF" and reach.get(s, False)]
-    if missing and reach.get("NF", False) and not others:
-        return Claim("threshold", "NF is the only strategy reaching the displacement threshold", numbers, "—", NOT_TESTABLE,
-                     f"no data for {', '.join(missing)}; " + note)
-    if missing and "NF" in missing:
-        return Claim("threshold", "NF is the only strategy reaching the displacement threshold", numbers, "—", NOT_TESTABLE,
-                     f"no data for {', '.join(missing)}; " + note)
+THRESHOLD_CLAIM = "NF is the only strategy reaching the displacement threshold"
+
+
+def _threshold_verdict(states: dict[str, bool | None], missing: list[str]) -> tuple[str, str]:
+    """The threshold claim's verdict from each strategy's state (True reaches, False stays below, None the
+    reading cannot tell) and the strategies without runs; (verdict, what decided it)."""
+    others = [s for s in PAPER_STRATEGIES if s != "NF" and states.get(s) is True]
+    if "NF" in missing:
+        return NOT_TESTABLE, f"no data for {', '.join(missing)}"
+    if others:
+        return NOT_SUPPORTED, f"also reached by {', '.join(others)}"
+    if states["NF"] is False:
+        return NOT_SUPPORTED, "NF does not reach the threshold"
+    undecided = [s for s in PAPER_STRATEGIES if states.get(s) is None and s not in missing]
+    if undecided:
+        return NOT_TESTABLE, f"the reading cannot tell for {', '.join(undecided)}"
     if missing:
-        note = f"no data for {', '.join(missing)}, but the rest decides; " + note
-    ok = reach.get("NF", False) and not others
-    if not reach["NF"]:
-        note = "NF does not reach the threshold; " + note
-    elif others:
-        note = f"also reached by {', '.join(others)}; " + note
-    return Claim("threshold", "NF is the only strategy reaching the displacement threshold", numbers, "—",
-                 SUPPORTED if ok else NOT_SUPPORTED, note)
+        return NOT_TESTABLE, f"no data for {', '.join(missing)}"
+    return SUPPORTED, "NF only"
+
+
+def _threshold_rows(a: Analysis) -> tuple[dict[str, pd.DataFrame], list[str]]:
+    t = a.thresholds
+    rows = {s: t[t["strategy"] == s] for s in PAPER_STRATEGIES if len(t) and (t["strategy"] == s).any()}
+    return rows, [s for s in PAPER_STRATEGIES if s not in rows]
+
+
+def _head(a: Analysis) -> str:
+    return f"threshold {_fmt(a.threshold_m, ' m')} ({_fmt(a.threshold_m / LATTICE_M)} voxel lengths); "
+
+
+def claim_threshold(a: Analysis) -> Claim:
+    """The paper's rule: NF is the only strategy whose mean best curve reaches the threshold (for some n)."""
+    rows, missing = _threshold_rows(a)
+    states = {s: bool(r["reaches"].any()) for s, r in rows.items()}
+    parts = [f"{s}: peak {_fmt(float(r['peak_mean_best_m'].max()), ' m')} ({_fmt(float(r['peak_mean_best_m'].max()) / LATTICE_M)} vl)"
+             f"{' reaches' if states[s] else ''}" for s, r in rows.items()]
+    verdict, why = _threshold_verdict(states, missing)
+    seeds = sorted(set(a.thresholds["n_seeds"].tolist())) if len(a.thresholds) else []
+    note = f"{why}; mean over {', '.join(map(str, seeds)) or 0} seeds per (strategy, n); descriptive rule, no test"
+    return Claim("threshold", f"{THRESHOLD_CLAIM} (mean best curve, the paper's rule)", _head(a) + "; ".join(parts), "—", verdict, note)
+
+
+def claim_threshold_interval(a: Analysis) -> Claim:
+    """The mean curve with its 95 % t-interval: a strategy reaches when the lower bound does, stays below
+    when the upper bound never reaches, and is undecided in between."""
+    rows, missing = _threshold_rows(a)
+    thr = a.threshold_m
+    states: dict[str, bool | None] = {}
+    parts = []
+    for s, r in rows.items():
+        low, high = float(r["peak_ci_low_m"].max()), float(r["peak_ci_high_m"].max())
+        states[s] = True if low >= thr else (False if np.isfinite(high) and high < thr else None)
+        word = {True: "reaches", False: "stays below", None: "interval spans it"}[states[s]]
+        parts.append(f"{s}: peak lower bound {_fmt(low, ' m')}, peak upper bound {_fmt(high, ' m')} ({word})")
+    verdict, why = _threshold_verdict(states, missing)
+    return Claim("threshold_interval", f"{THRESHOLD_CLAIM} (mean best curve with its 95 % t-interval)", _head(a) + "; ".join(parts),
+                 "—", verdict, f"{why}; per generation the interval over seeds (docs/statistics.md), its bounds' peaks over n")
+
+
+def claim_threshold_median(a: Analysis) -> Claim:
+    """The median curve over seeds instead of the mean (robust to a few gap-body runs)."""
+    rows, missing = _threshold_rows(a)
+    states = {s: bool(float(r["peak_median_m"].max()) >= a.threshold_m) for s, r in rows.items()}
+    parts = [f"{s}: peak {_fmt(float(r['peak_median_m'].max()), ' m')}{' reaches' if states[s] else ''}" for s, r in rows.items()]
+    verdict, why = _threshold_verdict(states, missing)
+    return Claim("threshold_median", f"{THRESHOLD_CLAIM} (median best curve)", _head(a) + "; ".join(parts), "—", verdict,
+                 f"{why}; descriptive rule, no test")
+
+
+def claim_threshold_runs(a: Analysis) -> Claim:
+    """Per run: NF's runs reach the threshold more often than each other strategy's, by exact one-sided
+    McNemar tests on the (n, seed) blocks (adjusted across the comparisons), beside Cochran's Q."""
+    text = (f"{THRESHOLD_CLAIM} (per run: NF's runs reach it more often than every other strategy's; exact McNemar, "
+            f"(n, seed) blocks, {a.p_adjust}, p < {a.alpha})")
+    rows, missing = _threshold_rows(a)
+    parts = [f"{s}: {int(r['runs_reaching'].sum())} of {int(r['runs'].sum())} runs" for s, r in rows.items()]
+    t = a.threshold_tests
+    pairs = t[t["test"] == "mcnemar_exact_greater"] if len(t) else t
+    if "NF" in missing or len(pairs) == 0:
+        return Claim("threshold_runs", text, _head(a) + "; ".join(parts), "—", NOT_TESTABLE,
+                     f"no data for {', '.join(missing) or 'a second strategy'}: no comparison between strategies")
+    q = t[t["test"] == "cochran_q"].iloc[0]
+    pv = (f"Cochran's Q={_fmt(q['statistic'])} ({int(q['blocks'])} blocks), p={_p(q['p_raw'])}; McNemar ({a.p_adjust}): "
+          + "; ".join(f"NF vs {r.strategy_b}: {int(r.only_a)}:{int(r.only_b)} discordant, {_p(r.p_adjusted)}" for r in pairs.itertuples()))
+    weaker = [r.strategy_b for r in pairs.itertuples() if not r.p_adjusted < a.alpha]
+    p_claim = float(pairs["p_adjusted"].max())
+    if missing:
+        return Claim("threshold_runs", text, _head(a) + "; ".join(parts), pv, NOT_TESTABLE, f"no data for {', '.join(missing)}", p_claim)
+    note = "NF more often than every other strategy" if not weaker else f"not more often than {', '.join(weaker)}"
+    return Claim("threshold_runs", text, _head(a) + "; ".join(parts), pv, NOT_SUPPORTED if weaker else SUPPORTED,
+                 note + "; only complete blocks count (every strategy's run of that n and seed present)", p_claim)
+
+
+THRESHOLD_KEYS: tuple[str, ...] = ("threshold", "threshold_interval", "threshold_median", "threshold_runs")
+"""The claims table's readings of the threshold claim, in its order."""
+
+
+def threshold_disagreement(claims: list[Claim]) -> str:
+    """A plain sentence when the threshold readings give different verdicts; empty when they agree."""
+    got = [(c.claim[len(THRESHOLD_CLAIM):].strip(" ()").split(";")[0], c.verdict) for c in claims if c.key in THRESHOLD_KEYS]
+    if len({v for _, v in got}) <= 1:
+        return ""
+    return ("The readings of the threshold claim disagree: " + "; ".join(f"{r}: **{v}**" for r, v in got) + ". The paper's "
+            "rule reads the mean curve only; the per-run reading and the median are not moved by a few runs far from the rest.")
 
 
 def _reading_key(base: str, reading: str) -> str:
@@ -138,7 +212,8 @@ def claim_normality(a: Analysis, t: GroupTests, *, strategy: str = "NF") -> Clai
         verdict = NOT_TESTABLE if rej == len(testable) else NOT_SUPPORTED
     note = "with few runs per group Shapiro-Wilk has little power" if t.reading != "pooled" else (
         _pseudo_note(t, strategy) + "with so many values Shapiro-Wilk rejects even slight departures from normality")
-    return Claim(key, text, f"normality rejected in {rej} of {len(testable)} testable groups ({len(sub)} groups)", ps, verdict, note)
+    return Claim(key, text, f"normality rejected in {rej} of {len(testable)} testable groups ({len(sub)} groups)", ps, verdict, note,
+                 float(testable["p"].astype(float).max()))
 
 
 def claim_normality_final(a: Analysis, *, strategy: str = "NF") -> Claim:
@@ -190,15 +265,16 @@ def claim_ranking(a: Analysis, t: GroupTests | None = None, *, strategy: str = "
     pv = f"{kw_txt}; Dunn ({a.p_adjust}): " + "; ".join(pairs)
     note = "" if strategy in set(a.thresholds.loc[a.thresholds["reaches"], "strategy"]) else f"{strategy} does not reach the threshold; "
     note += _pseudo_note(t, strategy)
+    p_claim = max((float(pmat.loc[x, y]) for x, y in strict), default=float("nan"))  # every claimed '>' must be significant
     if not mismatched:
-        return Claim(key, text, numbers, pv, SUPPORTED, note + "every pair as claimed")
+        return Claim(key, text, numbers, pv, SUPPORTED, note + "every pair as claimed", p_claim)
     if contradicted:
-        return Claim(key, text, numbers, pv, NOT_SUPPORTED, note + "significant in another direction: " + ", ".join(contradicted))
+        return Claim(key, text, numbers, pv, NOT_SUPPORTED, note + "significant in another direction: " + ", ".join(contradicted), p_claim)
     if not ideal_ranking_reproducible(tiers, sizes, p_adjust=a.p_adjust, alpha=a.alpha):
         return Claim(key, text, numbers, pv, NOT_TESTABLE,
                      note + f"even perfectly separated groups of {sorted(set(sizes.values()))} {runs_word} could not reach "
-                     f"p < {a.alpha} for every claimed '>' with Dunn ({a.p_adjust}); not matched: " + ", ".join(mismatched))
-    return Claim(key, text, numbers, pv, NOT_SUPPORTED, note + "not matched: " + ", ".join(mismatched))
+                     f"p < {a.alpha} for every claimed '>' with Dunn ({a.p_adjust}); not matched: " + ", ".join(mismatched), p_claim)
+    return Claim(key, text, numbers, pv, NOT_SUPPORTED, note + "not matched: " + ", ".join(mismatched), p_claim)
 
 
 def _role_label(a: Analysis, role: str) -> str | None:
@@ -233,7 +309,7 @@ def claim_robustness(a: Analysis, *, other_role: str = "afpo", metric: str = "di
     sig = bool(r["wilcoxon_p"] < a.alpha and r["t_p"] < a.alpha)
     ok = sig and mean_c > mean_o
     note = "" if ok else ("difference not significant in both tests" if not sig else f"{other} is the more robust")
-    return Claim(key, text, numbers, pv, SUPPORTED if ok else NOT_SUPPORTED, note)
+    return Claim(key, text, numbers, pv, SUPPORTED if ok else NOT_SUPPORTED, note, float(max(r["wilcoxon_p"], r["t_p"])))
 
 
 def claim_normality_robustness(a: Analysis, *, metric: str = "displacement_yz") -> Claim:
@@ -250,7 +326,7 @@ def claim_normality_robustness(a: Analysis, *, metric: str = "displacement_yz") 
     rej = int(testable["normality_rejected"].astype(bool).sum())
     pv = "; ".join(f"{r.sam}: {_p(r.shapiro_p)}" for r in testable.itertuples())
     return Claim("normality_robustness", text, f"normality rejected for {rej} of {len(testable)} SAMs", pv,
-                 SUPPORTED if rej == len(testable) else NOT_SUPPORTED, "")
+                 SUPPORTED if rej == len(testable) else NOT_SUPPORTED, "", float(testable["shapiro_p"].astype(float).max()))
 
 
 def claim_versus(a: Analysis) -> Claim:
@@ -268,7 +344,8 @@ def claim_versus(a: Analysis) -> Claim:
     better = [int(r.n) for r in v.itertuples() if r.p_greater_adjusted < a.alpha]
     worse = [int(r.n) for r in v.itertuples() if r.p_two_sided < a.alpha and r.median < r.median_other]
     note = f"higher for n = {better or 'none'}; lower for n = {worse or 'none'}; compared with {other.results}"
-    return Claim("versus", text, numbers, pv, SUPPORTED if len(better) == len(v) else NOT_SUPPORTED, note)
+    return Claim("versus", text, numbers, pv, SUPPORTED if len(better) == len(v) else NOT_SUPPORTED, note,
+                 float(v["p_greater_adjusted"].max()))
 
 
 def claim_environments(a: Analysis) -> Claim:
@@ -287,14 +364,15 @@ def claim_environments(a: Analysis) -> Claim:
     worse = [f"{r.evolved_in} in {r.tested_in}" for r in t.itertuples()
              if r.p_two_sided < a.alpha and r.median_home < r.median_other]
     note = f"home advantage: {', '.join(better) or 'none'}; SAMs better away from home: {', '.join(worse) or 'none'}"
-    return Claim("environments", text, numbers, pv, SUPPORTED if len(better) == len(t) else NOT_SUPPORTED, note)
+    return Claim("environments", text, numbers, pv, SUPPORTED if len(better) == len(t) else NOT_SUPPORTED, note,
+                 float(t["p_greater_adjusted"].max()))
 
 
 def claims_for(a: Analysis, t: GroupTests) -> list[Claim]:
     """Every claim of the paper that our results bear on, in the paper's order, with the n-group claims
     (normality, ranking) tested under the reading ``t``; the others do not depend on the reading.
     With stats.compare_with, a last line compares this study with the other one."""
-    claims = [claim_threshold(a), claim_normality(a, t), claim_ranking(a, t), claim_normality_robustness(a), claim_robustness(a, other_role="afpo")]
+    claims = [claim_threshold(a), claim_threshold_interval(a), claim_threshold_median(a), claim_threshold_runs(a), claim_normality(a, t), claim_ranking(a, t), claim_normality_robustness(a), claim_robustness(a, other_role="afpo")]
     if "published" in a.sam_roles.values():
         claims.append(claim_robustness(a, other_role="published"))
     if a.config.stats.compare_with is not None:
@@ -320,9 +398,42 @@ def claims_by_reading(a: Analysis) -> dict[str, list[Claim]]:
     return {r: claims_for(a, t) for r, t in a.readings.items()}
 
 
+def family_holm(claims: list[Claim]) -> list[float]:
+    """Holm's adjustment across the tests of one claims table (the claims with a p-value; nan for the others).
+
+    The verdicts read each test's own p (a claim's family is the paper's, which corrected nothing); this
+    column says which of them survive a family-wise error rate of alpha over the whole table."""
+    from statsmodels.stats.multitest import multipletests
+
+    ps = np.array([c.p for c in claims], dtype=np.float64)
+    out = np.full(len(claims), np.nan)
+    tested = np.isfinite(ps)
+    if tested.any():
+        out[tested] = multipletests(ps[tested], method="holm")[1]
+    return out.tolist()
+
+
 def claims_frame(claims: list[Claim]) -> pd.DataFrame:
-    """The claims as a table (for claims.tsv)."""
-    return pd.DataFrame([c.__dict__ for c in claims])
+    """The claims as a table (for claims.tsv), with the family-wise Holm p beside each claim's own p."""
+    return pd.DataFrame([c.__dict__ for c in claims]).assign(p_holm=family_holm(claims))
+
+
+FAMILY_NOTE = ("`p (decisive)` is the p-value a claim's verdict reads (for a claim that needs several tests to succeed, the "
+               "largest of them); `p (Holm, table)` adjusts those p-values by Holm across every test of the table, the family "
+               "of claims (docs/statistics.md). Verdicts read the decisive p, as the paper did; the note says where Holm "
+               "changes significance.")
+
+
+def _holm_note(c: Claim, holm: float, alpha: float) -> str:
+    """The claim's note, with a word when the family-wise adjustment takes its significance away."""
+    if np.isfinite(c.p) and c.p < alpha <= holm:
+        return (c.note + "; " if c.note else "") + f"not significant after Holm across the table (p {_p(holm)})"
+    return c.note
+
+
+def _disagreement_lines(claims: list[Claim]) -> list[str]:
+    text = threshold_disagreement(claims)
+    return ["", text] if text else []
 
 
 def _cell(s: str) -> str:
@@ -341,12 +452,16 @@ def render_summary(a: Analysis, claims: list[Claim]) -> str:
         f"{a.config.stats.threshold_voxel_lengths} voxel lengths = {a.threshold_m:.4g} m "
         "(see docs/statistics.md). Fitness unit: metres (free-end corner z rise).",
         "",
-        "| # | Claim of the paper | Our numbers | p-values | Verdict | Note |",
-        "|---|---|---|---|---|---|",
+        FAMILY_NOTE,
+        "",
+        "| # | Claim of the paper | Our numbers | p-values | p (decisive) | p (Holm, table) | Verdict | Note |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     if list(a.readings) in ([], ["final"]):
-        for i, c in enumerate(claims, 1):
-            lines.append(f"| {i} | {_cell(c.claim)} | {_cell(c.numbers)} | {_cell(c.p_values)} | **{c.verdict}** | {_cell(c.note)} |")
+        for i, (c, holm) in enumerate(zip(claims, family_holm(claims)), 1):
+            lines.append(f"| {i} | {_cell(c.claim)} | {_cell(c.numbers)} | {_cell(c.p_values)} | {_p(c.p)} | {_p(holm)} | "
+                         f"**{c.verdict}** | {_cell(_holm_note(c, holm, a.alpha))} |")
+        lines += _disagreement_lines(claims)
         lines += ["", "## Rankings of n per strategy (Dunn, compact letter display)", ""]
         lines += _ranking_lines(a, _final_tests(a))
     else:
@@ -386,8 +501,8 @@ def _reading_table(a: Analysis) -> list[str]:
     by = claims_by_reading(a)
     primary = primary_reading(a)
     readings = list(by)
-    head = ["#", "Claim of the paper", f"Our numbers ({primary})", f"p-values ({primary})",
-            *[f"Verdict: {READING_TITLES[r]}" for r in readings], "Agrees with the paper under", "Note"]
+    head = ["#", "Claim of the paper", f"Our numbers ({primary})", f"p-values ({primary})", f"p (decisive, {primary})",
+            f"p (Holm, table, {primary})", *[f"Verdict: {READING_TITLES[r]}" for r in readings], "Agrees with the paper under", "Note"]
     lines = [
         f"The claims about the n groups are tested under each reading of the paper's \"all the data collected\" "
         f"(stats.samples: {', '.join(readings)}; docs/statistics.md): `final` is one value per run, `pooled` every "
@@ -397,6 +512,7 @@ def _reading_table(a: Analysis) -> list[str]:
         "| " + " | ".join(head) + " |",
         "|" + "---|" * len(head),
     ]
+    holms = family_holm(by[primary])
     for i, c in enumerate(by[primary]):
         verdicts = [by[r][i].verdict for r in readings]
         agree = [r for r, v in zip(readings, verdicts) if v == SUPPORTED]
@@ -404,8 +520,10 @@ def _reading_table(a: Analysis) -> list[str]:
             agreement = "every reading (does not depend on it)" if agree else "no reading (does not depend on it)"
         else:
             agreement = ", ".join(agree) if agree else "no reading"
-        cells = [str(i + 1), _cell(c.claim), _cell(c.numbers), _cell(c.p_values), *[f"**{v}**" for v in verdicts], agreement, _cell(c.note)]
+        cells = [str(i + 1), _cell(c.claim), _cell(c.numbers), _cell(c.p_values), _p(c.p), _p(holms[i]), *[f"**{v}**" for v in verdicts],
+                 agreement, _cell(_holm_note(c, holms[i], a.alpha))]
         lines.append("| " + " | ".join(cells) + " |")
+    lines += _disagreement_lines(by[primary])
     for r in readings:
         if r == primary:
             continue
