@@ -44,6 +44,7 @@ def test_run_stats_writes_tables_and_summary(tmp_path):
     summary = run_stats(syn.study(cfg), results=tmp_path, out=out)
     names = {p.name for p in out.iterdir()}
     assert names == {"final_fitness.tsv", "threshold.tsv", "threshold_tests.tsv", "shapiro_final.tsv", "kruskal.tsv", "dunn.tsv", "ranking.tsv",
+                     "friedman.tsv", "friedman_posthoc.tsv", "ranking_blocked.tsv", "strategies.tsv", "strategies_posthoc.tsv",
                      "robustness_summary.tsv", "robustness_tests.tsv", "claims.tsv", "summary.md"}
     final = pd.read_csv(out / "final_fitness.tsv", sep="\t")
     assert len(final) == 6 + 2  # 2 n x 3 seeds + 2 AFPO seeds

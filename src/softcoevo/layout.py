@@ -79,10 +79,11 @@ STATS = "stats"
 SUMMARY_MD = "summary.md"
 STATS_BASE_TABLES: tuple[str, ...] = (
     "final_fitness", "threshold", "threshold_tests", "shapiro_final", "kruskal", "dunn", "ranking",
+    "friedman", "friedman_posthoc", "ranking_blocked", "strategies", "strategies_posthoc",
     "robustness_summary", "robustness_tests", "claims",
 )
 """The tables of every study (``{name}.tsv``); the robustness ones need the robustness test's outputs."""
-READING_TABLES: tuple[str, ...] = ("shapiro", "kruskal", "dunn", "ranking")
+READING_TABLES: tuple[str, ...] = ("shapiro", "kruskal", "dunn", "ranking", "friedman", "friedman_posthoc", "ranking_blocked")
 """The n-group tables of a reading other than ``final`` (``{name}_{reading}.tsv``)."""
 
 FIGURES = "figures"

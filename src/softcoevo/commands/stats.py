@@ -32,6 +32,10 @@ def run_stats(config: StudyConfig, *, results: str | Path, out: str | Path) -> P
         "kruskal": a.kruskal,
         "dunn": a.dunn,
         "ranking": a.ranking,
+        **_blocked_tables(a.final_tests, ""),
+        "strategies": pd.concat([a.strategy_tests.kruskal, a.strategy_tests.blocked.omnibus.assign(
+            n_obs=lambda d: d["blocks"] * d["k"])[["scope", "test", "k", "n_obs", "statistic", "p"]]], ignore_index=True),
+        "strategies_posthoc": pd.concat([a.strategy_tests.dunn, a.strategy_tests.blocked.posthoc], ignore_index=True),
         "robustness_summary": a.robustness_summary,
         "robustness_tests": a.robustness_tests,
         "claims": claims_frame(claims),
@@ -42,7 +46,7 @@ def run_stats(config: StudyConfig, *, results: str | Path, out: str | Path) -> P
         t = a.readings[reading]
         if reading != "final":
             tables |= {f"shapiro_{reading}": t.shapiro, f"kruskal_{reading}": t.kruskal, f"dunn_{reading}": t.dunn,
-                       f"ranking_{reading}": t.ranking}
+                       f"ranking_{reading}": t.ranking, **_blocked_tables(t, f"_{reading}")}
         if reading != primary_reading(a):
             tables[f"claims_{reading}"] = claims_frame(claims_r)
     for name, df in tables.items():
@@ -56,6 +60,14 @@ def run_stats(config: StudyConfig, *, results: str | Path, out: str | Path) -> P
     for gap in a.gaps:
         print(f"softcoevo stats: warning: {gap}")
     return summary
+
+
+def _blocked_tables(t, suffix: str) -> dict[str, pd.DataFrame]:
+    """The seed-blocked n-group tables of one reading (Friedman, Conover's pairs, the blocked ranking)."""
+    b = t.blocked
+    return {f"friedman{suffix}": b.omnibus.rename(columns={"scope": "strategy"}),
+            f"friedman_posthoc{suffix}": b.posthoc.rename(columns={"scope": "strategy"}),
+            f"ranking_blocked{suffix}": b.ranking.rename(columns={"scope": "strategy", "group": "n"})}
 
 
 def _main(args: argparse.Namespace) -> int:

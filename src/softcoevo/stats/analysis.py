@@ -22,6 +22,7 @@ import pandas as pd
 from softcoevo import layout
 from softcoevo.layout import read_sams_json, read_tsv
 from softcoevo.stats.groups import Collected, collect_runs, strategies_reaching, threshold_metres, threshold_table
+from softcoevo.stats.blocked import block_matrix, blocked_ranking, friedman
 from softcoevo.stats.robust import pairwise_table, read_robustness, summary_table
 from softcoevo.stats.tests import kruskal, pairwise_long, rank_groups, shapiro_table, dunn
 from softcoevo.stats.threshold import curve_peaks, reach_tests, runs_reaching
@@ -71,6 +72,52 @@ class GroupTests:
     groups: dict[str, dict[int, np.ndarray]]  # strategy -> n -> values
     dunn_matrices: dict[str, pd.DataFrame]
     gaps: list[str] = field(default_factory=list)
+    blocked: BlockedTests | None = None  # the same comparisons with the seed as the block
+
+
+@dataclass
+class BlockedTests:
+    """Friedman (seed as the block) across the groups of each strategy or of the strategies, and Conover's post hoc."""
+
+    omnibus: pd.DataFrame  # scope test blocks k statistic p
+    posthoc: pd.DataFrame  # scope group_a group_b p_raw p_adjusted p_adjust
+    ranking: pd.DataFrame  # scope position group n_blocks median mean mean_rank letters
+    ranking_strings: dict[str, str]
+    matrices: dict[str, pd.DataFrame]  # scope -> adjusted post hoc p-values
+    blocks: dict[str, pd.DataFrame]  # scope -> blocks x groups values (complete blocks)
+
+
+OMNIBUS_COLUMNS = ["scope", "test", "blocks", "k", "statistic", "p"]
+POSTHOC_COLUMNS = ["scope", "test", "group_a", "group_b", "p_raw", "p_adjusted", "p_adjust"]
+RANKING_COLUMNS = ["scope", "position", "group", "n_blocks", "median", "mean", "mean_rank", "letters"]
+
+
+def blocked_tests(values: pd.DataFrame, *, scopes: dict[str, pd.DataFrame], group_col: str, block_cols: list[str],
+                  alpha: float, p_adjust: str, name: str) -> BlockedTests:
+    """Friedman and its post hoc within each scope (name -> its rows of ``values``), blocks ``block_cols``."""
+    from softcoevo.stats.blocked import posthoc
+
+    om, ph, rk, strings, mats, blocks = [], [], [], {}, {}, {}
+    for scope, sub in scopes.items():
+        mat = block_matrix(sub, group_col=group_col, block_cols=block_cols)
+        mat = mat.reindex(columns=sorted(mat.columns, key=lambda g: (str(type(g)), g)))
+        k = mat.shape[1]
+        stat, p, b = friedman(mat)
+        om.append({"scope": scope, "test": "wilcoxon_paired" if k == 2 else "friedman", "blocks": b, "k": k, "statistic": stat, "p": p})
+        if k < 2 or b < 2:
+            continue
+        table, pmat, ranking = blocked_ranking(mat, p_adjust=p_adjust, alpha=alpha, name=name)
+        raw = posthoc(mat[list(pmat.index)], p_adjust="none")
+        keys = list(pmat.index)
+        for i, ga in enumerate(keys):
+            for gb in keys[i + 1:]:
+                ph.append({"scope": scope, "test": "wilcoxon_paired" if k == 2 else "conover_friedman", "group_a": ga,
+                           "group_b": gb, "p_raw": float(raw.loc[ga, gb]), "p_adjusted": float(pmat.loc[ga, gb]), "p_adjust": p_adjust})
+        rk.append(table.assign(scope=scope))
+        strings[scope], mats[scope], blocks[scope] = ranking, pmat, mat
+    ranking_df = pd.concat(rk, ignore_index=True)[RANKING_COLUMNS] if rk else pd.DataFrame(columns=RANKING_COLUMNS)
+    return BlockedTests(pd.DataFrame(om, columns=OMNIBUS_COLUMNS), pd.DataFrame(ph, columns=POSTHOC_COLUMNS), ranking_df,
+                        strings, mats, blocks)
 
 
 def group_tests(values: pd.DataFrame, *, reading: str, strategies: list[str], n_values: list[int], kept: set[str],
@@ -117,8 +164,12 @@ def group_tests(values: pd.DataFrame, *, reading: str, strategies: list[str], n_
     ranking_df = pd.concat(rank_rows, ignore_index=True) if rank_rows else pd.DataFrame(columns=["strategy", "n", "n_obs", "median", "mean", "letters", "position", "passes_threshold"])
     if len(ranking_df):
         ranking_df = ranking_df[["strategy", "position", "n", "n_obs", "median", "mean", "letters", "passes_threshold"]]
+    scopes = {s: coev[coev["strategy"] == s] for s in strategies}
+    blocked = blocked_tests(coev, scopes=scopes, group_col="n", block_cols=["seed", "generation"], alpha=alpha,
+                            p_adjust=p_adjust, name="n")
     return GroupTests(reading=reading, values=values, shapiro=shap, kruskal=pd.DataFrame(kw_rows), dunn=dunn_df,
-                      ranking=ranking_df, ranking_strings=ranking_strings, groups=groups_by, dunn_matrices=matrices, gaps=gaps)
+                      ranking=ranking_df, ranking_strings=ranking_strings, groups=groups_by, dunn_matrices=matrices, gaps=gaps,
+                      blocked=blocked)
 
 
 @dataclass
@@ -145,9 +196,39 @@ class Analysis:
     robustness_tests: pd.DataFrame | None
     sam_roles: dict[str, str]  # label -> coevolution | afpo | published | user
     readings: dict[str, GroupTests] = field(default_factory=dict)  # stats.samples, in the config's order
+    final_tests: GroupTests | None = None  # the final reading's tests (also when stats.samples leaves it out)
+    strategy_tests: StrategyTests | None = None  # the strategies compared, unblocked and blocked
     versus: pd.DataFrame | None = None  # stats.compare_with: per n, this study against the other
     environment_tests: pd.DataFrame | None = None  # environments: softcoevo.environments' tests.tsv
     gaps: list[str] = field(default_factory=list)
+
+
+@dataclass
+class StrategyTests:
+    """The strategies compared on their runs' final best fitness: the paper's kind of test (Kruskal-Wallis,
+    Dunn; runs as independent samples) beside Friedman and Conover with (n, seed) as the block."""
+
+    kruskal: pd.DataFrame  # scope test k n_obs statistic p
+    dunn: pd.DataFrame  # scope test group_a group_b p_raw p_adjusted p_adjust
+    blocked: BlockedTests
+
+
+def strategy_tests(values: pd.DataFrame, *, strategies: list[str], alpha: float, p_adjust: str) -> StrategyTests:
+    """Kruskal-Wallis + Dunn and Friedman + Conover between the strategies (every n pooled; blocks (n, seed))."""
+    coev = values[values["method"] == "coevolution"]
+    groups = {s: coev.loc[coev["strategy"] == s, "value"].to_numpy(np.float64) for s in strategies if (coev["strategy"] == s).any()}
+    h, p, _ = kruskal(groups)
+    kw = pd.DataFrame([{"scope": "strategies", "test": "kruskal", "k": len(groups), "n_obs": int(sum(len(v) for v in groups.values())),
+                        "statistic": h, "p": p}])
+    dunn_rows = []
+    if len(groups) >= 2:
+        adj, raw = dunn(groups, p_adjust=p_adjust), dunn(groups, p_adjust="none")
+        dunn_rows = [pairwise_long(adj, raw).assign(scope="strategies", test="dunn", p_adjust=p_adjust)]
+    cols = ["scope", "test", "group_a", "group_b", "p_raw", "p_adjusted", "p_adjust"]
+    dunn_df = pd.concat(dunn_rows, ignore_index=True)[cols] if dunn_rows else pd.DataFrame(columns=cols)
+    blocked = blocked_tests(coev, scopes={"strategies": coev}, group_col="strategy", block_cols=["n", "seed", "generation"],
+                            alpha=alpha, p_adjust=p_adjust, name="")
+    return StrategyTests(kw, dunn_df, blocked)
 
 
 def _run_seeds(results_dir: Path, strategy: str, n: int) -> list[int]:
@@ -284,5 +365,7 @@ def analyse(results_dir: str | Path, *, config: StudyConfig) -> Analysis:
         robustness_tests=rob_tests,
         sam_roles=roles,
         readings=readings,
+        final_tests=final,
+        strategy_tests=strategy_tests(final.values, strategies=list(coev.strategies), alpha=alpha, p_adjust=p_adjust),
         gaps=gaps,
     )

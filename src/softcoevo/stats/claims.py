@@ -223,6 +223,8 @@ def claim_normality_final(a: Analysis, *, strategy: str = "NF") -> Claim:
 
 def _final_tests(a: Analysis) -> GroupTests:
     """The final reading's tests as the Analysis holds them (also when stats.samples leaves it out)."""
+    if a.final_tests is not None:
+        return a.final_tests
     return GroupTests(reading="final", values=a.collected.finals, shapiro=a.shapiro_final, kruskal=a.kruskal, dunn=a.dunn,
                       ranking=a.ranking, ranking_strings=a.ranking_strings, groups=a.groups, dunn_matrices=a.dunn_matrices)
 
@@ -274,6 +276,56 @@ def claim_ranking(a: Analysis, t: GroupTests | None = None, *, strategy: str = "
         return Claim(key, text, numbers, pv, NOT_TESTABLE,
                      note + f"even perfectly separated groups of {sorted(set(sizes.values()))} {runs_word} could not reach "
                      f"p < {a.alpha} for every claimed '>' with Dunn ({a.p_adjust}); not matched: " + ", ".join(mismatched), p_claim)
+    return Claim(key, text, numbers, pv, NOT_SUPPORTED, note + "not matched: " + ", ".join(mismatched), p_claim)
+
+
+def claim_ranking_blocked(a: Analysis, t: GroupTests | None = None, *, strategy: str = "NF", ranking: str = PAPER_RANKING) -> Claim:
+    """The paper's ranking of n checked against Conover's post hoc test of a Friedman design with the seed as
+    the block (docs/statistics.md): the same pairs and verdict rule as :func:`claim_ranking`."""
+    from softcoevo.stats.blocked import ideal_blocked_reproducible
+
+    t = _final_tests(a) if t is None else t
+    key = _reading_key("ranking_blocked", t.reading)
+    text = (f"{strategy} ranking n={ranking.replace(' > ', ' > n=').replace(' = ', ' = n=')} with the seed as the block "
+            f"(Friedman, Conover's post hoc, p < {a.alpha})")
+    if t.reading != "final":
+        text += f" on the {VALUE_NAMES[t.reading]}"
+    tiers = parse_ranking(ranking)
+    wanted = [g for tier in tiers for g in tier]
+    b = t.blocked
+    mat = b.blocks.get(strategy) if b is not None else None
+    absent = [g for g in wanted if mat is None or g not in mat.columns]
+    if absent or mat is None or len(mat) < 2:
+        return Claim(key, text, f"no complete seed blocks for n = {absent or wanted}", "—", NOT_TESTABLE,
+                     "a block needs a usable run of every n of that seed")
+    pmat = b.matrices[strategy]
+    groups = {g: mat[g].to_numpy() for g in mat.columns}
+    rel = expected_relations(tiers)
+    mismatched, contradicted, pairs = [], [], []
+    for (x, y), want in rel.items():
+        got = observed_relation(x, y, groups, pmat, alpha=a.alpha)
+        pairs.append(f"{x} vs {y}: {_p(float(pmat.loc[x, y]))}")
+        if got != want:
+            mismatched.append(f"{x}{want}{y} (ours {x}{got}{y})")
+            if got != "=":
+                contradicted.append(f"{x}{got}{y}")
+    strict = [(x, y) for (x, y), want in rel.items() if want == ">"]
+    om = b.omnibus[b.omnibus["scope"] == strategy].iloc[0]
+    rk = b.ranking[b.ranking["scope"] == strategy]
+    letters = ", ".join(f"n={r.group} {r.letters} (mean rank {_fmt(r.mean_rank)})" for r in rk.itertuples())
+    blocks_word = "blocks (seeds)" if t.reading != "pooled" else "blocks (seed x generation)"
+    numbers = f"ours: {b.ranking_strings[strategy]}; letters: {letters}; {len(mat)} complete {blocks_word}"
+    pv = f"Friedman chi2={_fmt(om['statistic'])}, p={_p(om['p'])}; Conover ({a.p_adjust}): " + "; ".join(pairs)
+    note = _pseudo_note(t, strategy)
+    p_claim = max((float(pmat.loc[x, y]) for x, y in strict), default=float("nan"))
+    if not mismatched:
+        return Claim(key, text, numbers, pv, SUPPORTED, note + "every pair as claimed", p_claim)
+    if contradicted:
+        return Claim(key, text, numbers, pv, NOT_SUPPORTED, note + "significant in another direction: " + ", ".join(contradicted), p_claim)
+    if not ideal_blocked_reproducible(tiers, len(mat), p_adjust=a.p_adjust, alpha=a.alpha):
+        return Claim(key, text, numbers, pv, NOT_TESTABLE,
+                     note + f"even {len(mat)} blocks each ordered exactly as claimed could not reach p < {a.alpha} for every "
+                     f"claimed '>' with Conover ({a.p_adjust}); not matched: " + ", ".join(mismatched), p_claim)
     return Claim(key, text, numbers, pv, NOT_SUPPORTED, note + "not matched: " + ", ".join(mismatched), p_claim)
 
 
@@ -372,7 +424,7 @@ def claims_for(a: Analysis, t: GroupTests) -> list[Claim]:
     """Every claim of the paper that our results bear on, in the paper's order, with the n-group claims
     (normality, ranking) tested under the reading ``t``; the others do not depend on the reading.
     With stats.compare_with, a last line compares this study with the other one."""
-    claims = [claim_threshold(a), claim_threshold_interval(a), claim_threshold_median(a), claim_threshold_runs(a), claim_normality(a, t), claim_ranking(a, t), claim_normality_robustness(a), claim_robustness(a, other_role="afpo")]
+    claims = [claim_threshold(a), claim_threshold_interval(a), claim_threshold_median(a), claim_threshold_runs(a), claim_normality(a, t), claim_ranking(a, t), claim_ranking_blocked(a, t), claim_normality_robustness(a), claim_robustness(a, other_role="afpo")]
     if "published" in a.sam_roles.values():
         claims.append(claim_robustness(a, other_role="published"))
     if a.config.stats.compare_with is not None:
@@ -464,8 +516,11 @@ def render_summary(a: Analysis, claims: list[Claim]) -> str:
         lines += _disagreement_lines(claims)
         lines += ["", "## Rankings of n per strategy (Dunn, compact letter display)", ""]
         lines += _ranking_lines(a, _final_tests(a))
+        lines += ["", "## Rankings of n per strategy with the seed as the block (Friedman, Conover, compact letter display)", ""]
+        lines += _blocked_lines(a, _final_tests(a))
     else:
         lines = lines[:-2] + _reading_table(a)
+    lines += _strategy_lines(a)
     if a.robustness_summary is not None and len(a.robustness_summary):
         k = a.config.robustness.n_controllers
         lines += ["", f"## Robustness per SAM (same {k} random offset sets; metres)", "",
@@ -530,9 +585,46 @@ def _reading_table(a: Analysis) -> list[str]:
         lines += ["", f"## The n-group claims under the {READING_TITLES[r]} reading", "",
                   "| Claim | Our numbers | p-values | Verdict | Note |", "|---|---|---|---|---|"]
         for c in by[r]:
-            if c.key.startswith(("normality_", "ranking")) and c.key != "normality_robustness":
+            if c.key.startswith(("normality_", "ranking")) and c.key != "normality_robustness":  # also ranking_blocked
                 lines.append(f"| {_cell(c.claim)} | {_cell(c.numbers)} | {_cell(c.p_values)} | **{c.verdict}** | {_cell(c.note)} |")
     lines += ["", "## Rankings of n per strategy (Dunn, compact letter display)", ""]
     for r in readings:
         lines += [f"{READING_TITLES[r]}:", ""] + _ranking_lines(a, a.readings[r]) + [""]
+    lines += ["## Rankings of n per strategy with the seed as the block (Friedman, Conover, compact letter display)", ""]
+    for r in readings:
+        lines += [f"{READING_TITLES[r]}:", ""] + _blocked_lines(a, a.readings[r]) + [""]
     return lines[:-1]
+
+
+def _blocked_lines(a: Analysis, t: GroupTests) -> list[str]:
+    """One line per strategy: its ranking of n with the seed as the block and the Friedman test."""
+    b = t.blocked
+    lines = []
+    for s in a.config.coevolution.strategies:
+        om = b.omnibus[b.omnibus["scope"] == s] if b is not None else None
+        if om is None or s not in b.ranking_strings:
+            lines.append(f"- {s}: no blocked ranking (fewer than 2 complete seed blocks or n values)")
+            continue
+        r = om.iloc[0]
+        test = "Friedman chi2" if r["test"] == "friedman" else "paired Wilcoxon W"
+        lines.append(f"- {s}: {b.ranking_strings[s]}; {test}={_fmt(r['statistic'])}, p={_p(r['p'])} ({int(r['blocks'])} blocks)")
+    return lines
+
+
+def _strategy_lines(a: Analysis) -> list[str]:
+    """The strategies compared on final best fitness: Kruskal-Wallis and Dunn beside Friedman and Conover."""
+    st = a.strategy_tests
+    if st is None or st.kruskal.empty or int(st.kruskal["k"].iloc[0]) < 2:
+        return []
+    kw = st.kruskal.iloc[0]
+    lines = ["", "## The strategies compared (final best fitness, every n)", "",
+             f"- runs as independent samples: Kruskal-Wallis H={_fmt(kw['statistic'])}, p={_p(kw['p'])}; Dunn ({a.p_adjust}): "
+             + "; ".join(f"{r.group_a} vs {r.group_b}: {_p(r.p_adjusted)}" for r in st.dunn.itertuples())]
+    b = st.blocked
+    if len(b.omnibus) and "strategies" in b.ranking_strings:
+        r = b.omnibus.iloc[0]
+        test = "Friedman chi2" if r["test"] == "friedman" else "paired Wilcoxon W"
+        lines.append(f"- (n, seed) as the block: {test}={_fmt(r['statistic'])}, p={_p(r['p'])} ({int(r['blocks'])} blocks); "
+                     f"Conover ({a.p_adjust}): " + "; ".join(f"{x.group_a} vs {x.group_b}: {_p(x.p_adjusted)}" for x in b.posthoc.itertuples())
+                     + f"; ranking {b.ranking_strings['strategies']}")
+    return lines

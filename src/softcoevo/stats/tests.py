@@ -159,7 +159,7 @@ def ranking_string(order: Sequence[object], letters: dict[object, str], *, name:
         if i:
             prev = order[i - 1]
             parts.append("=" if set(letters[prev]) & set(letters[g]) else ">")
-        parts.append(f"{name}={g} ({letters[g]})")
+        parts.append(f"{name + '=' if name else ''}{g} ({letters[g]})")
     return " ".join(parts)
 
 
