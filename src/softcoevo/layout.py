@@ -15,7 +15,7 @@ One reader and one writer per format (docs/architecture.md has the formats):
 - robustness: ``offset_sets.npy`` and ``robustness.tsv`` (``robustness.write_outputs``;
   ``stats.robust.read_robustness``), ``sams.json`` (:func:`write_sams_json`, :func:`read_sams_json`);
 - robustness of the methods: ``methods_robustness/bodies.tsv`` (``method_robustness.write_bodies``,
-  ``method_robustness.read_bodies``);
+  ``stats.methods.read_bodies``);
 - stats: the tables :func:`stats_tables` names and ``summary.md`` (``commands.stats.run_stats``; any
   table is read back with :func:`read_tsv`);
 - figures: :data:`FIGURE_NAMES` (``figures.build.build_figures``);
@@ -72,7 +72,12 @@ ROBUSTNESS_FILES: tuple[str, ...] = (OFFSET_SETS_NPY, ROBUSTNESS_TSV, SAMS_JSON)
 METHODS_ROBUSTNESS = "methods_robustness"
 METHODS_BODIES_TSV = "bodies.tsv"
 """One row per run's best SAM under the robustness test's controllers (``method_robustness.write_bodies``;
-``method_robustness.read_bodies``)."""
+``stats.methods.read_bodies``)."""
+METHODS_BODY_COLUMNS: tuple[str, ...] = (
+    "method", "strategy", "n", "seed", "fitness", "n_empty", "n_passive", "n_active", "n_sets", "n_diverged",
+    "mean_yz", "median_yz", "sd_yz", "mean_z", "median_z", "sd_z",
+)
+"""The columns of ``bodies.tsv`` (metres; ``strategy`` AFPO and ``n`` 0 for AFPO runs)."""
 
 # -- statistics and figures -----------------------------------------------------------------------
 STATS = "stats"
@@ -90,6 +95,8 @@ FIGURES = "figures"
 FIG_CONVERGENCE = "fig1_convergence"
 FIG_ROBUSTNESS = "fig2_robustness"
 FIG_MORPHOLOGIES = "fig3_morphologies"
+FIG_METHODS_ROBUSTNESS = "fig2_methods_robustness"
+"""Per-body robustness of every run's best SAM, per method (only with ``methods_robustness.enabled``)."""
 PHASE_MAP = "best_sam_phase_map"
 """The figures written as ``{stem}.png`` and ``{stem}.pdf`` (``figures.common.save_figure``)."""
 ANIMATION_GIF = "best_sam_animation.gif"
@@ -100,7 +107,14 @@ FIGURE_NAMES: tuple[str, ...] = (
     ANIMATION_GIF,
     f"{PHASE_MAP}.png", f"{PHASE_MAP}.pdf",
 )
-"""Every file ``softcoevo figures`` writes."""
+"""Every file ``softcoevo figures`` writes for any study (:func:`figure_names` adds the optional ones)."""
+
+
+def figure_names(study: StudyConfig) -> list[str]:
+    """Every file ``softcoevo figures`` writes for this study: :data:`FIGURE_NAMES`, and the robustness of the
+    methods' figure when ``methods_robustness.enabled``."""
+    extra = [f"{FIG_METHODS_ROBUSTNESS}.png", f"{FIG_METHODS_ROBUSTNESS}.pdf"] if study.methods_robustness.enabled else []
+    return list(FIGURE_NAMES) + extra
 
 # -- the environment study --------------------------------------------------------------------------
 ENVIRONMENTS = "environments"
@@ -182,7 +196,7 @@ def claims_table(reading: str, samples: Iterable[str] | None) -> str:
     return "claims" if reading == stats_readings(samples)[0] else f"claims_{reading}"
 
 
-def stats_tables(samples: Iterable[str] | None = None, *, compare_with: bool = False) -> list[str]:
+def stats_tables(samples: Iterable[str] | None = None, *, compare_with: bool = False, methods: bool = False) -> list[str]:
     """Every table ``softcoevo stats`` writes (``{name}.tsv``) for ``stats.samples`` and ``stats.compare_with``.
 
     The first reading's claims are ``claims``; each other reading adds ``claims_{reading}``, and each
@@ -195,12 +209,14 @@ def stats_tables(samples: Iterable[str] | None = None, *, compare_with: bool = F
         + [f"{t}_{r}" for r in readings if r != "final" for t in READING_TABLES]
         + [claims_table(r, readings) for r in readings[1:]]
         + (["versus"] if compare_with else [])
+        + (["methods_robustness"] if methods else [])
     )
 
 
 def stats_files(study: StudyConfig) -> list[str]:
     """``summary.md`` and the tables of :func:`stats_tables` for a study config."""
-    tables = stats_tables(study.stats.samples, compare_with=study.stats.compare_with is not None)
+    tables = stats_tables(study.stats.samples, compare_with=study.stats.compare_with is not None,
+                          methods=study.methods_robustness.enabled)
     return [SUMMARY_MD] + [f"{t}.tsv" for t in tables]
 
 

@@ -18,11 +18,7 @@ import pandas as pd
 from softcoevo import layout
 from softcoevo.robustness import Arm, draw_offset_sets, simulate_arms
 
-BODY_COLUMNS: tuple[str, ...] = (
-    "method", "strategy", "n", "seed", "fitness", "n_empty", "n_passive", "n_active", "n_sets", "n_diverged",
-    "mean_yz", "median_yz", "sd_yz", "mean_z", "median_z", "sd_z",
-)
-"""The columns of ``bodies.tsv`` (metres; ``strategy`` AFPO and ``n`` 0 for AFPO runs)."""
+BODY_COLUMNS = layout.METHODS_BODY_COLUMNS
 
 
 @dataclass(frozen=True)
@@ -96,20 +92,3 @@ def write_bodies(out_dir: str | Path, table: pd.DataFrame) -> Path:
     path = output_dir(out_dir) / layout.METHODS_BODIES_TSV
     atomic_write_text(path, table[list(BODY_COLUMNS)].to_csv(sep="\t", index=False, float_format="%.12g", na_rep="nan"))
     return path
-
-
-def read_bodies(path: str | Path) -> pd.DataFrame:
-    """Read ``bodies.tsv`` (or its .gz); FileNotFoundError / ValueError naming the file and the problem."""
-    df = layout.read_tsv(path)
-    missing = [c for c in BODY_COLUMNS if c not in df.columns]
-    if missing:
-        raise ValueError(f"{path}: missing column(s) {missing}; expected {list(BODY_COLUMNS)}")
-    if not set(df["method"].astype(str)) <= {"coevolution", "afpo"}:
-        raise ValueError(f"{path}: column 'method' holds {sorted(set(df['method'].astype(str)) - {'coevolution', 'afpo'})};"
-                         " expected coevolution or afpo")
-    for col in BODY_COLUMNS[4:]:
-        values = pd.to_numeric(df[col], errors="coerce")
-        if values.isna().sum() > df[col].isna().sum():
-            raise ValueError(f"{path}: column {col!r} holds non-numeric values")
-        df[col] = values
-    return df

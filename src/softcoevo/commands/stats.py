@@ -40,6 +40,7 @@ def run_stats(config: StudyConfig, *, results: str | Path, out: str | Path) -> P
         "robustness_tests": a.robustness_tests,
         "claims": claims_frame(claims),
         "versus": a.versus,
+        "methods_robustness": a.methods_tests,
     }
     # the other readings of stats.samples: their own tables beside the final reading's (docs/statistics.md)
     for reading, claims_r in claims_by_reading(a).items():

@@ -198,6 +198,8 @@ class Analysis:
     readings: dict[str, GroupTests] = field(default_factory=dict)  # stats.samples, in the config's order
     final_tests: GroupTests | None = None  # the final reading's tests (also when stats.samples leaves it out)
     strategy_tests: StrategyTests | None = None  # the strategies compared, unblocked and blocked
+    methods_bodies: pd.DataFrame | None = None  # methods_robustness/bodies.tsv: every run's best SAM, per-body means
+    methods_tests: pd.DataFrame | None = None  # stats.methods.methods_table of those bodies
     versus: pd.DataFrame | None = None  # stats.compare_with: per n, this study against the other
     environment_tests: pd.DataFrame | None = None  # environments: softcoevo.environments' tests.tsv
     gaps: list[str] = field(default_factory=list)
@@ -327,6 +329,18 @@ def analyse(results_dir: str | Path, *, config: StudyConfig) -> Analysis:
             rob_tests = pairwise_table(rob)
         else:
             gaps.append(f"{rob_dir / layout.ROBUSTNESS_TSV}: only one SAM ({rob['sam'].iloc[0]!r}); no paired test")
+    methods_bodies = methods_tests = None
+    if config.methods_robustness.enabled:
+        from softcoevo.stats.methods import methods_table, read_bodies
+
+        path = layout.methods_robustness_dir(results_dir) / layout.METHODS_BODIES_TSV
+        try:
+            methods_bodies = read_bodies(path)
+        except (FileNotFoundError, ValueError) as exc:
+            gaps.append(f"{exc} (softcoevo methods-robustness); no comparison of the methods' runs")
+        if methods_bodies is not None:
+            methods_tests = methods_table(methods_bodies, strategies=list(coev.strategies), reference=config.robustness.strategy,
+                                          margin_fraction=config.methods_robustness.equivalence_margin)
     versus = None
     other = st.compare_with
     if other is not None:
@@ -366,6 +380,8 @@ def analyse(results_dir: str | Path, *, config: StudyConfig) -> Analysis:
         sam_roles=roles,
         readings=readings,
         final_tests=final,
+        methods_bodies=methods_bodies,
+        methods_tests=methods_tests,
         strategy_tests=strategy_tests(final.values, strategies=list(coev.strategies), alpha=alpha, p_adjust=p_adjust),
         gaps=gaps,
     )

@@ -364,6 +364,40 @@ def claim_robustness(a: Analysis, *, other_role: str = "afpo", metric: str = "di
     return Claim(key, text, numbers, pv, SUPPORTED if ok else NOT_SUPPORTED, note, float(max(r["wilcoxon_p"], r["t_p"])))
 
 
+def claim_robustness_methods(a: Analysis, *, metric: str = "displacement_yz") -> Claim:
+    """The methods compared by their runs: every run's best SAM of robustness.strategy against every AFPO run's,
+    one value per body (its mean over the same random controllers), one-sided Mann-Whitney U."""
+    s = a.config.robustness.strategy
+    text = (f"coevolution ({s}) discovers more robust SAMs than AFPO (every run's best SAM, its mean {metric} under "
+            f"the same random controllers; runs as the unit; one-sided Mann-Whitney U, p < {a.alpha})")
+    t = a.methods_tests
+    if t is None or t.empty:
+        return Claim("robustness_methods", text, "no robustness of the methods", "—", NOT_TESTABLE,
+                     "methods_robustness/bodies.tsv missing or methods_robustness.enabled false")
+    rows = t[(t["group_a"] == s) & (t["metric"] == metric)].set_index("unit")
+    if "run" not in rows.index or not np.isfinite(rows.loc["run", "p_greater"]):
+        return Claim("robustness_methods", text, f"no bodies of {s} or of AFPO", "—", NOT_TESTABLE, "")
+    r = rows.loc["run"]
+    numbers = (f"{s}: {int(r['n_a'])} bodies, median of per-body means {_fmt(r['median_a'], ' m')}; AFPO: {int(r['n_b'])} bodies, "
+               f"{_fmt(r['median_b'], ' m')}; shift (Hodges-Lehmann) {_fmt(r['shift'], ' m')}, 95 % interval "
+               f"[{_fmt(r['ci_low'])}, {_fmt(r['ci_high'])}] m")
+    pv = f"Mann-Whitney p (greater)={_p(r['p_greater'])}, two-sided {_p(r['p_two_sided'])}; equivalence (±{_fmt(r['margin'], ' m')}) p={_p(r['p_equivalence'])}"
+    ok = bool(r["p_greater"] < a.alpha)
+    if ok:
+        note = f"{s}'s bodies more robust"
+    elif r["p_equivalence"] < a.alpha:
+        note = f"equivalent within ±{_fmt(r['margin'], ' m')} ({a.config.methods_robustness.equivalence_margin:g} x AFPO's median)"
+    elif r["p_two_sided"] < a.alpha and r["shift"] < 0:
+        note = "AFPO's bodies more robust"
+    else:
+        note = "no difference shown, nor equivalence within the margin"
+    if "seed" in rows.index:
+        q = rows.loc["seed"]
+        note += (f"; with one value per seed ({int(q['n_a'])} vs {int(q['n_b'])}): p (greater)={_p(q['p_greater'])}, "
+                 f"shift {_fmt(q['shift'], ' m')}")
+    return Claim("robustness_methods", text, numbers, pv, SUPPORTED if ok else NOT_SUPPORTED, note, float(r["p_greater"]))
+
+
 def claim_normality_robustness(a: Analysis, *, metric: str = "displacement_yz") -> Claim:
     """Robustness samples are not normal (Shapiro-Wilk), per SAM."""
     text = f"robustness samples ({metric}) are not normally distributed (Shapiro-Wilk p < {a.alpha})"
@@ -427,6 +461,8 @@ def claims_for(a: Analysis, t: GroupTests) -> list[Claim]:
     claims = [claim_threshold(a), claim_threshold_interval(a), claim_threshold_median(a), claim_threshold_runs(a), claim_normality(a, t), claim_ranking(a, t), claim_ranking_blocked(a, t), claim_normality_robustness(a), claim_robustness(a, other_role="afpo")]
     if "published" in a.sam_roles.values():
         claims.append(claim_robustness(a, other_role="published"))
+    if a.config.methods_robustness.enabled:
+        claims.append(claim_robustness_methods(a))
     if a.config.stats.compare_with is not None:
         claims.append(claim_versus(a))
     if a.config.environments is not None:
