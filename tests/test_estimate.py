@@ -54,7 +54,21 @@ def test_paper_study_totals() -> None:
     assert rules["coevolution"].largest_job == 201_126
     assert rules["afpo"].jobs == 10 and rules["afpo"].simulations == 10 * (50 + 200 * 51 + 1)
     assert rules["robustness"].simulations == 1000 * estimate.robustness_sam_count(config)
+    # the robustness of the methods: 4 strategies x 5 n x 10 seeds + 10 AFPO runs, each with the 1000 sets
+    assert rules["methods_robustness"].simulations == (200 + 10) * 1000 == 210_000
     assert rules["stats"].simulations == 0
+
+
+def test_methods_robustness_counts_its_own_controllers_or_none() -> None:
+    def rules(section: dict) -> dict:
+        cfg = studyconfig.from_mapping({"coevolution": {"strategies": ["NF"], "n_values": [1, 2], "seeds": [0, 1, 2]},
+                                        "afpo": {"seeds": [0, 1]}, "robustness": {"n_controllers": 100},
+                                        "methods_robustness": section}, check_files=False)
+        return {r.rule: r for r in estimate.study_simulations(cfg)}
+
+    assert rules({"n_controllers": 30})["methods_robustness"].simulations == (6 + 2) * 30
+    assert rules({})["methods_robustness"].simulations == (6 + 2) * 100
+    assert "methods_robustness" not in rules({"enabled": False})
 
 
 def test_published_sams_add_an_arm_only_when_the_file_exists(tmp_path: Path) -> None:

@@ -94,7 +94,9 @@ def _layout_outputs(cfg: studyconfig.StudyConfig) -> set[str]:
     out = {str(d / f) for d in layout.planned_run_dirs(cfg, root) for f in layout.RUN_FILES}
     out |= {str(layout.robustness_dir(root) / f) for f in layout.ROBUSTNESS_FILES}
     out |= {str(layout.stats_dir(root) / f) for f in layout.stats_files(cfg)}
-    out |= {str(layout.figures_dir(root) / f) for f in layout.FIGURE_NAMES}
+    out |= {str(layout.figures_dir(root) / f) for f in layout.figure_names(cfg)}
+    if cfg.methods_robustness.enabled:
+        out.add(str(layout.methods_robustness_dir(root) / layout.METHODS_BODIES_TSV))
     env = cfg.environments
     if env is not None:
         for preset in env.presets:

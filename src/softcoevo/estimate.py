@@ -65,6 +65,18 @@ def robustness_sam_count(study: StudyConfig) -> int:
     return 2 + (1 if published and os.path.isfile(published) else 0)
 
 
+def methods_robustness_simulations(study: StudyConfig) -> int:
+    """Simulations of the robustness of the methods: every planned run's best SAM (coevolution and AFPO)
+    with each of its M offset sets; 0 when methods_robustness.enabled is false."""
+    if not study.methods_robustness.enabled:
+        return 0
+    from softcoevo.method_robustness import controller_count
+
+    coev = study.coevolution
+    bodies = len(coev.strategies) * len(coev.n_values) * len(coev.seeds) + len(study.afpo.seeds)
+    return bodies * controller_count(study)
+
+
 @dataclass(frozen=True)
 class RuleEstimate:
     """Simulation count of one workflow rule: its jobs and the simulations of each."""
@@ -94,6 +106,7 @@ def study_simulations(study: StudyConfig) -> list[RuleEstimate]:
         RuleEstimate("coevolution", len(per_run) * n_seeds, sum(per_run) * n_seeds, max(per_run)),
         RuleEstimate("afpo", len(afpo.seeds), afpo_run * len(afpo.seeds), afpo_run),
         RuleEstimate("robustness", 1, rob_sims, rob_sims),
+        *([RuleEstimate("methods_robustness", 1, m, m)] if (m := methods_robustness_simulations(study)) else []),
         *_environment_estimates(study),
         RuleEstimate("stats", 1, 0, 0),
         RuleEstimate("figures", 1, 1, 1),

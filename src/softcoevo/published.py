@@ -7,6 +7,7 @@ statistics, the figures and the determinism check need, so that it stays small e
   ``genomes.pkl.gz``, ``run.json.gz``; byte for byte the run's files once decompressed), no checkpoint;
 - ``robustness/robustness.tsv.gz`` and ``robustness/sams.json`` (the offset sets are left out: they are
   drawn again from ``robustness.seed`` by ``softcoevo robustness``);
+- ``methods_robustness/bodies.tsv`` (one row per run; ``softcoevo methods-robustness``);
 - ``stats/`` and ``figures/`` (PNG and the GIF), rebuilt from the files above by :func:`regenerate`;
 - with an environment study (config ``environments``): its runs under ``environments/{preset}/`` as above,
   and its tables, summary.md and ``fig_environments.png`` as the study wrote them (they re-simulate every
@@ -140,6 +141,11 @@ def publish_runs(config: StudyConfig, *, results: str | Path, out: str | Path) -
         rob_out.mkdir(parents=True, exist_ok=True)
         write_gzip(rob_out / f"{layout.ROBUSTNESS_TSV}.gz", (rob / layout.ROBUSTNESS_TSV).read_bytes())
         atomic_write_bytes(rob_out / layout.SAMS_JSON, (rob / layout.SAMS_JSON).read_bytes())
+    bodies = layout.methods_robustness_dir(results) / layout.METHODS_BODIES_TSV
+    if bodies.is_file():  # small (one row per run): kept as written
+        target = layout.methods_robustness_dir(out) / layout.METHODS_BODIES_TSV
+        target.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write_bytes(target, bodies.read_bytes())
     env, env_out = layout.environments_dir(results), layout.environments_dir(out)
     if config.environments is not None and all((env / f).is_file() for f in ENVIRONMENT_KEPT):
         env_out.mkdir(parents=True, exist_ok=True)
@@ -185,6 +191,11 @@ def restore_runs(config: StudyConfig, *, published: str | Path, results: str | P
             r = config.robustness
             np.save(buf, draw_offset_sets(r.n_controllers, seed=r.seed))
             atomic_write_bytes(sets, buf.getvalue())
+    bodies = layout.methods_robustness_dir(published) / layout.METHODS_BODIES_TSV
+    target = layout.methods_robustness_dir(results) / layout.METHODS_BODIES_TSV
+    if bodies.is_file() and not target.exists():  # after the runs and the robustness files, as they are its inputs
+        target.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write_bytes(target, bodies.read_bytes())
     return restored
 
 

@@ -147,11 +147,14 @@ AFPO_BEST = [f"{afpo_dir(k)}/{layout.BEST_JSON}" for k in AFPO["seeds"]]
 AFPO_GENERATIONS = [f"{afpo_dir(k)}/{layout.GENERATIONS_TSV}" for k in AFPO["seeds"]]
 ROBUSTNESS_DIR = f"{RESULTS}/{layout.ROBUSTNESS}"
 ROBUSTNESS_OUTPUTS = [f"{ROBUSTNESS_DIR}/{f}" for f in layout.ROBUSTNESS_FILES]
+METHODS = config["methods_robustness"]
+METHODS_BODIES = [f"{RESULTS}/{layout.METHODS_ROBUSTNESS}/{layout.METHODS_BODIES_TSV}"] if METHODS["enabled"] else []
+"""bodies.tsv of the robustness of the methods (none when methods_robustness.enabled is false)."""
 STATS_DIR = f"{RESULTS}/{layout.STATS}"
 STATS_OUTPUTS = [f"{STATS_DIR}/{f}" for f in layout.stats_files(STUDY)]
 """summary.md, then every table `softcoevo stats` writes for this config (layout.stats_tables)."""
 FIGURES_DIR = f"{RESULTS}/{layout.FIGURES}"
-FIGURE_OUTPUTS = [f"{FIGURES_DIR}/{f}" for f in layout.FIGURE_NAMES]
+FIGURE_OUTPUTS = [f"{FIGURES_DIR}/{f}" for f in layout.figure_names(STUDY)]
 LOGS = f"{RESULTS}/{layout.LOGS}"
 BENCHMARKS = f"{RESULTS}/{layout.BENCHMARKS}"
 
@@ -276,8 +279,10 @@ ENVIRONMENTS_SETTINGS = _settings(
     stats={k: config["stats"][k] for k in ("p_adjust", "alpha")}, diverged_fitness=COEV["diverged_fitness"],
 )
 ROBUSTNESS_SETTINGS = _settings(physics=config["physics"], robustness=ROB)
-STATS_SETTINGS = _settings(stats=config["stats"], robustness_strategy=ROB["strategy"])
-FIGURES_SETTINGS = _settings(stats=config["stats"], robustness_strategy=ROB["strategy"])
+METHODS_SETTINGS = _settings(physics=config["physics"], robustness=_without(ROB, "strategy", "published_sams"),
+                             n_controllers=METHODS["n_controllers"])
+STATS_SETTINGS = _settings(stats=config["stats"], robustness_strategy=ROB["strategy"], methods=METHODS)
+FIGURES_SETTINGS = _settings(stats=config["stats"], robustness_strategy=ROB["strategy"], methods=METHODS["enabled"])
 
 
 # ---------------------------------------------------------------------------------------------
@@ -335,6 +340,10 @@ def environments_runtime(wildcards, threads):
     slowest = max(ENV_DURATION_FACTORS.values())
     sims = len(ENV.presets) * (len(ENV_BEST) + len(ENV.presets) * ROB["n_controllers"])
     return _runtime(int(sims * slowest / DURATION_FACTOR) + 1, threads)
+
+
+def methods_robustness_runtime(wildcards, threads):
+    return _runtime(sc_estimate.methods_robustness_simulations(STUDY), threads)
 
 
 def robustness_runtime(wildcards, threads):

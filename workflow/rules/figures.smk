@@ -7,6 +7,7 @@ rule figures:
         coevolution=COEVOLUTION_BEST + COEVOLUTION_GENERATIONS,
         afpo=AFPO_BEST + AFPO_GENERATIONS,
         robustness=ROBUSTNESS_OUTPUTS,
+        methods=METHODS_BODIES,
         stats=STATS_OUTPUTS,
     output:
         fig1_png=report_figure(f"{layout.FIG_CONVERGENCE}.png", "Fig. 1 convergence"),
@@ -18,6 +19,7 @@ rule figures:
         animation=report_figure(layout.ANIMATION_GIF, "best SAM animation"),
         phase_png=report_figure(f"{layout.PHASE_MAP}.png", "best SAM phase map"),
         phase_pdf=f"{FIGURES_DIR}/{layout.PHASE_MAP}.pdf",
+        methods=[f"{FIGURES_DIR}/{layout.FIG_METHODS_ROBUSTNESS}.{ext}" for ext in ("png", "pdf")] if METHODS["enabled"] else [],
     params:
         config=used_config,
         results=results_dir,

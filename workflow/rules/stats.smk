@@ -7,6 +7,7 @@ rule stats:
         coevolution=COEVOLUTION_GENERATIONS,
         afpo=AFPO_GENERATIONS,
         robustness=f"{ROBUSTNESS_DIR}/{layout.ROBUSTNESS_TSV}",
+        methods=METHODS_BODIES,
         environments=[f"{ENVIRONMENTS_DIR}/{layout.ENVIRONMENT_TESTS}.tsv"] if ENV else [],
     output:
         summary=report(

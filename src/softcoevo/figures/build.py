@@ -96,6 +96,17 @@ def build_figures(config: StudyConfig, *, results: str | Path, out: str | Path, 
     except (FileNotFoundError, ValueError) as exc:
         gaps.append(f"Fig. 2 skipped: {exc}")
 
+    if config.methods_robustness.enabled:
+        from softcoevo.figures.violins import plot_methods_robustness
+        from softcoevo.stats.methods import read_bodies
+
+        try:
+            bodies = read_bodies(layout.methods_robustness_dir(results) / layout.METHODS_BODIES_TSV)
+            fig, _ = plot_methods_robustness(bodies, strategies=list(coev.strategies))
+            written += save_figure(fig, out, layout.FIG_METHODS_ROBUSTNESS)
+        except (FileNotFoundError, ValueError) as exc:
+            gaps.append(f"robustness of the methods' figure skipped: {exc}")
+
     fig3 = _sams_for_fig3(results, config, gaps)
     if fig3:
         fig, _ = plot_morphologies(fig3)

@@ -55,3 +55,36 @@ def plot_robustness(df: pd.DataFrame, *, roles: dict[str, str] | None = None, me
     ax.grid(axis="y", alpha=0.3)
     fig.tight_layout()
     return fig, ax, parts
+
+
+def plot_methods_robustness(bodies: pd.DataFrame, *, strategies: Sequence[str], metric: str = "displacement_yz"):
+    """The robustness of the methods: per method (AFPO, then each strategy) the per-body means of every run's best
+    SAM, one dot per run over a violin of their distribution; returns ``(fig, ax)``.
+
+    Beside Fig. 2: there each violin is one body under K controllers, here each dot is one body (one run)."""
+    col = {"displacement_yz": "mean_yz", "displacement_z": "mean_z"}[metric]
+    groups = [("AFPO", bodies[bodies["method"] == "afpo"])]
+    groups += [(s, bodies[(bodies["method"] == "coevolution") & (bodies["strategy"] == s)]) for s in strategies]
+    groups = [(name, sub[col].to_numpy(np.float64) * 1000.0) for name, sub in groups if len(sub)]
+    groups = [(name, v[np.isfinite(v)]) for name, v in groups]
+    groups = [(name, v) for name, v in groups if v.size]
+    if not groups:
+        raise ValueError(f"no finite per-body {metric} values to plot")
+    fig, ax = plt.subplots(figsize=(1.8 + 1.4 * len(groups), 4.2))
+    pos = np.arange(1, len(groups) + 1)
+    parts = ax.violinplot([v for _, v in groups], positions=pos, showextrema=False, widths=0.8)
+    for body, (name, _) in zip(parts["bodies"], groups):
+        body.set_facecolor("#8c8c8c" if name == "AFPO" else "#d62728")
+        body.set_edgecolor("k")
+        body.set_alpha(0.35)
+    rng = np.random.default_rng(0)  # a fixed jitter: the figure's bytes do not change between runs
+    for x, (_, v) in zip(pos, groups):
+        ax.scatter(x + rng.uniform(-0.15, 0.15, size=v.size), v, s=10, color="k", alpha=0.7, zorder=3)
+        ax.plot([x - 0.25, x + 0.25], [np.median(v)] * 2, color="k", lw=1.5, zorder=4)
+    ax.set_xticks(pos, [f"{name}\n{v.size} runs" for name, v in groups], fontsize=8)
+    ax.set_ylabel(("yz-plane" if metric == "displacement_yz" else "z") + " displacement, per-body mean (mm)")
+    ax.set_title("Robustness of the methods: every run's best SAM\n"
+                 "(dot: one body's mean under the same random controllers; bar: median)", fontsize=9)
+    ax.grid(axis="y", alpha=0.3)
+    fig.tight_layout()
+    return fig, ax

@@ -331,7 +331,9 @@ def analyse(results_dir: str | Path, *, config: StudyConfig) -> Analysis:
             gaps.append(f"{rob_dir / layout.ROBUSTNESS_TSV}: only one SAM ({rob['sam'].iloc[0]!r}); no paired test")
     methods_bodies = methods_tests = None
     if config.methods_robustness.enabled:
-        from softcoevo.stats.methods import methods_table, read_bodies
+        from softcoevo.stats.methods import COLUMNS, methods_table, read_bodies
+
+        methods_tests = pd.DataFrame(columns=COLUMNS)  # written (empty) also when the bodies are missing: a gap says why
 
         path = layout.methods_robustness_dir(results_dir) / layout.METHODS_BODIES_TSV
         try:
