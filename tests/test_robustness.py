@@ -156,3 +156,15 @@ def test_cli_end_to_end(tmp_path, monkeypatch):
     assert table.groupby("sam").size().to_dict() == {"afpo": 4, "coevolution": 4}
     assert np.array_equal(np.load(out / "offset_sets.npy"), draw_offset_sets(4, seed=11))
     assert set(json.loads((out / "sams.json").read_text())) == {"coevolution", "afpo"}
+
+
+def test_offset_phases_are_not_exactly_uniform_as_docs_statistics_says() -> None:
+    """[-2pi, 2pi] cycles is 4pi = 12.57 cycles: 13 of them cover frac in [0, 0.283) and [0.717, 1), 12 the middle."""
+    from softcoevo.robustness import draw_offset_sets
+
+    frac = np.mod(draw_offset_sets(200, seed=5), 1.0).ravel()
+    edge = 2 * np.pi % 1.0
+    outer = (frac < edge) | (frac >= 1 - edge)
+    expected_outer = 13 * 2 * edge / (4 * np.pi)  # share of the draw whose phase lies in the outer parts
+    assert abs(outer.mean() - expected_outer) < 0.005
+    assert abs(outer.mean() - 2 * edge) > 0.02  # uniform phase would give 2 * 0.283
