@@ -85,3 +85,35 @@ def test_published_sam_counts_match_the_files_own_record():
         assert rows.loc[name, "fittest_n_empty"] == counts.get("0", 0)
         assert rows.loc[name, "fittest_n_active"] == counts.get("3", 0) + counts.get("4", 0)
         assert rows.loc[name, "fittest_n_passive"] == counts.get("1", 0) + counts.get("2", 0)
+
+
+def test_gap_tests_find_the_one_strategy_that_differs() -> None:
+    """Crafted gap-body indicators over 20 (n, seed) blocks: C ends with a gap body in every block, A and B in the
+    same 4: only the pairs with C differ (exact McNemar: 16 discordant blocks, all one way: p = 2 * 2^-16)."""
+    import pandas as pd
+
+    from softcoevo.explanations import gap_tests
+
+    rows = [{"arm": "x", "group": g, "n": n, "seed": k, "gap_body": g == "C" or k < 2}
+            for g in ("A", "B", "C") for n in (1, 2) for k in range(10)]
+    t = gap_tests(pd.DataFrame(rows)).set_index(["a", "b"])
+    assert t.loc[("A", "B"), "p_raw"] == 1.0
+    assert t.loc[("A", "C"), "only_b"] == 16 and t.loc[("A", "C"), "p_raw"] == pytest.approx(2 * 2.0**-16)
+    assert t.loc[("A", "C"), "p_holm"] == pytest.approx(3 * 2 * 2.0**-16)
+
+
+def test_factorial_of_a_body_without_contacts_has_no_interaction() -> None:
+    """A solid body (no empty site) has no voxel pair in contact: collisions change nothing, and without actuation
+    it does not move, so the factorial's interaction is zero to rounding."""
+    import numpy as np
+
+    from softcoevo.bodies import LoadedSam
+    from softcoevo.explanations import factorial_rows
+    from softcoevo.physics import PhysicsParams
+
+    m = np.full((20, 8, 8), 3, dtype=np.uint8)
+    m[:, 0, :] = m[:, -1, :] = m[:, :, 0] = m[:, :, -1] = 1
+    f = factorial_rows(LoadedSam(m, np.full(m.shape, 0.2), "solid", "test"), PhysicsParams.paper())
+    assert abs(f["z_coll_noact"]) < 1e-6 and abs(f["z_nocoll_noact"]) < 1e-6
+    assert f["z_coll_act"] == pytest.approx(f["z_nocoll_act"], abs=1e-6)
+    assert abs(f["interaction"]) < 1e-6

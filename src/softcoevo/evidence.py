@@ -14,7 +14,9 @@ copied):
   active voxel at one common phase), to see which bodies rise whatever their controller does;
 - ``threshold_units.tsv``: which strategies' mean best curves reach the threshold under other readings of
   the paper's unit-less "0.1";
-- ``encoding.tsv``: per n, the final best-ever fitness of two arms compared (Mann-Whitney U).
+- ``encoding.tsv``: per n, the final best-ever fitness of two arms compared (Mann-Whitney U);
+- ``factorial.tsv``, ``gap_tests.tsv``, ``generation_zero.tsv``, ``agreement.tsv``: the explanations of
+  docs/results.md tested (``softcoevo.explanations``).
 """
 
 from __future__ import annotations
@@ -333,6 +335,12 @@ def write_evidence(arms: list[Arm], out: str | Path, *, reference_dir: Path | No
     }
     if len(arms) >= 2:
         tables["encoding"] = encoding_table(arms[0], arms[1])
+    from softcoevo.explanations import agreement_table, factorial_table, gap_tests, generation_zero_table
+
+    factorial = factorial_table(arms, params=params)  # the explanations of docs/results.md tested
+    tables |= {"factorial": factorial, "gap_tests": gap_tests(factorial),
+               "generation_zero": generation_zero_table(tables["runs"], factorial),
+               "agreement": agreement_table(arms, factorial, published_sams=published_sams)}
     paths = []
     for name, df in tables.items():
         path = out / f"{name}.tsv"

@@ -1,0 +1,123 @@
+"""The computations behind the explanations of docs/results.md (tables of ``softcoevo evidence``).
+
+``softcoevo.evidence`` tabulates what the published folders hold; this module tests the explanations
+given for it:
+
+- ``factorial.tsv``: every run's best SAM with its own offsets under self-collision on/off x thermal
+  actuation on/off, and the interaction of the two (what a gap body loses without collisions is not a
+  share of its fitness that collisions "give": the factorial says whether the two causes add or need
+  each other);
+- ``gap_tests.tsv``: whether the strategies differ in how often their runs end with a gap body, with the
+  (n, seed) blocks (Cochran's Q, then exact two-sided McNemar tests of every pair, Holm);
+- ``generation_zero.tsv``: per group, how many runs' best SAM is one of the generation-0 SAMs (scored by
+  the initial full evaluation, every SAM with every controller, not by the strategy's own rule);
+- ``agreement.tsv``: the fittest gap body of each arm against each of the authors' published SAMs, the
+  share of the 1280 sites with the same material.
+"""
+
+from __future__ import annotations
+
+from itertools import combinations
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from softcoevo.stats.threshold import cochran_q, mcnemar_exact
+
+GAP_SHARE = 0.5
+"""A run's best SAM is a gap body when more than half its fitness goes without self-collision (docs/results.md 2:
+no run of the paper study lies between 9 % and 78 %)."""
+
+
+def factorial_rows(sam, params) -> dict[str, float]:
+    """z displacement (m) of one SAM with its offsets under collisions on/off x actuation on/off, and the
+    interaction (on,on) - (on,off) - (off,on) + (off,off); NaN where a simulation diverged."""
+    from softcoevo.physics import simulate
+
+    cases = {"z_coll_act": (True, True), "z_coll_noact": (True, False), "z_nocoll_act": (False, True), "z_nocoll_noact": (False, False)}
+    out = {}
+    for name, (coll, act) in cases.items():
+        r = simulate(sam.materials, sam.offsets, params.replace(self_collisions=coll, temp_enabled=act))
+        out[name] = float("nan") if r.diverged else float(r.displacement_z)
+    out["interaction"] = out["z_coll_act"] - out["z_coll_noact"] - out["z_nocoll_act"] + out["z_nocoll_noact"]
+    return out
+
+
+def factorial_table(arms, *, params) -> pd.DataFrame:
+    """Every run's best SAM of every arm: the 2 x 2 factorial and whether it is a gap body."""
+    from softcoevo.evidence import _every_run
+
+    rows = []
+    for arm in arms:
+        for group, n, info, sam in _every_run(arm):
+            f = factorial_rows(sam, params)
+            share = (f["z_coll_act"] - f["z_nocoll_act"]) / f["z_coll_act"] if f["z_coll_act"] else float("nan")
+            rows.append({"arm": arm.name, "group": group, "n": n, "seed": info["seed"], **f, "gap_body": bool(share > GAP_SHARE)})
+    return pd.DataFrame(rows)
+
+
+def gap_tests(factorial: pd.DataFrame) -> pd.DataFrame:
+    """Per arm: Cochran's Q over its coevolution strategies on the gap-body indicator, (n, seed) blocks, then the
+    exact two-sided McNemar test of every pair of strategies, Holm across the pairs."""
+    from statsmodels.stats.multitest import multipletests
+
+    rows = []
+    for arm, sub in factorial[factorial["group"] != "AFPO"].groupby("arm", sort=False):
+        wide = sub.pivot_table(index=["n", "seed"], columns="group", values="gap_body", aggfunc="first").dropna().astype(int)
+        if wide.shape[1] < 2:
+            continue
+        q, dof, p = cochran_q(wide.to_numpy())
+        rows.append({"arm": arm, "test": "cochran_q", "a": "all", "b": "all", "blocks": len(wide), "gap_a": np.nan, "gap_b": np.nan,
+                     "only_a": np.nan, "only_b": np.nan, "statistic": q, "p_raw": p, "p_holm": p})
+        pairs = []
+        for a, b in combinations(list(wide.columns), 2):
+            n10, n01, pm = mcnemar_exact(wide[a].to_numpy(), wide[b].to_numpy(), alternative="two-sided")
+            pairs.append({"arm": arm, "test": "mcnemar_exact", "a": a, "b": b, "blocks": len(wide), "gap_a": int(wide[a].sum()),
+                          "gap_b": int(wide[b].sum()), "only_a": n10, "only_b": n01, "statistic": float(n10), "p_raw": pm})
+        holm = multipletests([r["p_raw"] for r in pairs], method="holm")[1]
+        rows += [{**r, "p_holm": float(h)} for r, h in zip(pairs, holm)]
+    return pd.DataFrame(rows, columns=["arm", "test", "a", "b", "blocks", "gap_a", "gap_b", "only_a", "only_b", "statistic",
+                                       "p_raw", "p_holm"])
+
+
+def generation_zero_table(runs: pd.DataFrame, factorial: pd.DataFrame) -> pd.DataFrame:
+    """Per arm and group: runs, runs whose best SAM was found at generation 0, and how many of those are gap bodies."""
+    keys = ["arm", "group", "n", "seed"]
+    df = runs[keys + ["generation_found"]].merge(factorial[keys + ["gap_body"]], on=keys)
+    df["gen0"] = df["generation_found"] == 0
+    out = df.groupby(["arm", "group"], sort=False).agg(runs=("seed", "size"), found_at_generation_0=("gen0", "sum"),
+                                                       gap_bodies=("gap_body", "sum"))
+    out["gap_bodies_found_at_generation_0"] = df[df["gen0"]].groupby(["arm", "group"], sort=False)["gap_body"].sum()
+    return out.fillna(0).astype(int).reset_index()
+
+
+def agreement_table(arms, factorial: pd.DataFrame, *, published_sams: Path | None) -> pd.DataFrame:
+    """Per arm, its fittest gap body (coevolution or AFPO) against every published SAM: sites with the same material."""
+    import json
+
+    from softcoevo.bodies import load_best_json, load_published
+    from softcoevo.evidence import run_groups
+
+    if published_sams is None or not published_sams.is_file():
+        return pd.DataFrame(columns=["arm", "group", "n", "seed", "fitness_m", "published", "same_sites", "sites", "agreement"])
+    names = sorted(json.loads(published_sams.read_text())["sams"])
+    theirs = {name: load_published(published_sams, name).materials for name in names}
+    rows = []
+    for arm in arms:
+        gap = factorial[(factorial["arm"] == arm.name) & factorial["gap_body"]]
+        best = None
+        for (group, n), paths in run_groups(arm).items():
+            for path in paths:
+                sam = load_best_json(path)
+                seed = int(path.parent.name.removeprefix("seed"))
+                if ((gap["group"] == group) & (gap["n"] == n) & (gap["seed"] == seed)).any() and (best is None or sam.fitness > best[0].fitness):
+                    best = (sam, group, n, seed)
+        if best is None:
+            continue
+        sam, group, n, seed = best
+        for name, m in theirs.items():
+            same = int((sam.materials == m).sum())
+            rows.append({"arm": arm.name, "group": group, "n": n, "seed": seed, "fitness_m": sam.fitness, "published": name,
+                         "same_sites": same, "sites": int(m.size), "agreement": same / m.size})
+    return pd.DataFrame(rows)
