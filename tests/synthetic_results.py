@@ -117,3 +117,22 @@ def write_robustness(root: Path, *, k: int = 200, coev_shift: float = 0.001, see
                         "materials": body(seed=2).transpose(2, 1, 0).ravel().tolist()},
     }
     (d / "sams.json").write_text(json.dumps(sams), encoding="utf-8")
+
+
+def write_method_bodies(root: Path, config: dict, *, seed: int = 0) -> None:
+    """methods_robustness/bodies.tsv with one row per planned run of ``config`` (per-body means drawn at random)."""
+    from softcoevo import layout
+    from softcoevo.method_robustness import write_bodies
+    import pandas as pd
+
+    rng = np.random.default_rng(seed)
+    coev = config["coevolution"]
+    runs = [("coevolution", s, n, k) for s in coev["strategies"] for n in coev["n_values"] for k in coev["seeds"]]
+    runs += [("afpo", "AFPO", 0, k) for k in config["afpo"]["seeds"]]
+    rows = []
+    for method, s, n, k in runs:
+        yz = float(rng.gamma(4.0, 0.0006))
+        rows.append({"method": method, "strategy": s, "n": n, "seed": k, "fitness": 0.005, "n_empty": 100, "n_passive": 632,
+                     "n_active": 548, "n_sets": 50, "n_diverged": 0, "mean_yz": yz, "median_yz": yz, "sd_yz": 1e-4,
+                     "mean_z": 0.7 * yz, "median_z": 0.7 * yz, "sd_z": 1e-4})
+    write_bodies(layout.methods_robustness_dir(root), pd.DataFrame(rows))

@@ -117,11 +117,13 @@ def test_build_figures_files(tmp_path):
 
     cfg = syn.make_study(tmp_path / "res", seeds=(0, 1), generations=4, strategies=("NF", "NW"), n_values=(1, 2))
     syn.write_robustness(tmp_path / "res", k=60)
+    syn.write_method_bodies(tmp_path / "res", cfg)
     out = tmp_path / "figs"
     written, gaps = build_figures(syn.study(cfg), results=tmp_path / "res", out=out)
     assert gaps == []
     names = {p.name for p in written}
-    expected = {f"{s}.{e}" for s in ("fig1_convergence", "fig2_robustness", "fig3_morphologies", "best_sam_phase_map") for e in ("png", "pdf")}
+    expected = {f"{s}.{e}" for s in ("fig1_convergence", "fig2_robustness", "fig3_morphologies", "best_sam_phase_map",
+                                     "fig2_methods_robustness") for e in ("png", "pdf")}
     assert names == expected | {"best_sam_animation.gif"}
     for name in names:
         assert (out / name).stat().st_size > 5000, name
