@@ -9,7 +9,8 @@ copied):
 - ``bodies.tsv``: empty / passive / active counts of every run's best SAM (median per group, and the
   fittest SAM's) beside the authors' published SAMs;
 - ``self_collision.tsv``: each group's fittest SAM re-simulated with self-collision off, and the share of
-  its fitness that the collision springs give;
+  its fitness lost without collisions (not a share the collisions "give": ``factorial.tsv`` shows that
+  collisions and actuation need each other);
 - ``controllers.tsv``: every run's best SAM under controllers other than its own (random ones, and every
   active voxel at one common phase), to see which bodies rise whatever their controller does;
 - ``threshold_units.tsv``: which strategies' mean best curves reach the threshold under other readings of
