@@ -59,9 +59,9 @@ def write_config(workdir: Path, data: dict, name: str = "test.yaml") -> str:
 def test_paper_config_plans_the_full_study(workdir: Path) -> None:
     res = snakemake(workdir, "-n", "--configfile", "config/paper.yaml", "--quiet", "rules")
     assert res.returncode == 0, res.stderr
-    # 4 strategies x 5 n values x 10 seeds, 10 AFPO seeds, one robustness, stats, figures job
+    # 4 strategies x 5 n values x 10 seeds, 10 AFPO seeds, one robustness, methods_robustness, stats, figures job
     assert job_counts(res.stdout + res.stderr) == {
-        "coevolution": 200, "afpo": 10, "robustness": 1, "stats": 1, "figures": 1, "all": 1,
+        "coevolution": 200, "afpo": 10, "robustness": 1, "methods_robustness": 1, "stats": 1, "figures": 1, "all": 1,
     }
 
 
@@ -158,7 +158,7 @@ def test_default_config_keeps_the_study_shape(workdir: Path) -> None:
     counts = job_counts(res.stdout + res.stderr)
     assert counts["coevolution"] == 4 * 5 * len(cfg.coevolution.seeds)
     assert counts["afpo"] == len(cfg.afpo.seeds)
-    assert counts["robustness"] == counts["stats"] == counts["figures"] == 1
+    assert counts["robustness"] == counts["methods_robustness"] == counts["stats"] == counts["figures"] == 1
 
 
 BAD_CONFIGS = [
