@@ -278,12 +278,23 @@ PAPER_STATEMENTS: dict[str, str] = {
     "normality_robustness": "robustness samples are not normal",
     "robustness_afpo": "the coevolution SAM is more robust than AFPO's",
     "robustness_published": "(the AFPO SAM of the paper is the authors' catheter_1)",
+    "threshold_interval": "(the same claim: the mean curve's 95 % interval)",
+    "threshold_median": "(the same claim: the median curve)",
+    "threshold_runs": "(the same claim: counted per run, tested on seed blocks)",
+    "ranking_blocked": "(the same ranking, with the seed as the block)",
+    "robustness_methods": "coevolution discovers more robust SAMs than AFPO",
 }
 """What the paper states, per claim key of the claims table (stats/claims.py)."""
 
 
 def _short(numbers: str, parts: int = 2) -> str:
     return "; ".join(str(numbers).split("; ")[:parts]).replace("|", "\\|")
+
+
+def _claim_base(key: str, reading: str) -> str:
+    """A claim's key without its reading (``ranking_pooled`` -> ``ranking``; ``normality_final`` -> ``normality``)."""
+    key = key[: -len(reading) - 1] if key.endswith(f"_{reading}") else key
+    return "normality" if key == "normality_final" else key
 
 
 def claims_side_by_side(arms: list[Arm]) -> str:
@@ -300,7 +311,7 @@ def claims_side_by_side(arms: list[Arm]) -> str:
                 tables[r] = pd.read_csv(path, sep="\t").fillna("")
         per_arm[arm.name] = tables
     first = next(iter(per_arm.values()))
-    base = next(iter(first.values()))
+    primary, base = next(iter(first.items()))
     head = ["claim", "the paper"] + [f"{a}: verdict ({' / '.join(t)})" for a, t in per_arm.items()] + [f"{a}: our numbers" for a in per_arm]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for i, row in base.iterrows():
@@ -309,8 +320,8 @@ def claims_side_by_side(arms: list[Arm]) -> str:
         nums = []
         for tables in per_arm.values():
             verdicts = []
-            for t in tables.values():
-                match = t[t.index == i]
+            for r, t in tables.items():  # matched by claim, not by row: the arms' tables hold different claims
+                match = t[[_claim_base(k, r) == _claim_base(key, primary) for k in t["key"]]]
                 verdicts.append(str(match["verdict"].iloc[0]) if len(match) else "n/a")
             cells.append(" / ".join(verdicts))
             t0 = next(iter(tables.values()))
