@@ -34,7 +34,9 @@ def test_analysis_tables_match_direct_computation(tmp_path):
     # threshold rule: NF kept, NW excluded (but still ranked, flagged)
     kw = a.kruskal.set_index("strategy")
     assert kw.loc["NF", "passes_threshold"] and not kw.loc["NW", "passes_threshold"]
-    assert a.gaps == [f"{tmp_path}/robustness/robustness.tsv: file is missing"]
+    assert a.gaps == [f"{tmp_path}/robustness/robustness.tsv: file is missing",
+                      f"{tmp_path}/methods_robustness/bodies.tsv: file is missing (softcoevo methods-robustness); "
+                      "no comparison of the methods' runs"]
 
 
 def test_run_stats_writes_tables_and_summary(tmp_path):
@@ -45,7 +47,7 @@ def test_run_stats_writes_tables_and_summary(tmp_path):
     names = {p.name for p in out.iterdir()}
     assert names == {"final_fitness.tsv", "threshold.tsv", "threshold_tests.tsv", "shapiro_final.tsv", "kruskal.tsv", "dunn.tsv", "ranking.tsv",
                      "friedman.tsv", "friedman_posthoc.tsv", "ranking_blocked.tsv", "strategies.tsv", "strategies_posthoc.tsv",
-                     "robustness_summary.tsv", "robustness_tests.tsv", "claims.tsv", "summary.md"}
+                     "robustness_summary.tsv", "robustness_tests.tsv", "claims.tsv", "methods_robustness.tsv", "summary.md"}
     final = pd.read_csv(out / "final_fitness.tsv", sep="\t")
     assert len(final) == 6 + 2  # 2 n x 3 seeds + 2 AFPO seeds
     claims = pd.read_csv(out / "claims.tsv", sep="\t")
