@@ -165,7 +165,7 @@ def self_collision_table(arms: list[Arm], *, reference_dir: Path | None, params)
     return pd.DataFrame(rows)
 
 
-def _every_run(arm: Arm):
+def every_run(arm: Arm):
     """(group, n, the run's ``best.json`` record, its best SAM) for every run present in the arm's folder."""
     import json
 
@@ -181,7 +181,7 @@ def runs_table(arms: list[Arm], *, params) -> pd.DataFrame:
     self-collision off (the same offsets re-simulated), to see where each run's fitness comes from."""
     rows = []
     for arm in arms:
-        for group, n, info, sam in _every_run(arm):
+        for group, n, info, sam in every_run(arm):
             active = is_active(sam.materials)
             phase = np.mod(sam.offsets[active], 1.0)  # only the fraction of an offset in cycles matters
             rows.append({"arm": arm.name, "group": group, "n": n, "seed": info["seed"], "fitness_m": sam.fitness,
@@ -213,7 +213,7 @@ def controllers_table(arms: list[Arm], *, params) -> pd.DataFrame:
     rows = []
     for arm in arms:
         random_sets = draw_offset_sets(CONTROLLER_SETS, seed=arm.config.robustness.seed)
-        for group, n, info, sam in _every_run(arm):
+        for group, n, info, sam in every_run(arm):
             active = is_active(sam.materials)
             common = [np.where(active, k / COMMON_PHASES, 0.0) for k in range(COMMON_PHASES)]
             offsets = [sam.offsets, *random_sets, *common]

@@ -46,11 +46,11 @@ def factorial_rows(sam, params) -> dict[str, float]:
 
 def factorial_table(arms, *, params) -> pd.DataFrame:
     """Every run's best SAM of every arm: the 2 x 2 factorial and whether it is a gap body."""
-    from softcoevo.evidence import _every_run
+    from softcoevo.evidence import every_run
 
     rows = []
     for arm in arms:
-        for group, n, info, sam in _every_run(arm):
+        for group, n, info, sam in every_run(arm):
             f = factorial_rows(sam, params)
             share = (f["z_coll_act"] - f["z_nocoll_act"]) / f["z_coll_act"] if f["z_coll_act"] else float("nan")
             rows.append({"arm": arm.name, "group": group, "n": n, "seed": info["seed"], **f, "gap_body": bool(share > GAP_SHARE)})
@@ -96,8 +96,8 @@ def agreement_table(arms, factorial: pd.DataFrame, *, published_sams: Path | Non
     """Per arm, its fittest gap body (coevolution or AFPO) against every published SAM: sites with the same material."""
     import json
 
-    from softcoevo.bodies import load_best_json, load_published
-    from softcoevo.evidence import run_groups
+    from softcoevo.bodies import load_published
+    from softcoevo.evidence import every_run
 
     if published_sams is None or not published_sams.is_file():
         return pd.DataFrame(columns=["arm", "group", "n", "seed", "fitness_m", "published", "same_sites", "sites", "agreement"])
@@ -106,13 +106,11 @@ def agreement_table(arms, factorial: pd.DataFrame, *, published_sams: Path | Non
     rows = []
     for arm in arms:
         gap = factorial[(factorial["arm"] == arm.name) & factorial["gap_body"]]
+        gap_runs = set(zip(gap["group"], gap["n"], gap["seed"]))
         best = None
-        for (group, n), paths in run_groups(arm).items():
-            for path in paths:
-                sam = load_best_json(path)
-                seed = int(path.parent.name.removeprefix("seed"))
-                if ((gap["group"] == group) & (gap["n"] == n) & (gap["seed"] == seed)).any() and (best is None or sam.fitness > best[0].fitness):
-                    best = (sam, group, n, seed)
+        for group, n, info, sam in every_run(arm):
+            if (group, n, info["seed"]) in gap_runs and (best is None or sam.fitness > best[0].fitness):
+                best = (sam, group, n, info["seed"])
         if best is None:
             continue
         sam, group, n, seed = best
