@@ -349,10 +349,13 @@ def write_evidence(arms: list[Arm], out: str | Path, *, reference_dir: Path | No
         tables["encoding"] = encoding_table(arms[0], arms[1])
     from softcoevo.explanations import agreement_table, factorial_table, gap_tests, generation_zero_table
 
-    factorial = factorial_table(arms, params=params)  # the explanations of docs/results.md tested
+    def runs():  # every run's best SAM of every arm, as softcoevo.explanations takes them
+        return ((arm.name, group, n, info["seed"], sam) for arm in arms for group, n, info, sam in every_run(arm))
+
+    factorial = factorial_table(runs(), params=params)  # the explanations of docs/results.md tested
     tables |= {"factorial": factorial, "gap_tests": gap_tests(factorial),
                "generation_zero": generation_zero_table(tables["runs"], factorial),
-               "agreement": agreement_table(arms, factorial, published_sams=published_sams)}
+               "agreement": agreement_table(runs(), factorial, published_sams=published_sams)}
     paths = []
     for name, df in tables.items():
         path = out / f"{name}.tsv"

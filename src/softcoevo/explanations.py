@@ -17,6 +17,7 @@ given for it:
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from itertools import combinations
 from pathlib import Path
 
@@ -44,16 +45,16 @@ def factorial_rows(sam, params) -> dict[str, float]:
     return out
 
 
-def factorial_table(arms, *, params) -> pd.DataFrame:
-    """Every run's best SAM of every arm: the 2 x 2 factorial and whether it is a gap body."""
-    from softcoevo.evidence import every_run
+RunSam = tuple[str, str, int, int, object]  # (arm name, group, n, seed, LoadedSam): one run's best SAM, as softcoevo.evidence lists them
 
+
+def factorial_table(runs: Iterable[RunSam], *, params) -> pd.DataFrame:
+    """Every run's best SAM: the 2 x 2 factorial and whether it is a gap body."""
     rows = []
-    for arm in arms:
-        for group, n, info, sam in every_run(arm):
-            f = factorial_rows(sam, params)
-            share = (f["z_coll_act"] - f["z_nocoll_act"]) / f["z_coll_act"] if f["z_coll_act"] else float("nan")
-            rows.append({"arm": arm.name, "group": group, "n": n, "seed": info["seed"], **f, "gap_body": bool(share > GAP_SHARE)})
+    for arm, group, n, seed, sam in runs:
+        f = factorial_rows(sam, params)
+        share = (f["z_coll_act"] - f["z_nocoll_act"]) / f["z_coll_act"] if f["z_coll_act"] else float("nan")
+        rows.append({"arm": arm, "group": group, "n": n, "seed": seed, **f, "gap_body": bool(share > GAP_SHARE)})
     return pd.DataFrame(rows)
 
 
@@ -92,30 +93,26 @@ def generation_zero_table(runs: pd.DataFrame, factorial: pd.DataFrame) -> pd.Dat
     return out.fillna(0).astype(int).reset_index()
 
 
-def agreement_table(arms, factorial: pd.DataFrame, *, published_sams: Path | None) -> pd.DataFrame:
+def agreement_table(runs: Iterable[RunSam], factorial: pd.DataFrame, *, published_sams: Path | None) -> pd.DataFrame:
     """Per arm, its fittest gap body (coevolution or AFPO) against every published SAM: sites with the same material."""
     import json
 
     from softcoevo.bodies import load_published
-    from softcoevo.evidence import every_run
 
     if published_sams is None or not published_sams.is_file():
         return pd.DataFrame(columns=["arm", "group", "n", "seed", "fitness_m", "published", "same_sites", "sites", "agreement"])
     names = sorted(json.loads(published_sams.read_text())["sams"])
     theirs = {name: load_published(published_sams, name).materials for name in names}
+    gap = factorial[factorial["gap_body"]]
+    gap_runs = set(zip(gap["arm"], gap["group"], gap["n"], gap["seed"]))
+    best: dict[str, tuple] = {}  # arm -> (sam, group, n, seed) of its fittest gap body, arms in their order
+    for arm, group, n, seed, sam in runs:
+        if (arm, group, n, seed) in gap_runs and (arm not in best or sam.fitness > best[arm][0].fitness):
+            best[arm] = (sam, group, n, seed)
     rows = []
-    for arm in arms:
-        gap = factorial[(factorial["arm"] == arm.name) & factorial["gap_body"]]
-        gap_runs = set(zip(gap["group"], gap["n"], gap["seed"]))
-        best = None
-        for group, n, info, sam in every_run(arm):
-            if (group, n, info["seed"]) in gap_runs and (best is None or sam.fitness > best[0].fitness):
-                best = (sam, group, n, info["seed"])
-        if best is None:
-            continue
-        sam, group, n, seed = best
+    for arm, (sam, group, n, seed) in best.items():
         for name, m in theirs.items():
             same = int((sam.materials == m).sum())
-            rows.append({"arm": arm.name, "group": group, "n": n, "seed": seed, "fitness_m": sam.fitness, "published": name,
+            rows.append({"arm": arm, "group": group, "n": n, "seed": seed, "fitness_m": sam.fitness, "published": name,
                          "same_sites": same, "sites": int(m.size), "agreement": same / m.size})
     return pd.DataFrame(rows)
