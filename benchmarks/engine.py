@@ -1,4 +1,5 @@
-"""Engine speed: ms per simulation and voxel-steps/s, single thread and simulate_many with 2 threads.
+"""Engine speed: ms per simulation and voxel-steps/s, single thread and simulate_many with 2 threads;
+both contact models.
 
 Usage: python benchmarks/engine.py [--repeats N] [--batch B]
        python benchmarks/engine.py --calls N    (instruction counting, see below)
@@ -128,6 +129,30 @@ def main(argv: list[str] | None = None) -> int:
             best[k] = min(best[k], time.perf_counter() - t0)
     base = best["no fluid"]
     print(f"{CASES[0]} environment: " + "; ".join(f"{k} {v * 1e3:.3f} ms/sim ({v / base:.2f}x)" for k, v in best.items()))
+    # the contact models (docs/contact.md) on both cases, interleaved: a first run (set-up, including the
+    # later model's 5-hop nearby lists) and a rewound run with other offsets
+    first = {}
+    again = {}
+    for name, case in cases.items():
+        other = next(c for n, c in cases.items() if n != name)
+        m, o = case.materials, case.phase_offsets
+        for model in ("original", "voxelyze2"):
+            first[(name, model)] = again[(name, model)] = float("inf")
+        for _ in range(args.repeats):
+            for model in ("original", "voxelyze2"):
+                pk = case.params.replace(contact_model=model)
+                simulate(other.materials, other.phase_offsets, other.params)  # the next run sets up afresh
+                t0 = time.perf_counter()
+                simulate(m, o, pk)
+                first[(name, model)] = min(first[(name, model)], time.perf_counter() - t0)
+                t0 = time.perf_counter()
+                simulate(m, np.roll(o, 1), pk)
+                again[(name, model)] = min(again[(name, model)], time.perf_counter() - t0)
+        print(f"{name} contact models: " + "; ".join(
+            f"{model} first run {first[(name, model)] * 1e3:.3f} ms, next controller {again[(name, model)] * 1e3:.3f} ms"
+            for model in ("original", "voxelyze2")) +
+            f"; voxelyze2/original {first[(name, 'voxelyze2')] / first[(name, 'original')]:.2f}x first, "
+            f"{again[(name, 'voxelyze2')] / again[(name, 'original')]:.2f}x next")
     # the presets (softcoevo.physics.presets) on the same body, interleaved: a body's first run (set-up and,
     # on the bench, 0.5 s of settling) and a later run with other offsets (rewound; on the bench from the
     # settled state the engine kept)

@@ -66,6 +66,15 @@ properties:
         type: number
         minimum: 0
         description: Drag coefficient Cd of the quadratic term (dimensionless; about 1.05 for a cube face-on); absent means none.
+      contact_model:
+        type: string
+        enum: [original, voxelyze2]
+        description: >
+          Self-collision contact law (docs/contact.md). original: the authors' program's (contact spheres of
+          radius 0.75 voxel, so voxels diagonal across an empty site repel at rest). voxelyze2: the later
+          Voxelyze engines' (Voxelyze 2, voxcraft-sim: radius 0.625, stiffness 2 E L, damped by the
+          collision damping). Absent means original; no schema default, so that a config without it
+          records what it recorded before.
       settle_time_s:
         type: number
         minimum: 0

@@ -102,6 +102,8 @@ def physics_params_from_config(physics: Mapping[str, Any]) -> Any:
                        ("fluid_density_kg_m3", "fluid_density"), ("fluid_drag_coefficient", "fluid_drag_coefficient")):
         if physics.get(key) is not None:
             changes[field] = float(physics[key])
+    if physics.get("contact_model") is not None:
+        changes["contact_model"] = str(physics["contact_model"])
     mu_s, mu_k = physics.get("floor_static_friction"), physics.get("floor_kinetic_friction")
     if mu_s is not None or mu_k is not None:
         changes["materials"] = tuple(dataclasses.replace(

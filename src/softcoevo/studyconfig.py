@@ -59,6 +59,7 @@ class PhysicsConfig:
     fluid_viscosity_pa_s: float | None
     fluid_density_kg_m3: float | None
     fluid_drag_coefficient: float | None
+    contact_model: str | None
     settle_time_s: float | None
 
     def params(self) -> "PhysicsParams":

@@ -192,6 +192,7 @@ NB_MODULE(_voxsim, m) {
         .def_rw("self_collisions", &voxsim::Params::self_collisions)
         .def_rw("col_system", &voxsim::Params::col_system)
         .def_rw("collision_horizon", &voxsim::Params::collision_horizon)
+        .def_rw("contact_model", &voxsim::Params::contact_model)
         .def_rw("stop_time", &voxsim::Params::stop_time)
         .def_rw("init_cm_time", &voxsim::Params::init_cm_time)
         .def_rw("actuation_start_time", &voxsim::Params::actuation_start_time)

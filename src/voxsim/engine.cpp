@@ -26,6 +26,37 @@ bool interrupt_requested() noexcept { return g_interrupt.load(std::memory_order_
 
 namespace detail {
 
+// This step's force on voxel j of every candidate pair (voxel i gets its opposite), from the
+// positions and velocities at the end of the previous step.
+// Original (MODEL.md 8.3): o = (s_i + s_j) 0.75 - |d|, F = k_c o along d, no damping.
+// Later engines (docs/contact.md): o = (s_i + s_j) 0.625 - |d|, F = (k o + c (v_i - v_j).u) along u = d/|d|.
+void Simulation::contact_forces() {
+    if (!later_contact()) {
+        for (size_t k = 0; k < pairs_.size(); ++k) {
+            const Pair& pr = pairs_[k];
+            const Vec3 dv = pos_[pr.j] - pos_[pr.i];
+            const double len = length(dv);
+            const double o = (scale_[pr.i] + scale_[pr.j]) * 0.75 - len;
+            pair_f2_[k] = o > 0.0 ? ((dv * (1.0 / len)) * pr.kc) * o : Vec3{0.0, 0.0, 0.0};
+        }
+        return;
+    }
+    for (size_t k = 0; k < pairs_.size(); ++k) {
+        const Pair& pr = pairs_[k];
+        const Vec3 dv = pos_[pr.j] - pos_[pr.i];
+        const double len = length(dv);
+        const double o = (scale_[pr.i] + scale_[pr.j]) * kLaterEnvelope - len;
+        if (!(o > 0.0)) {
+            pair_f2_[k] = Vec3{0.0, 0.0, 0.0};
+            continue;
+        }
+        const Vec3 u = dv * (1.0 / len);
+        const Vec3 vi = vel_[pr.i], vj = vel_[pr.j];
+        const double approach = (vi.x * u.x + vi.y * u.y + vi.z * u.z) - (vj.x * u.x + vj.y * u.y + vj.z * u.z);
+        pair_f2_[k] = u * (pr.kc * o + pr.cc * approach);
+    }
+}
+
 // Total force and torque on free voxel i (MODEL.md 6.2, 6.3, 6.5), from this step's bond and
 // contact forces and the voxel's state at the end of the previous step.
 void Simulation::voxel_loads(int i) {
@@ -361,7 +392,10 @@ Result Simulation::run_steps(Result r, LoopState s, int64_t record_every) {
         }
         if (p_->self_collisions) {
             col_acc_ = col_acc_ + std::fabs((vmax * dt_var) / L_);
-            const bool rebuild = (p_->col_system == 2 || p_->col_system == 3)
+            // the later engines rebuild once a voxel may have moved kLaterRebuild * L (their per-voxel
+            // test; this accumulated bound is never later, docs/contact.md)
+            const bool rebuild = later_contact() ? col_acc_ > kLaterRebuild
+                                 : (p_->col_system == 2 || p_->col_system == 3)
                                      ? col_acc_ > (p_->collision_horizon - 1.0) / 2.0
                                      : true;
             if (rebuild) {
@@ -386,13 +420,7 @@ Result Simulation::run_steps(Result r, LoopState s, int64_t record_every) {
             r.message = "a bond strain exceeded 100 (or became NaN) in step " + std::to_string(n + 1);
             break;
         }
-        for (size_t k = 0; k < pairs_.size(); ++k) {
-            const Pair& pr = pairs_[k];
-            const Vec3 dv = pos_[pr.j] - pos_[pr.i];
-            const double len = length(dv);
-            const double o = (scale_[pr.i] + scale_[pr.j]) * 0.75 - len;
-            pair_f2_[k] = o > 0.0 ? ((dv * (1.0 / len)) * pr.kc) * o : Vec3{0.0, 0.0, 0.0};
-        }
+        contact_forces();
         dt_var = dt_;
         const double v2max = update_voxels(t);
         t = t + dt_;

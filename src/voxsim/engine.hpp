@@ -47,6 +47,11 @@ struct Params {
     bool self_collisions = true;
     int col_system = 3;
     double collision_horizon = 2.0;
+    // Self-collision contact law: 0 = the original program's (MODEL.md 8), 1 = the later Voxelyze
+    // engines' (Voxelyze 2, voxcraft-sim; docs/contact.md): radius 0.625 of the base sizes, stiffness
+    // the harmonic mean of 2 E L, damping col_damping_z * 2 sqrt(m E L) on the approach speed, pairs
+    // more than 5 bond hops apart within a watch radius of 2.5 L.
+    int contact_model = 0;
     double stop_time = 0.07;
     double init_cm_time = 0.0;
     double actuation_start_time = 0.0;

@@ -25,6 +25,14 @@ inline constexpr double kSmallAngle = 0.01732;         // align() small-angle th
 inline constexpr double kSmallTurn = 0.05;
 inline constexpr double kSmallExt = 1.3;
 inline constexpr double kModeHysteresis = 1.1;
+// The later engines' self-collision (Voxelyze 2 VX_Collision / Voxelyze::updateCollisions, voxcraft-sim;
+// docs/contact.md): contact at (s_i + s_j) * kLaterEnvelope, candidates within kLaterWatch * L of each
+// other and more than kLaterHops bonds apart (link depth 2 * (2 * 0.75 + 1)), rebuilt before any voxel
+// can have moved kLaterRebuild * L.
+inline constexpr double kLaterEnvelope = 0.625;
+inline constexpr double kLaterWatch = 2.5;
+inline constexpr int kLaterHops = 5;
+inline constexpr double kLaterRebuild = 0.5;
 // The mode thresholds as a bond's code compares them: relative rotation as the quaternion's w.
 struct ModeThresholds {
     double enter_w, leave_w;
@@ -58,6 +66,7 @@ struct BondRef {
 struct Pair {
     int i, j;
     double kc;
+    double cc = 0.0;  // contact damping of the later engines' law (0 in the original's)
 };
 
 // The time loop's own variables (MODEL.md 6.0), carried across a settled-state restore.
@@ -257,6 +266,15 @@ private:
     void build_collision_list();
     bool build_collision_list_nominal();
     void search_collision_pairs();
+    void search_watch_pairs();
+    void stamp_within_hops(int i, const std::vector<int>& targets);
+    int nominal_offsets(double reach);
+    bool nominal_state() const;
+    template <class Visit> void visit_offset_sites(int i, int n_offs, Visit&& visit) const;
+    bool surface_grid(double cell);
+    template <class Visit> void visit_grid_successors(int a, Visit&& visit) const;
+    bool later_contact() const { return p_->contact_model == 1; }
+    void contact_forces();
     bool nearby(int i, int j) const;
     void bond_forces(int b, double dt_var, bool& diverged);
     void all_bond_forces(double dt_var, bool& diverged);
@@ -314,6 +332,8 @@ private:
     std::vector<Pair> pairs_;
     std::vector<int> cell_of_, cell_start_, cell_items_, cell_fill_, found_;  // collision grid scratch
     std::vector<Vec3> cell_pos_;
+    int64_t grid_dims_[3] = {1, 1, 1};
+    std::vector<int> kept_, bfs_frontier_, bfs_next_;  // scratch of the later engines' candidate search
     std::vector<int> offsets_;  // lattice offsets of the nominal first build
     std::vector<Vec3> pair_f2_;
     std::vector<int> contact_start_, contact_list_;  // per voxel: pair index*2 + (0 voxel 1, 1 voxel 2)

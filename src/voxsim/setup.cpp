@@ -228,12 +228,13 @@ bool Simulation::setup(Result& r) {
         k_ang_[i] = 1.0 - (((10.0 * p_->slow_damping_z) * i_inv_[i]) * c_rot) * dt_;
     }
 
-    // collision structures: surface list and nearby lists (bond hops <= int(1.5 H))
+    // collision structures: surface list and nearby lists (bond hops <= int(1.5 H), or the later
+    // engines' kLaterHops)
     if (p_->self_collisions) {
         is_surface_.assign(surface.begin(), surface.end());
         for (int i = 0; i < n_; ++i)
             if (surface[i]) surface_.push_back(i);
-        hops_ = int(1.5 * p_->collision_horizon);
+        hops_ = later_contact() ? kLaterHops : int(1.5 * p_->collision_horizon);
         coord_.resize(size_t(n_) * 3);
         for (int i = 0; i < n_; ++i) {
             const int st = lattice_[i];
@@ -242,8 +243,9 @@ bool Simulation::setup(Result& r) {
             coord_[size_t(i) * 3 + 2] = st / (nx * ny);
         }
         stamp_.assign(n_, -1);
-        if (hops_ > 3) {
-            // general horizon: explicit nearby lists by breadth-first search over the bonds
+        if (hops_ > 3 && !later_contact()) {
+            // general horizon: explicit nearby lists by breadth-first search over the bonds (the later
+            // engines' search asks only about its close pairs: stamp_within_hops)
             const int hops = hops_;
             stamp_.assign(n_, -1);
             near_start_.assign(n_ + 1, 0);
@@ -323,7 +325,8 @@ bool same_params(const Params& a, const Params& b) {
     if (!(a.lattice_dim == b.lattice_dim && a.dt_frac == b.dt_frac && a.bond_damping_z == b.bond_damping_z &&
           a.col_damping_z == b.col_damping_z && a.slow_damping_z == b.slow_damping_z &&
           a.self_collisions == b.self_collisions && a.col_system == b.col_system &&
-          a.collision_horizon == b.collision_horizon && a.stop_time == b.stop_time &&
+          a.collision_horizon == b.collision_horizon && a.contact_model == b.contact_model &&
+          a.stop_time == b.stop_time &&
           a.init_cm_time == b.init_cm_time && a.actuation_start_time == b.actuation_start_time &&
           a.temp_enabled == b.temp_enabled && a.temp_amplitude == b.temp_amplitude &&
           a.temp_period == b.temp_period && a.min_temp_fact == b.min_temp_fact &&

@@ -16,7 +16,7 @@ import numpy as np
 
 from softcoevo import _voxsim
 from softcoevo.canvas import xyz_to_flat
-from softcoevo.physics.params import PhysicsParams
+from softcoevo.physics.params import CONTACT_MODELS, PhysicsParams
 
 __all__ = ["SimResult", "simulate", "simulate_many"]
 
@@ -66,6 +66,7 @@ def _native_params(params: PhysicsParams) -> _voxsim.Params:
                  "expand_only", "contract_only", "max_steps", "fluid_viscosity", "fluid_density",
                  "fluid_drag_coefficient"):
         setattr(p, name, getattr(params, name))
+    p.contact_model = CONTACT_MODELS.index(params.contact_model)
     regions = []
     for r in params.fixed_regions:
         nr = _voxsim.Region()

@@ -79,6 +79,11 @@ def _paper_regions() -> tuple[Region, ...]:
     )
 
 
+CONTACT_MODELS = ("original", "voxelyze2")
+"""Self-collision contact laws, in the engine's numbering: the original program's (MODEL.md 8) and the
+later Voxelyze engines' (Voxelyze 2, voxcraft-sim: docs/contact.md)."""
+
+
 @dataclass(frozen=True)
 class PhysicsParams:
     """Every parameter of the model. The defaults are the authors' settings (`paper()`).
@@ -86,6 +91,7 @@ class PhysicsParams:
     Times are seconds, lengths metres. `temp_amplitude` is the amplitude the engine uses
     (for the authors' VXA files TempAmp - TempBase = 14.4714242553). `gravity_acc` is m/s^2,
     negative = down; it is 0.0 in the authors' files, so set it (e.g. -9.81) when enabling gravity.
+    `contact_model` is the self-collision law (one of CONTACT_MODELS; the original's by default).
     `max_steps` is a safety bound of this engine (not of the model): a run needing more steps
     is refused with ValueError instead of running for ever.
     """
@@ -98,6 +104,7 @@ class PhysicsParams:
     self_collisions: bool = True
     col_system: int = 3
     collision_horizon: float = 2.0
+    contact_model: str = "original"
     stop_time: float = 0.07
     init_cm_time: float = 0.0
     actuation_start_time: float = 0.0
@@ -141,6 +148,9 @@ class PhysicsParams:
                 raise TypeError(f"PhysicsParams.{name} must be a bool, got {getattr(self, name)!r}")
         if not isinstance(self.col_system, int) or isinstance(self.col_system, bool) or not 0 <= self.col_system <= 3:
             raise ValueError(f"PhysicsParams.col_system must be 0, 1, 2 or 3, got {self.col_system!r}")
+        if self.contact_model not in CONTACT_MODELS:
+            raise ValueError(f"PhysicsParams.contact_model must be one of {', '.join(CONTACT_MODELS)}, "
+                             f"got {self.contact_model!r}")
         if not isinstance(self.max_steps, int) or self.max_steps < 1:
             raise ValueError(f"PhysicsParams.max_steps must be a positive int, got {self.max_steps!r}")
         if self.init_cm_time < 0 or self.actuation_start_time < 0:

@@ -48,6 +48,13 @@ def _flag(physics: dict, key: str, default: bool, where: str) -> bool:
     raise ValueError(f"{where}: input.physics.{key} must be a bool, got {value!r}")
 
 
+def _text(physics: dict, key: str, default: str, where: str) -> str:
+    value = physics.get(key, default)
+    if not isinstance(value, str):
+        raise ValueError(f"{where}: input.physics.{key} must be a string, got {value!r}")
+    return value
+
+
 def _region(obj: dict, where: str) -> Region:
     box = obj["box_fraction_of_workspace"]
     lo = tuple(float(box[a][0]) for a in "xyz")
@@ -105,6 +112,7 @@ def params_from_physics(physics: dict, *, where: str = "case") -> PhysicsParams:
         self_collisions=_flag(physics, "self_collisions_enabled", base.self_collisions, where),
         col_system=int(_num(physics, "col_system", 3, where)),
         collision_horizon=_num(physics, "collision_horizon", 2.0, where),
+        contact_model=_text(physics, "contact_model", "original", where),
         stop_time=_num(physics, "stop_time_s", base.stop_time, where),
         init_cm_time=_num(physics, "init_cm_time_s", 0.0, where),
         actuation_start_time=_num(physics, "actuation_start_time_s", 0.0, where),

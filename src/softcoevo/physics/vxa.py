@@ -180,6 +180,8 @@ def read_vxa(path: str | Path) -> VxaBody:
         self_collisions=rd.flag("Simulator/Collisions/SelfColEnabled", False),
         col_system=int(rd.num("Simulator/Collisions/ColSystem", 3)),
         collision_horizon=rd.num("Simulator/Collisions/CollisionHorizon", 2.0),
+        # our key (docs/contact.md): the original program does not read it; absent means its own law
+        contact_model=rd.text("Simulator/Collisions/ContactModel") or "original",
         stop_time=rd.num("Simulator/StopCondition/StopConditionValue", 0.0),
         init_cm_time=rd.num("Simulator/StopCondition/InitCmTime", 0.0),
         actuation_start_time=rd.num("Simulator/StopCondition/ActuationStartTime", 0.0),
@@ -266,6 +268,15 @@ def _fluid_block(p: PhysicsParams) -> str:
       <Density>{_f(p.fluid_density)}</Density>
       <DragCoefficient>{_f(p.fluid_drag_coefficient)}</DragCoefficient>
     </ViscousFluid>"""
+
+
+def _contact_model_xml(p: PhysicsParams) -> str:
+    """Our contact-model key (docs/contact.md), written only for a law other than the original's: files
+    with the original's law stay exactly as before the key existed."""
+    if p.contact_model == "original":
+        return ""
+    return f"""
+      <ContactModel>{p.contact_model}</ContactModel>"""
 
 
 def write_vxa(path: str | Path, materials: np.ndarray, phase_offsets: np.ndarray,
@@ -355,7 +366,7 @@ def write_vxa(path: str | Path, materials: np.ndarray, phase_offsets: np.ndarray
     <Collisions>
       <SelfColEnabled>{b(p.self_collisions)}</SelfColEnabled>
       <ColSystem>{p.col_system}</ColSystem>
-      <CollisionHorizon>{_f(p.collision_horizon)}</CollisionHorizon>
+      <CollisionHorizon>{_f(p.collision_horizon)}</CollisionHorizon>{_contact_model_xml(p)}
     </Collisions>
     <Features>
       <FluidDampEnabled>0</FluidDampEnabled>
