@@ -2,7 +2,6 @@
 
 import json
 import os
-import pickle
 import random
 import signal
 import subprocess
@@ -13,6 +12,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from softcoevo.coevolution.neatdata import read_genomes
 from softcoevo.afpo.loop import AfpoSettings, run_afpo
 from softcoevo.studyconfig import StudyConfig, StudyConfigError, from_mapping
 
@@ -40,7 +40,7 @@ def _rows(out):
 
 
 def _same(a, b):
-    for name in ("best.json", "best.vxa", "genomes.pkl"):
+    for name in ("best.json", "best.vxa", "genomes.json"):
         assert (Path(a) / name).read_bytes() == (Path(b) / name).read_bytes(), name
     strip = lambda p: [line.rsplit("\t", 1)[0] for line in (Path(p) / "generations.tsv").read_text().splitlines()]  # noqa: E731
     assert strip(a) == strip(b)
@@ -76,8 +76,7 @@ def test_generation_scheme(small):
     # generation 0 simulates the population; later ones only the P copies plus one newcomer
     assert [int(r["n_simulations"]) + int(r["n_cache_hits"]) for r in rows] == [6, 7, 7, 7, 7]
     assert info["counts"]["pairs"] == 6 + 4 * 7
-    with open(Path(out) / "genomes.pkl", "rb") as fh:
-        g = pickle.load(fh)
+    g = read_genomes(Path(out) / "genomes.json")
     pop = g["population"]
     assert len(pop) == 6 and [p["id"] for p in pop] == sorted(p["id"] for p in pop)
     ids = [p["id"] for p in pop]
@@ -95,14 +94,13 @@ def test_repeat_threads_and_seed(small, tmp_path):
     run_afpo(_config(), tmp_path / "b", seed=0, threads=2, log=lambda s: None)
     _same(out, tmp_path / "b")
     run_afpo(_config(), tmp_path / "c", seed=1, log=lambda s: None)
-    assert (tmp_path / "c" / "genomes.pkl").read_bytes() != (out / "genomes.pkl").read_bytes()
+    assert (tmp_path / "c" / "genomes.json").read_bytes() != (out / "genomes.json").read_bytes()
 
 
 def test_active_voxel_objective_runs(tmp_path):
     info = run_afpo(_config(generations=2, active=True), tmp_path / "a", seed=2, log=lambda s: None)
     assert info["settings"]["active_voxels_objective"] is True
-    with open(tmp_path / "a" / "genomes.pkl", "rb") as fh:
-        pop = pickle.load(fh)["population"]
+    pop = read_genomes(tmp_path / "a" / "genomes.json")["population"]
     assert all(isinstance(p["n_active"], int) and p["n_active"] >= 0 for p in pop)
 
 

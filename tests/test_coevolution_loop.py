@@ -2,7 +2,6 @@
 
 import json
 import os
-import pickle
 import signal
 import subprocess
 import sys
@@ -13,6 +12,7 @@ import numpy as np
 import pytest
 import yaml
 
+from softcoevo.coevolution.neatdata import read_genomes
 from softcoevo.coevolution.loop import (
     expected_simulations,
     half_step_population,
@@ -22,7 +22,7 @@ from softcoevo.coevolution.loop import (
 from softcoevo.studyconfig import StudyConfig, StudyConfigError, from_mapping
 
 ROOT = Path(__file__).resolve().parents[1]
-COMPARED = ("best.json", "best.vxa", "genomes.pkl")
+COMPARED = ("best.json", "best.vxa", "genomes.json")
 
 
 def _raw(pop=5, generations=3, aggregation="arithmetic", stop=0.02) -> dict:
@@ -163,8 +163,7 @@ def test_best_json_is_consistent_with_the_genome_and_physics(small_run):
 
     out, info, _ = small_run
     best = json.loads((Path(out) / "best.json").read_text())
-    with open(Path(out) / "genomes.pkl", "rb") as fh:
-        genomes = pickle.load(fh)
+    genomes = read_genomes(Path(out) / "genomes.json")
     assert genomes["best_sam"].key == best["sam_genome_key"]
     assert len(genomes["sam_population"]) == 5 and len(genomes["controller_population"]) == 5
     cfg = load_population_config(str(ROOT / "config/neat/morphology.cfg"), 5)
@@ -183,7 +182,7 @@ def test_repeat_and_two_threads_are_bit_identical(small_run, tmp_path):
     run_coevolution(_config(), tmp_path / "again", strategy="NF", n=2, seed=0, threads=2, log=lambda s: None)
     assert_same_outputs(out, tmp_path / "again")
     run_coevolution(_config(), tmp_path / "other", strategy="NF", n=2, seed=1, threads=1, log=lambda s: None)
-    assert (tmp_path / "other" / "genomes.pkl").read_bytes() != (out / "genomes.pkl").read_bytes()
+    assert (tmp_path / "other" / "genomes.json").read_bytes() != (out / "genomes.json").read_bytes()
 
 
 def test_finished_run_is_a_noop(small_run):
@@ -292,7 +291,7 @@ def test_finished_run_rewrites_outputs_a_workflow_deleted(small_run, tmp_path):
     out, _, _ = small_run
     copy_dir = tmp_path / "copy"
     shutil.copytree(out, copy_dir)
-    for name in ("best.json", "generations.tsv", "genomes.pkl"):
+    for name in ("best.json", "generations.tsv", "genomes.json"):
         (copy_dir / name).unlink()
     lines = []
     run_coevolution(_config(), copy_dir, strategy="NF", n=2, seed=0, threads=1, log=lines.append)

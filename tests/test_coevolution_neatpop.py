@@ -1,13 +1,14 @@
-"""Driving neat-python 2.0.0 by hand: generation loop and pickle-and-resume equivalence."""
+"""Driving neat-python 2.0.0 by hand: generation loop and checkpoint-and-resume equivalence (through JSON)."""
 
 import os
-import pickle
 import random
 from itertools import count
 
 import neat
 import pytest
 
+from softcoevo import statedata
+from softcoevo.coevolution import neatdata
 from softcoevo.coevolution.neatpop import NeatPopulation, _read_counter, next_node_key, restore_node_key
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -48,11 +49,10 @@ def _run(steps, *, resume_at=None):
         for key in sorted(pop.population):
             pop.population[key].fitness = random.random()
         if resume_at == i:
-            with pop.counters_detached():
-                blob = pickle.dumps((pop.get_state(), random.getstate()))
-            state, rnd = pickle.loads(blob)
-            pop = NeatPopulation.from_state(_config(), state)
-            random.setstate(rnd)
+            blob = statedata.dumps([pop.get_state(), statedata.python_random_to_data(random.getstate())])
+            state, rnd = statedata.loads(blob, "blob")
+            pop = NeatPopulation.from_state(_config(), state, "state")
+            random.setstate(statedata.python_random_from_data(rnd, "random"))
         pop.reproduce()
         trace.append((sorted(pop.population), sorted(pop.species.species), pop.generation,
                       [str(pop.population[k]) for k in sorted(pop.population)]))
@@ -66,15 +66,48 @@ def test_resume_gives_the_same_genomes_ids_and_species():
     assert full[-1][2] == 8
 
 
-def test_plain_pickle_of_live_species_would_break_equivalence():
-    # Documents the neat-python 2.0.0 quirk the class works around: pickling advances the counter.
+def test_a_restored_population_shares_its_genomes_with_its_species():
+    # neat assigns fitness through the population and reads it through the species: the same objects
+    random.seed(5)
     pop = NeatPopulation(_config())
-    before = pop.get_state()["species_next"]
-    pickle.dumps(pop.species)
-    assert pop.get_state()["species_next"] == before + 1
-    with pop.counters_detached():
-        pickle.dumps(pop.species)
-    assert pop.get_state()["species_next"] == before + 1
+    for key in sorted(pop.population):
+        pop.population[key].fitness = random.random()
+    pop.reproduce()
+    back = NeatPopulation.from_state(_config(), statedata.loads(statedata.dumps(pop.get_state()), "x"), "state")
+    assert list(back.population) == list(pop.population)
+    assert [str(g) for g in back.population.values()] == [str(g) for g in pop.population.values()]
+    assert list(back.species.species) == list(pop.species.species) and back.species.species
+    for sid, s in back.species.species.items():
+        assert list(s.members) == list(pop.species.species[sid].members)
+        assert all(g is back.population[k] for k, g in s.members.items())
+        assert s.representative is back.population[s.representative.key]
+    assert back.species.genome_to_species == pop.species.genome_to_species
+    assert next(back.species.indexer) == next(pop.species.indexer)
+
+
+def test_a_genome_reads_back_with_every_float_bit_and_gene_order():
+    random.seed(2)
+    cfg = _config()
+    pop = NeatPopulation(cfg)
+    g = next(iter(pop.population.values()))
+    nodes = list(g.nodes.values())
+    nodes[0].bias, nodes[0].response = 0.1 + 0.2, 5e-324  # not short decimals; a subnormal
+    g.fitness = -1 / 3
+    g.nodes = dict(reversed(list(g.nodes.items())))  # an order that is not sorted
+    back = neatdata.genome_from_data(statedata.loads(statedata.dumps(neatdata.genome_to_data(g)), "x"), "g")
+    assert list(back.nodes) == list(g.nodes) and list(back.connections) == list(g.connections)
+    for a, b in zip([*g.nodes.values(), *g.connections.values()], [*back.nodes.values(), *back.connections.values()]):
+        assert vars(a) == vars(b)
+    assert back.nodes[nodes[0].key].bias == 0.1 + 0.2 and back.nodes[nodes[0].key].response == 5e-324
+    assert back.fitness == -1 / 3 and back.key == g.key
+
+
+def test_a_genome_with_unknown_state_is_not_written():
+    random.seed(2)
+    g = next(iter(NeatPopulation(_config()).population.values()))
+    g.extra = 1  # state the file format does not know would be lost on resume
+    with pytest.raises(TypeError, match="extra"):
+        neatdata.genome_to_data(g)
 
 
 def test_fitness_map_requires_fitness():

@@ -1,5 +1,6 @@
 """Pair evaluation: fitness equals a direct decode+simulate, the cache saves simulations, divergence handling."""
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -113,9 +114,9 @@ def test_diverged_gets_configured_fitness_and_is_counted(setup):
     res = ev.evaluate([(sams[0], ctrls[0]), (sams[1], ctrls[0]), (sams[2], ctrls[0])])
     assert res.fitness.tolist() == [-0.5, 0.002, -0.5]  # NaN without the flag counts as diverged too
     assert res.stats.n_diverged == 2
-    state = ev.get_state()
+    state = json.loads(json.dumps(ev.get_state()))  # the state is JSON data (NaN included)
     ev2 = Evaluator(sam_cfg, ctrl_cfg, diverged_fitness=-0.5, simulate_many=fake_simulate_many)
-    ev2.set_state(state)
+    ev2.set_state(state, "evaluator")
     assert ev2.evaluate([(sams[1], ctrls[0])]).stats.n_cache_hits == 1
     assert ev2.totals.n_diverged == 2
 

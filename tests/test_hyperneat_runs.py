@@ -36,7 +36,7 @@ def _config(generations: int = 3, substrate: str = "standard") -> StudyConfig:
 
 
 def _same(a: Path, b: Path) -> None:
-    for name in ("best.json", "best.vxa", "genomes.pkl"):
+    for name in ("best.json", "best.vxa", "genomes.json"):
         assert (a / name).read_bytes() == (b / name).read_bytes(), name
     strip = lambda p: [line.rsplit("\t", 1)[0] for line in (p / "generations.tsv").read_text().splitlines()]  # noqa: E731
     assert strip(a) == strip(b)

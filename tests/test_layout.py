@@ -24,7 +24,7 @@ def test_run_directories_are_the_documented_ones():
     assert layout.afpo_run_dir(Path("/a/b"), 7) == Path("/a/b/afpo/seed7")
     assert layout.environment_results("res", "bench") == Path("res/environments/bench")
     assert layout.robustness_dir("res") / layout.SAMS_JSON == Path("res/robustness/sams.json")
-    assert layout.RUN_FILES == ("generations.tsv", "best.json", "best.vxa", "genomes.pkl", "run.json")
+    assert layout.RUN_FILES == ("generations.tsv", "best.json", "best.vxa", "genomes.json", "run.json")
     cfg = studyconfig.from_mapping({"coevolution": {"strategies": ["NF", "NR"], "n_values": [1, 5], "seeds": [0, 2]},
                                     "afpo": {"seeds": [4]}, "robustness": {"strategy": "NF"}}, check_files=False)
     dirs = [str(p) for p in layout.planned_run_dirs(cfg, "r")]

@@ -86,7 +86,7 @@ def test_published_run_reruns_bit_identically(folder: Path, run: tuple[str, int,
     out = tmp_path / "run"
     assert cli.main(["coevolve", "--config", config, "--strategy", strategy, "--n", str(n), "--seed", str(seed), "--out", str(out)]) == 0
     published = folder / "coevolution" / strategy / f"n{n}" / f"seed{seed}"
-    for name in ("generations.tsv", "best.json", "run.json"):
+    for name in ("generations.tsv", "best.json", "genomes.json", "run.json"):
         ours = _without_wall_times(name, (out / name).read_bytes())
         assert ours == _without_wall_times(name, read_bytes(published / name)), f"{name} of {strategy} n={n} seed={seed} differs"
     if (published / "best.vxa.gz").is_file():

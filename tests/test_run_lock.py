@@ -45,7 +45,7 @@ def test_concurrent_runs_on_one_directory(tmp_path, second):
     holder = subprocess.Popen(_cli(*run, "--seed", "0"), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     try:
         deadline = time.monotonic() + 60
-        while not (out / layout.CHECKPOINT_PKL).is_file():  # the holder is past its set-up and writing
+        while not (out / layout.CHECKPOINT_JSON).is_file():  # the holder is past its set-up and writing
             assert holder.poll() is None and time.monotonic() < deadline, holder.stderr.read()
             time.sleep(0.05)
         other = {"same seed": [*run, "--seed", "0"], "other seed": [*run, "--seed", "1"],

@@ -1,9 +1,8 @@
-"""Run-directory outputs: atomic writes, TSV format, checkpoint round trip, reproducible genome pickles."""
+"""Run-directory outputs: atomic writes, TSV format, checkpoint round trip, refusal of old pickles."""
 
 import os
-import pickle
+import pickle  # only to write the old format, which must be refused
 
-import neat
 import pytest
 
 from softcoevo import layout, runio
@@ -64,11 +63,22 @@ def test_tsv_full_precision_and_header(tmp_path):
 
 def test_checkpoint_round_trip_and_schema(tmp_path):
     assert runio.load_checkpoint(tmp_path) is None
-    runio.save_checkpoint(tmp_path, {"half_step": 7, "x": [1, 2]})
+    runio.save_checkpoint(tmp_path, {"half_step": 7, "x": [1, 2], "f": [0.1 + 0.2, float("inf"), -0.0]})
     state = runio.load_checkpoint(tmp_path)
     assert state["half_step"] == 7 and state["x"] == [1, 2]
-    (tmp_path / "checkpoint.pkl").write_bytes(pickle.dumps({"schema": "other"}))
+    assert [v.hex() for v in state["f"]] == [(0.1 + 0.2).hex(), "inf", "-0x0.0p+0"]
+    (tmp_path / "checkpoint.json").write_text('{"schema": "other"}')
     with pytest.raises(ValueError, match="not a softcoevo checkpoint"):
+        runio.load_checkpoint(tmp_path)
+    (tmp_path / "checkpoint.json").write_text('{"schema": ')
+    with pytest.raises(ValueError, match="checkpoint.json: not valid JSON.*delete it"):
+        runio.load_checkpoint(tmp_path)
+
+
+def test_a_pickled_checkpoint_of_an_older_version_is_refused_unread(tmp_path):
+    (tmp_path / "checkpoint.pkl").write_bytes(pickle.dumps({"schema": "softcoevo/checkpoint/v1"}))
+    with pytest.raises(ValueError, match=r"checkpoint.pkl: a pickled checkpoint of an older softcoevo.*"
+                                         r"delete the run directory"):
         runio.load_checkpoint(tmp_path)
 
 
@@ -78,38 +88,9 @@ def test_resume_identity_names_key():
         runio.check_resume_identity({"seed": 1, "n": 2}, {"seed": 1, "n": 3}, path="d")
 
 
-def _config():
-    return neat.Config(neat.DefaultGenome, neat.DefaultReproduction, neat.DefaultSpeciesSet,
-                       neat.DefaultStagnation, os.path.join(ROOT, "config", "neat", "morphology.cfg"))
-
-
-def test_canonical_genome_pickles_identically_whatever_the_sharing(tmp_path):
-    import random
-
-    from neat.innovation import InnovationTracker
-
-    cfg = _config()
-    cfg.genome_config.innovation_tracker = InnovationTracker()
-    random.seed(1)
-    g = neat.DefaultGenome(1)
-    g.configure_new(cfg.genome_config)
-    g.fitness = 0.25
-    # Same genome, but every string and key tuple is a distinct object (as after unpickling).
-    h = pickle.loads(pickle.dumps(g))
-    for gene in h.nodes.values():
-        gene.activation = "".join(list(gene.activation))
-    shared = {"a": g, "b": g.nodes[0].activation}
-    plain_g = pickle.dumps({"x": g, "s": shared["b"]})
-    plain_h = pickle.dumps({"x": h, "s": "".join(shared["b"])})
-    if plain_g == plain_h:
-        pytest.skip("this Python happened to share the strings anyway")
-    d1, d2 = tmp_path / "1", tmp_path / "2"
-    d1.mkdir(), d2.mkdir()
-    runio.write_genomes_pkl(d1, {"best": g, "pop": {1: g}})
-    runio.write_genomes_pkl(d2, {"best": h, "pop": {1: h}})
-    assert (d1 / "genomes.pkl").read_bytes() == (d2 / "genomes.pkl").read_bytes()
-    back = pickle.loads((d1 / "genomes.pkl").read_bytes())
-    assert str(back["best"]) == str(g) and back["best"].fitness == 0.25
+def test_genomes_json_needs_its_schema(tmp_path):
+    with pytest.raises(ValueError, match="schema"):
+        runio.write_genomes_json(tmp_path, {"best_sam": {}})
 
 
 def test_json_rejects_missing_keys(tmp_path):

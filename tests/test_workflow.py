@@ -209,7 +209,7 @@ def _comparable_outputs(run_dir: Path) -> dict[str, object]:
         "generations": [r[:wall] + r[wall + 1:] for r in rows],
         "best.json": (run_dir / "best.json").read_bytes(),
         "best.vxa": (run_dir / "best.vxa").read_bytes(),
-        "genomes.pkl": (run_dir / "genomes.pkl").read_bytes(),
+        "genomes.json": (run_dir / "genomes.json").read_bytes(),
     }
 
 
@@ -267,7 +267,7 @@ def test_interrupted_workflow_resumes_without_redoing_finished_runs(tmp_path: Pa
     assert proc.poll() is None and first_done, "the workflow finished before it could be interrupted"
     os.killpg(proc.pid, signal.SIGINT)
     proc.communicate(timeout=120)
-    assert not (work / second / "best.json").exists() and (work / second / "checkpoint.pkl").exists()
+    assert not (work / second / "best.json").exists() and (work / second / "checkpoint.json").exists()
     first_mtime = (work / first_done).stat().st_mtime_ns
 
     again = snakemake(work, *args, timeout=600)
@@ -307,7 +307,7 @@ def test_smoke_study_runs_through_a_cluster_executor(workdir: Path) -> None:
             "best_sam_phase_map.png", "best_sam_phase_map.pdf",
         )],
         *[f"coevolution/{s}/n{n}/seed{k}/{f}" for s in ("NF", "NFW") for n in (1, 2) for k in (0, 1, 2)
-          for f in ("best.json", "generations.tsv", "best.vxa", "genomes.pkl", "run.json")],
+          for f in ("best.json", "generations.tsv", "best.vxa", "genomes.json", "run.json")],
         *[f"afpo/seed{k}/best.json" for k in (0, 1, 2)],
     ]:
         assert (results / rel).stat().st_size > 0, rel
@@ -320,7 +320,7 @@ def test_smoke_study_runs_through_a_cluster_executor(workdir: Path) -> None:
     declared = {workdir / p.strip() for line in re.findall(r"^\s+(?:output|log|benchmark): (.+)$", plan.stdout + plan.stderr, re.M)
                 for p in line.split(",")}
     left = {p for p in results.rglob("*") if p.is_file()}
-    bookkeeping = {p for p in left if p.name in ("checkpoint.pkl", ".lock") or p.parent == results / "configs"}
+    bookkeeping = {p for p in left if p.name in ("checkpoint.json", ".lock") or p.parent == results / "configs"}
     assert left - bookkeeping == declared, sorted(str(p) for p in (left - bookkeeping) ^ declared)
 
     # The estimate counts every (SAM, controller) pair a run evaluates (simulated or cache hit) plus

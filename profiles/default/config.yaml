@@ -9,7 +9,7 @@
 rerun-triggers: [mtime, input, params, software-env]
 
 # A run killed midway leaves incomplete outputs: rerun those jobs (the commands resume from the
-# checkpoint.pkl they keep in the run directory) instead of stopping with an error.
+# checkpoint.json they keep in the run directory) instead of stopping with an error.
 rerun-incomplete: true
 
 # Keep going with independent jobs when one fails, and show the failing command and its log.

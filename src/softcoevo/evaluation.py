@@ -27,6 +27,7 @@ import numpy as np
 
 from softcoevo.physics.key import actuated_ids, result_key
 from softcoevo.physics.params import PhysicsParams
+from softcoevo.statedata import StateError, as_bool, as_dict, as_float, as_int, as_list, as_str
 
 
 @dataclass(frozen=True)
@@ -239,11 +240,25 @@ class Evaluator:
 
     # -- checkpoint --------------------------------------------------------------------------------
     def get_state(self) -> dict[str, Any]:
-        """The cache and the reproducible counters (timings excluded)."""
+        """The cache and the reproducible counters (timings excluded), as JSON data: the cache as
+        ``[key hex, displacement_z, displacement_yz, diverged]`` entries in insertion order."""
         t = self.totals
-        return {"cache": self.cache, "counts": (t.n_pairs, t.n_simulations, t.n_cache_hits, t.n_diverged)}
+        return {"cache": [[key.hex(), dz, dyz, div] for key, (dz, dyz, div) in self.cache.items()],
+                "counts": [t.n_pairs, t.n_simulations, t.n_cache_hits, t.n_diverged]}
 
-    def set_state(self, state: Mapping[str, Any]) -> None:
-        self.cache = dict(state["cache"])
-        n_pairs, n_sim, n_hit, n_div = state["counts"]
+    def set_state(self, state: Any, where: str) -> None:
+        """Restore :meth:`get_state`'s data; StateError naming the entry (under ``where``) that is wrong."""
+        d = as_dict(state, where, keys=("cache", "counts"))
+        cache: dict[bytes, tuple[float, float, bool]] = {}
+        for i, entry in enumerate(as_list(d["cache"], f"{where}.cache")):
+            w = f"{where}.cache[{i}]"
+            key, dz, dyz, div = as_list(entry, w, length=4)
+            try:
+                digest = bytes.fromhex(as_str(key, f"{w}[0]"))
+            except ValueError:
+                raise StateError(f"{w}[0]: not a hexadecimal digest") from None
+            cache[digest] = (as_float(dz, f"{w}[1]"), as_float(dyz, f"{w}[2]"), as_bool(div, f"{w}[3]"))
+        counts = [as_int(c, f"{where}.counts[{i}]") for i, c in enumerate(as_list(d["counts"], f"{where}.counts", length=4))]
+        self.cache = cache
+        n_pairs, n_sim, n_hit, n_div = counts
         self.totals = BatchStats(n_pairs=n_pairs, n_simulations=n_sim, n_cache_hits=n_hit, n_diverged=n_div)

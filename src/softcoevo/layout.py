@@ -10,8 +10,8 @@ One reader and one writer per format (docs/architecture.md has the formats):
 
 - run directory: ``generations.tsv`` (written by ``runio.format_generations_tsv``, read by
   ``stats.groups.read_generations``), ``best.json`` (``runio.best_record`` / ``runio.write_best_json``;
-  ``bodies.load_best_json``), ``best.vxa`` (``physics.write_vxa``; ``physics.read_vxa``), ``genomes.pkl``
-  (``runio.write_genomes_pkl``; ``safepickle.load``), ``run.json`` (``runio.write_run_json``);
+  ``bodies.load_best_json``), ``best.vxa`` (``physics.write_vxa``; ``physics.read_vxa``), ``genomes.json``
+  (``runio.write_genomes_json``; ``coevolution.neatdata.genomes_from_data``), ``run.json`` (``runio.write_run_json``);
 - robustness: ``offset_sets.npy`` and ``robustness.tsv`` (``robustness.write_outputs``;
   ``stats.robust.read_robustness``), ``sams.json`` (:func:`write_sams_json`, :func:`read_sams_json`);
 - stats: the tables :func:`stats_tables` names and ``summary.md`` (``commands.stats.run_stats``; any
@@ -42,12 +42,16 @@ AFPO_RUN = "afpo/seed{seed}"
 GENERATIONS_TSV = "generations.tsv"
 BEST_JSON = "best.json"
 BEST_VXA = "best.vxa"
-GENOMES_PKL = "genomes.pkl"
+GENOMES_JSON = "genomes.json"
 RUN_JSON = "run.json"
-RUN_FILES: tuple[str, ...] = (GENERATIONS_TSV, BEST_JSON, BEST_VXA, GENOMES_PKL, RUN_JSON)
+RUN_FILES: tuple[str, ...] = (GENERATIONS_TSV, BEST_JSON, BEST_VXA, GENOMES_JSON, RUN_JSON)
 """The outputs of a run (declared by its rule, digested in run.json, kept by a published folder)."""
-CHECKPOINT_PKL = "checkpoint.pkl"
+CHECKPOINT_JSON = "checkpoint.json"
 """The run's resumable state; deliberately not a declared output (Snakemake would delete it before a rerun)."""
+LEGACY_CHECKPOINT_PKL = "checkpoint.pkl"
+"""The pickled checkpoint of softcoevo before its data-only formats: refused, never loaded."""
+LEGACY_GENOMES_PKL = "genomes.pkl"
+"""The pickled genomes file of softcoevo before its data-only formats: never read."""
 LOCK = ".lock"
 """The writer's lock of a run directory (``runio.RunDirLock``)."""
 ATTEMPT_MARKER = ".snakemake-attempt"
@@ -55,6 +59,8 @@ ATTEMPT_MARKER = ".snakemake-attempt"
 
 BEST_SCHEMA = "softcoevo/best/v1"
 """``schema`` of ``best.json``."""
+GENOMES_SCHEMA = "softcoevo/genomes/v2"
+"""``schema`` of ``genomes.json`` (v1 was the pickled genomes.pkl)."""
 PUBLISHED_SAMS_SCHEMA = "published_sams/v1"
 """``schema`` of a file of the authors' published layouts (``catheters.json``)."""
 

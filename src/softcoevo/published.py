@@ -4,7 +4,7 @@ A published folder has the layout of a results directory (docs/architecture.md) 
 statistics, the figures and the determinism check need, so that it stays small enough to track:
 
 - per run: its five outputs gzip-compressed (``generations.tsv.gz``, ``best.json.gz``, ``best.vxa.gz``,
-  ``genomes.pkl.gz``, ``run.json.gz``; byte for byte the run's files once decompressed), no checkpoint;
+  ``genomes.json.gz``, ``run.json.gz``; byte for byte the run's files once decompressed), no checkpoint;
 - ``robustness/robustness.tsv.gz`` and ``robustness/sams.json`` (the offset sets are left out: they are
   drawn again from ``robustness.seed`` by ``softcoevo robustness``);
 - ``stats/`` and ``figures/`` (PNG and the GIF), rebuilt from the files above by :func:`regenerate`;

@@ -2,19 +2,18 @@
 
 A run advances one *step* at a time (a coevolution half-step, an AFPO generation), appends one
 generations.tsv row per step, checkpoints after every step and finally writes best.json, best.vxa,
-genomes.pkl and run.json (softcoevo.runio describes the files and what is reproducible).
+genomes.json and run.json (softcoevo.runio describes the files and what is reproducible).
 
 The driver keeps the last completed step in ``step`` (-1 before the first). A subclass sets ``method``,
 ``step_field`` (the step counter's name in the checkpoint and the stem of run.json's session keys
 ``start_<step_field>`` / ``end_<step_field>``), ``step_label`` (how log lines name a step), ``prefix`` and
 ``total`` (the last step), and supplies ``_fresh_state``, ``_state`` / ``_restore_state`` (its part of the
-checkpoint), ``_advance`` (one step, returning a ``StepResult``), ``_remaining_pairs`` (for the ETA) and
+checkpoint, as JSON data: softcoevo.statedata), ``_advance`` (one step, returning a ``StepResult``), ``_remaining_pairs`` (for the ETA) and
 ``_finalize``.
 """
 
 from __future__ import annotations
 
-import contextlib
 import hashlib
 import random
 import sys
@@ -24,7 +23,9 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from softcoevo import layout, runio
+from softcoevo import layout, runio, statedata
+from softcoevo.brief import brief
+from softcoevo.statedata import as_bool, as_dict, as_int, as_list, as_str
 from softcoevo.coevolution.neatpop import load_population_config
 from softcoevo.evaluation import BatchStats, Evaluator, PairOutcome, physics_params_from_config
 
@@ -46,6 +47,15 @@ def study_settings(study: StudyConfig) -> dict[str, Any]:
     return {"diverged_fitness": float(study.coevolution.diverged_fitness), "mode": enc.mode,
             "physics": study.section("physics"), "hyperneat": study.section("hyperneat") if enc.hyperneat else None,
             "sam_neat_config": enc.sam_neat_config, "controller_neat_config": enc.controller_neat_config}
+
+
+def _row_from_data(value: Any, where: str, *, required: tuple[str, ...] = runio.GENERATION_COLUMNS) -> dict[str, Any]:
+    """A generations row or a session record of a checkpoint: an object of numbers and strings."""
+    d = as_dict(value, where, keys=required)
+    for key, cell in d.items():
+        if cell is not None and not isinstance(cell, (int, float, str)):
+            raise statedata.StateError(f"{where}.{key}: expected a number or a string, got {brief(cell)}")
+    return d
 
 
 class RunSettings:
@@ -127,16 +137,13 @@ class CheckpointedRun:
         raise NotImplementedError
 
     def _state(self) -> dict[str, Any]:
-        """The subclass's own checkpoint entries."""
+        """The subclass's own checkpoint entries (``best`` included), as JSON data."""
         raise NotImplementedError
 
     def _restore_state(self, state: Mapping[str, Any]) -> None:
-        """Restore the subclass's own entries (before the random state and the evaluator)."""
+        """Restore the subclass's own entries (before the random state and the evaluator); StateError
+        naming the entry that is not what ``_state`` writes."""
         raise NotImplementedError
-
-    def _pickling(self) -> contextlib.AbstractContextManager:
-        """Context in which the checkpoint is pickled."""
-        return contextlib.nullcontext()
 
     def _advance(self) -> StepResult:
         """Do step ``self.step + 1`` and set ``self.step`` to it."""
@@ -155,28 +162,33 @@ class CheckpointedRun:
             self.step_field: self.step,
             "finished": self.finished,
             **self._state(),
-            "random_state": random.getstate(),
+            "random_state": statedata.python_random_to_data(random.getstate()),
             "rows": self.rows,
-            "best": self.best,
             "evaluator": self.evaluator.get_state(),
             "sessions": self.sessions,
             "outputs_sha256": self.outputs_sha256,
         }
-        with self._pickling():
-            runio.save_checkpoint(self.out, state)
+        runio.save_checkpoint(self.out, state)
         runio.write_generations_tsv(self.out, self.rows)
 
     def _restore(self, state: Mapping[str, Any]) -> None:
-        runio.check_resume_identity(state["identity"], self.s.identity(), path=self.out / layout.CHECKPOINT_PKL)
-        self._restore_state(state)
-        random.setstate(state["random_state"])
-        self.step = state[self.step_field]
-        self.finished = state["finished"]
-        self.rows = list(state["rows"])
-        self.best = state["best"]
-        self.evaluator.set_state(state["evaluator"])
-        self.sessions = list(state["sessions"])
-        self.outputs_sha256 = dict(state.get("outputs_sha256", {}))  # checkpoints written before digests lack it
+        path = self.out / layout.CHECKPOINT_JSON
+        try:
+            d = as_dict(state, "checkpoint", keys=("identity", self.step_field, "finished", "random_state", "rows",
+                                                  "evaluator", "sessions", "outputs_sha256"))
+            runio.check_resume_identity(d["identity"], self.s.identity(), path=path)
+            self._restore_state(d)
+            random.setstate(statedata.python_random_from_data(d["random_state"], "random_state"))
+            self.step = as_int(d[self.step_field], self.step_field)
+            self.finished = as_bool(d["finished"], "finished")
+            self.rows = [_row_from_data(r, f"rows[{i}]") for i, r in enumerate(as_list(d["rows"], "rows"))]
+            self.evaluator.set_state(d["evaluator"], "evaluator")
+            self.sessions = [_row_from_data(r, f"sessions[{i}]", required=())
+                             for i, r in enumerate(as_list(d["sessions"], "sessions"))]
+            digests = as_dict(d["outputs_sha256"], "outputs_sha256")
+            self.outputs_sha256 = {as_str(k, "outputs_sha256"): as_str(v, f"outputs_sha256.{k}") for k, v in digests.items()}
+        except statedata.StateError as exc:
+            raise ValueError(f"{path}: {exc}; delete it to restart the run from scratch") from None
 
     # -- driver ------------------------------------------------------------------------------------
     def run(self) -> dict[str, Any]:

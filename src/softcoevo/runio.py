@@ -5,31 +5,33 @@ Every file is written atomically (a temporary file in the same directory, flushe
 never a torn one. ``checkpoint.pkl`` holds the whole state of a run after its latest half-step or
 generation; a run started on a directory holding one resumes from it.
 
+``checkpoint.json`` and ``genomes.json`` are data only (softcoevo.statedata: JSON, floats exact); a
+pickled checkpoint of an older version is refused, never loaded (unpickling can run code).
+
 Reproducibility: ``generations.tsv`` (except its ``wall_s`` column), ``best.json``, ``best.vxa`` and
-``genomes.pkl`` are bit-identical between repeats, thread counts and kill-and-resume; in ``run.json``
-only the ``execution`` section (threads, wall times, sessions) differs. ``checkpoint.pkl`` is not part
-of that guarantee (pickle's byte layout depends on object identity history).
+``genomes.json`` are bit-identical between repeats, thread counts and kill-and-resume; in ``run.json``
+only the ``execution`` section (threads, wall times, sessions) differs. ``checkpoint.json`` holds wall
+times too, so it is not compared.
 """
 
 from __future__ import annotations
 
-import copy
 import hashlib
 import json
 import math
 import os
-import pickle
 import platform
-import sys
 import tempfile
 from collections.abc import Mapping, Sequence
 from importlib import metadata
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from softcoevo import safepickle
+from softcoevo import statedata
+from softcoevo.brief import brief
 from softcoevo.canvas import FLAT_ORDER, xyz_to_flat
-from softcoevo.layout import BEST_JSON, BEST_SCHEMA, CHECKPOINT_PKL, GENERATIONS_TSV, GENOMES_PKL, LOCK, RUN_FILES, RUN_JSON
+from softcoevo.layout import (BEST_JSON, BEST_SCHEMA, CHECKPOINT_JSON, GENERATIONS_TSV, GENOMES_JSON, GENOMES_SCHEMA,
+                              LEGACY_CHECKPOINT_PKL, LOCK, RUN_FILES, RUN_JSON)
 
 if TYPE_CHECKING:
     from softcoevo.studyconfig import StudyConfig
@@ -48,7 +50,8 @@ GENERATION_COLUMNS: tuple[str, ...] = (
     "n_diverged",
     "wall_s",
 )
-CHECKPOINT_SCHEMA = "softcoevo/checkpoint/v1"
+CHECKPOINT_SCHEMA = "softcoevo/checkpoint/v2"
+"""``schema`` of checkpoint.json (v1 was the pickled checkpoint.pkl, which is refused)."""
 
 
 def _current_umask() -> int:
@@ -148,29 +151,54 @@ def prepare_run_dir(path: str | Path) -> RunDirLock:
 
 # -- checkpoint ----------------------------------------------------------------------------------
 def save_checkpoint(run_dir: str | Path, state: Mapping[str, Any]) -> None:
-    """Pickle the run state atomically into ``run_dir/checkpoint.pkl``."""
+    """Write the run state (JSON data) atomically into ``run_dir/checkpoint.json``."""
     payload = {"schema": CHECKPOINT_SCHEMA, **state}
-    atomic_write_bytes(Path(run_dir) / CHECKPOINT_PKL, pickle.dumps(payload, protocol=pickle.HIGHEST_PROTOCOL))
+    atomic_write_bytes(Path(run_dir) / CHECKPOINT_JSON, statedata.dumps(payload))
 
 
 def load_checkpoint(run_dir: str | Path) -> dict[str, Any] | None:
-    """The state saved by :func:`save_checkpoint`, or None when the directory holds none."""
-    path = Path(run_dir) / CHECKPOINT_PKL
+    """The state saved by :func:`save_checkpoint` (JSON data), or None when the directory holds none.
+
+    A ``checkpoint.pkl`` of an older softcoevo is refused without being read (unpickling can run code),
+    with what to do; a file that is not a checkpoint is a ValueError naming it and saying to delete it.
+    """
+    run_dir = Path(run_dir)
+    legacy = run_dir / LEGACY_CHECKPOINT_PKL
+    if legacy.exists() or legacy.is_symlink():
+        raise ValueError(
+            f"{legacy}: a pickled checkpoint of an older softcoevo; this version does not load pickles (loading one "
+            f"can run code). To restart the run from scratch, delete the run directory {str(run_dir)!r}; to finish "
+            "it as it was, run it with the softcoevo version that wrote it")
+    path = run_dir / CHECKPOINT_JSON
     if not path.is_file():
         return None
-    state = safepickle.load(path)
-    if not isinstance(state, dict) or state.get("schema") != CHECKPOINT_SCHEMA:
-        raise ValueError(f"{path}: not a softcoevo checkpoint (expected schema {CHECKPOINT_SCHEMA!r})")
+    try:
+        state = statedata.loads(path.read_bytes(), path)
+    except statedata.StateError as exc:
+        raise ValueError(f"{exc}; delete it to restart the run from scratch") from None
+    if statedata.schema_of(state) != CHECKPOINT_SCHEMA:
+        raise ValueError(f"{path}: not a softcoevo checkpoint (expected schema {CHECKPOINT_SCHEMA!r}); "
+                         "delete it to restart the run from scratch")
     return state
 
 
-def check_resume_identity(saved: Mapping[str, Any], current: Mapping[str, Any], *, path: str | Path) -> None:
-    """Refuse to resume a checkpoint made with different settings; name the first differing key."""
-    for key in sorted(set(saved) | set(current)):
+def _as_data(value: Any) -> Any:
+    """``value`` as it reads back from a JSON file (tuples become lists), for comparisons with file data."""
+    return json.loads(json.dumps(value, allow_nan=True))
+
+
+def check_resume_identity(saved: Any, current: Mapping[str, Any], *, path: str | Path) -> None:
+    """Refuse to resume a checkpoint made with different settings; name the first differing key (values
+    shown bounded, whatever the file holds)."""
+    if not isinstance(saved, dict):
+        raise ValueError(f"{path}: identity: expected an object, got {brief(saved)}; delete it to restart the run")
+    current = _as_data(current)
+    for key in sorted(set(saved) | set(current), key=str):
         if saved.get(key) != current.get(key):
+            name = str(key)[:80]  # JSON keys are strings; a crafted one may be long
             raise ValueError(
-                f"{path}: the checkpoint was made with {key}={saved.get(key)!r} but this run has "
-                f"{key}={current.get(key)!r}; use another --out directory or the same settings"
+                f"{path}: the checkpoint was made with {name}={brief(saved.get(key))} but this run has "
+                f"{name}={brief(current.get(key))}; use another --out directory or the same settings"
             )
 
 
@@ -199,7 +227,7 @@ def write_generations_tsv(run_dir: str | Path, rows: Sequence[Mapping[str, Any]]
     atomic_write_text(Path(run_dir) / GENERATIONS_TSV, format_generations_tsv(rows))
 
 
-# -- best.json / best.vxa / genomes.pkl / run.json -----------------------------------------------
+# -- best.json / best.vxa / genomes.json / run.json -----------------------------------------------
 def _json_text(obj: Any) -> str:
     return json.dumps(obj, indent=1, allow_nan=False) + "\n"
 
@@ -215,44 +243,11 @@ def write_best_json(run_dir: str | Path, best: Mapping[str, Any]) -> None:
     atomic_write_text(Path(run_dir) / BEST_JSON, _json_text(dict(best)))
 
 
-def canonical_genome(genome: Any) -> Any:
-    """A deep copy whose object-sharing structure no longer depends on the run's history.
-
-    pickle memoises str and tuple objects by identity, so two equal genomes can pickle to different
-    bytes when one shares an activation-name string with a freshly loaded config and the other one was
-    unpickled from a checkpoint. Interning strings and rebuilding gene-key tuples removes that.
-    """
-    g = copy.deepcopy(genome)
-    for attr in ("nodes", "connections"):
-        genes = getattr(g, attr, None)
-        if not isinstance(genes, dict):
-            continue
-        rebuilt = {}
-        for key, gene in genes.items():
-            new_key = tuple(int(k) for k in key) if isinstance(key, tuple) else int(key)
-            gene.key = new_key
-            for name, value in list(vars(gene).items()):
-                if isinstance(value, str):
-                    setattr(gene, name, sys.intern(value))
-            rebuilt[new_key] = gene
-        setattr(g, attr, rebuilt)
-    return g
-
-
-def write_genomes_pkl(run_dir: str | Path, content: Mapping[str, Any]) -> None:
-    """Pickle genomes (single genomes or dicts of them), canonicalised so the bytes are reproducible."""
-
-    def canon(value: Any) -> Any:
-        if isinstance(value, dict):
-            return {k: canon(v) for k, v in value.items()}
-        if isinstance(value, list):
-            return [canon(v) for v in value]
-        if hasattr(value, "nodes") and hasattr(value, "connections"):
-            return canonical_genome(value)
-        return value
-
-    data = {k: canon(v) for k, v in content.items()}
-    atomic_write_bytes(Path(run_dir) / GENOMES_PKL, pickle.dumps(data, protocol=4))
+def write_genomes_json(run_dir: str | Path, content: Mapping[str, Any]) -> None:
+    """genomes.json: the genomes as JSON data (softcoevo.coevolution.neatdata), ``schema`` first."""
+    if content.get("schema") != GENOMES_SCHEMA:
+        raise ValueError(f"genomes record needs schema {GENOMES_SCHEMA!r}")
+    atomic_write_bytes(Path(run_dir) / GENOMES_JSON, statedata.dumps(dict(content), indent=1))
 
 
 def package_versions() -> dict[str, str]:

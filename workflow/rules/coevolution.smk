@@ -1,5 +1,5 @@
 # One cooperative-coevolution run per (strategy, n, seed). The command checkpoints after every
-# half-step into its output directory; checkpoint.pkl is deliberately not a declared output, so that
+# half-step into its output directory; checkpoint.json is deliberately not a declared output, so that
 # Snakemake's removal of incomplete outputs before a rerun leaves it in place, and
 # workflow/scripts/resumable.sh resumes it only when the previous attempt of the same job was
 # interrupted (a forced or settings-triggered rerun starts afresh).

@@ -127,7 +127,7 @@ def run_outputs(run_dir):
     """The outputs of a coevolution or AFPO run directory (a pattern or a path), by name; best.json first
     (output_dir takes the directory of the first output)."""
     names = {"best": layout.BEST_JSON, "generations": layout.GENERATIONS_TSV, "vxa": layout.BEST_VXA,
-             "genomes": layout.GENOMES_PKL, "run": layout.RUN_JSON}
+             "genomes": layout.GENOMES_JSON, "run": layout.RUN_JSON}
     assert sorted(names.values()) == sorted(layout.RUN_FILES)
     return {key: f"{run_dir}/{name}" for key, name in names.items()}
 

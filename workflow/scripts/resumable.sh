@@ -2,7 +2,7 @@
 # Usage: resumable.sh OUT_DIR ATTEMPT_DIGEST COMMAND [ARGS...]
 #
 # Runs a checkpointing softcoevo command (coevolve, afpo) so that Snakemake's reruns mean what they
-# say. The command resumes from OUT_DIR/checkpoint.pkl whenever one exists; that is wanted only when
+# say. The command resumes from OUT_DIR/checkpoint.json whenever one exists; that is wanted only when
 # Snakemake restarts a job that was interrupted (killed, timed out, node lost). When Snakemake reruns
 # a job for any other reason -- forced with -R, changed settings (params), newer inputs -- the old
 # checkpoint must not be resumed (a finished one would just rewrite the old results, a mismatching
@@ -18,9 +18,9 @@ marker="$out/.snakemake-attempt"
 mkdir -p "$out"
 if [ -f "$marker" ] && [ "$(cat "$marker")" = "$digest" ]; then
   echo "resumable.sh: resuming the interrupted attempt in $out" >&2
-elif [ -f "$out/checkpoint.pkl" ]; then
-  echo "resumable.sh: not an interrupted attempt of this job: removing $out/checkpoint.pkl" >&2
-  rm -f "$out/checkpoint.pkl"
+elif [ -f "$out/checkpoint.json" ]; then
+  echo "resumable.sh: not an interrupted attempt of this job: removing $out/checkpoint.json" >&2
+  rm -f "$out/checkpoint.json"
 fi
 printf '%s\n' "$digest" > "$marker.tmp"
 mv -f "$marker.tmp" "$marker"

@@ -29,9 +29,13 @@ from neat.innovation import InnovationTracker
 from softcoevo import runio
 from softcoevo.afpo.pareto import pareto_fronts, pareto_select
 from softcoevo.canvas import is_active
+from softcoevo.coevolution.neatdata import (genome_from_data, genome_to_data, individual_from_data, individual_to_data,
+                                            tracker_from_data, tracker_to_data)
 from softcoevo.coevolution.neatpop import next_node_key, restore_node_key, use_innovation_tracker
+from softcoevo.layout import GENOMES_SCHEMA
 from softcoevo.evaluation import BatchStats
 from softcoevo.rundriver import CheckpointedRun, RunSettings, StepResult, check_seed, study_settings
+from softcoevo.statedata import array_from_data, array_to_data, as_dict, as_float, as_int, as_list, as_opt_int
 from softcoevo.studyconfig import StudyConfig
 
 
@@ -72,6 +76,16 @@ class Individual:
     n_active: int | None = None
 
 
+def _best_from_data(value: Any, where: str) -> dict[str, Any]:
+    d = as_dict(value, where, keys=("fitness", "id", "sam", "controller", "materials", "offsets", "generation"))
+    return {"fitness": as_float(d["fitness"], f"{where}.fitness"), "id": as_int(d["id"], f"{where}.id"),
+            "sam": genome_from_data(d["sam"], f"{where}.sam"),
+            "controller": genome_from_data(d["controller"], f"{where}.controller"),
+            "materials": array_from_data(d["materials"], f"{where}.materials"),
+            "offsets": array_from_data(d["offsets"], f"{where}.offsets"),
+            "generation": as_int(d["generation"], f"{where}.generation")}
+
+
 class AfpoRun(CheckpointedRun):
     """One AFPO run, checkpointed after every generation."""
 
@@ -103,20 +117,28 @@ class AfpoRun(CheckpointedRun):
 
     def _state(self) -> dict[str, Any]:
         return {
-            "population": self.population,
+            "population": [individual_to_data(ind) for ind in self.population],
             "next_id": self.next_id,
-            "trackers": self.trackers,
+            "trackers": {k: tracker_to_data(t) for k, t in self.trackers.items()},
             "node_indexers": {"sam": next_node_key(self.sam_cfg.genome_config),
                               "controller": next_node_key(self.ctrl_cfg.genome_config)},
+            "best": None if self.best is None else {
+                **self.best, "sam": genome_to_data(self.best["sam"]), "controller": genome_to_data(self.best["controller"]),
+                "materials": array_to_data(self.best["materials"]), "offsets": array_to_data(self.best["offsets"])},
         }
 
     def _restore_state(self, state: Mapping[str, Any]) -> None:
-        self.population = list(state["population"])
-        self.next_id = state["next_id"]
-        self.trackers = state["trackers"]
+        d = as_dict(state, "checkpoint", keys=("population", "next_id", "trackers", "node_indexers", "best"))
+        self.population = [Individual(**individual_from_data(v, f"population[{i}]"))
+                           for i, v in enumerate(as_list(d["population"], "population"))]
+        self.next_id = as_int(d["next_id"], "next_id")
+        trackers = as_dict(d["trackers"], "trackers", keys=("sam", "controller"))
+        self.trackers = {k: tracker_from_data(trackers[k], f"trackers.{k}") for k in ("sam", "controller")}
         self._attach_trackers()
+        indexers = as_dict(d["node_indexers"], "node_indexers", keys=("sam", "controller"))
         for which, cfg in (("sam", self.sam_cfg), ("controller", self.ctrl_cfg)):
-            restore_node_key(cfg.genome_config, state["node_indexers"][which])
+            restore_node_key(cfg.genome_config, as_opt_int(indexers[which], f"node_indexers.{which}"))
+        self.best = None if d["best"] is None else _best_from_data(d["best"], "best")
 
     # -- variation ---------------------------------------------------------------------------------
     def _new_id(self) -> int:
@@ -204,12 +226,11 @@ class AfpoRun(CheckpointedRun):
             strategy=None, n=None, fitness=b["fitness"], sam_genome_key=b["id"], controller_genome_key=b["id"],
             generation=b["generation"],
         )
-        runio.write_genomes_pkl(self.out, {
-            "schema": "softcoevo/genomes/v1",
-            "best_sam": b["sam"],
-            "best_controller": b["controller"],
-            "population": [{"id": ind.id, "age": ind.age, "fitness": ind.fitness, "n_active": ind.n_active,
-                            "sam": ind.sam, "controller": ind.controller} for ind in self.population],
+        runio.write_genomes_json(self.out, {
+            "schema": GENOMES_SCHEMA,
+            "best_sam": genome_to_data(b["sam"]),
+            "best_controller": genome_to_data(b["controller"]),
+            "population": [individual_to_data(ind) for ind in self.population],
         })
         return self._write_run_json(strategy=None, n=None, counts={"generations": self.s.generations},
                                     best_fitness=b["fitness"])

@@ -16,9 +16,8 @@ holds a checkpoint resumes from it and gives the same files (runio describes whi
 
 from __future__ import annotations
 
-import contextlib
 import copy
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -29,8 +28,11 @@ from softcoevo import runio
 from softcoevo.evaluation import BatchStats
 from softcoevo.coevolution.aggregation import aggregate, check_aggregation
 from softcoevo.coevolution.collaborators import check_collaborators, choose_collaborators, collaborator_count
+from softcoevo.coevolution.neatdata import genome_from_data, genome_to_data
 from softcoevo.coevolution.neatpop import NeatPopulation
+from softcoevo.layout import GENOMES_SCHEMA
 from softcoevo.rundriver import CheckpointedRun, RunSettings, StepResult, check_seed, study_settings
+from softcoevo.statedata import array_from_data, array_to_data, as_dict, as_float, as_int, numpy_bit_generator_from_data
 from softcoevo.studyconfig import StudyConfig
 
 
@@ -80,6 +82,25 @@ class CoevolutionSettings(RunSettings):
                    population_size=coev.population_size, aggregation=coev.aggregation, **study_settings(study))
 
 
+BEST_FIELDS: tuple[str, ...] = ("fitness", "genome", "partner_key", "pair_fitness", "materials", "offsets", "generation")
+"""A population's best-ever record (``CoevolutionRun.best``)."""
+
+
+def _best_to_data(best: Mapping[str, Any]) -> dict[str, Any]:
+    return {**best, "genome": genome_to_data(best["genome"]), "materials": array_to_data(best["materials"]),
+            "offsets": array_to_data(best["offsets"])}
+
+
+def _best_from_data(value: Any, where: str) -> dict[str, Any]:
+    d = as_dict(value, where, keys=BEST_FIELDS)
+    return {"fitness": as_float(d["fitness"], f"{where}.fitness"), "genome": genome_from_data(d["genome"], f"{where}.genome"),
+            "partner_key": as_int(d["partner_key"], f"{where}.partner_key"),
+            "pair_fitness": as_float(d["pair_fitness"], f"{where}.pair_fitness"),
+            "materials": array_from_data(d["materials"], f"{where}.materials"),
+            "offsets": array_from_data(d["offsets"], f"{where}.offsets"),
+            "generation": as_int(d["generation"], f"{where}.generation")}
+
+
 def _stats(values: list[float]) -> tuple[float, float, float]:
     a = np.asarray(values, dtype=np.float64)
     return float(a.max()), float(a.mean()), float(np.median(a))
@@ -111,18 +132,16 @@ class CoevolutionRun(CheckpointedRun):
 
     def _state(self) -> dict[str, Any]:
         return {"sam": self.sam.get_state(), "controller": self.ctrl.get_state(),
-                "numpy_state": self.rng.bit_generator.state}
-
-    @contextlib.contextmanager
-    def _pickling(self) -> Iterator[None]:
-        with self.sam.counters_detached(), self.ctrl.counters_detached():
-            yield
+                "numpy_state": self.rng.bit_generator.state,
+                "best": {k: None if b is None else _best_to_data(b) for k, b in self.best.items()}}
 
     def _restore_state(self, state: Mapping[str, Any]) -> None:
-        self.sam = NeatPopulation.from_state(self.sam_cfg, state["sam"])
-        self.ctrl = NeatPopulation.from_state(self.ctrl_cfg, state["controller"])
-        self.rng = np.random.default_rng()
-        self.rng.bit_generator.state = state["numpy_state"]
+        d = as_dict(state, "checkpoint", keys=("sam", "controller", "numpy_state", "best"))
+        self.sam = NeatPopulation.from_state(self.sam_cfg, d["sam"], "sam")
+        self.ctrl = NeatPopulation.from_state(self.ctrl_cfg, d["controller"], "controller")
+        self.rng = numpy_bit_generator_from_data(d["numpy_state"], "numpy_state")
+        best = as_dict(d["best"], "best", keys=("sam", "controller"))
+        self.best = {k: None if best[k] is None else _best_from_data(best[k], f"best.{k}") for k in ("sam", "controller")}
 
     # -- bookkeeping -------------------------------------------------------------------------------
     def _update_best(self, which: str, genomes: list[Any], fitness: np.ndarray, pair_fitness: np.ndarray,
@@ -211,12 +230,12 @@ class CoevolutionRun(CheckpointedRun):
             strategy=self.s.strategy, n=self.s.n, fitness=b["fitness"], sam_genome_key=b["genome"].key,
             controller_genome_key=b["partner_key"], generation=b["generation"],
         )
-        runio.write_genomes_pkl(self.out, {
-            "schema": "softcoevo/genomes/v1",
-            "best_sam": b["genome"],
-            "best_controller": self.best["controller"]["genome"],
-            "sam_population": {k: self.sam.population[k] for k in sorted(self.sam.population)},
-            "controller_population": {k: self.ctrl.population[k] for k in sorted(self.ctrl.population)},
+        runio.write_genomes_json(self.out, {
+            "schema": GENOMES_SCHEMA,
+            "best_sam": genome_to_data(b["genome"]),
+            "best_controller": genome_to_data(self.best["controller"]["genome"]),
+            "sam_population": [genome_to_data(self.sam.population[k]) for k in sorted(self.sam.population)],
+            "controller_population": [genome_to_data(self.ctrl.population[k]) for k in sorted(self.ctrl.population)],
         })
         return self._write_run_json(strategy=self.s.strategy, n=self.s.n, counts={"half_steps": self.total},
                                     best_fitness=b["fitness"])

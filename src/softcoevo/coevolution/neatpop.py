@@ -9,21 +9,21 @@ the three steps apart (the other population's collaborators are chosen between t
 builds the same parts ``Population.__init__`` builds (stagnation, ``DefaultReproduction``,
 ``DefaultSpeciesSet``) and calls ``reproduce`` and ``speciate`` itself, as ``Population.run`` does.
 
-Checkpointing: neat-python 2.0.0's ``__getstate__`` of ``DefaultGenomeConfig`` and
-``DefaultSpeciesSet`` *consume* one value of their ``itertools.count`` while pickling, so a live run
-would skip ids a resumed one does not. The checkpoint therefore stores each counter's next value as
-an int, the species counter is detached while pickling, and resuming rebuilds the counters.
+Checkpointing: an ``itertools.count`` cannot be read without advancing it, so the checkpoint stores
+each counter's next value as an int (the live counter is replaced by one at the same position) and
+resuming rebuilds the counters; everything else is written as data by softcoevo.coevolution.neatdata.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-from contextlib import contextmanager
 from itertools import count
 from typing import Any
 
 import neat
 from neat.reporting import ReporterSet
+
+from softcoevo.coevolution import neatdata
+from softcoevo.statedata import as_dict, as_int, as_opt_int
 
 
 def _read_counter(counter: count | None) -> tuple[int | None, count | None]:
@@ -114,44 +114,35 @@ class NeatPopulation:
 
     # -- checkpoint --------------------------------------------------------------------------------
     def get_state(self) -> dict[str, Any]:
-        """Everything that evolves (the config itself is reloaded from its file on resume).
-
-        Pickle the result inside :meth:`counters_detached`, in one ``pickle.dumps`` together with
-        anything else that shares genome objects (species members *are* population genomes).
-        """
+        """Everything that evolves, as JSON data (softcoevo.coevolution.neatdata); the config itself is
+        reloaded from its file on resume."""
         species_next, self.species.indexer = _read_counter(self.species.indexer)
         genome_next, self.reproduction.genome_indexer = _read_counter(self.reproduction.genome_indexer)
         return {
-            "population": self.population,
-            "species": self.species,
+            "population": neatdata.population_to_data(self.population),
+            "species": neatdata.species_to_data(self.species.species, self.species.genome_to_species, self.population),
             "species_next": species_next,
             "generation": self.generation,
             "genome_indexer": genome_next,
-            "innovation_tracker": self.reproduction.innovation_tracker,
+            "innovation_tracker": neatdata.tracker_to_data(self.reproduction.innovation_tracker),
             "node_indexer": next_node_key(self.config.genome_config),
         }
 
-    @contextmanager
-    def counters_detached(self) -> Iterator[None]:
-        """Detach the species counter while pickling, so that pickling does not advance it."""
-        counter = self.species.indexer
-        self.species.indexer = None
-        try:
-            yield
-        finally:
-            self.species.indexer = counter
-
     @classmethod
-    def from_state(cls, config: neat.Config, state: dict[str, Any]) -> "NeatPopulation":
-        """Rebuild a population saved by :meth:`get_state` around a freshly loaded ``config``."""
+    def from_state(cls, config: neat.Config, state: Any, where: str) -> "NeatPopulation":
+        """Rebuild a population saved by :meth:`get_state` around a freshly loaded ``config``;
+        StateError naming the entry (under ``where``) that is not what get_state writes."""
+        d = as_dict(state, where, keys=("population", "species", "species_next", "generation", "genome_indexer",
+                                        "innovation_tracker", "node_indexer"))
         self = cls(config, create=False)
-        self.population = state["population"]
-        self.species = state["species"]
-        self.species.indexer = _counter_at(state["species_next"])
-        self.species.reporters = self.reporters
-        self.generation = state["generation"]
-        self.reproduction.genome_indexer = count(state["genome_indexer"])
-        self.reproduction.innovation_tracker = state["innovation_tracker"]
-        use_innovation_tracker(config.genome_config, state["innovation_tracker"])
-        restore_node_key(config.genome_config, state["node_indexer"])
+        self.population = neatdata.population_from_data(d["population"], f"{where}.population")
+        self.species.species, self.species.genome_to_species = neatdata.species_from_data(
+            d["species"], f"{where}.species", self.population)
+        self.species.indexer = _counter_at(as_opt_int(d["species_next"], f"{where}.species_next"))
+        self.generation = as_int(d["generation"], f"{where}.generation")
+        self.reproduction.genome_indexer = count(as_int(d["genome_indexer"], f"{where}.genome_indexer"))
+        tracker = neatdata.tracker_from_data(d["innovation_tracker"], f"{where}.innovation_tracker")
+        self.reproduction.innovation_tracker = tracker
+        use_innovation_tracker(config.genome_config, tracker)
+        restore_node_key(config.genome_config, as_opt_int(d["node_indexer"], f"{where}.node_indexer"))
         return self
