@@ -120,7 +120,8 @@ def test_the_workflow_plans_the_environment_study(tmp_path):
 
 
 def test_a_published_environment_study_keeps_its_runs_and_tables(study, tmp_path):
-    from softcoevo.published import publish_runs, read_bytes
+    from softcoevo.layout import read_bytes
+    from softcoevo.published import publish_runs
 
     cfg, results, _ = study
     report = publish_runs(cfg, results=results, out=tmp_path / "pub")

@@ -13,7 +13,8 @@ import pytest
 import yaml
 
 from softcoevo import cli
-from softcoevo.published import RUN_FILES, locate, read_bytes, read_manifest, write_gzip
+from softcoevo.layout import read_bytes
+from softcoevo.published import RUN_FILES, locate, read_manifest, write_gzip
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -18,7 +18,8 @@ import pytest
 
 from softcoevo import cli, studyconfig
 from softcoevo.coevolution.loop import expected_simulations
-from softcoevo.published import read_bytes, read_manifest
+from softcoevo.layout import read_bytes
+from softcoevo.published import read_manifest
 
 REPO = Path(__file__).resolve().parents[1]
 FOLDERS = sorted(p.parent for p in (REPO / "reproduction").glob("*/published.json"))

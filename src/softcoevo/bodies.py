@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from softcoevo.canvas import ACTIVE_MATERIALS, DIMS, MATERIAL_IDS, MATERIAL_NAMES, PASSIVE_MATERIALS, flat_to_xyz
-from softcoevo.layout import BEST_SCHEMA, PUBLISHED_SAMS_SCHEMA, locate
+from softcoevo.layout import BEST_SCHEMA, PUBLISHED_SAMS_SCHEMA, locate, read_text
 
 
 @dataclass(frozen=True)
@@ -85,8 +85,6 @@ def _flat_field(values, *, source: str, key: str, dims: tuple[int, int, int]) ->
 
 def _read_json(path: Path) -> dict:
     """A JSON object from ``path`` or its ``.gz`` (a published folder)."""
-    from softcoevo.published import read_text
-
     if locate(path) is None:
         raise FileNotFoundError(f"SAM file {str(path)!r} does not exist")
     try:

@@ -28,7 +28,7 @@ import pandas as pd
 from softcoevo import layout
 from softcoevo.bodies import LoadedSam, fittest, load_best_json, load_published
 from softcoevo.canvas import is_active, material_counts
-from softcoevo.layout import afpo_run_dir, coevolution_run_dir, locate
+from softcoevo.layout import afpo_run_dir, coevolution_run_dir, locate, read_text
 from softcoevo.stats.groups import LATTICE_M, collect_runs, threshold_table
 from softcoevo.studyconfig import StudyConfig
 
@@ -165,8 +165,6 @@ def self_collision_table(arms: list[Arm], *, reference_dir: Path | None, params)
 def _every_run(arm: Arm):
     """(group, n, the run's ``best.json`` record, its best SAM) for every run present in the arm's folder."""
     import json
-
-    from softcoevo.published import read_text
 
     for (group, n), paths in run_groups(arm).items():
         for path in paths:

@@ -25,6 +25,7 @@ parses, and the lowest layers (``runio``) import its names.
 
 from __future__ import annotations
 
+import gzip
 import json
 from collections.abc import Iterable
 from pathlib import Path
@@ -199,6 +200,25 @@ def locate(path: str | Path) -> Path | None:
         return path
     packed = path.with_name(path.name + ".gz")
     return packed if packed.is_file() else None
+
+
+def read_bytes(path: str | Path) -> bytes:
+    """The content of ``path`` or of its ``.gz`` sibling, decompressed; FileNotFoundError naming it."""
+    found = locate(path)
+    if found is None:
+        raise FileNotFoundError(f"{path}: file is missing (nor is there {Path(path).name}.gz)")
+    data = found.read_bytes()
+    if found.suffix == ".gz" and Path(path).suffix != ".gz":
+        try:
+            return gzip.decompress(data)
+        except (OSError, EOFError) as exc:
+            raise ValueError(f"{found}: not a readable gzip file ({exc})") from None
+    return data
+
+
+def read_text(path: str | Path) -> str:
+    """:func:`read_bytes` as UTF-8 text."""
+    return read_bytes(path).decode("utf-8")
 
 
 def read_tsv(path: str | Path, **read_csv_kwargs: Any):

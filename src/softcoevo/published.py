@@ -29,7 +29,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from softcoevo import layout
-from softcoevo.layout import locate
+from softcoevo.layout import locate, read_bytes
 from softcoevo.runio import atomic_write_bytes, outputs_complete
 
 if TYPE_CHECKING:
@@ -44,25 +44,6 @@ RUN_FILES: tuple[str, ...] = layout.RUN_FILES
 
 FIGURE_SUFFIXES: tuple[str, ...] = (".png",)
 """Figure formats kept in a published folder (PDFs and the animation are rebuilt on demand by `softcoevo figures`)."""
-
-
-def read_bytes(path: str | Path) -> bytes:
-    """The content of ``path`` or of its ``.gz`` sibling, decompressed; FileNotFoundError naming it."""
-    found = locate(path)
-    if found is None:
-        raise FileNotFoundError(f"{path}: file is missing (nor is there {Path(path).name}.gz)")
-    data = found.read_bytes()
-    if found.suffix == ".gz" and Path(path).suffix != ".gz":
-        try:
-            return gzip.decompress(data)
-        except (OSError, EOFError) as exc:
-            raise ValueError(f"{found}: not a readable gzip file ({exc})") from None
-    return data
-
-
-def read_text(path: str | Path) -> str:
-    """:func:`read_bytes` as UTF-8 text."""
-    return read_bytes(path).decode("utf-8")
 
 
 def write_gzip(path: str | Path, data: bytes) -> None:
