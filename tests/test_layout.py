@@ -15,6 +15,7 @@ import yaml
 import synthetic_results as syn
 from softcoevo import layout
 from softcoevo import studyconfig
+from softcoevo.robustness import write_sams_json
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -41,7 +42,7 @@ def test_locate_falls_back_to_the_gzip_sibling(tmp_path):
 
 def test_sams_json_round_trip(tmp_path):
     record = {"coevolution": {"role": "coevolution", "materials": [1, 3, 0]}}
-    layout.write_sams_json(tmp_path / "sams.json", record)
+    write_sams_json(tmp_path / "sams.json", record)
     assert layout.read_sams_json(tmp_path / "sams.json") == record
     assert layout.read_sams_json(tmp_path / "absent.json") == {}
     (tmp_path / "list.json").write_text("[1]")

@@ -13,7 +13,7 @@ One reader and one writer per format (docs/architecture.md has the formats):
   ``bodies.load_best_json``), ``best.vxa`` (``physics.write_vxa``; ``physics.read_vxa``), ``genomes.pkl``
   (``runio.write_genomes_pkl``; ``safepickle.load``), ``run.json`` (``runio.write_run_json``);
 - robustness: ``offset_sets.npy`` and ``robustness.tsv`` (``robustness.write_outputs``;
-  ``stats.robust.read_robustness``), ``sams.json`` (:func:`write_sams_json`, :func:`read_sams_json`);
+  ``stats.robust.read_robustness``), ``sams.json`` (``robustness.write_sams_json``, :func:`read_sams_json`);
 - stats: the tables :func:`stats_tables` names and ``summary.md`` (``commands.stats.run_stats``; any
   table is read back with :func:`read_tsv`);
 - figures: :data:`FIGURE_NAMES` (``figures.build.build_figures``);
@@ -248,11 +248,3 @@ def read_sams_json(path: str | Path) -> dict[str, dict]:
     if not isinstance(data, dict):
         raise ValueError(f"{path}: expected a JSON object label -> SAM description")
     return data
-
-
-def write_sams_json(path: str | Path, record: dict[str, dict]) -> None:
-    """Write ``sams.json`` atomically (``robustness.sams_record`` builds the record)."""
-    from softcoevo.runio import atomic_write_text
-
-    atomic_write_text(path, json.dumps(record, indent=1))
-

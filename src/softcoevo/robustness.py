@@ -8,6 +8,7 @@ index and the paired tests of ``softcoevo.stats.robust`` apply.
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Sequence
@@ -138,6 +139,13 @@ def sams_record(arms: Sequence[Arm]) -> dict[str, dict]:
     return out
 
 
+def write_sams_json(path: str | Path, record: dict[str, dict]) -> None:
+    """Write ``sams.json`` atomically (:func:`sams_record` builds the record; ``layout.read_sams_json`` reads it)."""
+    from softcoevo.runio import atomic_write_text
+
+    atomic_write_text(path, json.dumps(record, indent=1))
+
+
 def write_outputs(out_dir: str | Path, *, offset_sets: np.ndarray, table: pd.DataFrame, arms: Sequence[Arm]) -> list[Path]:
     """Write offset_sets.npy, robustness.tsv and sams.json into ``out_dir``; return the paths."""
     import io
@@ -152,5 +160,5 @@ def write_outputs(out_dir: str | Path, *, offset_sets: np.ndarray, table: pd.Dat
     t = table.copy()
     t["diverged"] = t["diverged"].map({True: "true", False: "false"})
     atomic_write_text(paths[1], t.to_csv(sep="\t", index=False, float_format="%.12g", na_rep="nan"))
-    layout.write_sams_json(paths[2], sams_record(arms))
+    write_sams_json(paths[2], sams_record(arms))
     return paths
