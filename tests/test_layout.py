@@ -61,7 +61,7 @@ def test_sams_json_round_trip(tmp_path):
     ],
 )
 def test_stats_writes_exactly_the_tables_the_layout_names(tmp_path, samples, expected_claims):
-    from softcoevo.commands.stats import run_stats
+    from softcoevo.stats.report import run_stats
 
     results = tmp_path / "results"
     cfg = syn.make_study(results, seeds=(0, 1, 2), generations=6, strategies=("NF", "NW"), n_values=(1, 2), afpo_seeds=(0, 1))

@@ -10,7 +10,7 @@ import pytest
 import scikit_posthocs as sp
 
 import synthetic_results as syn
-from softcoevo.commands.stats import run_stats
+from softcoevo.stats.report import run_stats
 from softcoevo.stats.analysis import analyse
 
 REPO = Path(__file__).parents[1]

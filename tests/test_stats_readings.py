@@ -11,7 +11,7 @@ import scikit_posthocs as sp
 from scipy import stats as sps
 
 import synthetic_results as syn
-from softcoevo.commands.stats import run_stats
+from softcoevo.stats.report import run_stats
 from softcoevo.stats.analysis import analyse
 from softcoevo.stats.claims import NOT_TESTABLE, SUPPORTED, all_claims, claims_by_reading, render_summary
 from softcoevo.stats.tests import ideal_ranking_reproducible, parse_ranking

@@ -14,7 +14,7 @@ One reader and one writer per format (docs/architecture.md has the formats):
   (``runio.write_genomes_pkl``; ``safepickle.load``), ``run.json`` (``runio.write_run_json``);
 - robustness: ``offset_sets.npy`` and ``robustness.tsv`` (``robustness.write_outputs``;
   ``stats.robust.read_robustness``), ``sams.json`` (``robustness.write_sams_json``, :func:`read_sams_json`);
-- stats: the tables :func:`stats_tables` names and ``summary.md`` (``commands.stats.run_stats``; any
+- stats: the tables :func:`stats_tables` names and ``summary.md`` (``stats.report.run_stats``; any
   table is read back with :func:`read_tsv`);
 - figures: :data:`FIGURE_NAMES` (``figures.build.build_figures``);
 - environment study: :data:`ENVIRONMENT_FILES` (``environments.write_environment_study``).

@@ -176,7 +176,7 @@ def regenerate(config: StudyConfig, *, published: str | Path, out: str | Path | 
     actuation period); no evolution run and no robustness simulation is repeated. Returns the files
     written.
     """
-    from softcoevo.commands.stats import run_stats
+    from softcoevo.stats.report import run_stats
     from softcoevo.figures.build import build_figures
 
     published = Path(published)

@@ -1,0 +1,59 @@
+"""Writing a results directory's statistics: the tables of ``layout.stats_tables`` and summary.md.
+
+Both ``softcoevo stats`` and the regeneration of a published folder (``published.regenerate``) call
+:func:`run_stats`; it lives with the statistics, below both the commands and the publishing layer.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import pandas as pd
+
+from softcoevo import layout
+from softcoevo.runio import atomic_write_text, output_dir
+
+if TYPE_CHECKING:
+    from softcoevo.studyconfig import StudyConfig
+
+
+def run_stats(config: StudyConfig, *, results: str | Path, out: str | Path) -> Path:
+    """Analyse ``results`` and write ``out/*.tsv`` and ``out/summary.md``; returns the summary path."""
+    from softcoevo.stats.analysis import analyse
+    from softcoevo.stats.claims import all_claims, claims_by_reading, claims_frame, primary_reading, render_summary
+
+    out = output_dir(out)
+    a = analyse(results, config=config)
+    claims = all_claims(a)
+    tables: dict[str, pd.DataFrame | None] = {
+        "final_fitness": a.collected.finals,
+        "threshold": a.thresholds,
+        "shapiro_final": a.shapiro_final,
+        "kruskal": a.kruskal,
+        "dunn": a.dunn,
+        "ranking": a.ranking,
+        "robustness_summary": a.robustness_summary,
+        "robustness_tests": a.robustness_tests,
+        "claims": claims_frame(claims),
+        "versus": a.versus,
+    }
+    # the other readings of stats.samples: their own tables beside the final reading's (docs/statistics.md)
+    for reading, claims_r in claims_by_reading(a).items():
+        t = a.readings[reading]
+        if reading != "final":
+            tables |= {f"shapiro_{reading}": t.shapiro, f"kruskal_{reading}": t.kruskal, f"dunn_{reading}": t.dunn,
+                       f"ranking_{reading}": t.ranking}
+        if reading != primary_reading(a):
+            tables[f"claims_{reading}"] = claims_frame(claims_r)
+    for name, df in tables.items():
+        path = out / f"{name}.tsv"
+        if df is None:
+            path.unlink(missing_ok=True)
+            continue
+        atomic_write_text(path, df.to_csv(sep="\t", index=False, float_format="%.10g"))
+    summary = out / layout.SUMMARY_MD
+    atomic_write_text(summary, render_summary(a, claims))
+    for gap in a.gaps:
+        print(f"softcoevo stats: warning: {gap}")
+    return summary
