@@ -192,4 +192,4 @@ def write_environment_study(study: StudyConfig, results: str | Path, out: str | 
     atomic_write_text(summary, render_summary(runs, robustness, tests, alpha=float(study.stats.alpha)))
     from softcoevo.figures.environments import plot_environments
 
-    return written + [summary, *plot_environments(runs, robustness, out)]
+    return written + [summary, *plot_environments(cross_table(runs), cross_table(robustness, "mean_m"), out)]

@@ -11,13 +11,12 @@ from softcoevo import layout
 from softcoevo.figures.common import plt, save_figure
 
 
-def plot_environments(runs: pd.DataFrame, robustness: pd.DataFrame, out_dir: str | Path) -> list[Path]:
+def plot_environments(own: pd.DataFrame, random: pd.DataFrame, out_dir: str | Path) -> list[Path]:
     """``fig_environments.png/.pdf``: left, the mean fitness of each run's fittest SAM with its own
-    controller; right, the fittest SAM of each environment under random controllers (mean), in mm."""
-    from softcoevo.environments import cross_table
-
-    panels = [(cross_table(runs), "fittest SAM of each run, own controller\n(mean over runs, mm)"),
-              (cross_table(robustness, "mean_m"), "fittest SAM of each environment,\nrandom controllers (mean, mm)")]
+    controller; right, the fittest SAM of each environment under random controllers (mean), in mm.
+    Both are ``environments.cross_table``s (evolved-in rows, tested-in columns, metres)."""
+    panels = [(own, "fittest SAM of each run, own controller\n(mean over runs, mm)"),
+              (random, "fittest SAM of each environment,\nrandom controllers (mean, mm)")]
     fig, axes = plt.subplots(1, 2, figsize=(9.5, 4.0))
     for ax, (table, title) in zip(axes, panels):
         values = 1e3 * table.to_numpy(dtype=float)
