@@ -131,7 +131,7 @@ def main(argv: list[str] | None = None) -> int:
     # the presets (softcoevo.physics.presets) on the same body, interleaved: a body's first run (set-up and,
     # on the bench, 0.5 s of settling) and a later run with other offsets (rewound; on the bench from the
     # settled state the engine kept)
-    from softcoevo.evaluation import physics_params_from_config
+    from softcoevo.physics.presets import physics_params_from_config
 
     presets = {name: physics_params_from_config({"preset": name}) for name in ("paper", "bench", "vessel")}
     first = {k: float("inf") for k in presets}

@@ -23,9 +23,8 @@ import numpy as np
 
 from softcoevo.bodies import load_best_json
 from softcoevo.canvas import DIMS
-from softcoevo.evaluation import physics_params_from_config
 from softcoevo.physics import simulate
-from softcoevo.physics.presets import PRESETS
+from softcoevo.physics.presets import PRESETS, physics_params_from_config
 
 ROOT = Path(__file__).resolve().parents[1]
 WINDOW_S = 0.07

@@ -126,7 +126,7 @@ def test_no_fluid_is_the_engine_without_drag():
 
 
 def test_config_keys_reach_the_engine():
-    from softcoevo.evaluation import physics_params_from_config
+    from softcoevo.physics.presets import physics_params_from_config
 
     p = physics_params_from_config({"preset": "paper", "gravity_m_s2": 9.81, "floor": True, "floor_static_friction": 0.8,
                                     "floor_kinetic_friction": 0.6, "floor_slope_deg": 5.0, "fluid_viscosity_pa_s": 3.5e-3,

@@ -16,9 +16,8 @@ import math
 import numpy as np
 import pytest
 
-from softcoevo.evaluation import physics_params_from_config
 from softcoevo.physics import PhysicsParams, simulate
-from softcoevo.physics.presets import PRESETS, SLOWDOWN
+from softcoevo.physics.presets import PRESETS, SLOWDOWN, physics_params_from_config
 
 
 def test_preset_numbers_by_hand():

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from softcoevo.canvas import DIMS
-from softcoevo.evaluation import Evaluator, physics_params_from_config
+from softcoevo.evaluation import Evaluator
+from softcoevo.physics.presets import physics_params_from_config
 
 ROOT = Path(__file__).resolve().parents[1]
 

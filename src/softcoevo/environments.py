@@ -68,7 +68,7 @@ def run_dir(results: str | Path, study: EnvironmentStudy, preset: str, seed: int
 
 
 def _params(study: StudyConfig, preset: str) -> Any:
-    from softcoevo.evaluation import physics_params_from_config
+    from softcoevo.physics.presets import physics_params_from_config
 
     return physics_params_from_config(environment_physics(study, preset))
 

@@ -15,8 +15,6 @@ would make fitness depend on an extra random stream and reward numerically broke
 
 from __future__ import annotations
 
-import dataclasses
-
 import math
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -83,34 +81,6 @@ class _RecordedOffsets(Sequence[np.ndarray]):
             return [self[i] for i in range(*k.indices(len(self)))]
         sam, ctrl = self._pairs[k]
         return self._evaluator.recorded_offsets_of(ctrl, sam)
-
-
-def physics_params_from_config(physics: Mapping[str, Any]) -> Any:
-    """PhysicsParams for the study config's ``physics`` section (its preset's keys, then the config's)."""
-    from softcoevo.physics.presets import environment_settings
-
-    physics = environment_settings(physics)
-    params = PhysicsParams.paper()
-    if physics.get("stop_time_s") is not None:
-        params = params.replace(stop_time=float(physics["stop_time_s"]))
-    changes: dict[str, Any] = {}
-    if physics.get("gravity_m_s2"):
-        changes.update(gravity_enabled=True, gravity_acc=-float(physics["gravity_m_s2"]))
-    if physics.get("floor"):
-        changes["floor_enabled"] = True
-    for key, field in (("floor_slope_deg", "floor_slope_deg"), ("fluid_viscosity_pa_s", "fluid_viscosity"),
-                       ("fluid_density_kg_m3", "fluid_density"), ("fluid_drag_coefficient", "fluid_drag_coefficient")):
-        if physics.get(key) is not None:
-            changes[field] = float(physics[key])
-    mu_s, mu_k = physics.get("floor_static_friction"), physics.get("floor_kinetic_friction")
-    if mu_s is not None or mu_k is not None:
-        changes["materials"] = tuple(dataclasses.replace(
-            m, mu_static=m.mu_static if mu_s is None else float(mu_s), mu_dynamic=m.mu_dynamic if mu_k is None else float(mu_k))
-            for m in params.materials)
-    settle = float(physics.get("settle_time_s") or 0.0)
-    if settle > 0:  # rest first: actuation and the trace start at `settle` (MODEL.md 6.7, 9)
-        changes.update(init_cm_time=settle, stop_time=settle + params.stop_time)
-    return params.replace(**changes) if changes else params
 
 
 class Evaluator:

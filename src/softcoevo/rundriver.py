@@ -26,7 +26,8 @@ from typing import TYPE_CHECKING, Any
 
 from softcoevo import layout, runio
 from softcoevo.coevolution.neatpop import load_population_config
-from softcoevo.evaluation import BatchStats, Evaluator, PairOutcome, physics_params_from_config
+from softcoevo.evaluation import BatchStats, Evaluator, PairOutcome
+from softcoevo.physics.presets import physics_params_from_config
 
 if TYPE_CHECKING:
     from softcoevo.studyconfig import StudyConfig

@@ -62,8 +62,8 @@ class PhysicsConfig:
     settle_time_s: float | None
 
     def params(self) -> "PhysicsParams":
-        """The engine's parameters for this section (the evaluation layer's rule: preset, then overrides)."""
-        from softcoevo.evaluation import physics_params_from_config
+        """The engine's parameters for this section (the physics presets' rule: preset, then overrides)."""
+        from softcoevo.physics.presets import physics_params_from_config
 
         return physics_params_from_config(
             {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if getattr(self, f.name) is not None})
@@ -322,7 +322,7 @@ def _check(study: StudyConfig, *, check_files: bool) -> None:
 
 def _check_physics(study: StudyConfig) -> None:
     """The physics section, and that of every environment the study evolves in, give engine parameters."""
-    from softcoevo.evaluation import physics_params_from_config
+    from softcoevo.physics.presets import physics_params_from_config
 
     try:
         study.physics.params()
