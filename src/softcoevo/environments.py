@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 
 from softcoevo import layout
+from softcoevo.studyconfig import environment_physics
 
 if TYPE_CHECKING:
     from softcoevo.studyconfig import StudyConfig
@@ -44,14 +45,6 @@ class EnvironmentStudy:
         if env is None:
             return None
         return cls(env.presets, env.strategy, env.n, study.coevolution.seeds, study.physics.preset)
-
-
-def environment_physics(study: StudyConfig, preset: str) -> dict[str, Any]:
-    """The physics section of ``preset``: its keys written out, then the config's own keys besides the preset."""
-    from softcoevo.physics.presets import environment_settings
-
-    own = {k: v for k, v in study.section("physics").items() if k != "preset"}
-    return {"preset": preset, **environment_settings({"preset": preset, **own})}
 
 
 def environment_config(study: StudyConfig, preset: str) -> StudyConfig:

@@ -320,6 +320,14 @@ def _check(study: StudyConfig, *, check_files: bool) -> None:
         _check_neat_files(study)
 
 
+def environment_physics(study: StudyConfig, preset: str) -> dict[str, Any]:
+    """The physics section of ``preset``: its keys written out, then the config's own keys besides the preset."""
+    from softcoevo.physics.presets import environment_settings
+
+    own = {k: v for k, v in study.section("physics").items() if k != "preset"}
+    return {"preset": preset, **environment_settings({"preset": preset, **own})}
+
+
 def _check_physics(study: StudyConfig) -> None:
     """The physics section, and that of every environment the study evolves in, give engine parameters."""
     from softcoevo.physics.presets import physics_params_from_config
@@ -330,8 +338,6 @@ def _check_physics(study: StudyConfig) -> None:
         raise StudyConfigError(f"{study.source}: key 'physics': {exc}") from None
     if study.environments is None:
         return
-    from softcoevo.environments import environment_physics  # (pandas: only for configs with the study)
-
     for preset in study.environments.presets:
         try:
             physics_params_from_config(environment_physics(study, preset))

@@ -264,7 +264,7 @@ AFPO_SETTINGS = _settings(physics=config["physics"], encoding=config["encoding"]
                           diverged_fitness=COEV["diverged_fitness"], **HYPERNEAT)
 ENV_COEVOLUTION_SETTINGS = {
     p: _settings(
-        physics=sc_environments.environment_physics(STUDY, p),
+        physics=studyconfig.environment_physics(STUDY, p),
         encoding=config["encoding"],
         coevolution=_without(COEV, "strategies", "n_values", "seeds"),
         **HYPERNEAT,
