@@ -109,7 +109,8 @@ def hyperneat_lines(args: argparse.Namespace) -> None:
     ones), in microseconds."""
     import numpy as np
 
-    from softcoevo.encoding.hyperneat import HyperNeatSettings, build_substrate, decode_hyperneat_controller
+    from softcoevo.encoding.hyperneat import build_substrate, decode_hyperneat_controller
+    from softcoevo.studyconfig import hyperneat_settings
 
     mcfg, mgen = evolved_genomes(CFG / "morphology.cfg", n=args.genomes, generations=args.generations, seed=args.seed)
     bodies = [decode_morphology(g, mcfg, "feedforward") for g in mgen]
@@ -118,7 +119,7 @@ def hyperneat_lines(args: argparse.Namespace) -> None:
           f"{'CPPN ctrl us/body':>18s}  genomes")
     for substrate, path in (("standard", CFG / "hyperneat_controller.cfg"), ("authors", CFG / "authors" / "hyperneat_controller.cfg")):
         cfg, gens = evolved_genomes(path, n=args.genomes, generations=args.generations, seed=args.seed + 2)
-        s = HyperNeatSettings.with_schema_defaults(substrate=substrate)
+        s = hyperneat_settings(substrate=substrate)
         t_build = loop_time(lambda g: build_substrate(g, cfg, s), [(g,) for g in gens], args.repeat)
         subs = [build_substrate(g, cfg, s) for g in gens]
         items = [(g, sub, bodies[i % len(bodies)]) for i, (g, sub) in enumerate(zip(gens, subs))]

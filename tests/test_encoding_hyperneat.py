@@ -13,12 +13,13 @@ import pytest
 from genome_helpers import hand_genome
 from genome_samples import evolved_genomes
 from softcoevo.encoding import load_neat_config
-from softcoevo.encoding.hyperneat import HyperNeatSettings, build_substrate, decode_hyperneat_controller
+from softcoevo.encoding.hyperneat import build_substrate, decode_hyperneat_controller
+from softcoevo.studyconfig import hyperneat_settings
 
 REPO = Path(__file__).resolve().parents[1]
 CONFIGS = {"standard": REPO / "config/neat/hyperneat_controller.cfg",
            "authors": REPO / "config/neat/authors/hyperneat_controller.cfg"}
-SETTINGS = {"standard": HyperNeatSettings.with_schema_defaults(), "authors": HyperNeatSettings.with_schema_defaults(substrate="authors")}
+SETTINGS = {"standard": hyperneat_settings(), "authors": hyperneat_settings(substrate="authors")}
 
 # The substrate of ../shared/notes/hyperneat.md, written out again here from the notes
 IN = [(-1.0, -1.0), (-0.5, -1.0), (0.5, -1.0), (1.0, -1.0)]
@@ -115,7 +116,7 @@ def test_a_hand_worked_substrate():
         return math.sin(max(-60.0, min(60.0, 5.0 * z)))
 
     m = np.full((2, 2, 2), 3, dtype=np.uint8)
-    offsets = decode_hyperneat_controller(g, config, m, HyperNeatSettings.with_schema_defaults())
+    offsets = decode_hyperneat_controller(g, config, m, hyperneat_settings())
     for x, y, z in np.ndindex(m.shape):
         s_in = (2 * x - 1) + (2 * y - 1) + (2 * z - 1) + 3 / 4  # inputs scaled to [-1, 1], material / 4
         h0 = sin5(b + w * s_in)  # the five neurons of layer 0 are equal

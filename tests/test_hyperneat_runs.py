@@ -97,14 +97,15 @@ def test_sigkill_and_resume_gives_the_same_files(tmp_path):
 def test_the_evaluator_simulates_the_actuated_sites_and_records_every_site():
     # HyperNEAT offsets are queried at the actuated sites only for the simulations; the results must be
     # those of the full decode (the engine reads no other offset), and the record must hold every site
-    from softcoevo.encoding.hyperneat import HyperNeatDecoder, HyperNeatSettings, decode_hyperneat_controller
+    from softcoevo.encoding.hyperneat import HyperNeatDecoder, decode_hyperneat_controller
+    from softcoevo.studyconfig import hyperneat_settings
     from genome_samples import evolved_genomes
     from softcoevo.evaluation import Evaluator
     from softcoevo.physics import PhysicsParams
 
     scfg, sams = evolved_genomes(ROOT / "config/neat/morphology.cfg", n=6, generations=2, seed=1)
     ccfg, ctrls = evolved_genomes(ROOT / "config/neat/hyperneat_controller.cfg", n=4, generations=2, seed=2)
-    s = HyperNeatSettings.with_schema_defaults()
+    s = hyperneat_settings()
     params = PhysicsParams.paper().replace(stop_time=0.02)
     sparse = Evaluator(scfg, ccfg, params=params, decode_controller=HyperNeatDecoder(s))
     full = Evaluator(scfg, ccfg, params=params,

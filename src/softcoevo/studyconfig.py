@@ -238,6 +238,12 @@ def load_schema() -> dict[str, Any]:
     return copy.deepcopy(_schema_and_validator()[0])
 
 
+def hyperneat_settings(**changes: Any) -> HyperNeatSettings:
+    """The settings a study config gets when its ``hyperneat`` section names only ``changes``."""
+    props = load_schema()["properties"]["hyperneat"]["properties"]
+    return HyperNeatSettings(**({key: spec["default"] for key, spec in props.items()} | changes))
+
+
 def _fill_defaults(instance: Any, schema: dict[str, Any]) -> Any:
     """Recursively add the schema's defaults for absent keys (defaults are deep-copied)."""
     if schema.get("type") != "object" or not isinstance(instance, dict):

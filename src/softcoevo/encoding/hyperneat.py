@@ -56,7 +56,7 @@ ACTIVATIONS: tuple[str, ...] = ("relu", "identity", "tanh", "sigmoid", "sin")
 @dataclass(frozen=True)
 class HyperNeatSettings:
     """The ``hyperneat`` section of the study config. Its defaults are the schema's
-    (:meth:`with_schema_defaults`), not restated here."""
+    (``studyconfig.hyperneat_settings``, the config layer), not restated here."""
 
     substrate: str
     link_threshold: float
@@ -80,14 +80,6 @@ class HyperNeatSettings:
     @classmethod
     def from_config(cls, section: dict[str, Any]) -> "HyperNeatSettings":
         return cls(**section)
-
-    @classmethod
-    def with_schema_defaults(cls, **changes: Any) -> "HyperNeatSettings":
-        """The settings a study config gets when its ``hyperneat`` section names only ``changes``."""
-        from softcoevo.studyconfig import load_schema
-
-        props = load_schema()["properties"]["hyperneat"]["properties"]
-        return cls(**({key: spec["default"] for key, spec in props.items()} | changes))
 
     @property
     def activations(self) -> tuple[str, str]:
