@@ -1,7 +1,7 @@
-"""The import layers of docs/architecture.md hold: import-linter runs the contract of pyproject.toml, a
-copy of the package with one injected import shows that the contract catches it (function-level imports
-included), every module sits in a layer, and no chain of imports (lazy or type-only ones included) leads
-back to where it started."""
+"""The import layers of docs/architecture.md hold: import-linter runs the contract of pyproject.toml
+(the doc's picture lists the same layers), a copy of the package with one injected import shows that
+the contract catches it (function-level imports included), every module sits in a layer, and no chain
+of imports (lazy or type-only ones included) leads back to where it started."""
 
 from __future__ import annotations
 
@@ -19,6 +19,7 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 PYPROJECT = REPO / "pyproject.toml"
+ARCHITECTURE = REPO / "docs" / "architecture.md"
 PACKAGE = REPO / "src" / "softcoevo"
 PROBE = "layerprobe"
 """The copy's package name: the editable install's finder would resolve ``softcoevo`` to the checkout."""
@@ -31,6 +32,29 @@ def _linter_options() -> dict:
 def _contract() -> dict:
     (contract,) = [c for c in _linter_options()["contracts"] if c["id"] == "layers"]
     return contract
+
+
+def _normalised(layer: str) -> str:
+    return " | ".join(name.strip() for name in layer.split("|"))
+
+
+def _documented_layers() -> list[str]:
+    """The first column of the picture under "## The import layers" in docs/architecture.md, a layer
+    continued on the next line when it ends with "|"."""
+    section = ARCHITECTURE.read_text(encoding="utf-8").split("## The import layers", 1)[1]
+    picture = section.split("```", 2)[1].splitlines()
+    rule = next(i for i, line in enumerate(picture) if line.lstrip().startswith("---"))
+    width = len(picture[rule].split()[0]) + 1  # the layer column's dashes
+    layers: list[str] = []
+    for line in picture[rule + 1:]:
+        cell = line[:width].strip()
+        if not cell:
+            continue
+        if layers and layers[-1].endswith("|"):
+            layers[-1] += " " + cell
+        else:
+            layers.append(cell)
+    return [_normalised(layer) for layer in layers]
 
 
 def _lint(config: Path, cwd: Path) -> subprocess.CompletedProcess:
@@ -64,6 +88,12 @@ def test_the_layer_contract_is_kept():
     result = _lint(PYPROJECT, REPO)
     assert result.returncode == 0, result.stdout + result.stderr
     assert "1 kept, 0 broken" in result.stdout
+
+
+def test_the_documented_layers_are_the_contracts():
+    documented = _documented_layers()
+    assert len(documented) > 10 and "encoding | physics" in documented  # the picture was found and read
+    assert documented == [_normalised(layer) for layer in _contract()["layers"]]
 
 
 def test_the_copy_the_probes_inject_into_keeps_the_contract(tmp_path):
