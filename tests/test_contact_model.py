@@ -209,7 +209,7 @@ def test_an_unknown_contact_model_is_refused_by_name():
 
 
 def test_the_config_key_selects_the_law():
-    from softcoevo.evaluation import physics_params_from_config
+    from softcoevo.physics.presets import physics_params_from_config
 
     assert physics_params_from_config({}).contact_model == "original"
     assert physics_params_from_config({"contact_model": LATER}).contact_model == LATER

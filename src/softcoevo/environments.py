@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 
 from softcoevo import layout
+from softcoevo.studyconfig import environment_physics
 
 if TYPE_CHECKING:
     from softcoevo.studyconfig import StudyConfig
@@ -46,14 +47,6 @@ class EnvironmentStudy:
         return cls(env.presets, env.strategy, env.n, study.coevolution.seeds, study.physics.preset)
 
 
-def environment_physics(study: StudyConfig, preset: str) -> dict[str, Any]:
-    """The physics section of ``preset``: its keys written out, then the config's own keys besides the preset."""
-    from softcoevo.physics.presets import environment_settings
-
-    own = {k: v for k, v in study.section("physics").items() if k != "preset"}
-    return {"preset": preset, **environment_settings({"preset": preset, **own})}
-
-
 def environment_config(study: StudyConfig, preset: str) -> StudyConfig:
     """The study config of the runs evolved in ``preset`` (the config itself for its own preset)."""
     if preset == study.physics.preset:
@@ -68,7 +61,7 @@ def run_dir(results: str | Path, study: EnvironmentStudy, preset: str, seed: int
 
 
 def _params(study: StudyConfig, preset: str) -> Any:
-    from softcoevo.evaluation import physics_params_from_config
+    from softcoevo.physics.presets import physics_params_from_config
 
     return physics_params_from_config(environment_physics(study, preset))
 
@@ -192,4 +185,4 @@ def write_environment_study(study: StudyConfig, results: str | Path, out: str | 
     atomic_write_text(summary, render_summary(runs, robustness, tests, alpha=float(study.stats.alpha)))
     from softcoevo.figures.environments import plot_environments
 
-    return written + [summary, *plot_environments(runs, robustness, out)]
+    return written + [summary, *plot_environments(cross_table(runs), cross_table(robustness, "mean_m"), out)]

@@ -13,8 +13,8 @@ One reader and one writer per format (docs/architecture.md has the formats):
   ``bodies.load_best_json``), ``best.vxa`` (``physics.write_vxa``; ``physics.read_vxa``), ``genomes.json``
   (``runio.write_genomes_json``; ``coevolution.neatdata.genomes_from_data``), ``run.json`` (``runio.write_run_json``);
 - robustness: ``offset_sets.npy`` and ``robustness.tsv`` (``robustness.write_outputs``;
-  ``stats.robust.read_robustness``), ``sams.json`` (:func:`write_sams_json`, :func:`read_sams_json`);
-- stats: the tables :func:`stats_tables` names and ``summary.md`` (``commands.stats.run_stats``; any
+  ``stats.robust.read_robustness``), ``sams.json`` (``robustness.write_sams_json``, :func:`read_sams_json`);
+- stats: the tables :func:`stats_tables` names and ``summary.md`` (``stats.report.run_stats``; any
   table is read back with :func:`read_tsv`);
 - figures: :data:`FIGURE_NAMES` (``figures.build.build_figures``);
 - environment study: :data:`ENVIRONMENT_FILES` (``environments.write_environment_study``).
@@ -25,6 +25,7 @@ parses, and the lowest layers (``runio``) import its names.
 
 from __future__ import annotations
 
+import gzip
 import json
 from collections.abc import Iterable
 from pathlib import Path
@@ -207,6 +208,25 @@ def locate(path: str | Path) -> Path | None:
     return packed if packed.is_file() else None
 
 
+def read_bytes(path: str | Path) -> bytes:
+    """The content of ``path`` or of its ``.gz`` sibling, decompressed; FileNotFoundError naming it."""
+    found = locate(path)
+    if found is None:
+        raise FileNotFoundError(f"{path}: file is missing (nor is there {Path(path).name}.gz)")
+    data = found.read_bytes()
+    if found.suffix == ".gz" and Path(path).suffix != ".gz":
+        try:
+            return gzip.decompress(data)
+        except (OSError, EOFError) as exc:
+            raise ValueError(f"{found}: not a readable gzip file ({exc})") from None
+    return data
+
+
+def read_text(path: str | Path) -> str:
+    """:func:`read_bytes` as UTF-8 text."""
+    return read_bytes(path).decode("utf-8")
+
+
 def read_tsv(path: str | Path, **read_csv_kwargs: Any):
     """``pd.read_csv(path, sep="\\t")`` of ``path`` or its ``.gz`` (a published folder); FileNotFoundError /
     ValueError naming the file when it is missing or empty."""
@@ -234,11 +254,3 @@ def read_sams_json(path: str | Path) -> dict[str, dict]:
     if not isinstance(data, dict):
         raise ValueError(f"{path}: expected a JSON object label -> SAM description")
     return data
-
-
-def write_sams_json(path: str | Path, record: dict[str, dict]) -> None:
-    """Write ``sams.json`` atomically (``robustness.sams_record`` builds the record)."""
-    from softcoevo.runio import atomic_write_text
-
-    atomic_write_text(path, json.dumps(record, indent=1))
-

@@ -27,7 +27,8 @@ from softcoevo import layout, runio, statedata
 from softcoevo.brief import brief
 from softcoevo.statedata import as_bool, as_dict, as_int, as_list, as_str
 from softcoevo.coevolution.neatpop import load_population_config
-from softcoevo.evaluation import BatchStats, Evaluator, PairOutcome, physics_params_from_config
+from softcoevo.evaluation import BatchStats, Evaluator, PairOutcome
+from softcoevo.physics.presets import physics_params_from_config
 
 if TYPE_CHECKING:
     from softcoevo.studyconfig import StudyConfig

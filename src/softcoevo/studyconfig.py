@@ -63,8 +63,8 @@ class PhysicsConfig:
     settle_time_s: float | None
 
     def params(self) -> "PhysicsParams":
-        """The engine's parameters for this section (the evaluation layer's rule: preset, then overrides)."""
-        from softcoevo.evaluation import physics_params_from_config
+        """The engine's parameters for this section (the physics presets' rule: preset, then overrides)."""
+        from softcoevo.physics.presets import physics_params_from_config
 
         return physics_params_from_config(
             {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if getattr(self, f.name) is not None})
@@ -239,6 +239,12 @@ def load_schema() -> dict[str, Any]:
     return copy.deepcopy(_schema_and_validator()[0])
 
 
+def hyperneat_settings(**changes: Any) -> HyperNeatSettings:
+    """The settings a study config gets when its ``hyperneat`` section names only ``changes``."""
+    props = load_schema()["properties"]["hyperneat"]["properties"]
+    return HyperNeatSettings(**({key: spec["default"] for key, spec in props.items()} | changes))
+
+
 def _fill_defaults(instance: Any, schema: dict[str, Any]) -> Any:
     """Recursively add the schema's defaults for absent keys (defaults are deep-copied)."""
     if schema.get("type") != "object" or not isinstance(instance, dict):
@@ -321,9 +327,17 @@ def _check(study: StudyConfig, *, check_files: bool) -> None:
         _check_neat_files(study)
 
 
+def environment_physics(study: StudyConfig, preset: str) -> dict[str, Any]:
+    """The physics section of ``preset``: its keys written out, then the config's own keys besides the preset."""
+    from softcoevo.physics.presets import environment_settings
+
+    own = {k: v for k, v in study.section("physics").items() if k != "preset"}
+    return {"preset": preset, **environment_settings({"preset": preset, **own})}
+
+
 def _check_physics(study: StudyConfig) -> None:
     """The physics section, and that of every environment the study evolves in, give engine parameters."""
-    from softcoevo.evaluation import physics_params_from_config
+    from softcoevo.physics.presets import physics_params_from_config
 
     try:
         study.physics.params()
@@ -331,8 +345,6 @@ def _check_physics(study: StudyConfig) -> None:
         raise StudyConfigError(f"{study.source}: key 'physics': {exc}") from None
     if study.environments is None:
         return
-    from softcoevo.environments import environment_physics  # (pandas: only for configs with the study)
-
     for preset in study.environments.presets:
         try:
             physics_params_from_config(environment_physics(study, preset))
