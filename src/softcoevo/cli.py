@@ -32,6 +32,7 @@ COMMANDS: dict[str, str] = {
     "evidence": "evidence",
     "restore": "restore",
     "environments": "environments",
+    "view": "view",
 }
 
 

@@ -1,0 +1,56 @@
+"""`softcoevo view SOURCE --out FILE.html`: an interactive, offline 3-D page of a SAM and its simulated motion."""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+
+def _main(args: argparse.Namespace) -> int:
+    from softcoevo.viewer.motion import compare_params, simulate_motion
+    from softcoevo.viewer.page import write_viewer
+    from softcoevo.viewer.source import resolve
+
+    if not str(args.out).lower().endswith((".html", ".htm")):
+        raise ValueError(f"--out: {args.out!r} must name an .html file")
+    t0 = time.perf_counter()
+    view = resolve(args.source, config=args.config, method=args.method)
+    runs = [(view.params, args.label or "source physics")]
+    for spec in args.compare or []:
+        runs.append((compare_params(view.params, spec), spec))
+    motions = [simulate_motion(view.materials, view.offsets, params, label=label, record_every=args.record_every)
+               for params, label in runs]
+    facts = write_viewer(args.out, view, motions)
+    total = time.perf_counter() - t0
+    for m in motions:
+        rise = "diverged" if m.diverged else f"free-end rise {1000 * m.displacement_z:.4f} mm"
+        print(f"softcoevo view: {view.label} [{m.label}]: {len(m.times)} frames every {m.record_every} step(s) "
+              f"of {m.dt:.4g} s, {rise}")
+    print(f"softcoevo view: wrote {args.out} ({facts['bytes'] / 1e6:.2f} MB, page {facts['seconds']:.2f} s, "
+          f"{total:.2f} s in all)")
+    return 0
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser(
+        "view", help="interactive 3-D page (HTML, offline) of a SAM and its motion",
+        description="Write one self-contained HTML page (plotly.js embedded) that shows a SAM in 3-D, coloured "
+        "by material or by phase offset, with the passive voxels opaque, translucent or hidden, the empty sites "
+        "on demand and slices along x, y and z, and plays its simulated motion (every voxel's position from the "
+        "engine, the free end and its rise marked). SOURCE is a best.json (plain or .gz), a run directory, a "
+        "results directory or published folder (its fittest SAM of --method), a .vxa, a voxelyze_ref/v1 JSON "
+        "case or FILE.json#entry of a published_sams/v1 file; several best.json files or run directories mean "
+        "the fittest of them.",
+    )
+    p.add_argument("source", nargs="+", metavar="SOURCE", help="best.json, run/results directory, .vxa or JSON case")
+    p.add_argument("--out", required=True, metavar="FILE.html", help="the page to write")
+    p.add_argument("--config", default=None,
+                   help="study config whose physics to simulate in (default: the source's own, else the paper's)")
+    p.add_argument("--method", choices=("coevolution", "afpo"), default="coevolution",
+                   help="which method's fittest SAM a results directory shows (default: coevolution, of robustness.strategy)")
+    p.add_argument("--compare", action="append", metavar="KEY=VALUE[,...]",
+                   help="a second run side by side with these physics changes, e.g. self_collisions=off (repeatable)")
+    p.add_argument("--label", default=None, help="name of the first run on the page (default: 'source physics')")
+    p.add_argument("--record-every", type=int, default=1, metavar="K",
+                   help="a frame every K engine steps (default 1: every step)")
+    p.set_defaults(func=_main)

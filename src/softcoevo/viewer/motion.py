@@ -1,0 +1,92 @@
+"""The motion a viewer page plays: every voxel's position from the engine, recorded over the simulated time.
+
+Frames are ``simulate(..., record_every=k)``'s ``positions_history`` (frame 0 = the initial state, then
+after steps k, 2k, ...). The default k = 1 records every step: the paper's physics takes 22 steps of
+3.2 ms and traces every fourth, so the page is four times finer than the trace the fitness is read from.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from softcoevo.physics import PhysicsParams, simulate
+
+
+@dataclass(frozen=True)
+class Motion:
+    """One simulation of a body as the page shows it."""
+
+    label: str
+    dt: float
+    record_every: int
+    times: np.ndarray  # (frames,) s
+    positions: np.ndarray  # (frames, nx, ny, nz, 3) m, NaN where empty
+    free_end: tuple[int, int, int]
+    rise: np.ndarray  # (frames,) free-end z minus its first traced z, m
+    trace_times: np.ndarray  # (k,) s, the trace the fitness is read from
+    trace_rise: np.ndarray  # (k,) m
+    displacement_z: float  # nan when diverged
+    diverged: bool
+
+
+def simulate_motion(materials: np.ndarray, offsets: np.ndarray, params: PhysicsParams, *, label: str,
+                    record_every: int = 1) -> Motion:
+    """Simulate the body recording every voxel's position every ``record_every`` steps."""
+    if isinstance(record_every, bool) or not isinstance(record_every, int) or record_every < 1:
+        raise ValueError(f"--record-every: expected an integer >= 1, got {record_every!r}")
+    k = record_every
+    res = simulate(materials, offsets, params, record_every=k)
+    hist = res.positions_history
+    present = np.asarray(materials) != 0
+    finite = np.array([np.isfinite(frame[present]).all() for frame in hist])
+    if not finite.all():  # a diverged run's last frames: show the motion up to the first non-finite one
+        hist = hist[: int(np.argmin(finite))]
+    fe = res.free_end_ijk
+    z0 = float(res.trace[0, 3]) if len(res.trace) else float(hist[0][fe][2])
+    return Motion(
+        label=label,
+        dt=res.dt,
+        record_every=k,
+        times=np.arange(hist.shape[0]) * k * res.dt,
+        positions=hist,
+        free_end=fe,
+        rise=hist[:, fe[0], fe[1], fe[2], 2] - z0,
+        trace_times=np.asarray(res.trace[:, 0], dtype=np.float64),
+        trace_rise=np.asarray(res.trace[:, 3] - z0, dtype=np.float64),
+        displacement_z=float(res.displacement_z),
+        diverged=bool(res.diverged),
+    )
+
+
+def compare_params(params: PhysicsParams, spec: str) -> PhysicsParams:
+    """``params`` with the changes of ``KEY=VALUE[,KEY=VALUE...]`` (``--compare``), e.g. ``self_collisions=off``.
+
+    Only scalar fields (booleans and numbers) can be changed; a bad key or value is a ValueError naming it.
+    """
+    fields = {f.name: getattr(params, f.name) for f in dataclasses.fields(params)}
+    changes: dict[str, object] = {}
+    for item in [s.strip() for s in spec.split(",") if s.strip()]:
+        key, sep, text = item.partition("=")
+        key, text = key.strip(), text.strip().lower()
+        if not sep or key not in fields or not isinstance(fields[key], (bool, int, float)):
+            scalar = sorted(k for k, v in fields.items() if isinstance(v, (bool, int, float)))
+            raise ValueError(f"--compare: {item!r} is not KEY=VALUE with KEY one of {scalar}")
+        current = fields[key]
+        if isinstance(current, bool):
+            if text not in ("true", "false", "on", "off", "1", "0", "yes", "no"):
+                raise ValueError(f"--compare: {key} takes on/off (true/false), got {text!r}")
+            changes[key] = text in ("true", "on", "1", "yes")
+        else:
+            try:
+                value = float(text)
+            except ValueError:
+                raise ValueError(f"--compare: {key} takes a number, got {text!r}") from None
+            if isinstance(current, int) and value != int(value):
+                raise ValueError(f"--compare: {key} takes an integer, got {text!r}")
+            changes[key] = int(value) if isinstance(current, int) else value
+    if not changes:
+        raise ValueError("--compare: expected KEY=VALUE, e.g. self_collisions=off")
+    return params.replace(**changes)

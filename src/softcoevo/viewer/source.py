@@ -1,0 +1,199 @@
+"""What a viewer page shows: a body, its phase offsets and the physics to simulate it in, from a SOURCE.
+
+SOURCE is any of: a ``best.json`` (plain or ``.gz``), a run directory (ours or a published one), a results
+directory or published folder (its fittest SAM of one method, as the robustness test picks it), a
+``.vxa``, a ``voxelyze_ref/v1`` JSON case or a ``published_sams/v1`` file (``FILE.json#entry``); several
+``best.json`` files or run directories mean the fittest of them. The files are read by the loaders of
+:mod:`softcoevo.bodies`, :mod:`softcoevo.physics.vxa` and :mod:`softcoevo.physics.refcase`.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from softcoevo import layout
+from softcoevo.bodies import LoadedSam, fittest, load_sam, load_vxa
+
+if TYPE_CHECKING:
+    from softcoevo.physics import PhysicsParams
+
+METHODS = ("coevolution", "afpo")
+"""The methods whose fittest SAM a results directory can show (``--method``)."""
+
+
+@dataclass(frozen=True)
+class ViewSource:
+    """A body ready to simulate and show, with where it and its physics came from."""
+
+    materials: np.ndarray  # uint8 (nx, ny, nz)
+    offsets: np.ndarray  # float64 cycles (nx, ny, nz)
+    params: PhysicsParams
+    label: str
+    source: str
+    fitness: float | None
+    notes: tuple[str, ...]  # what the page should say about choices made for the user (physics, offsets)
+
+
+def _physics_of_config(path: str | Path) -> PhysicsParams:
+    from softcoevo import studyconfig
+
+    return studyconfig.load(path).physics.params()
+
+
+def _physics_of_run(run_dir: Path) -> tuple[PhysicsParams, str] | None:
+    """The physics a run evolved in, from its ``run.json`` (``study_config.physics``), or None without one."""
+    from softcoevo.evaluation import physics_params_from_config
+    from softcoevo.published import read_text
+
+    run_json = run_dir / layout.RUN_JSON
+    if layout.locate(run_json) is None:
+        return None
+    try:
+        physics = json.loads(read_text(run_json))["study_config"]["physics"]
+        return physics_params_from_config(physics), f"physics of {run_json} (preset {physics.get('preset', '?')})"
+    except (json.JSONDecodeError, UnicodeDecodeError, KeyError, TypeError) as exc:
+        raise ValueError(f"{run_json}: cannot read the run's physics (study_config.physics): {exc}") from None
+
+
+def _paper_physics() -> PhysicsParams:
+    from softcoevo.physics import PhysicsParams
+
+    return PhysicsParams.paper()
+
+
+def _finish(sam: LoadedSam, params: PhysicsParams, notes: list[str]) -> ViewSource:
+    offsets = sam.offsets
+    if offsets is None:
+        offsets = np.zeros(sam.materials.shape, dtype=np.float64)
+        notes.append(f"{sam.source} has no phase offsets: every active voxel is driven in phase (offset 0)")
+    return ViewSource(materials=sam.materials, offsets=np.asarray(offsets, dtype=np.float64), params=params,
+                      label=sam.label, source=sam.source, fitness=sam.fitness, notes=tuple(notes))
+
+
+def _best_json_of(path: Path) -> Path | None:
+    """``path`` itself for a best.json (``.gz`` stripped: the readers find either), a run directory's
+    best.json, or None."""
+    if path.is_dir():
+        best = path / layout.BEST_JSON
+        return best if layout.locate(best) is not None else None
+    if path.name == f"{layout.BEST_JSON}.gz" or (path.suffix == ".gz" and path.stem.endswith(".json")):
+        return path.with_suffix("")
+    return path if path.suffix == ".json" else None
+
+
+def _runs_physics(best: Path, config: str | None, notes: list[str]) -> PhysicsParams:
+    if config is not None:
+        notes.append(f"physics of {config}")
+        return _physics_of_config(config)
+    found = _physics_of_run(best.parent)
+    if found is None:
+        notes.append(f"no {layout.RUN_JSON} beside {best}: the paper's physics")
+        return _paper_physics()
+    notes.append(found[1])
+    return found[0]
+
+
+def _results_dir(path: Path, *, config: str | None, method: str) -> ViewSource:
+    """The fittest SAM of ``method`` in a results directory or published folder (as `softcoevo robustness`)."""
+    from softcoevo import studyconfig
+    from softcoevo.figures.build import best_json_paths
+    from softcoevo.published import MANIFEST, read_manifest
+
+    if method not in METHODS:
+        raise ValueError(f"--method: expected one of {list(METHODS)}, got {method!r}")
+    if config is None:
+        if not (path / MANIFEST).is_file():
+            raise ValueError(f"{path}: a results directory; name its study config with --config")
+        config = read_manifest(path)["config"]
+        if not Path(config).is_file():
+            raise FileNotFoundError(f"{path / MANIFEST} names the config {config!r}, which does not exist here; "
+                                    "run from the checkout or name it with --config")
+    study = studyconfig.load(config)
+    paths = best_json_paths(path, study, method=method)
+    if not paths:
+        raise ValueError(f"{path}: no {method} best.json of the runs {config} plans")
+    sam = fittest(paths)
+    notes = [f"the fittest {method} SAM of {len(paths)} runs in {path}", f"physics of {config}"]
+    return _finish(sam, study.physics.params(), notes)
+
+
+def resolve(sources: Sequence[str | Path], *, config: str | None = None, method: str = "coevolution") -> ViewSource:
+    """The body, offsets and physics that SOURCE(s) describe; ValueError / FileNotFoundError naming the file.
+
+    The physics is ``config``'s when given, else the file's own (a ``.vxa``, a JSON case, a run's
+    ``run.json``, a published folder's config), else the paper's; the page says which.
+    """
+    if not sources:
+        raise ValueError("SOURCE: name a best.json, a run or results directory, a .vxa or a JSON case")
+    paths = [Path(s) for s in sources]
+    if len(paths) > 1:
+        bests = [_best_json_of(p) for p in paths]
+        for p, b in zip(paths, bests):
+            if b is None:
+                raise ValueError(f"{p}: several SOURCEs must all be best.json files or run directories")
+        sam = fittest(bests)
+        notes = [f"the fittest of {len(bests)} best.json files"]
+        return _finish(sam, _runs_physics(Path(sam.source), config, notes), notes)
+    spec = str(sources[0])
+    path = Path(spec.split("#", 1)[0]) if "#" in spec else paths[0]
+    if path.is_dir():
+        best = _best_json_of(path)
+        if best is not None:
+            notes: list[str] = []
+            sam = load_sam(best)
+            return _finish(sam, _runs_physics(best, config, notes), notes)
+        if any((path / d).is_dir() for d in ("coevolution", "afpo")):
+            return _results_dir(path, config=config, method=method)
+        raise ValueError(f"{path}: neither a run directory (no {layout.BEST_JSON}) nor a results directory "
+                         "(no coevolution/ or afpo/)")
+    if not path.exists() and layout.locate(path) is None:
+        raise FileNotFoundError(f"SOURCE {spec!r} does not exist")
+    if path.suffix.lower() == ".vxa":
+        from softcoevo.physics import read_vxa
+
+        sam = load_vxa(path)
+        notes = []
+        if config is not None:
+            notes.append(f"physics of {config}")
+            return _finish(sam, _physics_of_config(config), notes)
+        notes.append(f"physics of {path}")
+        return _finish(sam, read_vxa(path).params, notes)
+    best = _best_json_of(path)
+    if best is None:
+        raise ValueError(f"SOURCE {spec!r}: unsupported file type; expected best.json(.gz), a .vxa or a JSON case")
+    if "#" not in spec and _schema(best) == "voxelyze_ref/v1":
+        return _refcase(best, config)
+    notes = []
+    sam = load_sam(f"{best}#{spec.split('#', 1)[1]}" if "#" in spec else best)
+    if sam.offsets is None and config is None:  # a published_sams/v1 layout: no run beside it
+        notes.append("the paper's physics")
+        return _finish(sam, _paper_physics(), notes)
+    return _finish(sam, _runs_physics(best, config, notes), notes)
+
+
+def _schema(path: Path) -> object:
+    from softcoevo.published import read_text
+
+    try:
+        data = json.loads(read_text(path))
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise ValueError(f"{path}: not valid JSON ({exc})") from None
+    return data.get("schema") if isinstance(data, dict) else None
+
+
+def _refcase(path: Path, config: str | None) -> ViewSource:
+    from softcoevo.bodies import validate_materials
+    from softcoevo.physics.refcase import load_refcase
+
+    case = load_refcase(path)
+    materials = validate_materials(case.materials, source=str(path), dims=None)
+    notes = [f"physics of {config}" if config else f"physics of the case {path}"]
+    params = _physics_of_config(config) if config else case.params
+    sam = LoadedSam(materials=materials, offsets=case.phase_offsets, label=case.name, source=str(path))
+    return _finish(sam, params, notes)
