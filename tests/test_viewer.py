@@ -1,0 +1,224 @@
+"""`softcoevo view`: the page's embedded positions are the engine's, every SOURCE kind loads, bad input is
+named, and (slow) the page renders in headless Chromium without JavaScript errors, in the body's colours."""
+
+from __future__ import annotations
+
+import gzip
+import json
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from softcoevo.canvas import ACTIVE_PLUS, PASSIVE_SOFT, flat_to_xyz
+from softcoevo.cli import main
+from softcoevo.physics import PhysicsParams, simulate
+from softcoevo.viewer.motion import compare_params
+from softcoevo.viewer.page import COLOURS
+from softcoevo.viewer.payload import positions, read_payload
+
+REPO = Path(__file__).resolve().parents[1]
+PAPER = REPO / "reproduction" / "paper"
+GAP_RUN = PAPER / "coevolution" / "NF" / "n1" / "seed8"  # docs/results.md: the fittest gap body
+SOLID_RUN = PAPER / "coevolution" / "NF" / "n1" / "seed3"  # no empty site, no collision share (evidence/runs.tsv)
+
+
+def _best(run: Path) -> dict:
+    return json.loads(gzip.decompress((run / "best.json.gz").read_bytes()))
+
+
+def _body(best: dict) -> tuple[np.ndarray, np.ndarray]:
+    dims = tuple(best["dims"])
+    return (flat_to_xyz(np.asarray(best["materials"], dtype=np.uint8), dims),
+            flat_to_xyz(np.asarray(best["phase_offsets"], dtype=np.float64), dims))
+
+
+def _view(tmp_path: Path, *args: str, name: str = "page.html") -> tuple[dict, str]:
+    out = tmp_path / name
+    assert main(["view", *args, "--out", str(out)]) == 0
+    text = out.read_text(encoding="utf-8")
+    return read_payload(text, source=str(out)), text
+
+
+def _loaded_resources(text: str) -> list[tuple[str, str]]:
+    """(tag, address) of every element that would fetch something (script contents are not parsed as tags)."""
+    from html.parser import HTMLParser
+
+    found: list[tuple[str, str]] = []
+
+    class Collector(HTMLParser):
+        def handle_starttag(self, tag, attrs):
+            for key, value in attrs:
+                if key in ("src", "href") and value and not value.startswith("#"):
+                    found.append((tag, value))
+
+    Collector().feed(text)
+    return found
+
+
+def _assert_engine_positions(payload: dict, run: int, materials, offsets, params: PhysicsParams) -> None:
+    """The page's positions of run ``run`` are the engine's, frame by frame, to half the stored unit."""
+    res = simulate(materials, offsets, params, record_every=payload["runs"][run]["record_every"])
+    page = positions(payload, run)
+    engine = res.positions_history
+    assert page.shape == engine.shape
+    present = materials != 0
+    np.testing.assert_array_equal(np.isnan(page[:, ~present]), True)
+    err = np.abs(page[:, present] - engine[:, present])
+    assert err.max() <= payload["runs"][run]["unit_m"] / 2 + 1e-12
+    np.testing.assert_allclose(payload["runs"][run]["times_s"], np.arange(engine.shape[0]) * res.dt, atol=1e-9)
+    assert payload["runs"][run]["displacement_z_m"] == pytest.approx(res.trace[-1, 3] - res.trace[0, 3], abs=1e-15)
+    fe = res.free_end_ijk
+    np.testing.assert_allclose(payload["runs"][run]["rise_m"], engine[:, fe[0], fe[1], fe[2], 2] - res.trace[0, 3], atol=1e-9)
+
+
+def test_the_gap_body_page_holds_the_engines_positions_with_and_without_self_collision(tmp_path):
+    payload, text = _view(tmp_path, str(GAP_RUN), "--compare", "self_collisions=off")
+    best = _best(GAP_RUN)
+    materials, offsets = _body(best)
+    assert payload["materials"] == best["materials"]
+    np.testing.assert_allclose(payload["phase_offsets"], best["phase_offsets"], atol=0.5e-4)
+    assert [r["label"] for r in payload["runs"]] == ["source physics", "self_collisions=off"]
+    paper = PhysicsParams.paper()  # the run's run.json names the paper preset
+    _assert_engine_positions(payload, 0, materials, offsets, paper)
+    _assert_engine_positions(payload, 1, materials, offsets, paper.replace(self_collisions=False))
+    # every engine step is a frame (22 steps of the paper's physics: finer than its trace, every 4th step)
+    assert payload["runs"][0]["frames"] == 23 and len(payload["runs"][0]["trace_times_s"]) == 6
+    # the stored fitness is the page's reading of the first run; self-collision off leaves almost nothing
+    assert payload["runs"][0]["displacement_z_m"] == pytest.approx(best["fitness"], abs=1e-12)
+    assert abs(payload["runs"][1]["displacement_z_m"]) < 0.1 * best["fitness"]
+    # offline: plotly.js is in the page, and no element of it loads anything from elsewhere
+    assert _loaded_resources(text) == [] and "Plotly.newPlot" in text and len(text) > 3_000_000
+
+
+def test_a_solid_body_from_its_compressed_best_json(tmp_path):
+    payload, _ = _view(tmp_path, str(SOLID_RUN / "best.json.gz"))
+    best = _best(SOLID_RUN)
+    materials, offsets = _body(best)
+    assert payload["materials"] == best["materials"] and 0 not in best["materials"]
+    _assert_engine_positions(payload, 0, materials, offsets, PhysicsParams.paper())
+
+
+def test_the_same_source_writes_the_same_bytes(tmp_path):
+    _, first = _view(tmp_path, str(SOLID_RUN), name="a.html")
+    _, second = _view(tmp_path, str(SOLID_RUN), name="b.html")
+    assert first == second
+
+
+def test_a_published_folder_shows_its_fittest_sam_of_a_method(tmp_path, monkeypatch):
+    monkeypatch.chdir(REPO)  # published.json names its config relative to the checkout
+    payload, _ = _view(tmp_path, "reproduction/paper", "--method", "afpo")
+    fitness = {p: json.loads(gzip.decompress(p.read_bytes()))["fitness"] for p in PAPER.glob("afpo/seed*/best.json.gz")}
+    fittest = max(fitness, key=fitness.get)
+    assert payload["materials"] == _best(fittest.parent)["materials"]
+    assert payload["fitness_m"] == fitness[fittest]
+
+
+def test_a_vxa_file_runs_in_its_own_physics(tmp_path):
+    vxa = tmp_path / "best.vxa"
+    vxa.write_bytes(gzip.decompress((SOLID_RUN / "best.vxa.gz").read_bytes()))
+    payload, _ = _view(tmp_path, str(vxa))
+    from softcoevo.physics import read_vxa
+
+    body = read_vxa(vxa)
+    _assert_engine_positions(payload, 0, body.materials, body.phase_offsets, body.params)
+
+
+def test_a_json_case_of_any_lattice(tmp_path):
+    # a 4x2x2 bilayer: active + on top, passive below; one layer's offsets a quarter cycle later
+    dims = (4, 2, 2)
+    materials = [PASSIVE_SOFT] * 8 + [ACTIVE_PLUS] * 8  # flat order: z = 0 first
+    offsets = [0.0] * 8 + [0.25] * 8
+    case = {"schema": "voxelyze_ref/v1", "case": "bilayer",
+            "input": {"dims": list(dims), "materials": materials, "phase_offsets": offsets, "physics": {"stop_time_s": 0.05}}}
+    path = tmp_path / "case.json"
+    path.write_text(json.dumps(case))
+    payload, _ = _view(tmp_path, str(path))
+    from softcoevo.physics.refcase import load_refcase
+
+    c = load_refcase(path)
+    assert payload["dims"] == list(dims) and payload["label"] == "bilayer"
+    _assert_engine_positions(payload, 0, c.materials, c.phase_offsets, c.params)
+
+
+def test_compare_changes_only_the_named_scalar_fields():
+    paper = PhysicsParams.paper()
+    assert compare_params(paper, "self_collisions=off") == paper.replace(self_collisions=False)
+    assert compare_params(paper, "stop_time=0.1, col_system=2") == paper.replace(stop_time=0.1, col_system=2)
+    for bad, words in [("self_collisions=maybe", "on/off"), ("col_system=2.5", "integer"),
+                       ("materials=1", "KEY=VALUE"), ("nonsense", "KEY=VALUE"), ("stop_time=fast", "number")]:
+        with pytest.raises(ValueError, match=words):
+            compare_params(paper, bad)
+
+
+@pytest.mark.parametrize("args, words", [
+    (["missing/best.json"], "does not exist"),
+    ([str(REPO / "config")], "neither a run directory"),
+    ([str(REPO / "README.md")], "unsupported file type"),
+    ([str(SOLID_RUN), "--compare", "gravity=on"], "not KEY=VALUE"),
+])
+def test_bad_input_is_named(tmp_path, capsys, args, words):
+    assert main(["view", *args, "--out", str(tmp_path / "p.html")]) == 2
+    err = capsys.readouterr().err
+    assert "softcoevo view: error:" in err and words in err
+    assert not (tmp_path / "p.html").exists()
+
+
+def test_the_page_must_be_html(tmp_path, capsys):
+    assert main(["view", str(SOLID_RUN), "--out", str(tmp_path / "p.png")]) == 2
+    assert "must name an .html file" in capsys.readouterr().err
+
+
+# -- in a real browser ------------------------------------------------------------------------------------
+def _chromium() -> str:
+    for name in ("chromium", "chromium-browser", "google-chrome"):
+        found = shutil.which(name)
+        if found:
+            return found
+    pytest.skip("no Chromium on PATH (Debian: apt-get install chromium; .ci/run installs it): the browser test needs one")
+
+
+def _browse(browser: str, url: str, *action: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [browser, "--headless=new", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+         "--hide-scrollbars", "--window-size=1400,1100", "--virtual-time-budget=8000", *action, url],
+        capture_output=True, text=True, timeout=240)
+
+
+def _near(rgb: np.ndarray, colour: str, tol: float) -> np.ndarray:
+    """Pixels within ``tol`` of ``colour``'s hue direction: shading scales a colour, so compare chromaticity."""
+    target = np.array([int(colour[i:i + 2], 16) for i in (1, 3, 5)], dtype=float)
+    px = rgb.astype(float)
+    norm = np.linalg.norm(px, axis=-1, keepdims=True)
+    chroma = px / np.maximum(norm, 1e-9)
+    return (np.linalg.norm(chroma - target / np.linalg.norm(target), axis=-1) < tol) & (norm[..., 0] > 60)
+
+
+@pytest.mark.slow
+def test_the_page_renders_in_chromium_without_errors_in_the_bodys_colours(tmp_path):
+    browser = _chromium()
+    page = tmp_path / "gap.html"
+    assert main(["view", str(GAP_RUN), "--compare", "self_collisions=off", "--out", str(page)]) == 0
+    url = page.as_uri()
+    dom = _browse(browser, url, "--dump-dom")
+    assert dom.returncode == 0, dom.stderr[-2000:]
+    html = dom.stdout
+    body = re.search(r"<body([^>]*)>", html).group(1)
+    assert "data-errors" not in re.search(r"<html([^>]*)>", html).group(1), re.search(
+        r'<pre id="softcoevo-errors"[^>]*>(.*?)</pre>', html, re.S).group(1)
+    assert 'data-viewer="ready"' in body, body
+    n_voxels = sum(1 for m in _best(GAP_RUN)["materials"] if m != 0)
+    assert f'data-drawn="{2 * n_voxels}"' in body  # every voxel of both runs, passive ones translucent
+
+    # opaque passive voxels, cut open at y = 4 (the face towards the camera): the active voxels inside show
+    shot = tmp_path / "shot.png"
+    res = _browse(browser, url + "#shell=opaque&y=4:7", f"--screenshot={shot}")
+    assert res.returncode == 0 and shot.is_file(), res.stderr[-2000:]
+    from PIL import Image
+
+    rgb = np.asarray(Image.open(shot).convert("RGB"))
+    passive, active = _near(rgb, COLOURS[PASSIVE_SOFT], 0.08), _near(rgb, COLOURS[ACTIVE_PLUS], 0.08)
+    assert passive.sum() > 20_000 and active.sum() > 5_000, (passive.sum(), active.sum())
