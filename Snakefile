@@ -18,13 +18,15 @@ include: "workflow/rules/afpo.smk"
 include: "workflow/rules/robustness.smk"
 include: "workflow/rules/stats.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/viewer.smk"
 include: "workflow/rules/environments.smk"
 
 
 rule all:
-    """The finished study: statistics, the claims table and every figure."""
+    """The finished study: statistics, the claims table, every figure and the viewer pages."""
     input:
         STATS_OUTPUTS,
         FIGURE_OUTPUTS,
+        VIEWER_OUTPUTS,
         ENV_OUTPUTS,
     default_target: True

@@ -95,6 +95,7 @@ def _layout_outputs(cfg: studyconfig.StudyConfig) -> set[str]:
     out |= {str(layout.robustness_dir(root) / f) for f in layout.ROBUSTNESS_FILES}
     out |= {str(layout.stats_dir(root) / f) for f in layout.stats_files(cfg)}
     out |= {str(layout.figures_dir(root) / f) for f in layout.FIGURE_NAMES}
+    out |= {str(layout.viewer_page(root, m)) for m in layout.VIEWER_METHODS}
     env = cfg.environments
     if env is not None:
         for preset in env.presets:

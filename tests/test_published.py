@@ -141,4 +141,4 @@ def test_restored_runs_count_as_done(tmp_path):
     out = res.stdout + res.stderr
     assert res.returncode == 0, out[-3000:]
     planned = set(re.findall(r"^rule (\w+):", out, re.M)) | set(re.findall(r"^localrule (\w+):", out, re.M))
-    assert planned <= {"stats", "figures", "all"}, planned
+    assert planned <= {"stats", "figures", "viewer", "all"}, planned

@@ -59,9 +59,9 @@ def write_config(workdir: Path, data: dict, name: str = "test.yaml") -> str:
 def test_paper_config_plans_the_full_study(workdir: Path) -> None:
     res = snakemake(workdir, "-n", "--configfile", "config/paper.yaml", "--quiet", "rules")
     assert res.returncode == 0, res.stderr
-    # 4 strategies x 5 n values x 10 seeds, 10 AFPO seeds, one robustness, stats, figures job
+    # 4 strategies x 5 n values x 10 seeds, 10 AFPO seeds, one robustness, stats, figures job, two viewer pages
     assert job_counts(res.stdout + res.stderr) == {
-        "coevolution": 200, "afpo": 10, "robustness": 1, "stats": 1, "figures": 1, "all": 1,
+        "coevolution": 200, "afpo": 10, "robustness": 1, "stats": 1, "figures": 1, "viewer": 2, "all": 1,
     }
 
 
@@ -304,7 +304,7 @@ def test_smoke_study_runs_through_a_cluster_executor(workdir: Path) -> None:
         *[f"figures/{name}" for name in (
             "fig1_convergence.png", "fig1_convergence.pdf", "fig2_robustness.png", "fig2_robustness.pdf",
             "fig3_morphologies.png", "fig3_morphologies.pdf", "best_sam_animation.gif",
-            "best_sam_phase_map.png", "best_sam_phase_map.pdf",
+            "best_sam_phase_map.png", "best_sam_phase_map.pdf", "viewer_coevolution.html", "viewer_afpo.html",
         )],
         *[f"coevolution/{s}/n{n}/seed{k}/{f}" for s in ("NF", "NFW") for n in (1, 2) for k in (0, 1, 2)
           for f in ("best.json", "generations.tsv", "best.vxa", "genomes.pkl", "run.json")],
@@ -345,7 +345,7 @@ def test_smoke_study_runs_through_a_cluster_executor(workdir: Path) -> None:
     for r in rows:
         by_rule.setdefault(r["rule"], []).append(r)
     assert {k: len(v) for k, v in by_rule.items()} == {
-        "coevolution": 12, "afpo": 3, "robustness": 1, "stats": 1, "figures": 1,
+        "coevolution": 12, "afpo": 3, "robustness": 1, "stats": 1, "figures": 1, "viewer": 2,
     }
     smoke = studyconfig.load(REPO / "config/smoke.yaml")
     res_cfg = smoke.resources
@@ -364,6 +364,7 @@ def test_smoke_study_runs_through_a_cluster_executor(workdir: Path) -> None:
             n_controllers=20, n_sams=estimate.robustness_sam_count(smoke)))),
         "stats": ("1000", "10"),
         "figures": ("2000", "20"),
+        "viewer": ("1000", "10"),
     }
     for rule, (mem_mb, minutes) in expected.items():
         for r in by_rule[rule]:
@@ -386,7 +387,8 @@ def test_smoke_study_runs_through_a_cluster_executor(workdir: Path) -> None:
     assert rep.returncode == 0, (rep.stdout + rep.stderr)[-3000:]
     html = (workdir / "report.html").read_text(encoding="utf-8", errors="replace")
     for name in ("fig1_convergence.png", "fig2_robustness.png", "fig3_morphologies.png",
-                 "best_sam_animation.gif", "best_sam_phase_map.png", "summary.md"):
+                 "best_sam_animation.gif", "best_sam_phase_map.png", "summary.md", "viewer_coevolution.html",
+                 "viewer_afpo.html"):
         assert name in html, name
 
 

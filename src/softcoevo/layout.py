@@ -17,6 +17,7 @@ One reader and one writer per format (docs/architecture.md has the formats):
 - stats: the tables :func:`stats_tables` names and ``summary.md`` (``commands.stats.run_stats``; any
   table is read back with :func:`read_tsv`);
 - figures: :data:`FIGURE_NAMES` (``figures.build.build_figures``);
+- viewer pages: :func:`viewer_page` (``viewer.page.write_viewer``; its data block ``viewer.payload.read_payload``);
 - environment study: :data:`ENVIRONMENT_FILES` (``environments.write_environment_study``).
 
 Only the standard library is imported at module level: the workflow imports this module while it
@@ -92,6 +93,10 @@ FIGURE_NAMES: tuple[str, ...] = (
     f"{PHASE_MAP}.png", f"{PHASE_MAP}.pdf",
 )
 """Every file ``softcoevo figures`` writes."""
+VIEWER_PAGE = "viewer_{method}.html"
+"""The interactive page (``softcoevo view``) of the fittest SAM of a method of the robustness test, beside the figures."""
+VIEWER_METHODS: tuple[str, ...] = ("coevolution", "afpo")
+"""The methods whose fittest SAM the workflow writes a viewer page for."""
 
 # -- the environment study --------------------------------------------------------------------------
 ENVIRONMENTS = "environments"
@@ -138,6 +143,11 @@ def stats_dir(results: str | Path) -> Path:
 
 def figures_dir(results: str | Path) -> Path:
     return Path(results) / FIGURES
+
+
+def viewer_page(results: str | Path, method: str) -> Path:
+    """``{results}/figures/viewer_{method}.html``."""
+    return figures_dir(results) / VIEWER_PAGE.format(method=str(method))
 
 
 def environments_dir(results: str | Path) -> Path:

@@ -111,6 +111,7 @@ wildcard_constraints:
     strategy="NF|NW|NFW|NR",
     n=r"[1-9][0-9]*",
     seed=r"0|[1-9][0-9]*",
+    method="|".join(layout.VIEWER_METHODS),
 
 
 # ---------------------------------------------------------------------------------------------
@@ -152,6 +153,9 @@ STATS_OUTPUTS = [f"{STATS_DIR}/{f}" for f in layout.stats_files(STUDY)]
 """summary.md, then every table `softcoevo stats` writes for this config (layout.stats_tables)."""
 FIGURES_DIR = f"{RESULTS}/{layout.FIGURES}"
 FIGURE_OUTPUTS = [f"{FIGURES_DIR}/{f}" for f in layout.FIGURE_NAMES]
+VIEWER_PAGE = f"{FIGURES_DIR}/{layout.VIEWER_PAGE}"
+"""A viewer page as a pattern over the wildcard method."""
+VIEWER_OUTPUTS = [VIEWER_PAGE.format(method=m) for m in layout.VIEWER_METHODS]
 LOGS = f"{RESULTS}/{layout.LOGS}"
 BENCHMARKS = f"{RESULTS}/{layout.BENCHMARKS}"
 
@@ -231,6 +235,11 @@ def robustness_coevolution_best(wildcards):
     return [f"{coevolution_dir(ROB['strategy'], n, k)}/{layout.BEST_JSON}" for n in COEV["n_values"] for k in COEV["seeds"]]
 
 
+def viewer_best(wildcards):
+    """The best.json files the robustness test picks the method's fittest SAM from (its own inputs)."""
+    return robustness_coevolution_best(wildcards) if wildcards.method == "coevolution" else AFPO_BEST
+
+
 def published_sams_file(wildcards):
     """The optional published SAMs file: an input (for rerun tracking) only when it exists."""
     path = STUDY.robustness.published_sams
@@ -278,6 +287,7 @@ ENVIRONMENTS_SETTINGS = _settings(
 ROBUSTNESS_SETTINGS = _settings(physics=config["physics"], robustness=ROB)
 STATS_SETTINGS = _settings(stats=config["stats"], robustness_strategy=ROB["strategy"])
 FIGURES_SETTINGS = _settings(stats=config["stats"], robustness_strategy=ROB["strategy"])
+VIEWER_SETTINGS = _settings(physics=config["physics"], robustness_strategy=ROB["strategy"])
 
 
 # ---------------------------------------------------------------------------------------------

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import time
 
+from softcoevo.layout import VIEWER_METHODS
+
 
 def _main(args: argparse.Namespace) -> int:
     from softcoevo.viewer.motion import compare_params, simulate_motion
@@ -46,7 +48,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--out", required=True, metavar="FILE.html", help="the page to write")
     p.add_argument("--config", default=None,
                    help="study config whose physics to simulate in (default: the source's own, else the paper's)")
-    p.add_argument("--method", choices=("coevolution", "afpo"), default="coevolution",
+    p.add_argument("--method", choices=VIEWER_METHODS, default="coevolution",
                    help="which method's fittest SAM a results directory shows (default: coevolution, of robustness.strategy)")
     p.add_argument("--compare", action="append", metavar="KEY=VALUE[,...]",
                    help="a second run side by side with these physics changes, e.g. self_collisions=off (repeatable)")

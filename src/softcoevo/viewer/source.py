@@ -23,10 +23,6 @@ from softcoevo.bodies import LoadedSam, fittest, load_sam, load_vxa
 if TYPE_CHECKING:
     from softcoevo.physics import PhysicsParams
 
-METHODS = ("coevolution", "afpo")
-"""The methods whose fittest SAM a results directory can show (``--method``)."""
-
-
 @dataclass(frozen=True)
 class ViewSource:
     """A body ready to simulate and show, with where it and its physics came from."""
@@ -105,8 +101,8 @@ def _results_dir(path: Path, *, config: str | None, method: str) -> ViewSource:
     from softcoevo.figures.build import best_json_paths
     from softcoevo.published import MANIFEST, read_manifest
 
-    if method not in METHODS:
-        raise ValueError(f"--method: expected one of {list(METHODS)}, got {method!r}")
+    if method not in layout.VIEWER_METHODS:
+        raise ValueError(f"--method: expected one of {list(layout.VIEWER_METHODS)}, got {method!r}")
     if config is None:
         if not (path / MANIFEST).is_file():
             raise ValueError(f"{path}: a results directory; name its study config with --config")
