@@ -117,6 +117,24 @@ def test_a_published_folder_shows_its_fittest_sam_of_a_method(tmp_path, monkeypa
     assert payload["fitness_m"] == fitness[fittest]
 
 
+PUBLISHED = sorted(p.parent.name for p in (REPO / "reproduction").glob("*/published.json"))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("folder", PUBLISHED)
+def test_every_published_folder_can_be_viewed(tmp_path, monkeypatch, folder):
+    """Each method's fittest SAM, simulated in the folder's config's physics, rises as its run recorded."""
+    monkeypatch.chdir(REPO)
+    for method in ("coevolution", "afpo"):
+        payload, _ = _view(tmp_path, f"reproduction/{folder}", "--method", method, name=f"{method}.html")
+        runs = {json.loads(gzip.decompress(p.read_bytes()))["fitness"]: p.parent
+                for p in (REPO / "reproduction" / folder).glob(f"{method}/**/best.json.gz")}
+        assert payload["fitness_m"] in runs, (folder, method)
+        best = _best(runs[payload["fitness_m"]])
+        assert payload["materials"] == best["materials"]
+        assert payload["runs"][0]["displacement_z_m"] == best["resimulated"]["displacement_z"]
+
+
 def test_a_vxa_file_runs_in_its_own_physics(tmp_path):
     vxa = tmp_path / "best.vxa"
     vxa.write_bytes(gzip.decompress((SOLID_RUN / "best.vxa.gz").read_bytes()))

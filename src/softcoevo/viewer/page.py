@@ -95,7 +95,7 @@ def build_figure(payload: dict):
         "zaxis": {**axis, "title": {"text": "z (m)"}},
         "camera": {"eye": {"x": 0.9, "y": -1.9, "z": 0.9}}, "aspectmode": "data"} for r in range(cols)}
     fig.update_layout(
-        **scenes, height=820, margin={"l": 10, "r": 10, "t": 40, "b": 40}, paper_bgcolor="white",
+        **scenes, height=760, margin={"l": 10, "r": 10, "t": 40, "b": 40}, paper_bgcolor="white",
         legend={"orientation": "h", "y": 1.06, "x": 0.0}, uirevision="softcoevo",
         shapes=[{"type": "line", "xref": "x", "yref": "y domain", "x0": 0, "x1": 0, "y0": 0, "y1": 1,
                  "line": {"color": "#d62728", "width": 1, "dash": "dot"}}],
@@ -158,7 +158,7 @@ def render_html(payload: dict) -> str:
     import plotly.io as pio
 
     fig = build_figure(payload)
-    plot = pio.to_html(fig, include_plotlyjs=True, full_html=False, div_id=PLOT_ID, default_height="820px",
+    plot = pio.to_html(fig, include_plotlyjs=True, full_html=False, div_id=PLOT_ID, default_height="760px",
                        config={"displaylogo": False, "responsive": True},
                        post_script="softcoevoView('{plot_id}');")
     script = resources.files("softcoevo.viewer").joinpath("viewer.js").read_text(encoding="utf-8")
