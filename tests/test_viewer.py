@@ -61,7 +61,8 @@ def _loaded_resources(text: str) -> list[tuple[str, str]]:
 
 def _assert_engine_positions(payload: dict, run: int, materials, offsets, params: PhysicsParams) -> None:
     """The page's positions of run ``run`` are the engine's, frame by frame, to half the stored unit."""
-    res = simulate(materials, offsets, params, record_every=payload["runs"][run]["record_every"])
+    k = payload["runs"][run]["record_every"]
+    res = simulate(materials, offsets, params, record_every=k)
     page = positions(payload, run)
     engine = res.positions_history
     assert page.shape == engine.shape
@@ -69,7 +70,7 @@ def _assert_engine_positions(payload: dict, run: int, materials, offsets, params
     np.testing.assert_array_equal(np.isnan(page[:, ~present]), True)
     err = np.abs(page[:, present] - engine[:, present])
     assert err.max() <= payload["runs"][run]["unit_m"] / 2 + 1e-12
-    np.testing.assert_allclose(payload["runs"][run]["times_s"], np.arange(engine.shape[0]) * res.dt, atol=1e-9)
+    np.testing.assert_allclose(payload["runs"][run]["times_s"], np.arange(engine.shape[0]) * k * res.dt, atol=1e-9)
     assert payload["runs"][run]["displacement_z_m"] == pytest.approx(res.trace[-1, 3] - res.trace[0, 3], abs=1e-15)
     fe = res.free_end_ijk
     np.testing.assert_allclose(payload["runs"][run]["rise_m"], engine[:, fe[0], fe[1], fe[2], 2] - res.trace[0, 3], atol=1e-9)
@@ -100,6 +101,27 @@ def test_a_solid_body_from_its_compressed_best_json(tmp_path):
     materials, offsets = _body(best)
     assert payload["materials"] == best["materials"] and 0 not in best["materials"]
     _assert_engine_positions(payload, 0, materials, offsets, PhysicsParams.paper())
+
+
+def test_frames_every_k_steps(tmp_path):
+    payload, _ = _view(tmp_path, str(SOLID_RUN), "--record-every", "4")
+    materials, offsets = _body(_best(SOLID_RUN))
+    assert payload["runs"][0]["frames"] == 22 // 4 + 1
+    _assert_engine_positions(payload, 0, materials, offsets, PhysicsParams.paper())
+
+
+CATHETERS = REPO.parent / "shared" / "published_sams" / "catheters.json"
+
+
+def test_an_authors_layout_without_offsets_is_driven_in_phase(tmp_path):
+    if not CATHETERS.is_file():
+        pytest.skip(f"authors' published SAMs not available at {CATHETERS}")
+    payload, _ = _view(tmp_path, f"{CATHETERS}#catheter_1")
+    layout = json.loads(CATHETERS.read_text())["sams"]["catheter_1"]["materials"]
+    assert payload["materials"] == layout and set(payload["phase_offsets"]) == {0.0}
+    assert any("no phase offsets" in n for n in payload["notes"])
+    materials = flat_to_xyz(np.asarray(layout, dtype=np.uint8), tuple(payload["dims"]))
+    _assert_engine_positions(payload, 0, materials, np.zeros(materials.shape), PhysicsParams.paper())
 
 
 def test_the_same_source_writes_the_same_bytes(tmp_path):
@@ -230,6 +252,12 @@ def test_the_page_renders_in_chromium_without_errors_in_the_bodys_colours(tmp_pa
     assert 'data-viewer="ready"' in body, body
     n_voxels = sum(1 for m in _best(GAP_RUN)["materials"] if m != 0)
     assert f'data-drawn="{2 * n_voxels}"' in body  # every voxel of both runs, passive ones translucent
+
+    # the controls' state from the address: phase colours, passive voxels hidden, x cut at 9
+    cut = _browse(browser, url + "#colour=phase&shell=hidden&x=0:9", "--dump-dom")
+    materials, _ = _body(_best(GAP_RUN))
+    n_active_left = int(np.isin(materials[:10], (3, 4)).sum())
+    assert f'data-drawn="{2 * n_active_left}"' in re.search(r"<body([^>]*)>", cut.stdout).group(1)
 
     # opaque passive voxels, cut open at y = 4 (the face towards the camera): the active voxels inside show
     shot = tmp_path / "shot.png"
