@@ -189,7 +189,8 @@ def test_compare_changes_only_the_named_scalar_fields():
     assert compare_params(paper, "self_collisions=off") == paper.replace(self_collisions=False)
     assert compare_params(paper, "stop_time=0.1, col_system=2") == paper.replace(stop_time=0.1, col_system=2)
     for bad, words in [("self_collisions=maybe", "on/off"), ("col_system=2.5", "integer"),
-                       ("materials=1", "KEY=VALUE"), ("nonsense", "KEY=VALUE"), ("stop_time=fast", "number")]:
+                       ("materials=1", "KEY=VALUE"), ("nonsense", "KEY=VALUE"), ("stop_time=fast", "number"),
+                       ("lattice_dim=0.01", "KEY=VALUE")]:
         with pytest.raises(ValueError, match=words):
             compare_params(paper, bad)
 
@@ -221,10 +222,11 @@ def _chromium() -> str:
     pytest.skip("no Chromium on PATH (Debian: apt-get install chromium; .ci/run installs it): the browser test needs one")
 
 
-def _browse(browser: str, url: str, *action: str) -> subprocess.CompletedProcess:
+def _browse(browser: str, url: str, *action: str, budget_ms: int = 8000) -> subprocess.CompletedProcess:
+    """Chromium headless on ``url`` (software WebGL), ``budget_ms`` of the page's virtual time, then ``action``."""
     return subprocess.run(
         [browser, "--headless=new", "--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
-         "--hide-scrollbars", "--window-size=1400,1100", "--virtual-time-budget=8000", *action, url],
+         "--hide-scrollbars", "--window-size=1400,1100", f"--virtual-time-budget={budget_ms}", *action, url],
         capture_output=True, text=True, timeout=240)
 
 
@@ -253,11 +255,14 @@ def test_the_page_renders_in_chromium_without_errors_in_the_bodys_colours(tmp_pa
     n_voxels = sum(1 for m in _best(GAP_RUN)["materials"] if m != 0)
     assert f'data-drawn="{2 * n_voxels}"' in body  # every voxel of both runs, passive ones translucent
 
-    # the controls' state from the address: phase colours, passive voxels hidden, x cut at 9
-    cut = _browse(browser, url + "#colour=phase&shell=hidden&x=0:9", "--dump-dom")
+    # the controls' state from the address: phase colours, passive voxels hidden, x cut at 9, playing
+    cut = _browse(browser, url + "#colour=phase&shell=hidden&x=0:9&play=1", "--dump-dom", budget_ms=2000)
     materials, _ = _body(_best(GAP_RUN))
     n_active_left = int(np.isin(materials[:10], (3, 4)).sum())
     assert f'data-drawn="{2 * n_active_left}"' in re.search(r"<body([^>]*)>", cut.stdout).group(1)
+    assert "data-errors" not in re.search(r"<html([^>]*)>", cut.stdout).group(1)
+    played = re.search(r'<output id="frame-out">t = [0-9.]+ s \(frame (\d+) of 22\)</output>', cut.stdout)
+    assert played and int(played.group(1)) > 0, "the motion did not advance"
 
     # opaque passive voxels, cut open at y = 4 (the face towards the camera): the active voxels inside show
     shot = tmp_path / "shot.png"

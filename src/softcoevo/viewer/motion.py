@@ -42,6 +42,8 @@ def simulate_motion(materials: np.ndarray, offsets: np.ndarray, params: PhysicsP
     hist = res.positions_history
     present = np.asarray(materials) != 0
     finite = np.array([np.isfinite(frame[present]).all() for frame in hist])
+    if not finite[0]:
+        raise ValueError(f"{label}: the engine's initial positions are not finite; nothing to show")
     if not finite.all():  # a diverged run's last frames: show the motion up to the first non-finite one
         hist = hist[: int(np.argmin(finite))]
     fe = res.free_end_ijk
@@ -61,6 +63,10 @@ def simulate_motion(materials: np.ndarray, offsets: np.ndarray, params: PhysicsP
     )
 
 
+FIXED = frozenset({"lattice_dim"})
+"""Fields a side-by-side run may not change: every run of a page is drawn on one lattice."""
+
+
 def compare_params(params: PhysicsParams, spec: str) -> PhysicsParams:
     """``params`` with the changes of ``KEY=VALUE[,KEY=VALUE...]`` (``--compare``), e.g. ``self_collisions=off``.
 
@@ -71,8 +77,8 @@ def compare_params(params: PhysicsParams, spec: str) -> PhysicsParams:
     for item in [s.strip() for s in spec.split(",") if s.strip()]:
         key, sep, text = item.partition("=")
         key, text = key.strip(), text.strip().lower()
-        if not sep or key not in fields or not isinstance(fields[key], (bool, int, float)):
-            scalar = sorted(k for k, v in fields.items() if isinstance(v, (bool, int, float)))
+        if not sep or key not in fields or key in FIXED or not isinstance(fields[key], (bool, int, float)):
+            scalar = sorted(k for k, v in fields.items() if isinstance(v, (bool, int, float)) and k not in FIXED)
             raise ValueError(f"--compare: {item!r} is not KEY=VALUE with KEY one of {scalar}")
         current = fields[key]
         if isinstance(current, bool):

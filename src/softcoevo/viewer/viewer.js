@@ -1,7 +1,7 @@
 // softcoevo viewer: fills the plotly figure that softcoevo.viewer.page wrote from the page's data block
 // (schema softcoevo/viewer/v1, softcoevo.viewer.payload) and wires the controls above it. Plotly draws;
 // this file only picks the voxels to show, places a cube at each voxel's recorded position and moves
-// the time cursor. State can be preset in the address: #colour=phase&shell=hidden&empty=1&x=0:9&frame=5
+// the time cursor. State can be preset in the address: #colour=phase&shell=hidden&empty=1&x=0:9&frame=5&play=1
 "use strict";
 
 function softcoevoView(plotId) {
@@ -134,6 +134,17 @@ function softcoevoView(plotId) {
       .then(() => { showStatus(); document.body.dataset.drawn = String(drawn); });
   }
 
+  let busy = null, pending = false;
+  function redraw() { // one draw at a time: a play tick or a slider move during a draw asks for one more
+    if (busy) { pending = true; return busy; }
+    busy = draw().then(() => {
+      busy = null;
+      if (pending) { pending = false; return redraw(); }
+      return undefined;
+    });
+    return busy;
+  }
+
   function showStatus() {
     const parts = runs.map((r, n) => {
       const j = frameOf(n);
@@ -176,40 +187,41 @@ function softcoevoView(plotId) {
     });
     if (/^\d+$/.test(h.get("frame") || "")) state.frame = Math.min(+h.get("frame"), D.runs[0].frames - 1);
     if (/^\d+(\.\d+)?$/.test(h.get("factor") || "") && +h.get("factor") > 0) state.factor = +h.get("factor");
+    state.autoplay = h.get("play") === "1";
   }
 
   function wire() {
     const el = (id) => document.getElementById(id);
     document.querySelectorAll("input[name=colour]").forEach((r) => {
       r.checked = r.value === state.colour;
-      r.addEventListener("change", () => { state.colour = r.value; draw(); });
+      r.addEventListener("change", () => { state.colour = r.value; redraw(); });
     });
     el("shell").value = state.shell;
-    el("shell").addEventListener("change", () => { state.shell = el("shell").value; draw(); });
+    el("shell").addEventListener("change", () => { state.shell = el("shell").value; redraw(); });
     el("empty").checked = state.empty;
-    el("empty").addEventListener("change", () => { state.empty = el("empty").checked; draw(); });
+    el("empty").addEventListener("change", () => { state.empty = el("empty").checked; redraw(); });
     ["x", "y", "z"].forEach((a, c) => {
       const lo = el(`${a}-lo`), hi = el(`${a}-hi`), out = el(`${a}-out`);
       const show = () => { out.textContent = `${state.lo[c]}–${state.hi[c]}`; };
       lo.value = state.lo[c]; hi.value = state.hi[c]; show();
       const change = () => {
         state.lo[c] = Math.min(+lo.value, +hi.value); state.hi[c] = Math.max(+lo.value, +hi.value);
-        show(); draw();
+        show(); redraw();
       };
       lo.addEventListener("input", change); hi.addEventListener("input", change);
     });
     const frame = el("frame");
     frame.max = runs[0].frames - 1; frame.value = state.frame;
-    frame.addEventListener("input", () => { state.frame = +frame.value; draw(); });
+    frame.addEventListener("input", () => { state.frame = +frame.value; redraw(); });
     const factor = el("factor");
     if (![...factor.options].some((o) => +o.value === state.factor)) factor.add(new Option(`×${state.factor}`, state.factor));
     factor.value = String(state.factor);
-    factor.addEventListener("change", () => { state.factor = +factor.value; fitAxes().then(draw); });
+    factor.addEventListener("change", () => { state.factor = +factor.value; fitAxes().then(redraw); });
     el("play").addEventListener("click", () => {
       if (state.timer !== null) { clearInterval(state.timer); state.timer = null; el("play").textContent = "play"; return; }
       el("play").textContent = "pause";
       state.timer = setInterval(() => {
-        state.frame = (state.frame + 1) % runs[0].frames; frame.value = state.frame; draw();
+        state.frame = (state.frame + 1) % runs[0].frames; frame.value = state.frame; redraw();
       }, 150);
     });
     let syncing = false; // one camera for every scene, so that side-by-side runs are seen alike
@@ -225,5 +237,8 @@ function softcoevoView(plotId) {
   }
 
   wire();
-  return fitAxes().then(draw).then(() => { document.body.dataset.viewer = "ready"; });
+  return fitAxes().then(redraw).then(() => {
+    document.body.dataset.viewer = "ready";
+    if (state.autoplay) document.getElementById("play").click();
+  });
 }
