@@ -199,6 +199,7 @@ def test_compare_changes_only_the_named_scalar_fields():
     (["missing/best.json"], "does not exist"),
     ([str(REPO / "config")], "neither a run directory"),
     ([str(REPO / "README.md")], "unsupported file type"),
+    ([str(SOLID_RUN / "best.vxa.gz")], "name its run directory"),
     ([str(SOLID_RUN), "--compare", "gravity=on"], "not KEY=VALUE"),
 ])
 def test_bad_input_is_named(tmp_path, capsys, args, words):

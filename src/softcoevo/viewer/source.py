@@ -160,6 +160,9 @@ def resolve(sources: Sequence[str | Path], *, config: str | None = None, method:
             return _finish(sam, _physics_of_config(config), notes)
         notes.append(f"physics of {path}")
         return _finish(sam, read_vxa(path).params, notes)
+    if path.name.lower().endswith(".vxa.gz"):
+        raise ValueError(f"SOURCE {spec!r}: a compressed .vxa; name its run directory (its best.json.gz) instead, "
+                         "or decompress it")
     best = _best_json_of(path)
     if best is None:
         raise ValueError(f"SOURCE {spec!r}: unsupported file type; expected best.json(.gz), a .vxa or a JSON case")
