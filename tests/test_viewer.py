@@ -188,7 +188,10 @@ def test_compare_changes_only_the_named_scalar_fields():
     paper = PhysicsParams.paper()
     assert compare_params(paper, "self_collisions=off") == paper.replace(self_collisions=False)
     assert compare_params(paper, "stop_time=0.1, col_system=2") == paper.replace(stop_time=0.1, col_system=2)
-    for bad, words in [("self_collisions=maybe", "on/off"), ("col_system=2.5", "integer"),
+    from softcoevo.evaluation import physics_params_from_config
+
+    assert compare_params(paper, "preset=bench") == physics_params_from_config({"preset": "bench"}) != paper
+    for bad, words in [("preset=moon", "unknown preset"), ("self_collisions=maybe", "on/off"), ("col_system=2.5", "integer"),
                        ("materials=1", "KEY=VALUE"), ("nonsense", "KEY=VALUE"), ("stop_time=fast", "number"),
                        ("lattice_dim=0.01", "KEY=VALUE")]:
         with pytest.raises(ValueError, match=words):

@@ -51,7 +51,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--method", choices=VIEWER_METHODS, default="coevolution",
                    help="which method's fittest SAM a results directory shows (default: coevolution, of robustness.strategy)")
     p.add_argument("--compare", action="append", metavar="KEY=VALUE[,...]",
-                   help="a second run side by side with these physics changes, e.g. self_collisions=off (repeatable)")
+                   help="a second run side by side with these physics changes, e.g. self_collisions=off, or in an "
+                   "environment preset, e.g. preset=bench (repeatable)")
     p.add_argument("--label", default=None, help="name of the first run on the page (default: 'source physics')")
     p.add_argument("--record-every", type=int, default=1, metavar="K",
                    help="a frame every K engine steps (default 1: every step)")

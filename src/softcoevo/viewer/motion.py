@@ -68,13 +68,23 @@ FIXED = frozenset({"lattice_dim"})
 
 
 def compare_params(params: PhysicsParams, spec: str) -> PhysicsParams:
-    """``params`` with the changes of ``KEY=VALUE[,KEY=VALUE...]`` (``--compare``), e.g. ``self_collisions=off``.
+    """``params`` with the changes of ``KEY=VALUE[,KEY=VALUE...]`` (``--compare``), e.g. ``self_collisions=off``,
+    or the physics of an environment preset, ``preset=bench`` (``physics.preset`` of a study config).
 
     Only scalar fields (booleans and numbers) can be changed; a bad key or value is a ValueError naming it.
     """
+    items = [s.strip() for s in spec.split(",") if s.strip()]
+    if len(items) == 1 and items[0].partition("=")[0].strip() == "preset":  # a whole environment instead
+        from softcoevo.evaluation import physics_params_from_config
+
+        name = items[0].partition("=")[2].strip()
+        try:
+            return physics_params_from_config({"preset": name})
+        except ValueError as exc:
+            raise ValueError(f"--compare: {exc}") from None
     fields = {f.name: getattr(params, f.name) for f in dataclasses.fields(params)}
     changes: dict[str, object] = {}
-    for item in [s.strip() for s in spec.split(",") if s.strip()]:
+    for item in items:
         key, sep, text = item.partition("=")
         key, text = key.strip(), text.strip().lower()
         if not sep or key not in fields or key in FIXED or not isinstance(fields[key], (bool, int, float)):

@@ -29,6 +29,10 @@ function softcoevoView(plotId) {
     return out;
   }
   const runs = D.runs.map((r) => Object.assign({}, r, { disp: decode(r.displacements) }));
+  // the time slider walks the frames of the longest run (one that settles first runs longer); the others
+  // show their frame nearest in time, and their last one after they end
+  const end = (r) => r.times_s[r.times_s.length - 1];
+  const clock = runs.reduce((best, r) => (end(r) > end(best) ? r : best), runs[0]);
 
   const state = {
     colour: "material", shell: "translucent", empty: false,
@@ -42,8 +46,8 @@ function softcoevoView(plotId) {
     return { index, run: Number(run), role, id: id === undefined ? null : Number(id) };
   }).filter((t) => t.role);
 
-  function frameOf(run) { // the run's frame nearest to the time of run 0's current frame
-    const t = runs[0].times_s[state.frame];
+  function frameOf(run) { // the run's frame nearest to the time of the clock's current frame
+    const t = clock.times_s[state.frame];
     const times = runs[run].times_s;
     let best = 0;
     for (let j = 0; j < times.length; j++) if (Math.abs(times[j] - t) < Math.abs(times[best] - t)) best = j;
@@ -128,7 +132,7 @@ function softcoevoView(plotId) {
       }
     }
     const restyle = (u) => { const { ids, ...update } = u; return ids.length ? Plotly.restyle(gd, update, ids) : Promise.resolve(); };
-    const t = runs[0].times_s[state.frame];
+    const t = clock.times_s[state.frame];
     return restyle(materials).then(() => restyle(phases)).then(() => restyle(points))
       .then(() => Plotly.relayout(gd, { "shapes[0].x0": t, "shapes[0].x1": t }))
       .then(() => { showStatus(); document.body.dataset.drawn = String(drawn); });
@@ -152,7 +156,7 @@ function softcoevoView(plotId) {
         (r.displacement_z_m === null ? " (diverged)" : ` (fitness, at the last trace point: ${(1000 * r.displacement_z_m).toFixed(3)} mm)`);
     });
     document.getElementById("frame-out").textContent =
-      `t = ${runs[0].times_s[state.frame].toFixed(4)} s (frame ${state.frame} of ${runs[0].frames - 1})`;
+      `t = ${clock.times_s[state.frame].toFixed(4)} s (frame ${state.frame} of ${clock.frames - 1})`;
     document.getElementById("softcoevo-status").textContent = parts.join(" · ");
   }
 
@@ -185,7 +189,7 @@ function softcoevoView(plotId) {
       const m = /^(\d+):(\d+)$/.exec(h.get(a) || "");
       if (m) { state.lo[c] = Math.min(+m[1], D.dims[c] - 1); state.hi[c] = Math.min(+m[2], D.dims[c] - 1); }
     });
-    if (/^\d+$/.test(h.get("frame") || "")) state.frame = Math.min(+h.get("frame"), D.runs[0].frames - 1);
+    if (/^\d+$/.test(h.get("frame") || "")) state.frame = Math.min(+h.get("frame"), clock.frames - 1);
     if (/^\d+(\.\d+)?$/.test(h.get("factor") || "") && +h.get("factor") > 0) state.factor = +h.get("factor");
     state.autoplay = h.get("play") === "1";
   }
@@ -211,7 +215,7 @@ function softcoevoView(plotId) {
       lo.addEventListener("input", change); hi.addEventListener("input", change);
     });
     const frame = el("frame");
-    frame.max = runs[0].frames - 1; frame.value = state.frame;
+    frame.max = clock.frames - 1; frame.value = state.frame;
     frame.addEventListener("input", () => { state.frame = +frame.value; redraw(); });
     const factor = el("factor");
     if (![...factor.options].some((o) => +o.value === state.factor)) factor.add(new Option(`×${state.factor}`, state.factor));
@@ -221,7 +225,7 @@ function softcoevoView(plotId) {
       if (state.timer !== null) { clearInterval(state.timer); state.timer = null; el("play").textContent = "play"; return; }
       el("play").textContent = "pause";
       state.timer = setInterval(() => {
-        state.frame = (state.frame + 1) % runs[0].frames; frame.value = state.frame; redraw();
+        state.frame = (state.frame + 1) % clock.frames; frame.value = state.frame; redraw();
       }, 150);
     });
     let syncing = false; // one camera for every scene, so that side-by-side runs are seen alike
