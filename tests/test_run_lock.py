@@ -64,3 +64,25 @@ def test_concurrent_runs_on_one_directory(tmp_path, second):
     res = subprocess.run(_cli(*run, "--seed", "0"), capture_output=True, text=True, timeout=600)
     assert res.returncode == 0, res.stderr[-3000:]
     assert "resuming after" in res.stderr
+
+
+def test_a_waiting_lock_takes_over_once_the_holder_releases(tmp_path):
+    """With wait=True a held lock is waited for (the waiter says so once), not refused."""
+    import threading
+
+    first = runio.prepare_run_dir(tmp_path / "run")
+    said: list[str] = []
+    got: list[runio.RunDirLock] = []
+    waiter = threading.Thread(target=lambda: got.append(runio.prepare_run_dir(tmp_path / "run", wait=True, log=said.append)))
+    waiter.start()
+    deadline = time.monotonic() + 30
+    while not said and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert not got  # still waiting while the first holds it
+    assert len(said) == 1 and said[0].startswith(f"run directory '{tmp_path / 'run'}' is in use by process {os.getpid()} on ")
+    assert said[0].endswith(": waiting for it to finish")
+    first.release()
+    waiter.join(timeout=30)
+    assert got and got[0].waited
+    got[0].release()
+    assert not runio.prepare_run_dir(tmp_path / "run", wait=True).waited  # free: no waiting

@@ -282,6 +282,56 @@ def test_interrupted_workflow_resumes_without_redoing_finished_runs(tmp_path: Pa
         assert _comparable_outputs(work / run) == _comparable_outputs(dirs["reference"] / run), run
 
 
+@pytest.mark.slow
+def test_two_checkouts_on_one_results_dir_share_the_runs(tmp_path: Path) -> None:
+    """Two checkouts whose configs name one absolute results_dir: the second invocation's job finds the
+    run being written by the first, waits for it and takes the finished run; neither fails, the run is
+    computed once (one session in run.json) and its outputs are complete and as the run wrote them."""
+    import json
+    import time
+
+    results = tmp_path / "shared-results"
+    dirs = {}
+    for name in ("first", "second"):
+        d = tmp_path / name
+        d.mkdir()
+        for link in ("Snakefile", "workflow", "config", "profiles"):
+            (d / link).symlink_to(REPO / link)
+        dirs[name] = d
+    data = yaml.safe_load((REPO / "config/smoke.yaml").read_text())
+    data["coevolution"].update(strategies=["NF"], n_values=[1], seeds=[0], generations=20, population_size=20)
+    data["results_dir"] = str(results)
+    run = results / "coevolution/NF/n1/seed0"
+    args = ["--cores", "1", str(run / "best.json"), "--configfile", "test.yaml"]
+    for d in dirs.values():
+        write_config(d, data)
+
+    first = subprocess.Popen([*SNAKEMAKE, *args], cwd=dirs["first"], stdout=subprocess.PIPE,
+                             stderr=subprocess.STDOUT, text=True)
+    try:
+        deadline = time.monotonic() + 300
+        while not (run / "checkpoint.pkl").is_file():  # the first job holds the run's lock and is writing
+            assert first.poll() is None and time.monotonic() < deadline, first.communicate()[0][-3000:]
+            time.sleep(0.05)
+        second = snakemake(dirs["second"], *args, timeout=900)
+        first_out = first.communicate(timeout=900)[0]
+    finally:
+        first.kill()
+    assert first.returncode == 0, first_out[-3000:]
+    assert second.returncode == 0, (second.stdout + second.stderr)[-3000:]
+    log = (results / "logs/coevolution/NF/n1/seed0.log").read_bytes().decode("utf-8", "replace")
+    assert "is in use by process" in log and "waiting for it to finish" in log, log[-3000:]
+    assert "with the same settings while this job waited: taking its run" in log
+    assert all((run / name).is_file() for name in ("best.json", "generations.tsv", "best.vxa", "genomes.pkl", "run.json"))
+    info = json.loads((run / "run.json").read_text())
+    assert len(info["execution"]["sessions"]) == 1, info["execution"]  # computed once, never resumed or redone
+    assert not (run / ".snakemake-attempt").exists()
+    # both invocations count the run as done
+    for d in dirs.values():
+        plan = snakemake(d, *args, "-n")
+        assert plan.returncode == 0 and "Nothing to be done" in plan.stdout + plan.stderr, plan.stdout[-2000:]
+
+
 def _submissions(workdir: Path) -> list[dict[str, str]]:
     rows = []
     for line in (workdir / ".cluster-generic-test/submissions.tsv").read_text().splitlines():

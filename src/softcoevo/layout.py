@@ -51,7 +51,7 @@ CHECKPOINT_PKL = "checkpoint.pkl"
 LOCK = ".lock"
 """The writer's lock of a run directory (``runio.RunDirLock``)."""
 ATTEMPT_MARKER = ".snakemake-attempt"
-"""Written by workflow/scripts/resumable.sh while an attempt of a job is in progress."""
+"""Written by a run command given ``--attempt`` (a workflow job) while that attempt is in progress."""
 
 BEST_SCHEMA = "softcoevo/best/v1"
 """``schema`` of ``best.json``."""

@@ -88,14 +88,17 @@ class CheckpointedRun:
     step: int
 
     def __init__(self, settings: Any, out_dir: str | Path, *, threads: int = 1,
-                 log: Callable[[str], None] | None = None, study_config: StudyConfig | None = None) -> None:
+                 log: Callable[[str], None] | None = None, study_config: StudyConfig | None = None,
+                 attempt: str | None = None) -> None:
         self.s = settings
         self.study_config = runio.study_record(study_config)
-        self.lock = runio.prepare_run_dir(out_dir)  # held until run() returns
+        self.log = log or (lambda line: print(line, file=sys.stderr, flush=True))
+        self.attempt = attempt
+        # held until run() returns; a workflow job (attempt given) waits for another writer instead of failing
+        self.lock = runio.prepare_run_dir(out_dir, wait=attempt is not None, log=self._log_line)
         self.out = Path(out_dir)
         try:
             self.threads = int(threads)
-            self.log = log or (lambda line: print(line, file=sys.stderr, flush=True))
             self.sam_cfg = load_population_config(settings.sam_neat_config, settings.population_size)
             self.ctrl_cfg = load_population_config(settings.controller_neat_config, settings.population_size)
             self.params = physics_params_from_config(settings.physics)
@@ -179,15 +182,42 @@ class CheckpointedRun:
         self.outputs_sha256 = dict(state.get("outputs_sha256", {}))  # checkpoints written before digests lack it
 
     # -- driver ------------------------------------------------------------------------------------
+    def _log_line(self, message: str) -> None:
+        self.log(f"[{self.prefix}] {message}")
+
     def run(self) -> dict[str, Any]:
         """Run (or resume, or, when finished, leave alone) and return the run.json record."""
         try:
-            return self._run_locked()
+            info = self._run_locked()
+            if self.attempt is not None:
+                (self.out / layout.ATTEMPT_MARKER).unlink(missing_ok=True)  # this attempt is over
+            return info
         finally:
             self.lock.release()
 
+    def _keeps_checkpoint(self, state: Mapping[str, Any]) -> bool:
+        """Under the workflow (``attempt``): whether the checkpoint may be resumed. Yes when it is this job's
+        interrupted attempt (the marker holds its digest), or when this job waited for another process that
+        wrote the run with the same settings (another checkout of the study on the same results directory);
+        otherwise Snakemake reruns the job on purpose (forced, changed settings or inputs): start afresh."""
+        marker = self.out / layout.ATTEMPT_MARKER
+        previous = marker.read_text(encoding="utf-8", errors="replace").strip() if runio.is_plain_file(marker) else None
+        if previous == self.attempt:
+            self._log_line(f"resuming the interrupted attempt in {self.out}")
+            return True
+        if self.lock.waited and state.get("identity") == self.s.identity():
+            self._log_line(f"another process wrote {self.out} with the same settings while this job waited: taking its run")
+            return True
+        self._log_line(f"not an interrupted attempt of this job: removing {self.out / layout.CHECKPOINT_PKL}")
+        return False
+
     def _run_locked(self) -> dict[str, Any]:
         state = runio.load_checkpoint(self.out)
+        if state is not None and self.attempt is not None and not self._keeps_checkpoint(state):
+            (self.out / layout.CHECKPOINT_PKL).unlink()
+            state = None
+        if self.attempt is not None:
+            runio.atomic_write_text(self.out / layout.ATTEMPT_MARKER, self.attempt + "\n")
         if state is None:
             self._fresh()
         else:

@@ -22,7 +22,7 @@ import pickle
 import platform
 import sys
 import tempfile
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from importlib import metadata
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -84,13 +84,20 @@ def atomic_write_text(path: str | Path, text: str) -> None:
     atomic_write_bytes(path, text.encode("utf-8"))
 
 
-def output_dir(path: str | Path, *, option: str = "--out") -> Path:
+def output_dir(path: str | Path, *, option: str = "--out", inside: str | Path | None = None) -> Path:
     """Create an output directory (and parents); ValueError naming ``option`` when that is impossible.
 
     Outputs are then written with :func:`atomic_write_bytes` (a new file renamed over the final name),
-    so a symlink planted under an output's name is replaced, never followed.
+    so a symlink planted under an output's name is replaced, never followed. The directory itself must
+    not be a symlink (one planted there would send every write, and every removal of a stale output,
+    elsewhere); with ``inside`` (the tree the directory belongs to, e.g. the results directory) every
+    directory from ``inside`` down to it must be a real one.
     """
     path = Path(path)
+    if inside is not None:
+        check_real_tree(path, inside=inside, option=option)
+    if path.is_symlink():
+        raise ValueError(f"{option}: {str(path)!r} is a symbolic link; give the real directory (or remove the link)")
     if path.exists() and not path.is_dir():
         raise ValueError(f"{option}: {str(path)!r} exists and is not a directory")
     try:
@@ -102,29 +109,82 @@ def output_dir(path: str | Path, *, option: str = "--out") -> Path:
     return path
 
 
+def check_real_tree(path: str | Path, *, inside: str | Path, option: str) -> None:
+    """Refuse ``path`` unless it lies under ``inside`` and no directory between them is a symlink or a file.
+
+    ``inside`` itself may be a link (a results directory moved to another disk); below it, the project
+    creates every directory, so a link there was planted and would redirect writes out of the tree.
+    Missing directories are fine (the caller creates them).
+    """
+    path, root = Path(os.path.normpath(path)), Path(os.path.normpath(inside))
+    try:
+        parts = path.relative_to(root).parts
+    except ValueError:
+        raise ValueError(f"{option}: {str(path)!r} is not inside {str(root)!r}") from None
+    if ".." in parts:
+        raise ValueError(f"{option}: {str(path)!r} leaves {str(root)!r} ('..')")
+    current = root
+    for part in parts:
+        current = current / part
+        if current.is_symlink():
+            raise ValueError(f"{option}: {str(current)!r} is a symbolic link; the directories under "
+                             f"{str(root)!r} must be real ones (remove the link)")
+        if current.exists() and not current.is_dir():
+            raise ValueError(f"{option}: {str(current)!r} exists and is not a directory")
+
+
+def open_no_follow(path: str | Path, flags: int, mode: int = 0o644) -> int:
+    """``os.open`` that never follows a symlink at ``path`` (O_NOFOLLOW): a planted link, dangling or not,
+    is refused with a ValueError naming it, and its target is neither created nor changed."""
+    try:
+        return os.open(path, flags | os.O_NOFOLLOW | getattr(os, "O_CLOEXEC", 0), mode)
+    except OSError as exc:
+        if os.path.islink(path):
+            raise ValueError(f"{path}: is a symbolic link; the project never writes through one (remove it)") from None
+        raise ValueError(f"{path}: cannot open ({exc.strerror})") from None
+
+
+def is_plain_file(path: str | Path) -> bool:
+    """A regular file that is not a symlink (what the project reads back of its own bookkeeping files)."""
+    return Path(path).is_file() and not Path(path).is_symlink()
+
+
 class RunDirLock:
     """An exclusive lock on a run directory, so that one process at a time writes it.
 
     ``fcntl.flock`` on ``DIR/.lock``: the kernel releases it when the holder exits or is killed, so a
     lock left by a killed run never blocks its restart. The file holds the holder's pid, host and start
-    time, for the message the next process prints.
+    time, for the message the next process prints. It is opened without following links (a planted
+    ``.lock`` symlink is refused, its target untouched). With ``wait``, a lock held by another process is
+    waited for instead of refused (``waited`` then says so): two Snakemake invocations on one results
+    directory run a shared job once, the second one finding it done.
     """
 
-    def __init__(self, run_dir: Path) -> None:
+    def __init__(self, run_dir: Path, *, wait: bool = False, log: Callable[[str], None] | None = None) -> None:
         import fcntl
         import socket
         import time
 
         self.path = run_dir / LOCK
-        self._fd: int | None = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        self.waited = False
+        self._fd: int | None = open_no_follow(self.path, os.O_RDWR | os.O_CREAT)
         try:
             fcntl.flock(self._fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
             holder = os.pread(self._fd, 512, 0).decode("utf-8", "replace").strip() or "another process"
-            self.release()
-            raise ValueError(
-                f"--out: run directory {str(run_dir)!r} is in use by {holder}; wait for it to finish "
-                "or give this run another --out") from None
+            if not wait:
+                self.release()
+                raise ValueError(
+                    f"--out: run directory {str(run_dir)!r} is in use by {holder}; wait for it to finish "
+                    "or give this run another --out") from None
+            if log is not None:
+                log(f"run directory {str(run_dir)!r} is in use by {holder}: waiting for it to finish")
+            try:
+                fcntl.flock(self._fd, fcntl.LOCK_EX)
+            except BaseException:
+                self.release()
+                raise
+            self.waited = True
         stamp = time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime())
         os.ftruncate(self._fd, 0)
         os.pwrite(self._fd, f"process {os.getpid()} on {socket.gethostname()} since {stamp}\n".encode(), 0)
@@ -136,11 +196,12 @@ class RunDirLock:
             self._fd = None
 
 
-def prepare_run_dir(path: str | Path) -> RunDirLock:
-    """Create the run directory (and parents), lock it against other writers, and remove the temporary
-    files a killed run left behind (only once locked: they may be another live writer's)."""
+def prepare_run_dir(path: str | Path, *, wait: bool = False, log: Callable[[str], None] | None = None) -> RunDirLock:
+    """Create the run directory (and parents), lock it against other writers (waiting for them with
+    ``wait``), and remove the temporary files a killed run left behind (only once locked: they may be
+    another live writer's)."""
     path = output_dir(path)
-    lock = RunDirLock(path)
+    lock = RunDirLock(path, wait=wait, log=log)
     for stale in path.glob(".*.tmp"):
         stale.unlink()
     return lock

@@ -10,7 +10,6 @@ rule afpo:
         out=output_dir,
         settings=AFPO_SETTINGS,
         attempt=attempt_digest(AFPO_SETTINGS),
-        runner=resumable_runner,
     log:
         f"{LOGS}/afpo/seed{{seed}}.log",
     benchmark:
@@ -20,9 +19,8 @@ rule afpo:
         mem_mb=1500,
         runtime=afpo_runtime,
     shell:
-        "{params.runner:q} {params.out:q} {params.attempt:q}"
-        " softcoevo afpo --config {params.config:q} --seed {wildcards.seed:q} --out {params.out:q}"
-        " --threads {threads:q} > {log:q} 2>&1"
+        "softcoevo afpo --config {params.config:q} --seed {wildcards.seed:q} --out {params.out:q}"
+        " --threads {threads:q} --attempt {params.attempt:q} > {log:q} 2>&1"
 
 
 rule afpo_runs:

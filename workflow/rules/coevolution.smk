@@ -1,8 +1,9 @@
 # One cooperative-coevolution run per (strategy, n, seed). The command checkpoints after every
 # half-step into its output directory; checkpoint.pkl is deliberately not a declared output, so that
-# Snakemake's removal of incomplete outputs before a rerun leaves it in place, and
-# workflow/scripts/resumable.sh resumes it only when the previous attempt of the same job was
-# interrupted (a forced or settings-triggered rerun starts afresh).
+# Snakemake's removal of incomplete outputs before a rerun leaves it in place, and the command
+# (--attempt) resumes it only when the previous attempt of the same job was interrupted (a forced or
+# settings-triggered rerun starts afresh). A job whose run directory another Snakemake invocation is
+# writing (a second checkout on the same results_dir) waits for it and then takes its finished run.
 
 
 rule coevolution:
@@ -16,7 +17,6 @@ rule coevolution:
         out=output_dir,
         settings=COEVOLUTION_SETTINGS,
         attempt=attempt_digest(COEVOLUTION_SETTINGS),
-        runner=resumable_runner,
     log:
         f"{LOGS}/coevolution/{{strategy}}/n{{n}}/seed{{seed}}.log",
     benchmark:
@@ -26,9 +26,9 @@ rule coevolution:
         mem_mb=1500,
         runtime=coevolution_runtime,
     shell:
-        "{params.runner:q} {params.out:q} {params.attempt:q}"
-        " softcoevo coevolve --config {params.config:q} --strategy {wildcards.strategy:q} --n {wildcards.n:q}"
-        " --seed {wildcards.seed:q} --out {params.out:q} --threads {threads:q} > {log:q} 2>&1"
+        "softcoevo coevolve --config {params.config:q} --strategy {wildcards.strategy:q} --n {wildcards.n:q}"
+        " --seed {wildcards.seed:q} --out {params.out:q} --threads {threads:q}"
+        " --attempt {params.attempt:q} > {log:q} 2>&1"
 
 
 rule coevolution_runs:

@@ -185,17 +185,10 @@ def used_config(wildcards, input):
     return USED_CONFIG
 
 
-RESUMABLE = os.path.join(workflow.basedir, "workflow", "scripts", "resumable.sh")
-
-
-def resumable_runner(wildcards, input):
-    """The wrapper that decides between resuming and restarting a checkpointing command."""
-    return RESUMABLE
-
-
 def attempt_digest(settings):
-    """Params function: digest of a job's settings and the contents of its input files, which
-    resumable.sh compares to tell an interrupted attempt of the same job from a rerun."""
+    """Params function: digest of a job's settings and the contents of its input files, which the run
+    command (--attempt) compares with the one its previous attempt left, to tell an interrupted attempt
+    of the same job from a rerun (softcoevo.rundriver)."""
 
     def digest(wildcards, input):
         h = hashlib.sha256(settings.encode("utf-8"))

@@ -16,7 +16,6 @@ rule environment_coevolution:
         out=output_dir,
         settings=environment_settings,
         attempt=environment_attempt,
-        runner=resumable_runner,
     log:
         f"{LOGS}/environments/{{preset}}/coevolution/{{strategy}}/n{{n}}/seed{{seed}}.log",
     benchmark:
@@ -26,9 +25,9 @@ rule environment_coevolution:
         mem_mb=1500,
         runtime=environment_coevolution_runtime,
     shell:
-        "{params.runner:q} {params.out:q} {params.attempt:q}"
-        " softcoevo coevolve --config {params.config:q} --strategy {wildcards.strategy:q} --n {wildcards.n:q}"
-        " --seed {wildcards.seed:q} --out {params.out:q} --threads {threads:q} > {log:q} 2>&1"
+        "softcoevo coevolve --config {params.config:q} --strategy {wildcards.strategy:q} --n {wildcards.n:q}"
+        " --seed {wildcards.seed:q} --out {params.out:q} --threads {threads:q}"
+        " --attempt {params.attempt:q} > {log:q} 2>&1"
 
 
 rule environments:

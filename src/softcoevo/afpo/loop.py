@@ -216,7 +216,8 @@ class AfpoRun(CheckpointedRun):
 
 
 def run_afpo(study_config: StudyConfig, out_dir: str | Path, *, seed: int, threads: int = 1,
-             log: Callable[[str], None] | None = None) -> dict[str, Any]:
-    """Check the seed, then run (or resume) one AFPO run into ``out_dir``."""
+             log: Callable[[str], None] | None = None, attempt: str | None = None) -> dict[str, Any]:
+    """Check the seed, then run (or resume) one AFPO run into ``out_dir`` (``attempt``: the workflow job's
+    digest, see CheckpointedRun)."""
     settings = AfpoSettings.from_study_config(study_config, seed=seed)
-    return AfpoRun(settings, out_dir, threads=threads, log=log, study_config=study_config).run()
+    return AfpoRun(settings, out_dir, threads=threads, log=log, study_config=study_config, attempt=attempt).run()

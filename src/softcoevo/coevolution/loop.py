@@ -223,7 +223,9 @@ class CoevolutionRun(CheckpointedRun):
 
 
 def run_coevolution(study_config: StudyConfig, out_dir: str | Path, *, strategy: str, n: int, seed: int,
-                    threads: int = 1, log: Callable[[str], None] | None = None) -> dict[str, Any]:
-    """Check the run's arguments, then run (or resume) one coevolution run into ``out_dir``."""
+                    threads: int = 1, log: Callable[[str], None] | None = None,
+                    attempt: str | None = None) -> dict[str, Any]:
+    """Check the run's arguments, then run (or resume) one coevolution run into ``out_dir`` (``attempt``:
+    the workflow job's digest, see CheckpointedRun)."""
     settings = CoevolutionSettings.from_study_config(study_config, strategy=strategy, n=n, seed=seed)
-    return CoevolutionRun(settings, out_dir, threads=threads, log=log, study_config=study_config).run()
+    return CoevolutionRun(settings, out_dir, threads=threads, log=log, study_config=study_config, attempt=attempt).run()

@@ -14,10 +14,14 @@ def add_config_argument(p: argparse.ArgumentParser) -> None:
 
 
 def add_run_arguments(p: argparse.ArgumentParser, *, seed_help: str, out_example: str) -> None:
-    """--seed, --out (a run directory) and --threads."""
+    """--seed, --out (a run directory), --threads and --attempt."""
     p.add_argument("--seed", required=True, type=int, help=seed_help)
     p.add_argument("--out", required=True, help=f"run directory (e.g. {out_example})")
     p.add_argument("--threads", type=int, default=None, help="simulation threads (default: the config's threads)")
+    p.add_argument("--attempt", default=None, metavar="DIGEST",
+                   help="(used by the workflow) the job's digest of its settings and inputs: wait for another "
+                   "writer of --out instead of failing, and resume a checkpoint only when it is this job's "
+                   "interrupted attempt or a run with the same settings that finished while this job waited")
 
 
 def add_results_arguments(p: argparse.ArgumentParser, *, out_example: str) -> None:

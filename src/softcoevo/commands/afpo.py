@@ -25,6 +25,6 @@ def run(args: argparse.Namespace) -> int:
     from softcoevo.afpo.loop import run_afpo
 
     config, threads = load_config_and_threads(args)
-    info = run_afpo(config, args.out, seed=args.seed, threads=threads)
+    info = run_afpo(config, args.out, seed=args.seed, threads=threads, attempt=args.attempt)
     print_run_summary(info, args.out)
     return 0

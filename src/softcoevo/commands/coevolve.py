@@ -30,6 +30,7 @@ def run(args: argparse.Namespace) -> int:
     from softcoevo.coevolution.loop import run_coevolution
 
     config, threads = load_config_and_threads(args)
-    info = run_coevolution(config, args.out, strategy=args.strategy, n=args.n, seed=args.seed, threads=threads)
+    info = run_coevolution(config, args.out, strategy=args.strategy, n=args.n, seed=args.seed, threads=threads,
+                           attempt=args.attempt)
     print_run_summary(info, args.out)
     return 0
