@@ -79,3 +79,46 @@ def test_a_symlinked_run_directory_is_refused(tmp_path):
     with pytest.raises(ValueError, match="is a symbolic link; give the real directory"):
         runio.prepare_run_dir(tmp_path / "results" / "run")
     assert_untouched_dir(target)
+
+
+# -- directories the analysis writes into and deletes from -----------------------------------------
+def _synthetic_results(root: Path):
+    import synthetic_results as syn
+
+    cfg = syn.make_study(root, seeds=(0, 1), generations=3, strategies=("NF",), n_values=(1, 2), afpo_seeds=(0,))
+    return syn.study(cfg)
+
+
+def test_stats_refuse_a_symlinked_stats_dir(tmp_path):
+    from softcoevo.commands.stats import run_stats
+
+    res = tmp_path / "res"
+    config = _synthetic_results(res)
+    target = plant_link_to_dir(layout.stats_dir(res), tmp_path)
+    with pytest.raises(ValueError, match=r"stats' is a symbolic link"):
+        run_stats(config, results=res, out=layout.stats_dir(res))
+    assert_untouched_dir(target)
+
+
+def test_figures_refuse_a_symlinked_directory_under_the_results(tmp_path):
+    from softcoevo.figures.build import build_figures
+
+    res = tmp_path / "res"
+    config = _synthetic_results(res)
+    (res / "plots").mkdir()
+    target = plant_link_to_dir(res / "plots" / "deep", tmp_path)
+    with pytest.raises(ValueError, match=r"deep' is a symbolic link; the directories under"):
+        build_figures(config, results=res, out=res / "plots" / "deep" / "figures", animate=False)
+    assert_untouched_dir(target)
+
+
+@pytest.mark.parametrize("planted", [layout.STATS, layout.FIGURES, ".figures-staging"])
+def test_regenerate_refuses_symlinked_output_dirs_of_the_published_folder(tmp_path, planted):
+    from softcoevo.published import regenerate
+
+    res = tmp_path / "res"
+    config = _synthetic_results(res)
+    target = plant_link_to_dir(res / planted, tmp_path)
+    with pytest.raises(ValueError, match=rf"{planted}' is a symbolic link"):
+        regenerate(config, published=res)
+    assert_untouched_dir(target)

@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING
 
 from softcoevo import layout
 from softcoevo.layout import locate
-from softcoevo.runio import atomic_write_bytes, outputs_complete
+from softcoevo.runio import atomic_write_bytes, check_real_tree, outputs_complete
 
 if TYPE_CHECKING:
     from softcoevo.studyconfig import StudyConfig
@@ -201,9 +201,11 @@ def regenerate(config: StudyConfig, *, published: str | Path, out: str | Path | 
     published = Path(published)
     out = published if out is None else Path(out)
     stats_dir = layout.stats_dir(out)
-    summary = run_stats(config, results=published, out=stats_dir)
     figures_dir = layout.figures_dir(out)
     staging = out / ".figures-staging"
+    for written_dir in (stats_dir, figures_dir, staging):  # written and deleted in: real directories of out
+        check_real_tree(written_dir, inside=out, option="--out" if out != published else "--published")
+    summary = run_stats(config, results=published, out=stats_dir)
     shutil.rmtree(staging, ignore_errors=True)
     written, gaps = build_figures(config, results=published, out=staging, animate=False)
     for gap in gaps:

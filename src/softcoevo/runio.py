@@ -84,18 +84,18 @@ def atomic_write_text(path: str | Path, text: str) -> None:
     atomic_write_bytes(path, text.encode("utf-8"))
 
 
-def output_dir(path: str | Path, *, option: str = "--out", inside: str | Path | None = None) -> Path:
+def output_dir(path: str | Path, *, option: str = "--out", within: str | Path | None = None) -> Path:
     """Create an output directory (and parents); ValueError naming ``option`` when that is impossible.
 
     Outputs are then written with :func:`atomic_write_bytes` (a new file renamed over the final name),
     so a symlink planted under an output's name is replaced, never followed. The directory itself must
     not be a symlink (one planted there would send every write, and every removal of a stale output,
-    elsewhere); with ``inside`` (the tree the directory belongs to, e.g. the results directory) every
-    directory from ``inside`` down to it must be a real one.
+    elsewhere); when it lies under ``within`` (the tree it belongs to, e.g. the results directory), every
+    directory from ``within`` down to it must be a real one (:func:`check_real_tree`).
     """
     path = Path(path)
-    if inside is not None:
-        check_real_tree(path, inside=inside, option=option)
+    if within is not None and is_under(path, within):
+        check_real_tree(path, inside=within, option=option)
     if path.is_symlink():
         raise ValueError(f"{option}: {str(path)!r} is a symbolic link; give the real directory (or remove the link)")
     if path.exists() and not path.is_dir():
@@ -116,14 +116,11 @@ def check_real_tree(path: str | Path, *, inside: str | Path, option: str) -> Non
     creates every directory, so a link there was planted and would redirect writes out of the tree.
     Missing directories are fine (the caller creates them).
     """
-    path, root = Path(os.path.normpath(path)), Path(os.path.normpath(inside))
-    try:
-        parts = path.relative_to(root).parts
-    except ValueError:
-        raise ValueError(f"{option}: {str(path)!r} is not inside {str(root)!r}") from None
-    if ".." in parts:
-        raise ValueError(f"{option}: {str(path)!r} leaves {str(root)!r} ('..')")
+    if not is_under(path, inside):
+        raise ValueError(f"{option}: {str(path)!r} is not inside {str(inside)!r}")
+    root = Path(os.path.abspath(inside))
     current = root
+    parts = Path(os.path.abspath(path)).relative_to(root).parts
     for part in parts:
         current = current / part
         if current.is_symlink():
@@ -131,6 +128,12 @@ def check_real_tree(path: str | Path, *, inside: str | Path, option: str) -> Non
                              f"{str(root)!r} must be real ones (remove the link)")
         if current.exists() and not current.is_dir():
             raise ValueError(f"{option}: {str(current)!r} exists and is not a directory")
+
+
+def is_under(path: str | Path, root: str | Path) -> bool:
+    """Whether ``path`` is ``root`` or lies below it, by their absolute, normalised spelling (no link resolved)."""
+    path, root = os.path.abspath(path), os.path.abspath(root)
+    return os.path.commonpath([path, root]) == root
 
 
 def open_no_follow(path: str | Path, flags: int, mode: int = 0o644) -> int:

@@ -21,7 +21,7 @@ def run_stats(config: StudyConfig, *, results: str | Path, out: str | Path) -> P
     from softcoevo.stats.analysis import analyse
     from softcoevo.stats.claims import all_claims, claims_by_reading, claims_frame, primary_reading, render_summary
 
-    out = output_dir(out)
+    out = output_dir(out, within=results)  # it deletes stale tables there: a real directory, no planted link
     a = analyse(results, config=config)
     claims = all_claims(a)
     tables: dict[str, pd.DataFrame | None] = {

@@ -74,10 +74,11 @@ def build_figures(config: StudyConfig, *, results: str | Path, out: str | Path, 
     from softcoevo.figures.morphology import plot_morphologies
     from softcoevo.figures.phasemap import plot_phase_map
     from softcoevo.figures.violins import plot_robustness
+    from softcoevo.runio import output_dir
     from softcoevo.stats.robust import read_robustness
 
     results = Path(results)
-    out = Path(out)
+    out = output_dir(out, within=results)  # a real directory, also below results (no planted link)
     written: list[Path] = []
     coev = config.coevolution
     collected = collect_runs(results, strategies=coev.strategies, n_values=coev.n_values, seeds=coev.seeds)
