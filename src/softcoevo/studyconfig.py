@@ -27,6 +27,7 @@ import jsonschema
 import yaml
 
 from softcoevo.encoding.hyperneat import HyperNeatSettings
+from softcoevo.errors import SoftcoevoError
 
 if TYPE_CHECKING:
     from softcoevo.physics.params import PhysicsParams
@@ -34,7 +35,7 @@ if TYPE_CHECKING:
 SCHEMA_PATH = Path(__file__).resolve().with_name("config.schema.yaml")
 
 
-class StudyConfigError(ValueError):
+class StudyConfigError(SoftcoevoError):
     """A study configuration that cannot be run; the message names the file and the key."""
 
 
