@@ -158,3 +158,39 @@ def test_saved_figures_are_byte_reproducible(tmp_path):
         paths = save_figure(fig, tmp_path / str(attempt), "fig")
         contents.append([p.read_bytes() for p in paths])
     assert contents[0] == contents[1]
+
+
+def test_panel_labels_continue_after_z():
+    from softcoevo.figures.morphology import panel_label
+
+    assert [panel_label(i) for i in (0, 7, 8, 25, 26, 27, 51, 52, 701, 702)] == [
+        "a", "h", "i", "z", "aa", "ab", "az", "ba", "zz", "aaa"]
+
+
+def test_figures_draw_any_number_of_sams(tmp_path):
+    """12 SAMs in sams.json and robustness.tsv (more than the 8 letters Fig. 3 once had): every figure is
+    drawn, Fig. 3 with 12 panels in three rows of four, Fig. 2 with 12 violins."""
+    import json
+
+    from softcoevo.figures.build import build_figures
+
+    res = tmp_path / "res"
+    cfg = syn.make_study(res, seeds=(0, 1), generations=3, strategies=("NF",), n_values=(1, 2), afpo_seeds=(0,))
+    syn.write_robustness(res, k=20)
+    sams_path = res / "robustness/sams.json"
+    sams = json.loads(sams_path.read_text())
+    rows = (res / "robustness/robustness.tsv").read_text().splitlines()
+    extra = [line for line in rows[1:] if line.startswith("coevolution\t")]
+    for k in range(10):
+        sams[f"user{k}"] = {**sams["coevolution"], "role": "user", "source": f"user{k}.json"}
+        rows += [f"user{k}\t" + line.split("\t", 1)[1] for line in extra]
+    sams_path.write_text(json.dumps(sams))
+    (res / "robustness/robustness.tsv").write_text("\n".join(rows) + "\n")
+    written, gaps = build_figures(syn.study(cfg), results=res, out=tmp_path / "figs", animate=False)
+    assert gaps == []
+    assert {"fig2_robustness.png", "fig3_morphologies.png"} <= {p.name for p in written}
+
+    fig, axes = plot_morphologies([(f"S{k}", syn.body(seed=k)) for k in range(12)])
+    assert [ax.get_title().split(")")[0] for ax in axes] == [f"({c}" for c in "abcdefghijkl"]
+    assert len({round(ax.get_position().y0, 6) for ax in axes}) == 3  # three rows
+    assert len({round(ax.get_position().x0, 6) for ax in axes}) == 4  # of four panels

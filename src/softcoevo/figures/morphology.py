@@ -74,15 +74,31 @@ def draw_sam(ax, materials: np.ndarray, *, title: str = "", passive_alpha: float
     ax.set_title(f"{title}\n{n_act} active, {n_pas} passive, {int((m == EMPTY).sum())} empty", fontsize=9)
 
 
+PANELS_PER_ROW = 4
+"""Fig. 3 draws up to this many SAMs side by side, more in further rows (the study's figure has three)."""
+
+
+def panel_label(i: int) -> str:
+    """The letter of panel ``i`` (0-based): a ... z, then aa, ab, ... (spreadsheet columns)."""
+    label = ""
+    i += 1
+    while i:
+        i, r = divmod(i - 1, 26)
+        label = chr(ord("a") + r) + label
+    return label
+
+
 def plot_morphologies(sams: Sequence[tuple[str, np.ndarray]], *, passive_alpha: float = 0.08):
-    """Draw Fig. 3 for the given (title, materials) pairs side by side; return ``(fig, axes)``."""
+    """Draw Fig. 3 for the given (title, materials) pairs, :data:`PANELS_PER_ROW` to a row; return ``(fig, axes)``."""
     if not sams:
         raise ValueError("plot_morphologies needs at least one SAM")
-    fig = plt.figure(figsize=(4.6 * len(sams), 3.6))
+    columns = min(len(sams), PANELS_PER_ROW)
+    rows = -(-len(sams) // columns)
+    fig = plt.figure(figsize=(4.6 * columns, 3.6 * rows))
     axes = []
     for i, (title, m) in enumerate(sams):
-        ax = fig.add_subplot(1, len(sams), i + 1, projection="3d")
-        draw_sam(ax, np.asarray(m), title=f"({'abcdefgh'[i]}) {title}", passive_alpha=passive_alpha)
+        ax = fig.add_subplot(rows, columns, i + 1, projection="3d")
+        draw_sam(ax, np.asarray(m), title=f"({panel_label(i)}) {title}", passive_alpha=passive_alpha)
         axes.append(ax)
     fig.text(0.5, 0.02, "red: active tissue (opaque); blue: passive tissue (translucent)", ha="center", fontsize=8)
     return fig, axes
