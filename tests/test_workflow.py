@@ -50,6 +50,14 @@ def job_counts(output: str) -> dict[str, int]:
     return counts
 
 
+def written_config(workdir: Path, used: str, *args: str) -> dict:
+    """The config file that a plan's commands name. A dry run writes none, so the workflow is parsed once
+    more as a run parses it (--list-rules, which runs no job) with the same arguments."""
+    res = snakemake(workdir, "--list-rules", *args)
+    assert res.returncode == 0, res.stderr[-3000:]
+    return yaml.safe_load((workdir / used).read_text(encoding="utf-8"))
+
+
 def write_config(workdir: Path, data: dict, name: str = "test.yaml") -> str:
     path = workdir / name
     path.write_text(yaml.safe_dump(data), encoding="utf-8")
@@ -94,8 +102,7 @@ def test_plan_calls_the_cli_with_the_contract_forms(workdir: Path) -> None:
     out = res.stdout + res.stderr
     used = re.search(r"softcoevo coevolve --config (\S+) ", out).group(1)
     # The file every command receives is the validated smoke config with all defaults filled in.
-    with open(workdir / used, encoding="utf-8") as fh:
-        received = yaml.safe_load(fh)
+    received = written_config(workdir, used, "--configfile", "config/smoke.yaml")
     with open(REPO / "config/smoke.yaml", encoding="utf-8") as fh:
         assert received == studyconfig.from_mapping(yaml.safe_load(fh)).as_dict()
     res_dir = "results/smoke"
@@ -125,7 +132,8 @@ def test_config_overrides_reach_the_commands(workdir: Path) -> None:
     out = res.stdout + res.stderr
     used = re.search(r"softcoevo coevolve --config (\S+) ", out).group(1)
     assert used.startswith("out/configs/config-")
-    received = yaml.safe_load((workdir / used).read_text(encoding="utf-8"))
+    received = written_config(workdir, used, "--configfile", "config/smoke.yaml",
+                              "--config", "coevolution={generations: 4, seeds: [5]}", "results_dir=out")
     assert received["coevolution"]["generations"] == 4
     assert received["coevolution"]["seeds"] == [5]
     # keys of the same section not named by the override keep the config file's values
@@ -140,7 +148,7 @@ def test_configfile_replaces_the_default_config(workdir: Path) -> None:
     res = snakemake(workdir, "-n", "-p", "--configfile", name)
     assert res.returncode == 0, res.stderr
     used = re.search(r"softcoevo coevolve --config (\S+) ", res.stdout + res.stderr).group(1)
-    received = yaml.safe_load((workdir / used).read_text(encoding="utf-8"))
+    received = written_config(workdir, used, "--configfile", name)
     # schema defaults (the paper's numbers), not config/config.yaml's small values
     assert received["coevolution"]["generations"] == 200
     assert received["coevolution"]["seeds"] == list(range(10))
@@ -191,13 +199,25 @@ def test_bad_config_stops_before_any_job(workdir: Path, override: dict, key: str
 
 
 def test_unchanged_config_writes_one_config_file(workdir: Path) -> None:
+    # --list-rules parses the workflow as a run does (a dry run writes nothing: see the next test)
     for _ in range(2):
-        assert snakemake(workdir, "-n", "--configfile", "config/smoke.yaml").returncode == 0
+        assert snakemake(workdir, "--list-rules", "--configfile", "config/smoke.yaml").returncode == 0
     files = list((workdir / "results/smoke/configs").glob("config-*.yaml"))
     assert len(files) == 1
-    other = snakemake(workdir, "-n", "--configfile", "config/smoke.yaml", "--config", "stats={alpha: 0.01}")
+    other = snakemake(workdir, "--list-rules", "--configfile", "config/smoke.yaml", "--config", "stats={alpha: 0.01}")
     assert other.returncode == 0
     assert len(list((workdir / "results/smoke/configs").glob("config-*.yaml"))) == 2
+
+
+@pytest.mark.parametrize("configfile", ["config/smoke.yaml", "config/environments-small.yaml"])
+def test_dry_run_writes_nothing_into_results_dir(workdir: Path, configfile: str) -> None:
+    """`snakemake -n` plans (and prints the commands with the config file they would read) but creates
+    nothing under results_dir, not even the config files of the environment study's presets."""
+    res = snakemake(workdir, "-n", "-p", "--configfile", configfile, "--config", "results_dir=planned")
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert "coevolution" in job_counts(res.stdout)
+    assert re.search(r"softcoevo coevolve --config planned/configs/config-[0-9a-f]{16}\.yaml ", res.stdout)
+    assert not (workdir / "planned").exists()
 
 
 def _comparable_outputs(run_dir: Path) -> dict[str, object]:

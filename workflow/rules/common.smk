@@ -12,7 +12,8 @@
 # The validated config is written once to {results_dir}/configs/config-<sha256 prefix>.yaml (named by
 # its content, never overwritten) and that file is what every `softcoevo` command receives: the CLI
 # sees exactly the configuration Snakemake planned with, including --config overrides, and a dry run
-# or a concurrent invocation with another config can never change the file a running job reads.
+# or a concurrent invocation with another config can never change the file a running job reads. A dry
+# run writes nothing (it only names the file in the commands it prints).
 # The file is not an input of any rule and not part of the params rerun trigger (its name changes with
 # any key; see used_config); instead each rule's `params`
 # carry a canonical JSON of only the config sections that affect that rule's results, so that with
@@ -85,12 +86,17 @@ def _validate_config(cfg):
     return study
 
 
+DRY_RUN = bool(getattr(workflow.output_settings, "dryrun", False))
+"""`snakemake -n`: known while the workflow is parsed (workflow.dryrun is set only later, with the executor)."""
+
+
 def _write_used_config(cfg):
-    """Write the validated config under results_dir, named by its content; return its path."""
+    """Write the validated config under results_dir, named by its content; return its path. A dry run
+    (`snakemake -n`) only names the file: it writes nothing into results_dir."""
     text = yaml.safe_dump(cfg, sort_keys=True, default_flow_style=False)
     digest = hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
     path = Path(cfg["results_dir"]) / layout.CONFIGS / f"config-{digest}.yaml"
-    if not path.is_file():
+    if not DRY_RUN and not path.is_file():
         path.parent.mkdir(parents=True, exist_ok=True)
         tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
         tmp.write_text(text, encoding="utf-8")
