@@ -9,6 +9,7 @@ delete from a directory that a symlink redirects out of the tree it belongs to.
 from __future__ import annotations
 
 import os
+import re
 from pathlib import Path
 
 import pytest
@@ -122,3 +123,168 @@ def test_regenerate_refuses_symlinked_output_dirs_of_the_published_folder(tmp_pa
     with pytest.raises(ValueError, match=rf"{planted}' is a symbolic link"):
         regenerate(config, published=res)
     assert_untouched_dir(target)
+
+
+# -- helpers: bad case files and results files -----------------------------------------------------
+def json_case(tmp_path: Path, edit=None, *, name: str = "case.json") -> Path:
+    """A valid voxelyze_ref/v1 case (a 4x2x2 body, the paper's physics), changed by ``edit(data)``."""
+    import json
+
+    data = {"schema": "voxelyze_ref/v1", "case": "tiny",
+            "input": {"dims": [4, 2, 2], "materials": [1, 3, 3, 1] * 4, "phase_offsets": [0.0] * 16,
+                      "physics": {"bond_damping_z": 1.0, "stop_time_s": 0.01,
+                                  "materials": {"1": {"E_Pa": 5e6, "density_kg_m3": 1e6, "u_static": 1.0},
+                                                "3": {"E_Pa": 5e6, "density_kg_m3": 1e6, "CTE": 0.01}}}}}
+    if edit is not None:
+        edit(data)
+    path = tmp_path / name
+    path.write_text(json.dumps(data) if not isinstance(data, str) else data)
+    return path
+
+
+def vxa_case(tmp_path: Path, old: str = "", new: str = "", *, name: str = "case.vxa") -> Path:
+    """A valid VXA file of a small body (write_vxa), with the text ``old`` replaced by ``new``."""
+    import numpy as np
+
+    from softcoevo.physics import PhysicsParams, write_vxa
+
+    m = np.ones((4, 2, 2), dtype=np.uint8)
+    m[1:3] = 3
+    path = tmp_path / name
+    write_vxa(path, m, np.zeros(m.shape), PhysicsParams.paper().replace(stop_time=0.01))
+    if old:
+        text = path.read_text(encoding="latin-1")
+        assert old in text, old
+        path.write_text(text.replace(old, new, 1), encoding="latin-1")
+    return path
+
+
+def assert_cli_names(capsys, args: list[str], *expected: str) -> None:
+    """The CLI refuses with status 2 and one line naming each of ``expected`` (no traceback)."""
+    from softcoevo import cli
+
+    assert cli.main(args) == 2
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and err.count("\n") == 1, err
+    for text in expected:
+        assert text in err, (text, err)
+
+
+def test_the_valid_helper_cases_simulate(capsys):
+    """The helpers' unedited files are good ones: every failure below is the edit's."""
+    import tempfile
+
+    from softcoevo import cli
+
+    with tempfile.TemporaryDirectory() as d:
+        for path in (json_case(Path(d)), vxa_case(Path(d))):
+            assert cli.main(["simulate", str(path)]) == 0, capsys.readouterr().err
+
+
+def _set(path: str, value):
+    """An edit of a JSON case: the value at a dotted path (created where absent)."""
+    def edit(data):
+        *parents, last = path.split(".")
+        node = data
+        for key in parents:
+            node = node[key]
+        node[last] = value
+    return edit
+
+
+# the config schema's rules (physics.floor_slope_deg, physics.floor_*_friction, physics.fluid_*) hold for cases
+SCHEMA_RULE_CASES = [
+    ("input.physics.floor_slope_deg", 90.0, "physics.floor_slope_deg"),
+    ("input.physics.floor_slope_deg", -135.0, "physics.floor_slope_deg"),
+    ("input.physics.materials.1.u_static", -0.5, "physics.floor_static_friction"),
+    ("input.physics.materials.3.u_dynamic", -0.1, "physics.floor_kinetic_friction"),
+    ("input.physics.fluid_viscosity_Pa_s", -1.0, "fluid_viscosity"),
+]
+
+
+@pytest.mark.parametrize(("key", "value", "rule"), SCHEMA_RULE_CASES)
+def test_json_cases_obey_the_config_schemas_physics_rules(tmp_path, capsys, key, value, rule):
+    case = json_case(tmp_path, _set(key, value))
+    assert_cli_names(capsys, ["simulate", str(case)], str(case), rule, repr(value))
+
+
+def test_vxa_cases_obey_the_config_schemas_physics_rules(tmp_path, capsys):
+    case = vxa_case(tmp_path, "<uStatic>1.0</uStatic>", "<uStatic>-2.0</uStatic>")
+    assert_cli_names(capsys, ["simulate", str(case)], str(case), "physics.floor_static_friction", "-2.0")
+
+
+BAD_JSON_CASES = {
+    "negative damping": (_set("input.physics.bond_damping_z", -0.5), "bond_damping_z must be >= 0"),
+    "fractional dims": (_set("input.dims", [4.5, 2, 2]), "input.dims must be three whole numbers"),
+    "material lacking E_Pa": (_set("input.physics.materials.1", {"density_kg_m3": 1e6}), "'E_Pa'"),
+    "input is a list": (_set("input", [1, 2]), "malformed case file"),
+    "fixed region is a number": (_set("input.physics.fixed_region", 7), "malformed case file"),
+    "materials is a list": (_set("input.physics.materials", [1]), "malformed case file"),
+    "huge integer modulus": (_set("input.physics.materials.1.E_Pa", 10**400), "out of range"),
+    "nested too deeply": (lambda data: data["input"].update(materials="@"), "nested too deeply"),
+}
+
+
+@pytest.mark.parametrize("kind", list(BAD_JSON_CASES))
+def test_bad_json_cases_are_named_errors(tmp_path, capsys, kind):
+    edit, message = BAD_JSON_CASES[kind]
+    case = json_case(tmp_path, edit)
+    if kind == "nested too deeply":  # 100000 nested lists: json's recursion limit
+        case.write_text(case.read_text().replace('"@"', "[" * 100_000 + "]" * 100_000))
+    assert_cli_names(capsys, ["simulate", str(case)], str(case), message)
+
+
+@pytest.mark.parametrize(("old", "new", "message"), [
+    ("<X_Voxels>4</X_Voxels>", "<X_Voxels>4.5</X_Voxels>", "must be whole numbers"),
+    ("<X_Voxels>4</X_Voxels>", "<X_Voxels>1e400</X_Voxels>", "must be whole numbers"),
+    ("<Y_Voxels>2</Y_Voxels>", "<Y_Voxels>two</Y_Voxels>", "must be whole numbers"),
+])
+def test_bad_vxa_cases_are_named_errors(tmp_path, capsys, old, new, message):
+    case = vxa_case(tmp_path, old, new)
+    assert_cli_names(capsys, ["simulate", str(case)], str(case), message)
+
+
+BAD_SAMS_ENTRIES = {
+    "entry is a number": (7, "entry 'x': expected an object"),
+    "materials of strings": ({"dims": [1, 1, 2], "materials": ["a", "b"]}, "materials must be a flat list of integer"),
+    "materials not filling dims": ({"dims": [2, 2, 2], "materials": [1, 3]}, "holds 2 ids, dims [2, 2, 2] need 8"),
+    "dims with a fraction": ({"dims": [2.5, 2, 2], "materials": [1] * 10}, "dims must be three positive integers"),
+    "role not a string": ({"role": ["afpo"]}, "role must be a string"),
+    "fitness not a number": ({"fitness": "high"}, "fitness must be a finite number or null"),
+}
+
+
+@pytest.mark.parametrize("kind", list(BAD_SAMS_ENTRIES))
+def test_bad_sams_json_entries_are_named_errors(tmp_path, kind):
+    import json
+
+    from softcoevo.errors import InputFileError
+
+    entry, message = BAD_SAMS_ENTRIES[kind]
+    path = tmp_path / "sams.json"
+    path.write_text(json.dumps({"x": entry}))
+    with pytest.raises(InputFileError, match=re.escape(f"{path}: ") + ".*" + re.escape(message)):
+        layout.read_sams_json(path)
+
+
+def test_a_deeply_nested_sams_json_is_a_named_error(tmp_path):
+    from softcoevo.errors import InputFileError
+
+    path = tmp_path / "sams.json"
+    path.write_text('{"x": ' + "[" * 100_000 + "]" * 100_000 + "}")
+    with pytest.raises(InputFileError, match="nested too deeply"):
+        layout.read_sams_json(path)
+
+
+def test_figures_name_a_bad_sams_json_entry(tmp_path):
+    import json
+
+    from softcoevo.errors import InputFileError
+    from softcoevo.figures.build import build_figures
+
+    res = tmp_path / "res"
+    config = _synthetic_results(res)
+    (res / "robustness").mkdir()
+    (res / "robustness" / "sams.json").write_text(json.dumps({"coevolution": {"role": "coevolution", "materials": "1,3"}}))
+    with pytest.raises(InputFileError, match="sams.json: entry 'coevolution': materials must be"):
+        build_figures(config, results=res, out=tmp_path / "figs", animate=False)

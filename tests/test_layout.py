@@ -40,7 +40,7 @@ def test_locate_falls_back_to_the_gzip_sibling(tmp_path):
 
 
 def test_sams_json_round_trip(tmp_path):
-    record = {"coevolution": {"role": "coevolution", "materials": [1, 3, 0]}}
+    record = {"coevolution": {"role": "coevolution", "dims": [3, 1, 1], "materials": [1, 3, 0]}}
     layout.write_sams_json(tmp_path / "sams.json", record)
     assert layout.read_sams_json(tmp_path / "sams.json") == record
     assert layout.read_sams_json(tmp_path / "absent.json") == {}

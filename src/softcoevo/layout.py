@@ -26,6 +26,7 @@ parses, and the lowest layers (``runio``) import its names.
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Iterable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -219,15 +220,58 @@ def read_tsv(path: str | Path, **read_csv_kwargs: Any):
 
 
 def read_sams_json(path: str | Path) -> dict[str, dict]:
-    """The robustness SAMs of ``sams.json`` (label -> role, source, fitness, dims, materials, counts); {} if absent."""
+    """The robustness SAMs of ``sams.json`` (label -> role, source, fitness, dims, materials, counts); {} if absent.
+
+    Every entry is checked here, once for all readers (stats, figures, evidence): an InputFileError names
+    the file, the label and the bad field."""
+    from softcoevo.errors import InputFileError, naming_file
+
     path = Path(path)
     if not path.is_file():
         return {}
-    with open(path, encoding="utf-8") as fh:
-        data = json.load(fh)
-    if not isinstance(data, dict):
-        raise ValueError(f"{path}: expected a JSON object label -> SAM description")
+    with naming_file(path, what="sams.json"):
+        try:
+            with open(path, encoding="utf-8") as fh:
+                data = json.load(fh)
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+            raise InputFileError(path, f"not valid JSON ({exc})") from None
+        if not isinstance(data, dict):
+            raise InputFileError(path, "expected a JSON object label -> SAM description")
+        for label, entry in data.items():
+            problem = _sams_entry_problem(entry)
+            if problem:
+                raise InputFileError(path, f"entry {label!r}: {problem}")
     return data
+
+
+def _sams_entry_problem(entry: Any) -> str | None:
+    """What is wrong with one sams.json entry (None when it is usable)."""
+    def whole(v: Any) -> bool:
+        return isinstance(v, int) and not isinstance(v, bool)
+
+    if not isinstance(entry, dict):
+        return f"expected an object, got {type(entry).__name__}"
+    for key in ("role", "source"):
+        if key in entry and not isinstance(entry[key], str):
+            return f"{key} must be a string, got {type(entry[key]).__name__}"
+    fitness = entry.get("fitness")
+    if fitness is not None and not (isinstance(fitness, (int, float)) and not isinstance(fitness, bool)
+                                    and math.isfinite(fitness)):
+        return f"fitness must be a finite number or null, got {fitness!r:.80}"
+    dims = entry.get("dims")
+    if dims is not None and not (isinstance(dims, list) and len(dims) == 3 and all(whole(d) and d > 0 for d in dims)):
+        return f"dims must be three positive integers, got {dims!r:.80}"
+    materials = entry.get("materials")
+    if materials is not None:
+        if not (isinstance(materials, list) and all(whole(v) for v in materials)):
+            return "materials must be a flat list of integer material ids"
+        if dims is None:  # the canvas's, as the readers assume
+            from softcoevo.canvas import DIMS
+
+            dims = list(DIMS)
+        if len(materials) != dims[0] * dims[1] * dims[2]:
+            return f"materials holds {len(materials)} ids, dims {dims} need {dims[0] * dims[1] * dims[2]}"
+    return None
 
 
 def write_sams_json(path: str | Path, record: dict[str, dict]) -> None:

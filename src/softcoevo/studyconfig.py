@@ -341,6 +341,36 @@ def _check_physics(study: StudyConfig) -> None:
                                    f"with this config's physics overrides: {exc}") from None
 
 
+def _case_physics_values(params: PhysicsParams) -> dict[str, list[tuple[str, float]]]:
+    """The engine parameters of a case file that a key of the schema's physics section sets in a config:
+    schema key -> (what the case calls it, value) pairs (friction: one per palette material)."""
+    return {
+        "stop_time_s": [("stop time (s)", params.stop_time)],
+        "settle_time_s": [("settle time before actuation (s)", params.init_cm_time)],
+        "floor_slope_deg": [("floor slope (degrees)", params.floor_slope_deg)],
+        "floor_static_friction": [(f"material {m.id} static friction", m.mu_static) for m in params.materials],
+        "floor_kinetic_friction": [(f"material {m.id} kinetic friction", m.mu_dynamic) for m in params.materials],
+        "fluid_viscosity_pa_s": [("fluid viscosity (Pa s)", params.fluid_viscosity)],
+        "fluid_density_kg_m3": [("fluid density (kg/m^3)", params.fluid_density)],
+        "fluid_drag_coefficient": [("fluid drag coefficient", params.fluid_drag_coefficient)],
+    }
+
+
+def check_case_physics(params: PhysicsParams, *, source: str) -> None:
+    """Refuse a case file's (JSON case, VXA) parameters that a config could not set: each value the schema's
+    physics section constrains is checked against that key's rule (its subschema), so a case and a config
+    obey one set of rules. StudyConfigError naming ``source``, the value and the schema key."""
+    schema, validator = _schema_and_validator()
+    properties = schema["properties"]["physics"]["properties"]
+    for key, values in _case_physics_values(params).items():
+        rule = type(validator)(properties[key])
+        for what, value in values:
+            error = next(iter(rule.iter_errors(value)), None)
+            if error is not None:
+                raise StudyConfigError(f"{source}: {what} {value!r} is refused by the rule of the config key "
+                                       f"'physics.{key}' ({error.message})")
+
+
 def _check_neat_files(study: StudyConfig) -> None:
     from softcoevo.encoding import load_neat_config
 

@@ -47,14 +47,20 @@ def result_json(result: SimResult) -> dict:
 
 
 def load_case(path: Path):
-    """(materials, phase_offsets, params) of a JSON case or a VXA file."""
+    """(materials, phase_offsets, params) of a JSON case or a VXA file, its physics checked by the config
+    schema's rules (a case may set only what a config may)."""
+    from softcoevo.studyconfig import check_case_physics
+
     if not path.is_file():
         raise FileNotFoundError(f"CASE {path}: no such file")
     if path.suffix.lower() == ".vxa":
         body = read_vxa(path)
-        return body.materials, body.phase_offsets, body.params
-    case = load_refcase(path)
-    return case.materials, case.phase_offsets, case.params
+        materials, offsets, params = body.materials, body.phase_offsets, body.params
+    else:
+        case = load_refcase(path)
+        materials, offsets, params = case.materials, case.phase_offsets, case.params
+    check_case_physics(params, source=str(path))
+    return materials, offsets, params
 
 
 def run(args: argparse.Namespace) -> int:

@@ -147,7 +147,8 @@ class PhysicsParams:
             raise ValueError("PhysicsParams.init_cm_time and actuation_start_time must be >= 0")
         if self.time_between_traces < 0:
             raise ValueError(f"PhysicsParams.time_between_traces must be >= 0, got {self.time_between_traces!r}")
-        for name in ("fluid_viscosity", "fluid_density", "fluid_drag_coefficient"):
+        for name in ("fluid_viscosity", "fluid_density", "fluid_drag_coefficient", "bond_damping_z", "col_damping_z",
+                     "slow_damping_z"):
             if getattr(self, name) < 0:
                 raise ValueError(f"PhysicsParams.{name} must be >= 0, got {getattr(self, name)!r}")
         if self.dt_frac > 1:

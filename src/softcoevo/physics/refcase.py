@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from softcoevo.canvas import flat_to_xyz
+from softcoevo.errors import naming_file
 from softcoevo.physics.params import Material, PhysicsParams, Region
 
 __all__ = ["RefCase", "load_refcase", "params_from_physics", "body_from_input"]
@@ -35,7 +36,7 @@ class RefCase:
 def _num(physics: dict, key: str, default: float | None, where: str) -> float:
     value = physics.get(key, default)
     if value is None:
-        raise KeyError(f"{where}: input.physics.{key} is missing and has no default")
+        raise ValueError(f"{where}: input.physics.{key} is missing and has no default")
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise ValueError(f"{where}: input.physics.{key} must be a finite number, got {value!r}")
     return float(value)
@@ -130,10 +131,12 @@ def params_from_physics(physics: dict, *, where: str = "case") -> PhysicsParams:
 
 def body_from_input(inp: dict, *, where: str = "case") -> tuple[np.ndarray, np.ndarray]:
     """(materials, phase_offsets) arrays indexed [x, y, z] from an `input` object."""
-    try:
-        nx, ny, nz = (int(d) for d in inp["dims"])
-    except (KeyError, TypeError, ValueError) as exc:
-        raise ValueError(f"{where}: input.dims must be [nx, ny, nz], got {inp.get('dims')!r}") from exc
+    dims = inp.get("dims")
+    whole = (isinstance(dims, list) and len(dims) == 3
+             and all(not isinstance(d, bool) and isinstance(d, (int, float)) and math.isfinite(d) and d == int(d) for d in dims))
+    if not whole:
+        raise ValueError(f"{where}: input.dims must be three whole numbers [nx, ny, nz], got {dims!r}")
+    nx, ny, nz = (int(d) for d in dims)
     if min(nx, ny, nz) <= 0:
         raise ValueError(f"{where}: input.dims must be positive, got {[nx, ny, nz]}")
     n = nx * ny * nz
@@ -154,8 +157,14 @@ def body_from_input(inp: dict, *, where: str = "case") -> tuple[np.ndarray, np.n
 
 
 def load_refcase(path: str | Path) -> RefCase:
-    """Read a `voxelyze_ref/v1` JSON case (errors name the file and the bad key)."""
+    """Read a `voxelyze_ref/v1` JSON case (errors name the file and the bad key; any malformed content is an
+    InputFileError naming the file)."""
     path = Path(path)
+    with naming_file(path, what="case file"):
+        return _load_refcase(path)
+
+
+def _load_refcase(path: Path) -> RefCase:
     try:
         data = json.loads(path.read_text())
     except json.JSONDecodeError as exc:

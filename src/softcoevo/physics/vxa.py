@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from softcoevo.canvas import flat_to_xyz, xyz_to_flat
+from softcoevo.errors import naming_file
 from softcoevo.physics.engine import _check_body, _check_params
 from softcoevo.physics.params import Material, PhysicsParams, Region
 
@@ -94,8 +95,14 @@ def _read_palette(root: ET.Element, path: Path) -> tuple[Material, ...]:
 
 
 def read_vxa(path: str | Path) -> VxaBody:
-    """Read a VXA file into (materials, phase_offsets, params); errors name the file and tag."""
+    """Read a VXA file into (materials, phase_offsets, params); errors name the file and tag (any malformed
+    content is an InputFileError naming the file)."""
     path = Path(path)
+    with naming_file(path, what="VXA file"):
+        return _read_vxa(path)
+
+
+def _read_vxa(path: Path) -> VxaBody:
     try:
         root = ET.parse(path).getroot()
     except ET.ParseError as exc:
@@ -110,10 +117,14 @@ def read_vxa(path: str | Path) -> VxaBody:
     compression = structure.get("Compression", "ASCII_READABLE")
     if compression != "ASCII_READABLE":
         raise ValueError(f"{path}: <Structure Compression={compression!r}>: only ASCII_READABLE is supported")
+    raw = [(structure.findtext(t) or "").strip() for t in ("X_Voxels", "Y_Voxels", "Z_Voxels")]
     try:
-        nx, ny, nz = (int(float(structure.findtext(t) or "nan")) for t in ("X_Voxels", "Y_Voxels", "Z_Voxels"))
+        sizes = [float(v) for v in raw]
     except ValueError:
-        raise ValueError(f"{path}: <X_Voxels>, <Y_Voxels> and <Z_Voxels> must be integers") from None
+        sizes = []
+    if len(sizes) != 3 or not all(math.isfinite(v) and v.is_integer() for v in sizes):  # VoxCad writes 20.0
+        raise ValueError(f"{path}: <X_Voxels>, <Y_Voxels> and <Z_Voxels> must be whole numbers, got {raw}")
+    nx, ny, nz = (int(v) for v in sizes)
     if min(nx, ny, nz) <= 0:
         raise ValueError(f"{path}: lattice size must be positive, got {(nx, ny, nz)}")
     layers = [(el.text or "").strip() for el in structure.findall("Data/Layer")]
