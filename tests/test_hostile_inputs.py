@@ -288,3 +288,30 @@ def test_figures_name_a_bad_sams_json_entry(tmp_path):
     (res / "robustness" / "sams.json").write_text(json.dumps({"coevolution": {"role": "coevolution", "materials": "1,3"}}))
     with pytest.raises(InputFileError, match="sams.json: entry 'coevolution': materials must be"):
         build_figures(config, results=res, out=tmp_path / "figs", animate=False)
+
+
+# -- the workflow's attempt marker -------------------------------------------------------------------
+def test_a_planted_attempt_marker_link_is_replaced_not_followed(tmp_path):
+    """A run under the workflow (--attempt) writes its attempt marker by a fresh file renamed over the name,
+    reads it only when it is a plain file, and removes it at the end: the planted link's target stays."""
+    import subprocess
+    import sys
+
+    import yaml
+
+    root = Path(__file__).resolve().parents[1]
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(yaml.safe_dump({
+        "encoding": {"sam_neat_config": str(root / "config/neat/morphology.cfg"),
+                     "controller_neat_config": str(root / "config/neat/controller.cfg")},
+        "coevolution": {"population_size": 6, "generations": 1, "n_values": [1]},
+    }))
+    run = tmp_path / "run"
+    target = plant_link_to_file(run / layout.ATTEMPT_MARKER, tmp_path)
+    res = subprocess.run([sys.executable, "-m", "softcoevo.cli", "coevolve", "--config", str(cfg), "--strategy", "NF",
+                          "--n", "1", "--seed", "0", "--out", str(run), "--attempt", "0123456789abcdef"],
+                         capture_output=True, text=True, timeout=600)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert_untouched_file(target)
+    assert not os.path.lexists(run / layout.ATTEMPT_MARKER)  # the attempt is over
+    assert runio.outputs_complete(run)

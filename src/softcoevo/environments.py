@@ -176,10 +176,9 @@ def render_summary(runs: pd.DataFrame, robustness: pd.DataFrame, tests: pd.DataF
 
 def write_environment_study(study: StudyConfig, results: str | Path, out: str | Path, *, threads: int = 1) -> list[Path]:
     """Every table of the environment study, summary.md and its figure, written under ``out``."""
-    from softcoevo.runio import atomic_write_text
+    from softcoevo.runio import atomic_write_text, output_dir
 
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = output_dir(out, within=results)  # a real directory, also below results (no planted link)
     runs = cross_runs(study, results, threads=threads)
     robustness = cross_robustness(study, results, runs, threads=threads)
     tests = home_advantage_tests(runs, p_adjust=study.stats.p_adjust)
