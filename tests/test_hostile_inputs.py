@@ -315,3 +315,20 @@ def test_a_planted_attempt_marker_link_is_replaced_not_followed(tmp_path):
     assert_untouched_file(target)
     assert not os.path.lexists(run / layout.ATTEMPT_MARKER)  # the attempt is over
     assert runio.outputs_complete(run)
+
+
+def test_the_workflow_writes_its_used_config_through_no_planted_link(tmp_path):
+    """The config file the workflow writes while it parses: a planted configs/ link is refused by name."""
+    import subprocess
+    import sys
+
+    root = Path(__file__).resolve().parents[1]
+    for name in ("Snakefile", "workflow", "config", "profiles"):
+        (tmp_path / name).symlink_to(root / name)
+    target = plant_link_to_dir(tmp_path / "res" / layout.CONFIGS, tmp_path)
+    res = subprocess.run([sys.executable, "-m", "snakemake", "--list-rules", "--configfile", "config/smoke.yaml",
+                          "--config", "results_dir=res"], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert res.returncode != 0
+    out = res.stdout + res.stderr
+    assert "cannot write the used config: results_dir: " in out and f"{layout.CONFIGS}' is a symbolic link" in out, out
+    assert_untouched_dir(target)

@@ -30,7 +30,7 @@ from snakemake.exceptions import WorkflowError
 
 from softcoevo import environments as sc_environments
 from softcoevo import estimate as sc_estimate
-from softcoevo import layout, studyconfig
+from softcoevo import layout, runio, studyconfig
 from softcoevo.studyconfig import StudyConfigError, load_schema
 
 DEFAULT_CONFIGFILE = "config/config.yaml"
@@ -97,10 +97,12 @@ def _write_used_config(cfg):
     digest = hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
     path = Path(cfg["results_dir"]) / layout.CONFIGS / f"config-{digest}.yaml"
     if not DRY_RUN and not path.is_file():
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-        tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, path)  # atomic: parallel parses (cluster jobs) never see a half file
+        # atomic (parallel parses on a cluster never see a half file) and through no planted link
+        try:
+            runio.output_dir(path.parent, option="results_dir", within=cfg["results_dir"])
+            runio.atomic_write_text(path, text)
+        except ValueError as exc:
+            raise WorkflowError(f"cannot write the used config: {exc}") from None
     return str(path)
 
 
