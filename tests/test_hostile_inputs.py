@@ -332,3 +332,22 @@ def test_the_workflow_writes_its_used_config_through_no_planted_link(tmp_path):
     out = res.stdout + res.stderr
     assert "cannot write the used config: results_dir: " in out and f"{layout.CONFIGS}' is a symbolic link" in out, out
     assert_untouched_dir(target)
+
+
+def test_restore_refuses_a_planted_link_in_the_results_dir(tmp_path):
+    """`restore` unpacks published runs into the results directory: a planted link below it (here the
+    coevolution/ folder) is refused by name and nothing is written through it."""
+    import yaml
+
+    from softcoevo import studyconfig
+    from softcoevo.published import read_manifest, restore_runs
+
+    root = Path(__file__).resolve().parents[1]
+    published = root / "reproduction" / "hyperneat-n2"
+    config = studyconfig.from_mapping(yaml.safe_load((root / read_manifest(published)["config"]).read_text()),
+                                      check_files=False)
+    res = tmp_path / "res"
+    target = plant_link_to_dir(res / layout.COEVOLUTION_RUN.split("/")[0], tmp_path)
+    with pytest.raises(ValueError, match=r"coevolution' is a symbolic link; the directories under"):
+        restore_runs(config, published=published, results=res)
+    assert_untouched_dir(target)

@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING
 
 from softcoevo import layout
 from softcoevo.layout import locate
-from softcoevo.runio import atomic_write_bytes, check_real_tree, outputs_complete
+from softcoevo.runio import atomic_write_bytes, check_real_tree, output_dir, outputs_complete
 
 if TYPE_CHECKING:
     from softcoevo.studyconfig import StudyConfig
@@ -129,20 +129,19 @@ def publish_runs(config: StudyConfig, *, results: str | Path, out: str | Path) -
         if not outputs_complete(run_dir):
             incomplete.append(str(run_dir.relative_to(results)))
             continue
-        target = out / run_dir.relative_to(results)
-        target.mkdir(parents=True, exist_ok=True)
+        target = output_dir(out / run_dir.relative_to(results), option="--out", within=out)
         for name in RUN_FILES:
             write_gzip(target / f"{name}.gz", (run_dir / name).read_bytes())
         copied += 1
     rob, rob_out = layout.robustness_dir(results), layout.robustness_dir(out)
     has_rob = (rob / layout.ROBUSTNESS_TSV).is_file() and (rob / layout.SAMS_JSON).is_file()
     if has_rob:
-        rob_out.mkdir(parents=True, exist_ok=True)
+        output_dir(rob_out, option="--out", within=out)
         write_gzip(rob_out / f"{layout.ROBUSTNESS_TSV}.gz", (rob / layout.ROBUSTNESS_TSV).read_bytes())
         atomic_write_bytes(rob_out / layout.SAMS_JSON, (rob / layout.SAMS_JSON).read_bytes())
     env, env_out = layout.environments_dir(results), layout.environments_dir(out)
     if config.environments is not None and all((env / f).is_file() for f in ENVIRONMENT_KEPT):
-        env_out.mkdir(parents=True, exist_ok=True)
+        output_dir(env_out, option="--out", within=out)
         for f in ENVIRONMENT_KEPT:
             atomic_write_bytes(env_out / f, (env / f).read_bytes())
     return PublishReport(runs=copied, incomplete=incomplete, robustness=has_rob)
@@ -159,8 +158,7 @@ def restore_runs(config: StudyConfig, *, published: str | Path, results: str | P
     for run_dir in run_dirs(config, published):
         if not all(locate(run_dir / name) for name in RUN_FILES):
             continue
-        target = results / run_dir.relative_to(published)
-        target.mkdir(parents=True, exist_ok=True)
+        target = output_dir(results / run_dir.relative_to(published), option="results_dir", within=results)
         wrote = False
         for name in RUN_FILES:
             if not (target / name).exists():
@@ -169,7 +167,7 @@ def restore_runs(config: StudyConfig, *, published: str | Path, results: str | P
         restored += wrote
     rob, rob_out = layout.robustness_dir(published), layout.robustness_dir(results)
     if locate(rob / layout.ROBUSTNESS_TSV) and (rob / layout.SAMS_JSON).is_file():
-        rob_out.mkdir(parents=True, exist_ok=True)
+        output_dir(rob_out, option="results_dir", within=results)
         for name in (layout.ROBUSTNESS_TSV, layout.SAMS_JSON):
             if not (rob_out / name).exists():
                 atomic_write_bytes(rob_out / name, read_bytes(rob / name))
