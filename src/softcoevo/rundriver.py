@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
+import os
 import random
 import sys
 import time
@@ -195,29 +196,37 @@ class CheckpointedRun:
         finally:
             self.lock.release()
 
-    def _keeps_checkpoint(self, state: Mapping[str, Any]) -> bool:
-        """Under the workflow (``attempt``): whether the checkpoint may be resumed. Yes when it is this job's
+    def _settle_attempt(self) -> None:
+        """Under the workflow (``attempt``, the lock held): keep the checkpoint when it is this job's
         interrupted attempt (the marker holds its digest), or when this job waited for another process that
         wrote the run with the same settings (another checkout of the study on the same results directory);
-        otherwise Snakemake reruns the job on purpose (forced, changed settings or inputs): start afresh."""
+        otherwise Snakemake reruns the job on purpose (forced, changed settings or inputs): remove it, unread,
+        and start afresh. Then mark this attempt as in progress."""
+        checkpoint = self.out / layout.CHECKPOINT_PKL
         marker = self.out / layout.ATTEMPT_MARKER
-        previous = marker.read_text(encoding="utf-8", errors="replace").strip() if runio.is_plain_file(marker) else None
-        if previous == self.attempt:
-            self._log_line(f"resuming the interrupted attempt in {self.out}")
-            return True
-        if self.lock.waited and state.get("identity") == self.s.identity():
-            self._log_line(f"another process wrote {self.out} with the same settings while this job waited: taking its run")
-            return True
-        self._log_line(f"not an interrupted attempt of this job: removing {self.out / layout.CHECKPOINT_PKL}")
-        return False
+        if os.path.lexists(checkpoint):
+            previous = marker.read_text(encoding="utf-8", errors="replace").strip() if runio.is_plain_file(marker) else None
+            if previous == self.attempt:
+                self._log_line(f"resuming the interrupted attempt in {self.out}")
+            elif self.lock.waited and self._checkpoint_has_these_settings():
+                self._log_line(f"another process wrote {self.out} with the same settings while this job waited: "
+                               "taking its run")
+            else:
+                self._log_line(f"not an interrupted attempt of this job: removing {checkpoint}")
+                checkpoint.unlink()
+        runio.atomic_write_text(marker, self.attempt + "\n")
+
+    def _checkpoint_has_these_settings(self) -> bool:
+        try:
+            state = runio.load_checkpoint(self.out)
+        except ValueError:  # unreadable or refused: not a run this job can take
+            return False
+        return state is not None and state.get("identity") == self.s.identity()
 
     def _run_locked(self) -> dict[str, Any]:
-        state = runio.load_checkpoint(self.out)
-        if state is not None and self.attempt is not None and not self._keeps_checkpoint(state):
-            (self.out / layout.CHECKPOINT_PKL).unlink()
-            state = None
         if self.attempt is not None:
-            runio.atomic_write_text(self.out / layout.ATTEMPT_MARKER, self.attempt + "\n")
+            self._settle_attempt()
+        state = runio.load_checkpoint(self.out)
         if state is None:
             self._fresh()
         else:
