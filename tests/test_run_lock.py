@@ -1,5 +1,6 @@
 """One writer per run directory: a second process on the same --out stops at once, naming the directory
-and the holder; a lock left by a killed process does not block the restart."""
+and the holder (under the workflow, --attempt, it waits instead); a lock left by a killed process does not
+block the restart; a workflow attempt resumes only its own interrupted attempt."""
 
 from __future__ import annotations
 
@@ -86,3 +87,37 @@ def test_a_waiting_lock_takes_over_once_the_holder_releases(tmp_path):
     assert got and got[0].waited
     got[0].release()
     assert not runio.prepare_run_dir(tmp_path / "run", wait=True).waited  # free: no waiting
+
+
+def test_workflow_attempts_resume_only_their_own_interrupted_attempt(tmp_path):
+    """--attempt (the workflow's job digest): a finished run started again by the same job is left alone;
+    a different job (a forced or settings-triggered rerun) removes the checkpoint and computes afresh,
+    with the same outputs; the marker exists only while an attempt runs."""
+    import json
+
+    cfg = tmp_path / "c.yaml"
+    cfg.write_text(yaml.safe_dump({
+        "encoding": {"sam_neat_config": str(ROOT / "config/neat/morphology.cfg"),
+                     "controller_neat_config": str(ROOT / "config/neat/controller.cfg")},
+        "coevolution": {"population_size": 6, "generations": 1, "n_values": [1]},
+    }))
+    out = tmp_path / "run"
+    run = ["coevolve", "--config", str(cfg), "--strategy", "NF", "--n", "1", "--seed", "0", "--out", str(out)]
+
+    def attempt(digest: str) -> str:
+        res = subprocess.run(_cli(*run, "--attempt", digest), capture_output=True, text=True, timeout=600)
+        assert res.returncode == 0, res.stderr[-3000:]
+        assert not (out / layout.ATTEMPT_MARKER).exists()
+        return res.stderr
+
+    attempt("aaaa")
+    first = (out / layout.BEST_JSON).read_bytes()
+    # the marker a killed attempt leaves: the same job resumes (here: finds the run finished)
+    (out / layout.ATTEMPT_MARKER).write_text("aaaa\n")
+    log = attempt("aaaa")
+    assert "resuming the interrupted attempt" in log and "nothing to do" in log
+    log = attempt("bbbb")  # another job: start afresh
+    assert f"not an interrupted attempt of this job: removing {out / layout.CHECKPOINT_PKL}" in log
+    assert "nothing to do" not in log
+    assert (out / layout.BEST_JSON).read_bytes() == first
+    assert len(json.loads((out / layout.RUN_JSON).read_text())["execution"]["sessions"]) == 1
