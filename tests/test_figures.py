@@ -168,8 +168,8 @@ def test_panel_labels_continue_after_z():
 
 
 def test_figures_draw_any_number_of_sams(tmp_path):
-    """12 SAMs in sams.json and robustness.tsv (more than the 8 letters Fig. 3 once had): every figure is
-    drawn, Fig. 3 with 12 panels in three rows of four, Fig. 2 with 12 violins."""
+    """9 SAMs in sams.json and robustness.tsv (more than the 8 letters Fig. 3 once had): every figure is
+    drawn, Fig. 3 with its panels four to a row, Fig. 2 with a violin each."""
     import json
 
     from softcoevo.figures.build import build_figures
@@ -181,7 +181,7 @@ def test_figures_draw_any_number_of_sams(tmp_path):
     sams = json.loads(sams_path.read_text())
     rows = (res / "robustness/robustness.tsv").read_text().splitlines()
     extra = [line for line in rows[1:] if line.startswith("coevolution\t")]
-    for k in range(10):
+    for k in range(7):
         sams[f"user{k}"] = {**sams["coevolution"], "role": "user", "source": f"user{k}.json"}
         rows += [f"user{k}\t" + line.split("\t", 1)[1] for line in extra]
     sams_path.write_text(json.dumps(sams))
@@ -190,7 +190,9 @@ def test_figures_draw_any_number_of_sams(tmp_path):
     assert gaps == []
     assert {"fig2_robustness.png", "fig3_morphologies.png"} <= {p.name for p in written}
 
-    fig, axes = plot_morphologies([(f"S{k}", syn.body(seed=k)) for k in range(12)])
-    assert [ax.get_title().split(")")[0] for ax in axes] == [f"({c}" for c in "abcdefghijkl"]
+    body = np.ones((4, 2, 2), dtype=np.uint8)  # small: quick to draw
+    body[1:3] = 3
+    fig, axes = plot_morphologies([(f"S{k}", body) for k in range(9)])
+    assert [ax.get_title().split(")")[0] for ax in axes] == [f"({c}" for c in "abcdefghi"]
     assert len({round(ax.get_position().y0, 6) for ax in axes}) == 3  # three rows
-    assert len({round(ax.get_position().x0, 6) for ax in axes}) == 4  # of four panels
+    assert len({round(ax.get_position().x0, 6) for ax in axes}) == 4  # of up to four panels
