@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from softcoevo import estimate
+from softcoevo import estimate, layout
 from softcoevo import studyconfig
 
 REPO = Path(__file__).resolve().parents[1]
@@ -330,7 +330,7 @@ def test_two_checkouts_on_one_results_dir_share_the_runs(tmp_path: Path) -> None
                              stderr=subprocess.STDOUT, text=True)
     try:
         deadline = time.monotonic() + 300
-        while not (run / "checkpoint.pkl").is_file():  # the first job holds the run's lock and is writing
+        while not (run / layout.CHECKPOINT_PKL).is_file():  # the first job holds the run's lock and is writing
             assert first.poll() is None and time.monotonic() < deadline, first.communicate()[0][-3000:]
             time.sleep(0.05)
         second = snakemake(dirs["second"], *args, timeout=900)
@@ -342,10 +342,10 @@ def test_two_checkouts_on_one_results_dir_share_the_runs(tmp_path: Path) -> None
     log = (results / "logs/coevolution/NF/n1/seed0.log").read_bytes().decode("utf-8", "replace")
     assert "is in use by process" in log and "waiting for it to finish" in log, log[-3000:]
     assert "with the same settings while this job waited: taking its run" in log
-    assert all((run / name).is_file() for name in ("best.json", "generations.tsv", "best.vxa", "genomes.pkl", "run.json"))
+    assert all((run / name).is_file() for name in layout.RUN_FILES)
     info = json.loads((run / "run.json").read_text())
     assert len(info["execution"]["sessions"]) == 1, info["execution"]  # computed once, never resumed or redone
-    assert not (run / ".snakemake-attempt").exists()
+    assert not (run / layout.ATTEMPT_MARKER).exists()
     # both invocations count the run as done
     for d in dirs.values():
         plan = snakemake(d, *args, "-n")
