@@ -110,7 +110,7 @@ def test_the_copy_the_probes_inject_into_keeps_the_contract(tmp_path):
     # the lowest layer importing the command line, at module level
     ("canvas.py", f"\nfrom {PROBE} import cli  # noqa: E402\n", "canvas", "cli"),
     # independent siblings import nothing of each other
-    ("layout.py", f"\n\ndef _probe():\n    from {PROBE}.canvas import DIMS\n    return DIMS\n", "layout", "canvas"),
+    ("canvas.py", f"\n\ndef _probe():\n    from {PROBE} import brief\n    return brief\n", "canvas", "brief"),
 ])
 def test_an_injected_import_breaks_the_contract(tmp_path, rel, code, importer, imported):
     result = _lint(_probe_copy(tmp_path, {rel: code}), tmp_path)

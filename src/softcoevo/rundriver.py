@@ -15,6 +15,7 @@ checkpoint, as JSON data: softcoevo.statedata), ``_advance`` (one step, returnin
 from __future__ import annotations
 
 import hashlib
+import os
 import random
 import sys
 import time
@@ -99,14 +100,17 @@ class CheckpointedRun:
     step: int
 
     def __init__(self, settings: Any, out_dir: str | Path, *, threads: int = 1,
-                 log: Callable[[str], None] | None = None, study_config: StudyConfig | None = None) -> None:
+                 log: Callable[[str], None] | None = None, study_config: StudyConfig | None = None,
+                 attempt: str | None = None) -> None:
         self.s = settings
         self.study_config = runio.study_record(study_config)
-        self.lock = runio.prepare_run_dir(out_dir)  # held until run() returns
+        self.log = log or (lambda line: print(line, file=sys.stderr, flush=True))
+        self.attempt = attempt
+        # held until run() returns; a workflow job (attempt given) waits for another writer instead of failing
+        self.lock = runio.prepare_run_dir(out_dir, wait=attempt is not None, log=self._log_line)
         self.out = Path(out_dir)
         try:
             self.threads = int(threads)
-            self.log = log or (lambda line: print(line, file=sys.stderr, flush=True))
             self.sam_cfg = load_population_config(settings.sam_neat_config, settings.population_size)
             self.ctrl_cfg = load_population_config(settings.controller_neat_config, settings.population_size)
             self.params = physics_params_from_config(settings.physics)
@@ -192,14 +196,49 @@ class CheckpointedRun:
             raise ValueError(f"{path}: {exc}; delete it to restart the run from scratch") from None
 
     # -- driver ------------------------------------------------------------------------------------
+    def _log_line(self, message: str) -> None:
+        self.log(f"[{self.prefix}] {message}")
+
     def run(self) -> dict[str, Any]:
         """Run (or resume, or, when finished, leave alone) and return the run.json record."""
         try:
-            return self._run_locked()
+            info = self._run_locked()
+            if self.attempt is not None:
+                (self.out / layout.ATTEMPT_MARKER).unlink(missing_ok=True)  # this attempt is over
+            return info
         finally:
             self.lock.release()
 
+    def _settle_attempt(self) -> None:
+        """Under the workflow (``attempt``, the lock held): keep the checkpoint when it is this job's
+        interrupted attempt (the marker holds its digest), or when this job waited for another process that
+        wrote the run with the same settings (another checkout of the study on the same results directory);
+        otherwise Snakemake reruns the job on purpose (forced, changed settings or inputs): remove it, unread,
+        and start afresh. Then mark this attempt as in progress."""
+        checkpoint = self.out / layout.CHECKPOINT_JSON
+        marker = self.out / layout.ATTEMPT_MARKER
+        if os.path.lexists(checkpoint):
+            previous = marker.read_text(encoding="utf-8", errors="replace").strip() if runio.is_plain_file(marker) else None
+            if previous == self.attempt:
+                self._log_line(f"resuming the interrupted attempt in {self.out}")
+            elif self.lock.waited and self._checkpoint_has_these_settings():
+                self._log_line(f"another process wrote {self.out} with the same settings while this job waited: "
+                               "taking its run")
+            else:
+                self._log_line(f"not an interrupted attempt of this job: removing {checkpoint}")
+                checkpoint.unlink()
+        runio.atomic_write_text(marker, self.attempt + "\n")
+
+    def _checkpoint_has_these_settings(self) -> bool:
+        try:
+            state = runio.load_checkpoint(self.out)
+        except ValueError:  # unreadable or refused: not a run this job can take
+            return False
+        return state is not None and state.get("identity") == self.s.identity()
+
     def _run_locked(self) -> dict[str, Any]:
+        if self.attempt is not None:
+            self._settle_attempt()
         state = runio.load_checkpoint(self.out)
         if state is None:
             self._fresh()
