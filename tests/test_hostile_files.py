@@ -174,3 +174,191 @@ def test_a_huge_identity_value_is_shown_bounded(tmp_path, finished, capsys):
 
     err = _resume_error(tmp_path, finished, edit, capsys)
     assert "the checkpoint was made with seed=[[0, 1, 2, 3, 4, 5, ...]" in err and len(err) < 1000
+
+
+# -- a finished tiny study, its published folder, and files edited after the fact -------------------
+def _study_config(tmp: Path, results: Path) -> Path:
+    path = tmp / "study.yaml"
+    path.write_text(yaml.safe_dump({
+        "results_dir": str(results.relative_to(tmp)),
+        "physics": {"stop_time_s": 0.02},
+        "encoding": {"sam_neat_config": str(ROOT / "config/neat/morphology.cfg"),
+                     "controller_neat_config": str(ROOT / "config/neat/controller.cfg")},
+        "coevolution": {"strategies": ["NF"], "n_values": [1], "seeds": [0, 1], "generations": 1, "population_size": 4},
+        "afpo": {"seeds": [0, 1], "generations": 1, "population_size": 4},
+        "robustness": {"n_controllers": 3, "strategy": "NF", "published_sams": str(tmp / "absent.json")},
+    }))
+    return path
+
+
+def _bests(results: Path) -> list[str]:
+    return [str(results / f"coevolution/NF/n1/seed{k}/best.json") for k in (0, 1)]
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory):
+    """(checkout, config, results, published): two coevolution and two AFPO runs, robustness, a published folder."""
+    tmp = tmp_path_factory.mktemp("study")
+    results = tmp / "results"
+    config = _study_config(tmp, results)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.chdir(tmp)  # the checkout: the config lies inside it
+        for k in (0, 1):
+            assert cli.main(["coevolve", "--config", str(config), "--strategy", "NF", "--n", "1", "--seed", str(k),
+                             "--out", str(results / f"coevolution/NF/n1/seed{k}")]) == 0
+            assert cli.main(["afpo", "--config", str(config), "--seed", str(k), "--out", str(results / f"afpo/seed{k}")]) == 0
+        assert cli.main(["robustness", "--config", str(config), "--coevolution", *_bests(results),
+                         "--out", str(results / "robustness")]) == 0
+        assert cli.main(["publish", "--config", str(config), "--results", str(results), "--out", str(tmp / "published")]) == 0
+    return tmp, config, results, tmp / "published"
+
+
+@pytest.fixture
+def copy(study, tmp_path, monkeypatch):
+    """A copy of the study's checkout to damage, as the current directory."""
+    import shutil
+
+    src = study[0]
+    shutil.copytree(src, tmp_path / "checkout", symlinks=True)
+    monkeypatch.chdir(tmp_path / "checkout")
+    root = tmp_path / "checkout"
+    return root, root / "study.yaml", root / "results", root / "published"
+
+
+def _edit_best_fitness(run: Path, fitness: float) -> None:
+    best = json.loads((run / "best.json").read_text())
+    best["fitness"] = fitness
+    (run / "best.json").write_text(json.dumps(best, indent=1) + "\n")
+
+
+def test_an_edited_best_json_stops_the_robustness_test(copy, capsys):
+    root, config, results, _ = copy
+    _edit_best_fitness(results / "coevolution/NF/n1/seed1", 1e9)  # would make it "the fittest"
+    args = ["robustness", "--config", str(config), "--coevolution", *_bests(results), "--out", str(root / "rob")]
+    assert cli.main(args) == 2
+    err = capsys.readouterr().err
+    assert f"{results / 'coevolution/NF/n1/seed1/best.json'}: differs from the file its run wrote" in err
+    assert not (root / "rob" / "robustness.tsv").exists()
+
+
+def test_rows_cut_off_generations_tsv_stop_the_statistics(copy, capsys):
+    root, config, results, _ = copy
+    tsv = results / "afpo/seed0/generations.tsv"
+    tsv.write_text("".join(tsv.read_text().splitlines(keepends=True)[:-1]))
+    assert cli.main(["stats", "--config", str(config), "--results", str(results), "--out", str(root / "st")]) == 2
+    assert f"{tsv}: differs from the file its run wrote" in capsys.readouterr().err
+
+
+def test_an_edited_run_is_not_published(copy, capsys):
+    root, config, results, _ = copy
+    _edit_best_fitness(results / "afpo/seed1", 1.0)
+    args = ["publish", "--config", str(config), "--results", str(results), "--out", str(root / "pub2")]
+    assert cli.main(args) == 2
+    assert f"{results / 'afpo/seed1/best.json'}: differs" in capsys.readouterr().err
+
+
+def test_an_edited_published_run_stops_its_regeneration(copy, capsys):
+    import gzip
+
+    root, _, _, published = copy
+    gz = published / "coevolution/NF/n1/seed0/generations.tsv.gz"
+    rows = gzip.decompress(gz.read_bytes()).splitlines(keepends=True)
+    gz.write_bytes(gzip.compress(b"".join(rows[:-2])))
+    assert cli.main(["regenerate", "--published", str(published), "--out", str(root / "again")]) == 2
+    assert f"{gz}: differs from the file its run wrote" in capsys.readouterr().err
+
+
+def test_restore_over_a_killed_partial_run_leaves_no_mix(copy):
+    import shutil
+
+    root, _, results, published = copy
+    shutil.rmtree(results)
+    run = results / "coevolution/NF/n1/seed0"
+    run.mkdir(parents=True)  # a killed run: its first rows and its checkpoint, no other output
+    (run / "generations.tsv").write_text("half_step\tpopulation\n0\tsam\n")
+    (run / CHECKPOINT_JSON).write_text("{}")
+    assert cli.main(["restore", "--published", str(published)]) == 0
+    from softcoevo.layout import RUN_FILES
+    from softcoevo.published import read_bytes
+
+    for name in RUN_FILES:
+        assert (run / name).read_bytes() == read_bytes(published / "coevolution/NF/n1/seed0" / name), name
+    assert not (run / CHECKPOINT_JSON).exists()
+
+
+def test_restore_leaves_an_intact_finished_local_run_alone(copy):
+    root, _, results, published = copy
+    run = results / "coevolution/NF/n1/seed1"
+    before = {p.name: p.stat().st_mtime_ns for p in run.iterdir()}
+    assert cli.main(["restore", "--published", str(published)]) == 0
+    assert {p.name: p.stat().st_mtime_ns for p in run.iterdir() if p.name in before} == before
+
+
+# -- published folders that point outside themselves ------------------------------------------------
+def _set_manifest_config(published: Path, config: str) -> None:
+    manifest = json.loads((published / "published.json").read_text())
+    manifest["config"] = config
+    (published / "published.json").write_text(json.dumps(manifest))
+
+
+@pytest.mark.parametrize("where", ["parent", "absolute", "link"])
+def test_a_manifest_config_outside_the_checkout_is_refused(copy, tmp_path, capsys, where):
+    root, config, _, published = copy
+    outside = tmp_path / "outside.yaml"
+    outside.write_text(config.read_text())
+    if where == "parent":
+        _set_manifest_config(published, "../outside.yaml")
+    elif where == "absolute":
+        _set_manifest_config(published, str(outside))
+    else:
+        (root / "innocent.yaml").symlink_to(outside)
+        _set_manifest_config(published, "innocent.yaml")
+    assert cli.main(["regenerate", "--published", str(published), "--out", str(root / "again")]) == 2
+    err = capsys.readouterr().err
+    assert f"{published / 'published.json'}: config" in err and "outside the checkout" in err
+
+
+def test_a_config_inside_the_folder_is_accepted(copy):
+    import shutil
+
+    root, config, _, published = copy
+    shutil.copy(config, published / "study.yaml")
+    _set_manifest_config(published, "published/study.yaml")
+    assert cli.main(["regenerate", "--published", str(published), "--out", str(root / "again")]) == 0
+
+
+def test_a_published_config_cannot_send_restore_outside_the_checkout(copy, tmp_path, capsys):
+    root, config, _, published = copy
+    target = tmp_path / "elsewhere"
+    data = yaml.safe_load(config.read_text())
+    data["results_dir"] = str(target)
+    (root / "evil.yaml").write_text(yaml.safe_dump(data))
+    _set_manifest_config(published, "evil.yaml")
+    assert cli.main(["restore", "--published", str(published)]) == 2
+    assert "results_dir" in capsys.readouterr().err and not target.exists()
+    assert cli.main(["restore", "--published", str(published), "--results", str(target)]) == 0  # when asked
+
+
+def test_a_decompression_bomb_is_refused_within_the_bound(copy, capsys, monkeypatch):
+    import gzip
+
+    from softcoevo import stored
+
+    root, _, _, published = copy
+    monkeypatch.setattr(stored, "MAX_DECOMPRESSED_BYTES", 2**20)
+    gz = published / "coevolution/NF/n1/seed0/best.vxa.gz"
+    gz.write_bytes(gzip.compress(b"\0" * (2 * 2**20 + 1)))  # 2 KiB expanding to 2 MiB
+    assert len(gz.read_bytes()) < 10000
+    assert cli.main(["restore", "--published", str(published), "--results", str(root / "r2")]) == 2
+    assert f"{gz}: decompresses to more than 1 MiB" in capsys.readouterr().err
+
+
+def test_a_link_out_of_the_published_folder_is_refused(copy, tmp_path, capsys):
+    root, _, _, published = copy
+    gz = published / "coevolution/NF/n1/seed0/best.vxa.gz"
+    secret = tmp_path / "secret.gz"
+    secret.write_bytes(gz.read_bytes())
+    gz.unlink()
+    gz.symlink_to(secret)
+    assert cli.main(["restore", "--published", str(published), "--results", str(root / "r2")]) == 2
+    assert f"{gz}: a link out of the published folder" in capsys.readouterr().err

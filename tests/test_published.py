@@ -79,7 +79,8 @@ def _tiny_study(tmp_path: Path) -> tuple[Path, Path]:
 
 
 @pytest.mark.slow
-def test_published_folder_round_trip(tmp_path: Path) -> None:
+def test_published_folder_round_trip(tmp_path: Path, monkeypatch) -> None:
+    monkeypatch.chdir(tmp_path)  # the checkout: the config lies inside it
     config, results = _tiny_study(tmp_path)
     # one planned run is still "running": no run.json yet; it must be left out, not half-copied
     (results / "afpo/seed2/run.json").unlink()
@@ -93,7 +94,7 @@ def test_published_folder_round_trip(tmp_path: Path) -> None:
             assert gzip.decompress((target / f"{name}.gz").read_bytes()) == (run / name).read_bytes()
         assert not list(target.glob("*.pkl"))
     assert read_bytes(published / "robustness/robustness.tsv") == (results / "robustness/robustness.tsv").read_bytes()
-    assert read_manifest(published)["config"] == str(config)
+    assert read_manifest(published)["config"] == "tiny.yaml"  # relative to the checkout
     assert sorted(p.name for p in (published / "figures").iterdir()) == [
         "best_sam_phase_map.png", "fig1_convergence.png", "fig2_robustness.png", "fig3_morphologies.png"]
 
@@ -117,7 +118,8 @@ def test_published_folder_round_trip(tmp_path: Path) -> None:
 
 
 @pytest.mark.slow
-def test_restored_runs_count_as_done(tmp_path):
+def test_restored_runs_count_as_done(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
     config, results = _tiny_study(tmp_path)
     published = tmp_path / "published"
     assert cli.main(["publish", "--config", str(config), "--results", str(results), "--out", str(published)]) == 0

@@ -212,14 +212,18 @@ def read_tsv(path: str | Path, **read_csv_kwargs: Any):
     ValueError naming the file when it is missing or empty."""
     import pandas as pd
 
+    import io
+
+    from softcoevo.stored import read_run_output
+
     path = Path(path)
-    found = locate(path)
-    if found is None:
+    if locate(path) is None:
         raise FileNotFoundError(f"{path}: file is missing")
-    if found.stat().st_size == 0:
+    data = read_run_output(path)
+    if not data:
         raise ValueError(f"{path}: file is empty")
     try:
-        return pd.read_csv(found, sep="\t", **read_csv_kwargs)
+        return pd.read_csv(io.BytesIO(data), sep="\t", **read_csv_kwargs)
     except pd.errors.EmptyDataError:
         raise ValueError(f"{path}: file is empty") from None
 

@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING
 
 from softcoevo import layout
 from softcoevo.layout import locate
+from softcoevo.stored import read_run_output
 from softcoevo.runio import atomic_write_bytes, outputs_complete
 
 if TYPE_CHECKING:
@@ -47,17 +48,9 @@ FIGURE_SUFFIXES: tuple[str, ...] = (".png",)
 
 
 def read_bytes(path: str | Path) -> bytes:
-    """The content of ``path`` or of its ``.gz`` sibling, decompressed; FileNotFoundError naming it."""
-    found = locate(path)
-    if found is None:
-        raise FileNotFoundError(f"{path}: file is missing (nor is there {Path(path).name}.gz)")
-    data = found.read_bytes()
-    if found.suffix == ".gz" and Path(path).suffix != ".gz":
-        try:
-            return gzip.decompress(data)
-        except (OSError, EOFError) as exc:
-            raise ValueError(f"{found}: not a readable gzip file ({exc})") from None
-    return data
+    """The content of ``path`` or of its ``.gz`` sibling, decompressed within ``stored.MAX_DECOMPRESSED_BYTES``
+    and, for a run's output, checked against its run's digest (``stored.read_run_output``)."""
+    return read_run_output(path)
 
 
 def read_text(path: str | Path) -> str:
@@ -70,26 +63,63 @@ def write_gzip(path: str | Path, data: bytes) -> None:
     atomic_write_bytes(path, gzip.compress(data, compresslevel=9, mtime=0))
 
 
-def write_manifest(out: str | Path, *, config_path: str) -> None:
-    """Record the study config (a path relative to the checkout) and the plotting library's version."""
+def write_manifest(out: str | Path, *, config_path: str | Path) -> None:
+    """Record the study config (by :func:`confined_config_path`'s rule) and the plotting library's version."""
     import matplotlib
 
-    data = {"schema": MANIFEST_SCHEMA, "config": str(config_path), "matplotlib": matplotlib.__version__}
+    config = confined_config_path(config_path, folder=out, what="--config")
+    data = {"schema": MANIFEST_SCHEMA, "config": config, "matplotlib": matplotlib.__version__}
     atomic_write_bytes(Path(out) / MANIFEST, (json.dumps(data, indent=1) + "\n").encode("utf-8"))
 
 
 def read_manifest(folder: str | Path) -> dict[str, str]:
-    """The manifest of a published folder; ValueError naming the file when it is missing or malformed."""
+    """The manifest of a published folder, its ``config`` checked by :func:`confined_config_path`'s rule;
+    ValueError naming the file when it is missing, malformed or names a config outside its bounds."""
     path = Path(folder) / MANIFEST
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise ValueError(f"{path}: missing; {folder} is not a published folder (see `softcoevo publish`)") from None
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{path}: not valid JSON ({exc})") from None
+    except (json.JSONDecodeError, UnicodeDecodeError, RecursionError) as exc:
+        raise ValueError(f"{path}: not valid JSON ({type(exc).__name__})") from None
     if not isinstance(data, dict) or data.get("schema") != MANIFEST_SCHEMA or not isinstance(data.get("config"), str):
         raise ValueError(f"{path}: expected a {MANIFEST_SCHEMA} object with a 'config' path")
+    confined_config_path(data["config"], folder=folder, what=f"{path}: config")
     return data
+
+
+def _inside(path: Path, root: Path) -> bool:
+    """Whether ``path``, links resolved, lies in ``root`` (links resolved)."""
+    return path.resolve().is_relative_to(root.resolve())
+
+
+def confined_config_path(config: str | Path, *, folder: str | Path, what: str) -> str:
+    """The rule for the config a published folder names (docs/architecture.md "Published folders"): a
+    relative path without ``..``, taken from the checkout (the current directory, where softcoevo runs),
+    that resolves, links followed, inside the checkout or inside the published folder. An absolute path
+    inside the checkout is recorded relative to it. Returns the path as recorded; ValueError otherwise."""
+    checkout = Path.cwd()
+    p = Path(config)
+    if p.is_absolute() and _inside(p, checkout) and ".." not in p.parts:
+        p = p.resolve().relative_to(checkout.resolve())
+    if p.is_absolute() or ".." in p.parts:
+        raise ValueError(f"{what}: {str(config)[:200]!r} must be a path relative to the checkout ({checkout}) "
+                         "without '..' (a published folder names no file outside the checkout)")
+    if not (_inside(checkout / p, checkout) or _inside(checkout / p, Path(folder))):
+        raise ValueError(f"{what}: {str(config)[:200]!r} leads outside the checkout and the published folder "
+                         "(through a link)")
+    return p.as_posix()
+
+
+def confined_results_dir(config: StudyConfig) -> Path:
+    """A published config's ``results_dir`` as a place ``restore`` may unpack into: relative, without
+    ``..``, inside the checkout (links followed); ValueError naming it otherwise (give --results instead)."""
+    checkout = Path.cwd()
+    p = Path(config.results_dir)
+    if p.is_absolute() or ".." in p.parts or not _inside(checkout / p, checkout):
+        raise ValueError(f"results_dir: {str(config.results_dir)[:200]!r} of the published config lies outside the "
+                         f"checkout ({checkout}); give --results to say where to unpack the runs")
+    return p
 
 
 @dataclass(frozen=True)
@@ -131,8 +161,8 @@ def publish_runs(config: StudyConfig, *, results: str | Path, out: str | Path) -
             continue
         target = out / run_dir.relative_to(results)
         target.mkdir(parents=True, exist_ok=True)
-        for name in RUN_FILES:
-            write_gzip(target / f"{name}.gz", (run_dir / name).read_bytes())
+        for name in RUN_FILES:  # each checked against its run's digest first
+            write_gzip(target / f"{name}.gz", read_run_output(run_dir / name))
         copied += 1
     rob, rob_out = layout.robustness_dir(results), layout.robustness_dir(out)
     has_rob = (rob / layout.ROBUSTNESS_TSV).is_file() and (rob / layout.SAMS_JSON).is_file()
@@ -151,22 +181,29 @@ def publish_runs(config: StudyConfig, *, results: str | Path, out: str | Path) -
 def restore_runs(config: StudyConfig, *, published: str | Path, results: str | Path) -> int:
     """Unpack the published runs (and the robustness test) of ``published`` into the results directory.
 
-    Files already in ``results`` are left as they are. The robustness files are written after the runs,
-    so that Snakemake sees them newer than their inputs. Returns the number of runs restored.
+    Each run is unpacked whole or not at all: a run directory that already holds a finished run (all
+    outputs, matching the digests its own run.json records) is left as it is, even when it differs from
+    the published run; any other (a killed run's partial outputs and checkpoint, damaged files) gets the
+    published run in its place, its checkpoint and attempt marker removed and run.json written last, so
+    that no mix of local and published files is ever taken for a finished run. Every published file is read inside the folder (no link out of it), within the
+    decompression bound and checked against the published run's digests. The robustness files are
+    written after the runs, so that Snakemake sees them newer than their inputs. Returns the number of
+    runs restored.
     """
     published, results = Path(published), Path(results)
     restored = 0
     for run_dir in run_dirs(config, published):
         if not all(locate(run_dir / name) for name in RUN_FILES):
+            if locate(run_dir / layout.LEGACY_GENOMES_PKL) is not None:
+                raise ValueError(f"{locate(run_dir / layout.LEGACY_GENOMES_PKL)}: a pickled genomes file of an older "
+                                 "softcoevo, which this version does not read; publish the folder again")
             continue
-        target = results / run_dir.relative_to(published)
-        target.mkdir(parents=True, exist_ok=True)
-        wrote = False
         for name in RUN_FILES:
-            if not (target / name).exists():
-                atomic_write_bytes(target / name, read_bytes(run_dir / name))
-                wrote = True
-        restored += wrote
+            if not _inside(locate(run_dir / name), published):
+                raise ValueError(f"{locate(run_dir / name)}: a link out of the published folder {str(published)!r}")
+        files = {name: read_run_output(run_dir / name) for name in RUN_FILES}  # the four checked against run.json
+        target = results / run_dir.relative_to(published)
+        restored += _restore_run(target, files)
     rob, rob_out = layout.robustness_dir(published), layout.robustness_dir(results)
     if locate(rob / layout.ROBUSTNESS_TSV) and (rob / layout.SAMS_JSON).is_file():
         rob_out.mkdir(parents=True, exist_ok=True)
@@ -186,6 +223,37 @@ def restore_runs(config: StudyConfig, *, published: str | Path, results: str | P
             np.save(buf, draw_offset_sets(r.n_controllers, seed=r.seed))
             atomic_write_bytes(sets, buf.getvalue())
     return restored
+
+
+def _restore_run(target: Path, files: dict[str, bytes]) -> bool:
+    """Put one published run (``files``: name -> bytes) into ``target`` unless a finished run is there;
+    True when it was written. The run's lock is held meanwhile (a run in progress there stops it)."""
+    from softcoevo.runio import RunDirLock, output_dir
+
+    if outputs_complete(target) and _finished_intact(target):
+        return False
+    lock = RunDirLock(output_dir(target, option="--results"))
+    try:
+        (target / layout.RUN_JSON).unlink(missing_ok=True)  # the directory reads as unfinished until the end
+        for stale in (layout.CHECKPOINT_JSON, layout.ATTEMPT_MARKER):
+            (target / stale).unlink(missing_ok=True)
+        for name in RUN_FILES:
+            if name != layout.RUN_JSON:
+                atomic_write_bytes(target / name, files[name])
+        atomic_write_bytes(target / layout.RUN_JSON, files[layout.RUN_JSON])
+    finally:
+        lock.release()
+    return True
+
+
+def _finished_intact(run_dir: Path) -> bool:
+    """Whether every output of ``run_dir`` matches the digest its run.json records."""
+    try:
+        for name in RUN_FILES:
+            read_run_output(run_dir / name)
+    except ValueError:
+        return False
+    return True
 
 
 def regenerate(config: StudyConfig, *, published: str | Path, out: str | Path | None = None) -> list[Path]:

@@ -8,10 +8,10 @@ from softcoevo.commands._args import add_published_arguments, published_config
 
 
 def _main(args: argparse.Namespace) -> int:
-    from softcoevo.published import restore_runs
+    from softcoevo.published import confined_results_dir, restore_runs
 
     study = published_config(args)
-    results = args.results or study.results_dir
+    results = args.results or confined_results_dir(study)  # a published config cannot send the runs elsewhere
     n = restore_runs(study, published=args.published, results=results)
     print(f"softcoevo restore: {n} runs unpacked into {results}; Snakemake now counts them as done")
     return 0

@@ -17,6 +17,7 @@ from scipy import stats as sps
 
 from softcoevo.layout import GENERATIONS_TSV, afpo_run_dir, coevolution_run_dir, read_tsv
 from softcoevo.runio import GENERATION_COLUMNS  # the generations.tsv columns; only the first seven are used here
+from softcoevo.stored import AlteredFileError
 
 _NEEDED = ("population", "generation", "best_ever_fitness")
 
@@ -101,6 +102,8 @@ def collect_runs(
     for method, strategy, n, seed, path, population, expected in jobs:
         try:
             df = read_generations(path, population=population)
+        except AlteredFileError:
+            raise
         except (FileNotFoundError, ValueError) as exc:
             gaps.append(str(exc))
             continue
