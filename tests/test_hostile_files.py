@@ -362,3 +362,62 @@ def test_a_link_out_of_the_published_folder_is_refused(copy, tmp_path, capsys):
     gz.symlink_to(secret)
     assert cli.main(["restore", "--published", str(published), "--results", str(root / "r2")]) == 2
     assert f"{gz}: a link out of the published folder" in capsys.readouterr().err
+
+
+# -- YAML configs whose aliases expand beyond any study config ---------------------------------------
+def _alias_bomb() -> str:
+    """Nine levels of nine aliases each: under 400 bytes, 9**9 (387 million) strings once expanded."""
+    lines = ['a: &a ["lol","lol","lol","lol","lol","lol","lol","lol","lol"]']
+    for prev, cur in zip("abcdefgh", "bcdefghi"):
+        lines.append(f"{cur}: &{cur} [" + ",".join([f"*{prev}"] * 9) + "]")
+    lines.append("coevolution: {seeds: *i}")
+    return "\n".join(lines) + "\n"
+
+
+def test_the_alias_bomb_is_small():
+    text = _alias_bomb()
+    assert len(text.encode()) <= 389
+    data = yaml.safe_load(text)
+    assert data["coevolution"]["seeds"][0][0] is data["coevolution"]["seeds"][1][0]  # shared, not copied
+
+
+def test_an_alias_bomb_config_is_refused_in_bounded_time(tmp_path):
+    import time
+
+    path = tmp_path / "bomb.yaml"
+    path.write_text(_alias_bomb())
+    t0 = time.monotonic()
+    proc = subprocess.run([sys.executable, "-m", "softcoevo.cli", "estimate", "--config", str(path)],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2, proc.stderr[-2000:]
+    assert f"{path}: holds more than 100000 values once YAML aliases are expanded" in proc.stderr
+    assert len(proc.stderr) < 1000 and time.monotonic() - t0 < 60
+
+
+def test_the_workflow_refuses_an_alias_bomb_config_in_bounded_time(tmp_path):
+    import time
+
+    for name in ("Snakefile", "workflow", "config", "profiles"):
+        (tmp_path / name).symlink_to(ROOT / name)
+    (tmp_path / "bomb.yaml").write_text(_alias_bomb())
+    t0 = time.monotonic()
+    proc = subprocess.run([sys.executable, "-m", "snakemake", "-n", "--configfile", "bomb.yaml"], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=300)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0 and "holds more than 100000 values" in out, out[-2000:]
+    assert len(out) < 20000 and time.monotonic() - t0 < 120
+
+
+def test_a_config_nested_too_deep_is_refused(tmp_path, capsys):
+    path = tmp_path / "deep.yaml"
+    path.write_text("coevolution: {seeds: " + "[" * 40 + "]" * 40 + "}\n")
+    assert cli.main(["estimate", "--config", str(path)]) == 2
+    assert f"{path}: nested more than 32 levels deep" in capsys.readouterr().err
+
+
+def test_a_long_offending_value_is_shown_cut(tmp_path, capsys):
+    path = tmp_path / "long.yaml"
+    path.write_text(yaml.safe_dump({"coevolution": {"seeds": "x" * 50000}}))
+    assert cli.main(["estimate", "--config", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert f"{path}: key 'coevolution.seeds'" in err and len(err) < 1000

@@ -263,18 +263,52 @@ def from_mapping(config: Mapping[str, Any], *, source: str = "<config>", check_f
     """
     if not isinstance(config, Mapping):
         raise StudyConfigError(f"{source}: the config must be a mapping of keys, got {type(config).__name__}")
+    _check_bounded(config, source)
     schema, validator = _schema_and_validator()
     filled = _fill_defaults(copy.deepcopy(dict(config)), schema)
     errors = sorted(validator.iter_errors(filled), key=lambda e: list(e.absolute_path))
     if errors:
         err = errors[0]
-        raise StudyConfigError(f"{source}: key '{_key_path(err)}': {err.message}")
+        raise StudyConfigError(f"{source}: key '{_key_path(err)}': {_bounded(err.message)}")
     try:
         study = _build(filled, source)
     except ValueError as exc:  # HyperNeatSettings' rules beyond the schema (finite maxima); its message names the key
         raise StudyConfigError(f"{source}: key 'hyperneat': {exc}") from None
     _check(study, check_files=check_files)
     return study
+
+
+MAX_CONFIG_VALUES = 100_000
+"""The most values (keys, scalars, containers) a config may hold, counted with YAML aliases expanded: a
+study config holds a few hundred, and a 389-byte file of nested aliases expands to billions, which every
+later step (validation, its messages) would walk."""
+MAX_CONFIG_DEPTH = 32
+"""The deepest nesting a config may have (the schema's is 4)."""
+
+
+def _check_bounded(config: Mapping[str, Any], source: str) -> None:
+    """Refuse a config that is larger or deeper than any study config, in time bounded by the limits
+    (shared structures are counted at every place they appear, and the walk stops at the limit)."""
+    stack: list[tuple[Any, int]] = [(config, 1)]
+    seen = 0
+    while stack:
+        value, depth = stack.pop()
+        seen += 1
+        if seen > MAX_CONFIG_VALUES:
+            raise StudyConfigError(f"{source}: holds more than {MAX_CONFIG_VALUES} values once YAML aliases are "
+                                   "expanded, far more than any study config (nested aliases?)")
+        if depth > MAX_CONFIG_DEPTH:
+            raise StudyConfigError(f"{source}: nested more than {MAX_CONFIG_DEPTH} levels deep; a study config has 4")
+        if isinstance(value, Mapping):
+            seen += len(value)  # the keys
+            stack.extend((v, depth + 1) for v in value.values())
+        elif isinstance(value, (list, tuple)):
+            stack.extend((v, depth + 1) for v in value)
+
+
+def _bounded(message: str, limit: int = 400) -> str:
+    """A validation message cut to ``limit`` characters (it may show a large offending value)."""
+    return message if len(message) <= limit else message[: limit - 3] + "..."
 
 
 def _check(study: StudyConfig, *, check_files: bool) -> None:
@@ -368,7 +402,9 @@ def load(path: str | Path) -> StudyConfig:
         with open(path, encoding="utf-8") as fh:
             raw = yaml.safe_load(fh)
     except yaml.YAMLError as exc:
-        raise StudyConfigError(f"{path}: not valid YAML: {exc}") from None
+        raise StudyConfigError(f"{path}: not valid YAML: {_bounded(str(exc))}") from None
+    except RecursionError:
+        raise StudyConfigError(f"{path}: nested deeper than YAML can be read; a study config has 4 levels") from None
     if raw is None:
         raise StudyConfigError(f"{path}: the file is empty; a study config names at least what differs from the "
                                "defaults (see config/README.md), e.g. config/config.yaml")
