@@ -25,9 +25,9 @@ from typing import Any
 
 import numpy as np
 
-from softcoevo.physics.key import actuated_ids, result_key
+from softcoevo.physics.key import KEY_BYTES, actuated_ids, result_key
 from softcoevo.physics.params import PhysicsParams
-from softcoevo.statedata import StateError, as_bool, as_dict, as_float, as_int, as_list, as_str
+from softcoevo.statedata import StateError, as_dict, as_int, as_list, packed_from_data, packed_to_data
 
 
 @dataclass(frozen=True)
@@ -240,24 +240,29 @@ class Evaluator:
 
     # -- checkpoint --------------------------------------------------------------------------------
     def get_state(self) -> dict[str, Any]:
-        """The cache and the reproducible counters (timings excluded), as JSON data: the cache as
-        ``[key hex, displacement_z, displacement_yz, diverged]`` entries in insertion order."""
+        """The cache and the reproducible counters (timings excluded), as JSON data: the cache as three
+        packed columns in insertion order (keys, the two displacements, the diverged flags)."""
         t = self.totals
-        return {"cache": [[key.hex(), dz, dyz, div] for key, (dz, dyz, div) in self.cache.items()],
+        n = len(self.cache)
+        if any(len(key) != KEY_BYTES for key in self.cache):
+            raise TypeError(f"cache keys must be {KEY_BYTES}-byte digests")
+        outcomes = np.fromiter((x for v in self.cache.values() for x in v[:2]), dtype="<f8", count=2 * n)
+        diverged = np.fromiter((v[2] for v in self.cache.values()), dtype=np.uint8, count=n)
+        return {"cache": {"size": n, "keys": packed_to_data(np.frombuffer(b"".join(self.cache), dtype=np.uint8)),
+                          "displacements": packed_to_data(outcomes), "diverged": packed_to_data(diverged)},
                 "counts": [t.n_pairs, t.n_simulations, t.n_cache_hits, t.n_diverged]}
 
     def set_state(self, state: Any, where: str) -> None:
         """Restore :meth:`get_state`'s data; StateError naming the entry (under ``where``) that is wrong."""
         d = as_dict(state, where, keys=("cache", "counts"))
-        cache: dict[bytes, tuple[float, float, bool]] = {}
-        for i, entry in enumerate(as_list(d["cache"], f"{where}.cache")):
-            w = f"{where}.cache[{i}]"
-            key, dz, dyz, div = as_list(entry, w, length=4)
-            try:
-                digest = bytes.fromhex(as_str(key, f"{w}[0]"))
-            except ValueError:
-                raise StateError(f"{w}[0]: not a hexadecimal digest") from None
-            cache[digest] = (as_float(dz, f"{w}[1]"), as_float(dyz, f"{w}[2]"), as_bool(div, f"{w}[3]"))
+        c = as_dict(d["cache"], f"{where}.cache", keys=("size", "keys", "displacements", "diverged"))
+        n = as_int(c["size"], f"{where}.cache.size")
+        keys = packed_from_data(c["keys"], f"{where}.cache.keys", dtype="u1", count=KEY_BYTES * n).tobytes()
+        values = packed_from_data(c["displacements"], f"{where}.cache.displacements", dtype="<f8", count=2 * n).tolist()
+        flags = packed_from_data(c["diverged"], f"{where}.cache.diverged", dtype="u1", count=n).tolist()
+        if any(f > 1 for f in flags):
+            raise StateError(f"{where}.cache.diverged: flags must be 0 or 1")
+        cache = {keys[KEY_BYTES * i:KEY_BYTES * (i + 1)]: (values[2 * i], values[2 * i + 1], bool(flags[i])) for i in range(n)}
         counts = [as_int(c, f"{where}.counts[{i}]") for i, c in enumerate(as_list(d["counts"], f"{where}.counts", length=4))]
         self.cache = cache
         n_pairs, n_sim, n_hit, n_div = counts

@@ -5,8 +5,9 @@ reconstruction functions can be made to read raw bytes as object pointers). A JS
 become dicts, lists, strings, numbers, booleans and None, whatever its bytes. The helpers here turn the
 state's other parts (numpy arrays, Python's and numpy's random states, byte-string keys) into JSON values
 and back, exactly: floats are written as ``repr`` writes them (the shortest string that reads back to the
-same double), NaN and infinities in Python's JSON dialect (``NaN``, ``Infinity``), so that a resumed run
-is bit-identical to an uninterrupted one.
+same double), NaN and infinities in Python's JSON dialect (``NaN``, ``Infinity``), and long numeric
+columns (the simulation cache) as base64 of their little-endian bytes, so that a resumed run is
+bit-identical to an uninterrupted one.
 
 Readers check the type of every value they take and raise :class:`StateError` naming where the value
 sits (``where`` is a path such as ``sam.population[3].nodes[0].bias``); the file's reader adds the file.
@@ -16,6 +17,8 @@ multiplied), and a nesting deeper than the parser's recursion limit is a named e
 
 from __future__ import annotations
 
+import base64
+import binascii
 import json
 import random
 from collections.abc import Mapping
@@ -116,6 +119,24 @@ def array_from_data(value: Any, where: str) -> np.ndarray:
         return np.array(data, dtype=dtype).reshape(shape)
     except OverflowError:
         raise StateError(f"{where}.data: a value does not fit {dtype}") from None
+
+
+def packed_to_data(array: np.ndarray) -> str:
+    """A large numeric column as base64 of its little-endian bytes (exact, and fast to write; the reader
+    knows the dtype, so the file still holds no type)."""
+    return base64.b64encode(np.ascontiguousarray(array).tobytes()).decode("ascii")
+
+
+def packed_from_data(value: Any, where: str, *, dtype: str, count: int) -> np.ndarray:
+    """The ``count`` values of :func:`packed_to_data` as ``dtype`` (``<f8``, ``u1``, ...)."""
+    try:
+        raw = base64.b64decode(as_str(value, where), validate=True)
+    except (binascii.Error, ValueError):
+        raise StateError(f"{where}: not base64 data") from None
+    dt = np.dtype(dtype)
+    if len(raw) != count * dt.itemsize:
+        raise StateError(f"{where}: expected {count} values of {dt.itemsize} bytes, got {len(raw)} bytes")
+    return np.frombuffer(raw, dtype=dt)
 
 
 # -- random number generators -----------------------------------------------------------------------

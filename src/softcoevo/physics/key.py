@@ -26,6 +26,10 @@ def actuated_ids(params: PhysicsParams) -> np.ndarray:
     return np.array(sorted(m.id for m in params.materials if m.cte != 0.0), dtype=np.uint8)
 
 
+KEY_BYTES = 16
+"""The length of a :func:`result_key` (a 128-bit BLAKE2b digest)."""
+
+
 def result_key(*, materials: np.ndarray, offsets: np.ndarray, actuated: np.ndarray) -> bytes:
     """128-bit BLAKE2b digest of (shape, uint8 materials, float32 offsets at actuated voxels).
 
@@ -37,7 +41,7 @@ def result_key(*, materials: np.ndarray, offsets: np.ndarray, actuated: np.ndarr
     o = np.asarray(offsets, dtype=np.float64)
     if o.shape != m.shape:
         raise ValueError(f"offsets: expected the shape of materials {m.shape}, got {o.shape}")
-    h = hashlib.blake2b(digest_size=16)
+    h = hashlib.blake2b(digest_size=KEY_BYTES)
     h.update(np.asarray(m.shape, dtype=np.int64).tobytes())
     h.update(m.tobytes())
     if not np.isfinite(o).all() and not np.isfinite(o[m != 0]).all():
