@@ -1,6 +1,7 @@
 """Pair evaluation: fitness equals a direct decode+simulate, the cache saves simulations, divergence handling."""
 
 import json
+import struct
 from pathlib import Path
 
 import numpy as np
@@ -119,6 +120,13 @@ def test_diverged_gets_configured_fitness_and_is_counted(setup):
     ev2.set_state(state, "evaluator")
     assert ev2.evaluate([(sams[1], ctrls[0])]).stats.n_cache_hits == 1
     assert ev2.totals.n_diverged == 2
+    bits = lambda cache: [(k, struct.pack("<dd?", *v)) for k, v in cache.items()]  # noqa: E731
+    assert bits(ev2.cache)[:3] == bits(ev.cache)  # order and every bit (NaN, flags) kept
+    # the cache of the first checkpoint.json layout (one list per entry) is still read
+    entries = [[k.hex(), dz, dyz, div] for k, (dz, dyz, div) in ev.cache.items()]
+    ev3 = Evaluator(sam_cfg, ctrl_cfg, diverged_fitness=-0.5, simulate_many=fake_simulate_many)
+    ev3.set_state(json.loads(json.dumps({"cache": entries, "counts": state["counts"]})), "evaluator")
+    assert bits(ev3.cache) == bits(ev.cache)
 
 
 def test_params_from_config_and_bad_input(setup):

@@ -27,7 +27,8 @@ import numpy as np
 
 from softcoevo.physics.key import KEY_BYTES, actuated_ids, result_key
 from softcoevo.physics.params import PhysicsParams
-from softcoevo.statedata import StateError, as_dict, as_int, as_list, packed_from_data, packed_to_data
+from softcoevo.statedata import (StateError, as_bool, as_dict, as_float, as_int, as_list, as_str, packed_from_data,
+                                 packed_to_data)
 
 
 @dataclass(frozen=True)
@@ -84,6 +85,33 @@ class _RecordedOffsets(Sequence[np.ndarray]):
             return [self[i] for i in range(*k.indices(len(self)))]
         sam, ctrl = self._pairs[k]
         return self._evaluator.recorded_offsets_of(ctrl, sam)
+
+
+def _cache_from_columns(value: Any, where: str) -> dict[bytes, tuple[float, float, bool]]:
+    """The cache as :meth:`Evaluator.get_state` writes it: three packed columns."""
+    c = as_dict(value, where, keys=("size", "keys", "displacements", "diverged"))
+    n = as_int(c["size"], f"{where}.size")
+    keys = packed_from_data(c["keys"], f"{where}.keys", dtype="u1", count=KEY_BYTES * n).tobytes()
+    values = packed_from_data(c["displacements"], f"{where}.displacements", dtype="<f8", count=2 * n).tolist()
+    flags = packed_from_data(c["diverged"], f"{where}.diverged", dtype="u1", count=n).tolist()
+    if any(f > 1 for f in flags):
+        raise StateError(f"{where}.diverged: flags must be 0 or 1")
+    return {keys[KEY_BYTES * i:KEY_BYTES * (i + 1)]: (values[2 * i], values[2 * i + 1], bool(flags[i])) for i in range(n)}
+
+
+def _cache_from_entries(value: list, where: str) -> dict[bytes, tuple[float, float, bool]]:
+    """The cache of the first checkpoint.json version (one ``[key hex, dz, dyz, diverged]`` list per entry),
+    still read so that runs started with it resume."""
+    cache: dict[bytes, tuple[float, float, bool]] = {}
+    for i, entry in enumerate(value):
+        w = f"{where}[{i}]"
+        key, dz, dyz, div = as_list(entry, w, length=4)
+        try:
+            digest = bytes.fromhex(as_str(key, f"{w}[0]"))
+        except ValueError:
+            raise StateError(f"{w}[0]: not a hexadecimal digest") from None
+        cache[digest] = (as_float(dz, f"{w}[1]"), as_float(dyz, f"{w}[2]"), as_bool(div, f"{w}[3]"))
+    return cache
 
 
 def physics_params_from_config(physics: Mapping[str, Any]) -> Any:
@@ -255,14 +283,10 @@ class Evaluator:
     def set_state(self, state: Any, where: str) -> None:
         """Restore :meth:`get_state`'s data; StateError naming the entry (under ``where``) that is wrong."""
         d = as_dict(state, where, keys=("cache", "counts"))
-        c = as_dict(d["cache"], f"{where}.cache", keys=("size", "keys", "displacements", "diverged"))
-        n = as_int(c["size"], f"{where}.cache.size")
-        keys = packed_from_data(c["keys"], f"{where}.cache.keys", dtype="u1", count=KEY_BYTES * n).tobytes()
-        values = packed_from_data(c["displacements"], f"{where}.cache.displacements", dtype="<f8", count=2 * n).tolist()
-        flags = packed_from_data(c["diverged"], f"{where}.cache.diverged", dtype="u1", count=n).tolist()
-        if any(f > 1 for f in flags):
-            raise StateError(f"{where}.cache.diverged: flags must be 0 or 1")
-        cache = {keys[KEY_BYTES * i:KEY_BYTES * (i + 1)]: (values[2 * i], values[2 * i + 1], bool(flags[i])) for i in range(n)}
+        if isinstance(d["cache"], list):
+            cache = _cache_from_entries(d["cache"], f"{where}.cache")
+        else:
+            cache = _cache_from_columns(d["cache"], f"{where}.cache")
         counts = [as_int(c, f"{where}.counts[{i}]") for i, c in enumerate(as_list(d["counts"], f"{where}.counts", length=4))]
         self.cache = cache
         n_pairs, n_sim, n_hit, n_div = counts
