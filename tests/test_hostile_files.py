@@ -286,6 +286,17 @@ def test_restore_over_a_killed_partial_run_leaves_no_mix(copy):
     assert not (run / CHECKPOINT_JSON).exists()
 
 
+def test_restore_never_pairs_a_local_robustness_table_with_published_sams(copy):
+    root, _, results, published = copy
+    (results / "robustness/sams.json").unlink()
+    (results / "robustness/robustness.tsv").write_text("sam\tset_index\n")  # a local one, left half-written
+    assert cli.main(["restore", "--published", str(published)]) == 0
+    from softcoevo.published import read_bytes
+
+    for name in ("robustness.tsv", "sams.json"):
+        assert (results / "robustness" / name).read_bytes() == read_bytes(published / "robustness" / name)
+
+
 def test_restore_leaves_an_intact_finished_local_run_alone(copy):
     root, _, results, published = copy
     run = results / "coevolution/NF/n1/seed1"

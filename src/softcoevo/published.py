@@ -207,8 +207,9 @@ def restore_runs(config: StudyConfig, *, published: str | Path, results: str | P
     rob, rob_out = layout.robustness_dir(published), layout.robustness_dir(results)
     if locate(rob / layout.ROBUSTNESS_TSV) and (rob / layout.SAMS_JSON).is_file():
         rob_out.mkdir(parents=True, exist_ok=True)
-        for name in (layout.ROBUSTNESS_TSV, layout.SAMS_JSON):
-            if not (rob_out / name).exists():
+        pair = (layout.ROBUSTNESS_TSV, layout.SAMS_JSON)
+        if not all((rob_out / name).exists() for name in pair):  # both local, or both published: never a mix
+            for name in pair:
                 atomic_write_bytes(rob_out / name, read_bytes(rob / name))
         sets = rob_out / layout.OFFSET_SETS_NPY
         if not sets.exists():  # not published: drawn again, exactly, from the seed
