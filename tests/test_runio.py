@@ -36,7 +36,7 @@ def test_failed_write_keeps_old_file(tmp_path):
 
 
 def test_prepare_run_dir_removes_stale_temp_files(tmp_path):
-    (tmp_path / ".checkpoint.pkl.abc.tmp").write_bytes(b"torn")
+    (tmp_path / ".checkpoint.json.abc.tmp").write_bytes(b"torn")
     runio.prepare_run_dir(tmp_path).release()
     assert [p.name for p in tmp_path.iterdir()] == [layout.LOCK]
     f = tmp_path / "file"

@@ -2,7 +2,7 @@
 
 Every file is written atomically (a temporary file in the same directory, flushed and fsynced, then
 ``os.replace``), so a run killed at any instant leaves either the old or the new version of each file,
-never a torn one. ``checkpoint.pkl`` holds the whole state of a run after its latest half-step or
+never a torn one. ``checkpoint.json`` holds the whole state of a run after its latest half-step or
 generation; a run started on a directory holding one resumes from it.
 
 ``checkpoint.json`` and ``genomes.json`` are data only (softcoevo.statedata: JSON, floats exact); a
