@@ -432,3 +432,12 @@ def test_a_long_offending_value_is_shown_cut(tmp_path, capsys):
     assert cli.main(["estimate", "--config", str(path)]) == 2
     err = capsys.readouterr().err
     assert f"{path}: key 'coevolution.seeds'" in err and len(err) < 1000
+
+
+def test_a_huge_value_in_a_sam_file_is_shown_bounded(tmp_path, capsys):
+    path = tmp_path / "best.json"
+    path.write_text(json.dumps({"schema": [list(range(100))] * 10000}))
+    assert cli.main(["robustness", "--config", _config(tmp_path), "--coevolution", str(path),
+                     "--out", str(tmp_path / "rob")]) == 2
+    err = capsys.readouterr().err
+    assert f"{path}: key 'schema' is [[0, 1, 2, 3, 4, 5, ...]" in err and len(err) < 1000

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from softcoevo.brief import brief
 from softcoevo.canvas import ACTIVE_MATERIALS, DIMS, MATERIAL_IDS, MATERIAL_NAMES, PASSIVE_MATERIALS, flat_to_xyz
 from softcoevo.layout import BEST_SCHEMA, PUBLISHED_SAMS_SCHEMA, locate
 
@@ -66,7 +67,7 @@ def _validate_offsets(offsets: np.ndarray, *, source: str, shape: tuple[int, ...
 def _dims_of(data: dict, *, source: str) -> tuple[int, int, int]:
     dims = data.get("dims")
     if not (isinstance(dims, list) and len(dims) == 3 and all(isinstance(d, int) and d > 0 for d in dims)):
-        raise ValueError(f"{source}: key 'dims' must be a list of 3 positive integers, got {dims!r}")
+        raise ValueError(f"{source}: key 'dims' must be a list of 3 positive integers, got {brief(dims)}")
     return (dims[0], dims[1], dims[2])
 
 
@@ -107,7 +108,7 @@ def load_best_json(path: str | Path, *, label: str | None = None, dims: tuple[in
 
 def _best_from_dict(data: dict, *, source: str, label: str | None, dims) -> LoadedSam:
     if data.get("schema") != BEST_SCHEMA:
-        raise ValueError(f"{source}: key 'schema' is {data.get('schema')!r}, expected {BEST_SCHEMA!r}")
+        raise ValueError(f"{source}: key 'schema' is {brief(data.get('schema'))}, expected {BEST_SCHEMA!r}")
     file_dims = _dims_of(data, source=source)
     if dims is not None and file_dims != tuple(dims):
         raise ValueError(f"{source}: SAM has dims {list(file_dims)}, expected {list(dims)}")
@@ -124,7 +125,7 @@ def _best_from_dict(data: dict, *, source: str, label: str | None, dims) -> Load
     )
     fitness = data["fitness"]
     if not isinstance(fitness, (int, float)) or isinstance(fitness, bool):
-        raise ValueError(f"{source}: key 'fitness' must be a number, got {fitness!r}")
+        raise ValueError(f"{source}: key 'fitness' must be a number, got {brief(fitness)}")
     if label is None:
         method = data.get("method", "sam")
         parts = [str(method)]
@@ -141,7 +142,7 @@ def load_published(path: str | Path, entry: str, *, label: str | None = None, di
     data = _read_json(path)
     source = f"{path}#{entry}"
     if data.get("schema") != PUBLISHED_SAMS_SCHEMA:
-        raise ValueError(f"{path}: key 'schema' is {data.get('schema')!r}, expected {PUBLISHED_SAMS_SCHEMA!r}")
+        raise ValueError(f"{path}: key 'schema' is {brief(data.get('schema'))}, expected {PUBLISHED_SAMS_SCHEMA!r}")
     file_dims = _dims_of(data, source=str(path))
     if dims is not None and file_dims != tuple(dims):
         raise ValueError(f"{path}: SAMs have dims {list(file_dims)}, expected {list(dims)}")
@@ -149,7 +150,7 @@ def load_published(path: str | Path, entry: str, *, label: str | None = None, di
     if not isinstance(sams, dict):
         raise ValueError(f"{path}: key 'sams' must be an object of named layouts")
     if entry not in sams:
-        raise ValueError(f"{path}: no SAM named {entry!r}; available: {sorted(sams)}")
+        raise ValueError(f"{path}: no SAM named {entry!r}; available: {brief(sorted(sams))}")
     item = sams[entry]
     if not isinstance(item, dict) or "materials" not in item:
         raise ValueError(f"{source}: entry must be an object with key 'materials'")
@@ -204,7 +205,7 @@ def load_sam(spec: str | Path, *, label: str | None = None, dims: tuple[int, int
                 raise ValueError(f"{path}: holds SAMs {names}; name one as {path}#NAME")
             entry = names[0]
         return load_published(path, entry, label=label, dims=dims)
-    raise ValueError(f"{path}: key 'schema' is {schema!r}, expected {BEST_SCHEMA!r} or {PUBLISHED_SAMS_SCHEMA!r}")
+    raise ValueError(f"{path}: key 'schema' is {brief(schema)}, expected {BEST_SCHEMA!r} or {PUBLISHED_SAMS_SCHEMA!r}")
 
 
 def fittest(paths: "list[str | Path]", *, label: str | None = None, dims: tuple[int, int, int] | None = DIMS) -> LoadedSam:
