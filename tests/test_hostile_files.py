@@ -441,3 +441,25 @@ def test_a_huge_value_in_a_sam_file_is_shown_bounded(tmp_path, capsys):
                      "--out", str(tmp_path / "rob")]) == 2
     err = capsys.readouterr().err
     assert f"{path}: key 'schema' is [[0, 1, 2, 3, 4, 5, ...]" in err and len(err) < 1000
+
+
+def test_an_edited_best_json_stops_the_figures(copy, capsys):
+    root, config, results, _ = copy
+    _edit_best_fitness(results / "coevolution/NF/n1/seed0", 5.0)
+    args = ["figures", "--config", str(config), "--results", str(results), "--out", str(root / "fig")]
+    assert cli.main(args) == 2
+    assert f"{results / 'coevolution/NF/n1/seed0/best.json'}: differs" in capsys.readouterr().err
+
+
+def test_an_edited_published_run_stops_the_evidence_tables(copy, tmp_path, capsys):
+    import gzip
+
+    root, _, _, published = copy
+    gz = published / "afpo/seed1/best.json.gz"
+    best = json.loads(gzip.decompress(gz.read_bytes()))
+    best["fitness"] = 3.0
+    gz.write_bytes(gzip.compress((json.dumps(best, indent=1) + "\n").encode()))
+    args = ["evidence", "--published", str(published), "--out", str(root / "ev"),
+            "--reference", str(tmp_path / "none"), "--published-sams", str(tmp_path / "none.json")]
+    assert cli.main(args) == 2
+    assert f"{gz}: differs" in capsys.readouterr().err
