@@ -335,7 +335,8 @@ def test_a_config_inside_the_folder_is_accepted(copy):
     root, config, _, published = copy
     shutil.copy(config, published / "study.yaml")
     _set_manifest_config(published, "published/study.yaml")
-    assert cli.main(["regenerate", "--published", str(published), "--out", str(root / "again")]) == 0
+    assert cli.main(["restore", "--published", str(published), "--results", str(root / "again")]) == 0
+    assert (root / "again/coevolution/NF/n1/seed0/best.json").is_file()
 
 
 def test_a_published_config_cannot_send_restore_outside_the_checkout(copy, tmp_path, capsys):
