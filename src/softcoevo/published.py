@@ -13,10 +13,13 @@ statistics, the figures and the determinism check need, so that it stays small e
   SAM in every environment, so regenerating them is a rerun of ``softcoevo environments``, not a rebuild).
 
 Every reader of run files resolves a name through :func:`softcoevo.layout.locate`, which falls back to ``NAME.gz``, so
-``softcoevo stats`` and ``softcoevo figures`` read a published folder as they read a results directory;
+``softcoevo stats`` and ``softcoevo figures`` read a published folder as they read a results directory
+(through softcoevo.stored: bounded decompression, each run output checked against its run's digest);
 :func:`restore_runs` unpacks the runs into a results directory, where Snakemake counts them as done (a
 study that did not finish in one session continues from its published runs).
 Gzip streams are written with ``mtime=0``: publishing the same results twice gives the same bytes.
+What a manifest may name, and where restore may write, is confined (:func:`confined_config_path`,
+:func:`confined_results_dir`; docs/architecture.md "Published folders").
 """
 
 from __future__ import annotations
