@@ -18,7 +18,7 @@ import pytest
 
 from softcoevo import cli, studyconfig
 from softcoevo.coevolution.loop import expected_simulations
-from softcoevo.layout import read_bytes
+from softcoevo.stored import read_bytes
 from softcoevo.published import read_manifest
 
 REPO = Path(__file__).resolve().parents[1]

@@ -28,7 +28,8 @@ import pandas as pd
 from softcoevo import layout
 from softcoevo.bodies import LoadedSam, fittest, load_best_json, load_published
 from softcoevo.canvas import is_active, material_counts
-from softcoevo.layout import afpo_run_dir, coevolution_run_dir, locate, read_text
+from softcoevo.layout import afpo_run_dir, coevolution_run_dir, locate
+from softcoevo.stored import read_text
 from softcoevo.stats.groups import LATTICE_M, collect_runs, threshold_table
 from softcoevo.studyconfig import StudyConfig
 

@@ -219,42 +219,6 @@ def locate(path: str | Path) -> Path | None:
     return packed if packed.is_file() else None
 
 
-def read_bytes(path: str | Path) -> bytes:
-    """The content of ``path`` or of its ``.gz`` sibling, decompressed; FileNotFoundError naming it."""
-    found = locate(path)
-    if found is None:
-        raise FileNotFoundError(f"{path}: file is missing (nor is there {Path(path).name}.gz)")
-    data = found.read_bytes()
-    if found.suffix == ".gz" and Path(path).suffix != ".gz":
-        try:
-            return gzip.decompress(data)
-        except (OSError, EOFError) as exc:
-            raise ValueError(f"{found}: not a readable gzip file ({exc})") from None
-    return data
-
-
-def read_text(path: str | Path) -> str:
-    """:func:`read_bytes` as UTF-8 text."""
-    return read_bytes(path).decode("utf-8")
-
-
-def read_tsv(path: str | Path, **read_csv_kwargs: Any):
-    """``pd.read_csv(path, sep="\\t")`` of ``path`` or its ``.gz`` (a published folder); FileNotFoundError /
-    ValueError naming the file when it is missing or empty."""
-    import pandas as pd
-
-    path = Path(path)
-    found = locate(path)
-    if found is None:
-        raise FileNotFoundError(f"{path}: file is missing")
-    if found.stat().st_size == 0:
-        raise ValueError(f"{path}: file is empty")
-    try:
-        return pd.read_csv(found, sep="\t", **read_csv_kwargs)
-    except pd.errors.EmptyDataError:
-        raise ValueError(f"{path}: file is empty") from None
-
-
 def read_sams_json(path: str | Path) -> dict[str, dict]:
     """The robustness SAMs of ``sams.json`` (label -> role, source, fitness, dims, materials, counts); {} if absent.
 

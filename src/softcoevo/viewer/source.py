@@ -45,7 +45,7 @@ def _physics_of_config(path: str | Path) -> PhysicsParams:
 def _physics_of_run(run_dir: Path) -> tuple[PhysicsParams, str] | None:
     """The physics a run evolved in, from its ``run.json`` (``study_config.physics``), or None without one."""
     from softcoevo.physics.presets import physics_params_from_config
-    from softcoevo.layout import read_text
+    from softcoevo.stored import read_text
 
     run_json = run_dir / layout.RUN_JSON
     if layout.locate(run_json) is None:
@@ -177,7 +177,7 @@ def resolve(sources: Sequence[str | Path], *, config: str | None = None, method:
 
 
 def _schema(path: Path) -> object:
-    from softcoevo.layout import read_text
+    from softcoevo.stored import read_text
 
     try:
         data = json.loads(read_text(path))
