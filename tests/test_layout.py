@@ -15,6 +15,7 @@ import yaml
 import synthetic_results as syn
 from softcoevo import layout
 from softcoevo import studyconfig
+from softcoevo.robustness import write_sams_json
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -24,7 +25,7 @@ def test_run_directories_are_the_documented_ones():
     assert layout.afpo_run_dir(Path("/a/b"), 7) == Path("/a/b/afpo/seed7")
     assert layout.environment_results("res", "bench") == Path("res/environments/bench")
     assert layout.robustness_dir("res") / layout.SAMS_JSON == Path("res/robustness/sams.json")
-    assert layout.RUN_FILES == ("generations.tsv", "best.json", "best.vxa", "genomes.pkl", "run.json")
+    assert layout.RUN_FILES == ("generations.tsv", "best.json", "best.vxa", "genomes.json", "run.json")
     cfg = studyconfig.from_mapping({"coevolution": {"strategies": ["NF", "NR"], "n_values": [1, 5], "seeds": [0, 2]},
                                     "afpo": {"seeds": [4]}, "robustness": {"strategy": "NF"}}, check_files=False)
     dirs = [str(p) for p in layout.planned_run_dirs(cfg, "r")]
@@ -40,8 +41,8 @@ def test_locate_falls_back_to_the_gzip_sibling(tmp_path):
 
 
 def test_sams_json_round_trip(tmp_path):
-    record = {"coevolution": {"role": "coevolution", "materials": [1, 3, 0]}}
-    layout.write_sams_json(tmp_path / "sams.json", record)
+    record = {"coevolution": {"role": "coevolution", "dims": [3, 1, 1], "materials": [1, 3, 0]}}
+    write_sams_json(tmp_path / "sams.json", record)
     assert layout.read_sams_json(tmp_path / "sams.json") == record
     assert layout.read_sams_json(tmp_path / "absent.json") == {}
     (tmp_path / "list.json").write_text("[1]")
@@ -60,7 +61,7 @@ def test_sams_json_round_trip(tmp_path):
     ],
 )
 def test_stats_writes_exactly_the_tables_the_layout_names(tmp_path, samples, expected_claims):
-    from softcoevo.commands.stats import run_stats
+    from softcoevo.stats.report import run_stats
 
     results = tmp_path / "results"
     cfg = syn.make_study(results, seeds=(0, 1, 2), generations=6, strategies=("NF", "NW"), n_values=(1, 2), afpo_seeds=(0, 1))
@@ -97,6 +98,7 @@ def _layout_outputs(cfg: studyconfig.StudyConfig) -> set[str]:
     out |= {str(layout.figures_dir(root) / f) for f in layout.figure_names(cfg)}
     if cfg.methods_robustness.enabled:
         out.add(str(layout.methods_robustness_dir(root) / layout.METHODS_BODIES_TSV))
+    out |= {str(layout.viewer_page(root, m)) for m in layout.VIEWER_METHODS}
     env = cfg.environments
     if env is not None:
         for preset in env.presets:

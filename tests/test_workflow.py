@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from softcoevo import estimate
+from softcoevo import estimate, layout
 from softcoevo import studyconfig
 
 REPO = Path(__file__).resolve().parents[1]
@@ -50,6 +50,14 @@ def job_counts(output: str) -> dict[str, int]:
     return counts
 
 
+def written_config(workdir: Path, used: str, *args: str) -> dict:
+    """The config file that a plan's commands name. A dry run writes none, so the workflow is parsed once
+    more as a run parses it (--list-rules, which runs no job) with the same arguments."""
+    res = snakemake(workdir, "--list-rules", *args)
+    assert res.returncode == 0, res.stderr[-3000:]
+    return yaml.safe_load((workdir / used).read_text(encoding="utf-8"))
+
+
 def write_config(workdir: Path, data: dict, name: str = "test.yaml") -> str:
     path = workdir / name
     path.write_text(yaml.safe_dump(data), encoding="utf-8")
@@ -59,9 +67,11 @@ def write_config(workdir: Path, data: dict, name: str = "test.yaml") -> str:
 def test_paper_config_plans_the_full_study(workdir: Path) -> None:
     res = snakemake(workdir, "-n", "--configfile", "config/paper.yaml", "--quiet", "rules")
     assert res.returncode == 0, res.stderr
-    # 4 strategies x 5 n values x 10 seeds, 10 AFPO seeds, one robustness, methods_robustness, stats, figures job
+    # 4 strategies x 5 n values x 10 seeds, 10 AFPO seeds, one robustness, methods_robustness, stats, figures
+    # job, two viewer pages
     assert job_counts(res.stdout + res.stderr) == {
-        "coevolution": 200, "afpo": 10, "robustness": 1, "methods_robustness": 1, "stats": 1, "figures": 1, "all": 1,
+        "coevolution": 200, "afpo": 10, "robustness": 1, "methods_robustness": 1, "stats": 1, "figures": 1,
+        "viewer": 2, "all": 1,
     }
 
 
@@ -94,8 +104,7 @@ def test_plan_calls_the_cli_with_the_contract_forms(workdir: Path) -> None:
     out = res.stdout + res.stderr
     used = re.search(r"softcoevo coevolve --config (\S+) ", out).group(1)
     # The file every command receives is the validated smoke config with all defaults filled in.
-    with open(workdir / used, encoding="utf-8") as fh:
-        received = yaml.safe_load(fh)
+    received = written_config(workdir, used, "--configfile", "config/smoke.yaml")
     with open(REPO / "config/smoke.yaml", encoding="utf-8") as fh:
         assert received == studyconfig.from_mapping(yaml.safe_load(fh)).as_dict()
     res_dir = "results/smoke"
@@ -125,7 +134,8 @@ def test_config_overrides_reach_the_commands(workdir: Path) -> None:
     out = res.stdout + res.stderr
     used = re.search(r"softcoevo coevolve --config (\S+) ", out).group(1)
     assert used.startswith("out/configs/config-")
-    received = yaml.safe_load((workdir / used).read_text(encoding="utf-8"))
+    received = written_config(workdir, used, "--configfile", "config/smoke.yaml",
+                              "--config", "coevolution={generations: 4, seeds: [5]}", "results_dir=out")
     assert received["coevolution"]["generations"] == 4
     assert received["coevolution"]["seeds"] == [5]
     # keys of the same section not named by the override keep the config file's values
@@ -140,7 +150,7 @@ def test_configfile_replaces_the_default_config(workdir: Path) -> None:
     res = snakemake(workdir, "-n", "-p", "--configfile", name)
     assert res.returncode == 0, res.stderr
     used = re.search(r"softcoevo coevolve --config (\S+) ", res.stdout + res.stderr).group(1)
-    received = yaml.safe_load((workdir / used).read_text(encoding="utf-8"))
+    received = written_config(workdir, used, "--configfile", name)
     # schema defaults (the paper's numbers), not config/config.yaml's small values
     assert received["coevolution"]["generations"] == 200
     assert received["coevolution"]["seeds"] == list(range(10))
@@ -191,13 +201,25 @@ def test_bad_config_stops_before_any_job(workdir: Path, override: dict, key: str
 
 
 def test_unchanged_config_writes_one_config_file(workdir: Path) -> None:
+    # --list-rules parses the workflow as a run does (a dry run writes nothing: see the next test)
     for _ in range(2):
-        assert snakemake(workdir, "-n", "--configfile", "config/smoke.yaml").returncode == 0
+        assert snakemake(workdir, "--list-rules", "--configfile", "config/smoke.yaml").returncode == 0
     files = list((workdir / "results/smoke/configs").glob("config-*.yaml"))
     assert len(files) == 1
-    other = snakemake(workdir, "-n", "--configfile", "config/smoke.yaml", "--config", "stats={alpha: 0.01}")
+    other = snakemake(workdir, "--list-rules", "--configfile", "config/smoke.yaml", "--config", "stats={alpha: 0.01}")
     assert other.returncode == 0
     assert len(list((workdir / "results/smoke/configs").glob("config-*.yaml"))) == 2
+
+
+@pytest.mark.parametrize("configfile", ["config/smoke.yaml", "config/environments-small.yaml"])
+def test_dry_run_writes_nothing_into_results_dir(workdir: Path, configfile: str) -> None:
+    """`snakemake -n` plans (and prints the commands with the config file they would read) but creates
+    nothing under results_dir, not even the config files of the environment study's presets."""
+    res = snakemake(workdir, "-n", "-p", "--configfile", configfile, "--config", "results_dir=planned")
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert "coevolution" in job_counts(res.stdout)
+    assert re.search(r"softcoevo coevolve --config planned/configs/config-[0-9a-f]{16}\.yaml ", res.stdout)
+    assert not (workdir / "planned").exists()
 
 
 def _comparable_outputs(run_dir: Path) -> dict[str, object]:
@@ -209,7 +231,7 @@ def _comparable_outputs(run_dir: Path) -> dict[str, object]:
         "generations": [r[:wall] + r[wall + 1:] for r in rows],
         "best.json": (run_dir / "best.json").read_bytes(),
         "best.vxa": (run_dir / "best.vxa").read_bytes(),
-        "genomes.pkl": (run_dir / "genomes.pkl").read_bytes(),
+        "genomes.json": (run_dir / "genomes.json").read_bytes(),
     }
 
 
@@ -267,7 +289,7 @@ def test_interrupted_workflow_resumes_without_redoing_finished_runs(tmp_path: Pa
     assert proc.poll() is None and first_done, "the workflow finished before it could be interrupted"
     os.killpg(proc.pid, signal.SIGINT)
     proc.communicate(timeout=120)
-    assert not (work / second / "best.json").exists() and (work / second / "checkpoint.pkl").exists()
+    assert not (work / second / "best.json").exists() and (work / second / "checkpoint.json").exists()
     first_mtime = (work / first_done).stat().st_mtime_ns
 
     again = snakemake(work, *args, timeout=600)
@@ -280,6 +302,56 @@ def test_interrupted_workflow_resumes_without_redoing_finished_runs(tmp_path: Pa
     for t in targets:
         run = Path(t).parent
         assert _comparable_outputs(work / run) == _comparable_outputs(dirs["reference"] / run), run
+
+
+@pytest.mark.slow
+def test_two_checkouts_on_one_results_dir_share_the_runs(tmp_path: Path) -> None:
+    """Two checkouts whose configs name one absolute results_dir: the second invocation's job finds the
+    run being written by the first, waits for it and takes the finished run; neither fails, the run is
+    computed once (one session in run.json) and its outputs are complete and as the run wrote them."""
+    import json
+    import time
+
+    results = tmp_path / "shared-results"
+    dirs = {}
+    for name in ("first", "second"):
+        d = tmp_path / name
+        d.mkdir()
+        for link in ("Snakefile", "workflow", "config", "profiles"):
+            (d / link).symlink_to(REPO / link)
+        dirs[name] = d
+    data = yaml.safe_load((REPO / "config/smoke.yaml").read_text())
+    data["coevolution"].update(strategies=["NF"], n_values=[1], seeds=[0], generations=20, population_size=20)
+    data["results_dir"] = str(results)
+    run = results / "coevolution/NF/n1/seed0"
+    args = ["--cores", "1", str(run / "best.json"), "--configfile", "test.yaml"]
+    for d in dirs.values():
+        write_config(d, data)
+
+    first = subprocess.Popen([*SNAKEMAKE, *args], cwd=dirs["first"], stdout=subprocess.PIPE,
+                             stderr=subprocess.STDOUT, text=True)
+    try:
+        deadline = time.monotonic() + 300
+        while not (run / layout.CHECKPOINT_JSON).is_file():  # the first job holds the run's lock and is writing
+            assert first.poll() is None and time.monotonic() < deadline, first.communicate()[0][-3000:]
+            time.sleep(0.05)
+        second = snakemake(dirs["second"], *args, timeout=900)
+        first_out = first.communicate(timeout=900)[0]
+    finally:
+        first.kill()
+    assert first.returncode == 0, first_out[-3000:]
+    assert second.returncode == 0, (second.stdout + second.stderr)[-3000:]
+    log = (results / "logs/coevolution/NF/n1/seed0.log").read_bytes().decode("utf-8", "replace")
+    assert "is in use by process" in log and "waiting for it to finish" in log, log[-3000:]
+    assert "with the same settings while this job waited: taking its run" in log
+    assert all((run / name).is_file() for name in layout.RUN_FILES)
+    info = json.loads((run / "run.json").read_text())
+    assert len(info["execution"]["sessions"]) == 1, info["execution"]  # computed once, never resumed or redone
+    assert not (run / layout.ATTEMPT_MARKER).exists()
+    # both invocations count the run as done
+    for d in dirs.values():
+        plan = snakemake(d, *args, "-n")
+        assert plan.returncode == 0 and "Nothing to be done" in plan.stdout + plan.stderr, plan.stdout[-2000:]
 
 
 def _submissions(workdir: Path) -> list[dict[str, str]]:
@@ -304,10 +376,10 @@ def test_smoke_study_runs_through_a_cluster_executor(workdir: Path) -> None:
         *[f"figures/{name}" for name in (
             "fig1_convergence.png", "fig1_convergence.pdf", "fig2_robustness.png", "fig2_robustness.pdf",
             "fig3_morphologies.png", "fig3_morphologies.pdf", "best_sam_animation.gif",
-            "best_sam_phase_map.png", "best_sam_phase_map.pdf",
+            "best_sam_phase_map.png", "best_sam_phase_map.pdf", "viewer_coevolution.html", "viewer_afpo.html",
         )],
         *[f"coevolution/{s}/n{n}/seed{k}/{f}" for s in ("NF", "NFW") for n in (1, 2) for k in (0, 1, 2)
-          for f in ("best.json", "generations.tsv", "best.vxa", "genomes.pkl", "run.json")],
+          for f in ("best.json", "generations.tsv", "best.vxa", "genomes.json", "run.json")],
         *[f"afpo/seed{k}/best.json" for k in (0, 1, 2)],
     ]:
         assert (results / rel).stat().st_size > 0, rel
@@ -320,7 +392,7 @@ def test_smoke_study_runs_through_a_cluster_executor(workdir: Path) -> None:
     declared = {workdir / p.strip() for line in re.findall(r"^\s+(?:output|log|benchmark): (.+)$", plan.stdout + plan.stderr, re.M)
                 for p in line.split(",")}
     left = {p for p in results.rglob("*") if p.is_file()}
-    bookkeeping = {p for p in left if p.name in ("checkpoint.pkl", ".lock") or p.parent == results / "configs"}
+    bookkeeping = {p for p in left if p.name in ("checkpoint.json", ".lock") or p.parent == results / "configs"}
     assert left - bookkeeping == declared, sorted(str(p) for p in (left - bookkeeping) ^ declared)
 
     # The estimate counts every (SAM, controller) pair a run evaluates (simulated or cache hit) plus
@@ -345,7 +417,7 @@ def test_smoke_study_runs_through_a_cluster_executor(workdir: Path) -> None:
     for r in rows:
         by_rule.setdefault(r["rule"], []).append(r)
     assert {k: len(v) for k, v in by_rule.items()} == {
-        "coevolution": 12, "afpo": 3, "robustness": 1, "stats": 1, "figures": 1,
+        "coevolution": 12, "afpo": 3, "robustness": 1, "stats": 1, "figures": 1, "viewer": 2,
     }
     smoke = studyconfig.load(REPO / "config/smoke.yaml")
     res_cfg = smoke.resources
@@ -364,6 +436,7 @@ def test_smoke_study_runs_through_a_cluster_executor(workdir: Path) -> None:
             n_controllers=20, n_sams=estimate.robustness_sam_count(smoke)))),
         "stats": ("1000", "10"),
         "figures": ("2000", "20"),
+        "viewer": ("1000", "10"),
     }
     for rule, (mem_mb, minutes) in expected.items():
         for r in by_rule[rule]:
@@ -386,7 +459,8 @@ def test_smoke_study_runs_through_a_cluster_executor(workdir: Path) -> None:
     assert rep.returncode == 0, (rep.stdout + rep.stderr)[-3000:]
     html = (workdir / "report.html").read_text(encoding="utf-8", errors="replace")
     for name in ("fig1_convergence.png", "fig2_robustness.png", "fig3_morphologies.png",
-                 "best_sam_animation.gif", "best_sam_phase_map.png", "summary.md"):
+                 "best_sam_animation.gif", "best_sam_phase_map.png", "summary.md", "viewer_coevolution.html",
+                 "viewer_afpo.html"):
         assert name in html, name
 
 

@@ -15,8 +15,10 @@ from pathlib import Path
 
 import numpy as np
 
+from softcoevo.brief import brief
 from softcoevo.canvas import ACTIVE_MATERIALS, DIMS, MATERIAL_IDS, MATERIAL_NAMES, PASSIVE_MATERIALS, flat_to_xyz
 from softcoevo.layout import BEST_SCHEMA, PUBLISHED_SAMS_SCHEMA, locate
+from softcoevo.stored import read_text
 
 
 @dataclass(frozen=True)
@@ -66,7 +68,7 @@ def _validate_offsets(offsets: np.ndarray, *, source: str, shape: tuple[int, ...
 def _dims_of(data: dict, *, source: str) -> tuple[int, int, int]:
     dims = data.get("dims")
     if not (isinstance(dims, list) and len(dims) == 3 and all(isinstance(d, int) and d > 0 for d in dims)):
-        raise ValueError(f"{source}: key 'dims' must be a list of 3 positive integers, got {dims!r}")
+        raise ValueError(f"{source}: key 'dims' must be a list of 3 positive integers, got {brief(dims)}")
     return (dims[0], dims[1], dims[2])
 
 
@@ -85,8 +87,6 @@ def _flat_field(values, *, source: str, key: str, dims: tuple[int, int, int]) ->
 
 def _read_json(path: Path) -> dict:
     """A JSON object from ``path`` or its ``.gz`` (a published folder)."""
-    from softcoevo.published import read_text
-
     if locate(path) is None:
         raise FileNotFoundError(f"SAM file {str(path)!r} does not exist")
     try:
@@ -107,7 +107,7 @@ def load_best_json(path: str | Path, *, label: str | None = None, dims: tuple[in
 
 def _best_from_dict(data: dict, *, source: str, label: str | None, dims) -> LoadedSam:
     if data.get("schema") != BEST_SCHEMA:
-        raise ValueError(f"{source}: key 'schema' is {data.get('schema')!r}, expected {BEST_SCHEMA!r}")
+        raise ValueError(f"{source}: key 'schema' is {brief(data.get('schema'))}, expected {BEST_SCHEMA!r}")
     file_dims = _dims_of(data, source=source)
     if dims is not None and file_dims != tuple(dims):
         raise ValueError(f"{source}: SAM has dims {list(file_dims)}, expected {list(dims)}")
@@ -124,7 +124,7 @@ def _best_from_dict(data: dict, *, source: str, label: str | None, dims) -> Load
     )
     fitness = data["fitness"]
     if not isinstance(fitness, (int, float)) or isinstance(fitness, bool):
-        raise ValueError(f"{source}: key 'fitness' must be a number, got {fitness!r}")
+        raise ValueError(f"{source}: key 'fitness' must be a number, got {brief(fitness)}")
     if label is None:
         method = data.get("method", "sam")
         parts = [str(method)]
@@ -141,7 +141,7 @@ def load_published(path: str | Path, entry: str, *, label: str | None = None, di
     data = _read_json(path)
     source = f"{path}#{entry}"
     if data.get("schema") != PUBLISHED_SAMS_SCHEMA:
-        raise ValueError(f"{path}: key 'schema' is {data.get('schema')!r}, expected {PUBLISHED_SAMS_SCHEMA!r}")
+        raise ValueError(f"{path}: key 'schema' is {brief(data.get('schema'))}, expected {PUBLISHED_SAMS_SCHEMA!r}")
     file_dims = _dims_of(data, source=str(path))
     if dims is not None and file_dims != tuple(dims):
         raise ValueError(f"{path}: SAMs have dims {list(file_dims)}, expected {list(dims)}")
@@ -149,7 +149,7 @@ def load_published(path: str | Path, entry: str, *, label: str | None = None, di
     if not isinstance(sams, dict):
         raise ValueError(f"{path}: key 'sams' must be an object of named layouts")
     if entry not in sams:
-        raise ValueError(f"{path}: no SAM named {entry!r}; available: {sorted(sams)}")
+        raise ValueError(f"{path}: no SAM named {entry!r}; available: {brief(sorted(sams))}")
     item = sams[entry]
     if not isinstance(item, dict) or "materials" not in item:
         raise ValueError(f"{source}: entry must be an object with key 'materials'")
@@ -204,7 +204,7 @@ def load_sam(spec: str | Path, *, label: str | None = None, dims: tuple[int, int
                 raise ValueError(f"{path}: holds SAMs {names}; name one as {path}#NAME")
             entry = names[0]
         return load_published(path, entry, label=label, dims=dims)
-    raise ValueError(f"{path}: key 'schema' is {schema!r}, expected {BEST_SCHEMA!r} or {PUBLISHED_SAMS_SCHEMA!r}")
+    raise ValueError(f"{path}: key 'schema' is {brief(schema)}, expected {BEST_SCHEMA!r} or {PUBLISHED_SAMS_SCHEMA!r}")
 
 
 def fittest(paths: "list[str | Path]", *, label: str | None = None, dims: tuple[int, int, int] | None = DIMS) -> LoadedSam:

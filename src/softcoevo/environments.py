@@ -22,6 +22,7 @@ import numpy as np
 import pandas as pd
 
 from softcoevo import layout
+from softcoevo.studyconfig import environment_physics
 
 if TYPE_CHECKING:
     from softcoevo.studyconfig import StudyConfig
@@ -46,14 +47,6 @@ class EnvironmentStudy:
         return cls(env.presets, env.strategy, env.n, study.coevolution.seeds, study.physics.preset)
 
 
-def environment_physics(study: StudyConfig, preset: str) -> dict[str, Any]:
-    """The physics section of ``preset``: its keys written out, then the config's own keys besides the preset."""
-    from softcoevo.physics.presets import environment_settings
-
-    own = {k: v for k, v in study.section("physics").items() if k != "preset"}
-    return {"preset": preset, **environment_settings({"preset": preset, **own})}
-
-
 def environment_config(study: StudyConfig, preset: str) -> StudyConfig:
     """The study config of the runs evolved in ``preset`` (the config itself for its own preset)."""
     if preset == study.physics.preset:
@@ -68,7 +61,7 @@ def run_dir(results: str | Path, study: EnvironmentStudy, preset: str, seed: int
 
 
 def _params(study: StudyConfig, preset: str) -> Any:
-    from softcoevo.evaluation import physics_params_from_config
+    from softcoevo.physics.presets import physics_params_from_config
 
     return physics_params_from_config(environment_physics(study, preset))
 
@@ -176,10 +169,9 @@ def render_summary(runs: pd.DataFrame, robustness: pd.DataFrame, tests: pd.DataF
 
 def write_environment_study(study: StudyConfig, results: str | Path, out: str | Path, *, threads: int = 1) -> list[Path]:
     """Every table of the environment study, summary.md and its figure, written under ``out``."""
-    from softcoevo.runio import atomic_write_text
+    from softcoevo.runio import atomic_write_text, output_dir
 
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = output_dir(out, within=results)  # a real directory, also below results (no planted link)
     runs = cross_runs(study, results, threads=threads)
     robustness = cross_robustness(study, results, runs, threads=threads)
     tests = home_advantage_tests(runs, p_adjust=study.stats.p_adjust)
@@ -192,4 +184,4 @@ def write_environment_study(study: StudyConfig, results: str | Path, out: str | 
     atomic_write_text(summary, render_summary(runs, robustness, tests, alpha=float(study.stats.alpha)))
     from softcoevo.figures.environments import plot_environments
 
-    return written + [summary, *plot_environments(runs, robustness, out)]
+    return written + [summary, *plot_environments(cross_table(runs), cross_table(robustness, "mean_m"), out)]

@@ -15,8 +15,6 @@ would make fitness depend on an extra random stream and reward numerically broke
 
 from __future__ import annotations
 
-import dataclasses
-
 import math
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -25,8 +23,10 @@ from typing import Any
 
 import numpy as np
 
-from softcoevo.physics.key import actuated_ids, result_key
+from softcoevo.physics.key import KEY_BYTES, actuated_ids, result_key
 from softcoevo.physics.params import PhysicsParams
+from softcoevo.statedata import (StateError, as_bool, as_dict, as_float, as_int, as_list, as_str, packed_from_data,
+                                 packed_to_data)
 
 
 @dataclass(frozen=True)
@@ -85,32 +85,31 @@ class _RecordedOffsets(Sequence[np.ndarray]):
         return self._evaluator.recorded_offsets_of(ctrl, sam)
 
 
-def physics_params_from_config(physics: Mapping[str, Any]) -> Any:
-    """PhysicsParams for the study config's ``physics`` section (its preset's keys, then the config's)."""
-    from softcoevo.physics.presets import environment_settings
+def _cache_from_columns(value: Any, where: str) -> dict[bytes, tuple[float, float, bool]]:
+    """The cache as :meth:`Evaluator.get_state` writes it: three packed columns."""
+    c = as_dict(value, where, keys=("size", "keys", "displacements", "diverged"))
+    n = as_int(c["size"], f"{where}.size")
+    keys = packed_from_data(c["keys"], f"{where}.keys", dtype="u1", count=KEY_BYTES * n).tobytes()
+    values = packed_from_data(c["displacements"], f"{where}.displacements", dtype="<f8", count=2 * n).tolist()
+    flags = packed_from_data(c["diverged"], f"{where}.diverged", dtype="u1", count=n).tolist()
+    if any(f > 1 for f in flags):
+        raise StateError(f"{where}.diverged: flags must be 0 or 1")
+    return {keys[KEY_BYTES * i:KEY_BYTES * (i + 1)]: (values[2 * i], values[2 * i + 1], bool(flags[i])) for i in range(n)}
 
-    physics = environment_settings(physics)
-    params = PhysicsParams.paper()
-    if physics.get("stop_time_s") is not None:
-        params = params.replace(stop_time=float(physics["stop_time_s"]))
-    changes: dict[str, Any] = {}
-    if physics.get("gravity_m_s2"):
-        changes.update(gravity_enabled=True, gravity_acc=-float(physics["gravity_m_s2"]))
-    if physics.get("floor"):
-        changes["floor_enabled"] = True
-    for key, field in (("floor_slope_deg", "floor_slope_deg"), ("fluid_viscosity_pa_s", "fluid_viscosity"),
-                       ("fluid_density_kg_m3", "fluid_density"), ("fluid_drag_coefficient", "fluid_drag_coefficient")):
-        if physics.get(key) is not None:
-            changes[field] = float(physics[key])
-    mu_s, mu_k = physics.get("floor_static_friction"), physics.get("floor_kinetic_friction")
-    if mu_s is not None or mu_k is not None:
-        changes["materials"] = tuple(dataclasses.replace(
-            m, mu_static=m.mu_static if mu_s is None else float(mu_s), mu_dynamic=m.mu_dynamic if mu_k is None else float(mu_k))
-            for m in params.materials)
-    settle = float(physics.get("settle_time_s") or 0.0)
-    if settle > 0:  # rest first: actuation and the trace start at `settle` (MODEL.md 6.7, 9)
-        changes.update(init_cm_time=settle, stop_time=settle + params.stop_time)
-    return params.replace(**changes) if changes else params
+
+def _cache_from_entries(value: list, where: str) -> dict[bytes, tuple[float, float, bool]]:
+    """The cache of the first checkpoint.json version (one ``[key hex, dz, dyz, diverged]`` list per entry),
+    still read so that runs started with it resume."""
+    cache: dict[bytes, tuple[float, float, bool]] = {}
+    for i, entry in enumerate(value):
+        w = f"{where}[{i}]"
+        key, dz, dyz, div = as_list(entry, w, length=4)
+        try:
+            digest = bytes.fromhex(as_str(key, f"{w}[0]"))
+        except ValueError:
+            raise StateError(f"{w}[0]: not a hexadecimal digest") from None
+        cache[digest] = (as_float(dz, f"{w}[1]"), as_float(dyz, f"{w}[2]"), as_bool(div, f"{w}[3]"))
+    return cache
 
 
 class Evaluator:
@@ -239,11 +238,26 @@ class Evaluator:
 
     # -- checkpoint --------------------------------------------------------------------------------
     def get_state(self) -> dict[str, Any]:
-        """The cache and the reproducible counters (timings excluded)."""
+        """The cache and the reproducible counters (timings excluded), as JSON data: the cache as three
+        packed columns in insertion order (keys, the two displacements, the diverged flags)."""
         t = self.totals
-        return {"cache": self.cache, "counts": (t.n_pairs, t.n_simulations, t.n_cache_hits, t.n_diverged)}
+        n = len(self.cache)
+        if any(len(key) != KEY_BYTES for key in self.cache):
+            raise TypeError(f"cache keys must be {KEY_BYTES}-byte digests")
+        outcomes = np.fromiter((x for v in self.cache.values() for x in v[:2]), dtype="<f8", count=2 * n)
+        diverged = np.fromiter((v[2] for v in self.cache.values()), dtype=np.uint8, count=n)
+        return {"cache": {"size": n, "keys": packed_to_data(np.frombuffer(b"".join(self.cache), dtype=np.uint8)),
+                          "displacements": packed_to_data(outcomes), "diverged": packed_to_data(diverged)},
+                "counts": [t.n_pairs, t.n_simulations, t.n_cache_hits, t.n_diverged]}
 
-    def set_state(self, state: Mapping[str, Any]) -> None:
-        self.cache = dict(state["cache"])
-        n_pairs, n_sim, n_hit, n_div = state["counts"]
+    def set_state(self, state: Any, where: str) -> None:
+        """Restore :meth:`get_state`'s data; StateError naming the entry (under ``where``) that is wrong."""
+        d = as_dict(state, where, keys=("cache", "counts"))
+        if isinstance(d["cache"], list):
+            cache = _cache_from_entries(d["cache"], f"{where}.cache")
+        else:
+            cache = _cache_from_columns(d["cache"], f"{where}.cache")
+        counts = [as_int(c, f"{where}.counts[{i}]") for i, c in enumerate(as_list(d["counts"], f"{where}.counts", length=4))]
+        self.cache = cache
+        n_pairs, n_sim, n_hit, n_div = counts
         self.totals = BatchStats(n_pairs=n_pairs, n_simulations=n_sim, n_cache_hits=n_hit, n_diverged=n_div)

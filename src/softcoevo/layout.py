@@ -10,15 +10,16 @@ One reader and one writer per format (docs/architecture.md has the formats):
 
 - run directory: ``generations.tsv`` (written by ``runio.format_generations_tsv``, read by
   ``stats.groups.read_generations``), ``best.json`` (``runio.best_record`` / ``runio.write_best_json``;
-  ``bodies.load_best_json``), ``best.vxa`` (``physics.write_vxa``; ``physics.read_vxa``), ``genomes.pkl``
-  (``runio.write_genomes_pkl``; ``safepickle.load``), ``run.json`` (``runio.write_run_json``);
+  ``bodies.load_best_json``), ``best.vxa`` (``physics.write_vxa``; ``physics.read_vxa``), ``genomes.json``
+  (``runio.write_genomes_json``; ``coevolution.neatdata.genomes_from_data``), ``run.json`` (``runio.write_run_json``);
 - robustness: ``offset_sets.npy`` and ``robustness.tsv`` (``robustness.write_outputs``;
-  ``stats.robust.read_robustness``), ``sams.json`` (:func:`write_sams_json`, :func:`read_sams_json`);
+  ``stats.robust.read_robustness``), ``sams.json`` (``robustness.write_sams_json``, :func:`read_sams_json`);
 - robustness of the methods: ``methods_robustness/bodies.tsv`` (``method_robustness.write_bodies``,
   ``stats.methods.read_bodies``);
-- stats: the tables :func:`stats_tables` names and ``summary.md`` (``commands.stats.run_stats``; any
+- stats: the tables :func:`stats_tables` names and ``summary.md`` (``stats.report.run_stats``; any
   table is read back with :func:`read_tsv`);
 - figures: :data:`FIGURE_NAMES` (``figures.build.build_figures``);
+- viewer pages: :func:`viewer_page` (``viewer.page.write_viewer``; its data block ``viewer.payload.read_payload``);
 - environment study: :data:`ENVIRONMENT_FILES` (``environments.write_environment_study``).
 
 Only the standard library is imported at module level: the workflow imports this module while it
@@ -27,7 +28,9 @@ parses, and the lowest layers (``runio``) import its names.
 
 from __future__ import annotations
 
+import gzip
 import json
+import math
 from collections.abc import Iterable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -44,19 +47,25 @@ AFPO_RUN = "afpo/seed{seed}"
 GENERATIONS_TSV = "generations.tsv"
 BEST_JSON = "best.json"
 BEST_VXA = "best.vxa"
-GENOMES_PKL = "genomes.pkl"
+GENOMES_JSON = "genomes.json"
 RUN_JSON = "run.json"
-RUN_FILES: tuple[str, ...] = (GENERATIONS_TSV, BEST_JSON, BEST_VXA, GENOMES_PKL, RUN_JSON)
+RUN_FILES: tuple[str, ...] = (GENERATIONS_TSV, BEST_JSON, BEST_VXA, GENOMES_JSON, RUN_JSON)
 """The outputs of a run (declared by its rule, digested in run.json, kept by a published folder)."""
-CHECKPOINT_PKL = "checkpoint.pkl"
+CHECKPOINT_JSON = "checkpoint.json"
 """The run's resumable state; deliberately not a declared output (Snakemake would delete it before a rerun)."""
+LEGACY_CHECKPOINT_PKL = "checkpoint.pkl"
+"""The pickled checkpoint of softcoevo before its data-only formats: refused, never loaded."""
+LEGACY_GENOMES_PKL = "genomes.pkl"
+"""The pickled genomes file of softcoevo before its data-only formats: never read."""
 LOCK = ".lock"
 """The writer's lock of a run directory (``runio.RunDirLock``)."""
 ATTEMPT_MARKER = ".snakemake-attempt"
-"""Written by workflow/scripts/resumable.sh while an attempt of a job is in progress."""
+"""Written by a run command given ``--attempt`` (a workflow job) while that attempt is in progress."""
 
 BEST_SCHEMA = "softcoevo/best/v1"
 """``schema`` of ``best.json``."""
+GENOMES_SCHEMA = "softcoevo/genomes/v2"
+"""``schema`` of ``genomes.json`` (v1 was the pickled genomes.pkl)."""
 PUBLISHED_SAMS_SCHEMA = "published_sams/v1"
 """``schema`` of a file of the authors' published layouts (``catheters.json``)."""
 
@@ -116,6 +125,12 @@ def figure_names(study: StudyConfig) -> list[str]:
     extra = [f"{FIG_METHODS_ROBUSTNESS}.png", f"{FIG_METHODS_ROBUSTNESS}.pdf"] if study.methods_robustness.enabled else []
     return list(FIGURE_NAMES) + extra
 
+
+VIEWER_PAGE = "viewer_{method}.html"
+"""The interactive page (``softcoevo view``) of the fittest SAM of a method of the robustness test, beside the figures."""
+VIEWER_METHODS: tuple[str, ...] = ("coevolution", "afpo")
+"""The methods whose fittest SAM the workflow writes a viewer page for."""
+
 # -- the environment study --------------------------------------------------------------------------
 ENVIRONMENTS = "environments"
 ENVIRONMENT_RESULTS = "environments/{preset}"
@@ -165,6 +180,11 @@ def stats_dir(results: str | Path) -> Path:
 
 def figures_dir(results: str | Path) -> Path:
     return Path(results) / FIGURES
+
+
+def viewer_page(results: str | Path, method: str) -> Path:
+    """``{results}/figures/viewer_{method}.html``."""
+    return figures_dir(results) / VIEWER_PAGE.format(method=str(method))
 
 
 def environments_dir(results: str | Path) -> Path:
@@ -230,38 +250,57 @@ def locate(path: str | Path) -> Path | None:
     return packed if packed.is_file() else None
 
 
-def read_tsv(path: str | Path, **read_csv_kwargs: Any):
-    """``pd.read_csv(path, sep="\\t")`` of ``path`` or its ``.gz`` (a published folder); FileNotFoundError /
-    ValueError naming the file when it is missing or empty."""
-    import pandas as pd
-
-    path = Path(path)
-    found = locate(path)
-    if found is None:
-        raise FileNotFoundError(f"{path}: file is missing")
-    if found.stat().st_size == 0:
-        raise ValueError(f"{path}: file is empty")
-    try:
-        return pd.read_csv(found, sep="\t", **read_csv_kwargs)
-    except pd.errors.EmptyDataError:
-        raise ValueError(f"{path}: file is empty") from None
-
-
 def read_sams_json(path: str | Path) -> dict[str, dict]:
-    """The robustness SAMs of ``sams.json`` (label -> role, source, fitness, dims, materials, counts); {} if absent."""
+    """The robustness SAMs of ``sams.json`` (label -> role, source, fitness, dims, materials, counts); {} if absent.
+
+    Every entry is checked here, once for all readers (stats, figures, evidence): an InputFileError names
+    the file, the label and the bad field."""
+    from softcoevo.errors import InputFileError, naming_file
+
     path = Path(path)
     if not path.is_file():
         return {}
-    with open(path, encoding="utf-8") as fh:
-        data = json.load(fh)
-    if not isinstance(data, dict):
-        raise ValueError(f"{path}: expected a JSON object label -> SAM description")
+    with naming_file(path, what="sams.json"):
+        try:
+            with open(path, encoding="utf-8") as fh:
+                data = json.load(fh)
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+            raise InputFileError(path, f"not valid JSON ({exc})") from None
+        if not isinstance(data, dict):
+            raise InputFileError(path, "expected a JSON object label -> SAM description")
+        for label, entry in data.items():
+            problem = _sams_entry_problem(entry)
+            if problem:
+                raise InputFileError(path, f"entry {label!r}: {problem}")
     return data
 
 
-def write_sams_json(path: str | Path, record: dict[str, dict]) -> None:
-    """Write ``sams.json`` atomically (``robustness.sams_record`` builds the record)."""
-    from softcoevo.runio import atomic_write_text
+def _sams_entry_problem(entry: Any) -> str | None:
+    """What is wrong with one sams.json entry (None when it is usable)."""
+    def whole(v: Any) -> bool:
+        return isinstance(v, int) and not isinstance(v, bool)
 
-    atomic_write_text(path, json.dumps(record, indent=1))
+    if not isinstance(entry, dict):
+        return f"expected an object, got {type(entry).__name__}"
+    for key in ("role", "source"):
+        if key in entry and not isinstance(entry[key], str):
+            return f"{key} must be a string, got {type(entry[key]).__name__}"
+    fitness = entry.get("fitness")
+    if fitness is not None and not (isinstance(fitness, (int, float)) and not isinstance(fitness, bool)
+                                    and math.isfinite(fitness)):
+        return f"fitness must be a finite number or null, got {fitness!r:.80}"
+    dims = entry.get("dims")
+    if dims is not None and not (isinstance(dims, list) and len(dims) == 3 and all(whole(d) and d > 0 for d in dims)):
+        return f"dims must be three positive integers, got {dims!r:.80}"
+    materials = entry.get("materials")
+    if materials is not None:
+        if not (isinstance(materials, list) and all(whole(v) for v in materials)):
+            return "materials must be a flat list of integer material ids"
+        if dims is None:  # the canvas's, as the readers assume
+            from softcoevo.canvas import DIMS
+
+            dims = list(DIMS)
+        if len(materials) != dims[0] * dims[1] * dims[2]:
+            return f"materials holds {len(materials)} ids, dims {dims} need {dims[0] * dims[1] * dims[2]}"
+    return None
 

@@ -2,20 +2,20 @@
 
 A run advances one *step* at a time (a coevolution half-step, an AFPO generation), appends one
 generations.tsv row per step, checkpoints after every step and finally writes best.json, best.vxa,
-genomes.pkl and run.json (softcoevo.runio describes the files and what is reproducible).
+genomes.json and run.json (softcoevo.runio describes the files and what is reproducible).
 
 The driver keeps the last completed step in ``step`` (-1 before the first). A subclass sets ``method``,
 ``step_field`` (the step counter's name in the checkpoint and the stem of run.json's session keys
 ``start_<step_field>`` / ``end_<step_field>``), ``step_label`` (how log lines name a step), ``prefix`` and
 ``total`` (the last step), and supplies ``_fresh_state``, ``_state`` / ``_restore_state`` (its part of the
-checkpoint), ``_advance`` (one step, returning a ``StepResult``), ``_remaining_pairs`` (for the ETA) and
+checkpoint, as JSON data: softcoevo.statedata), ``_advance`` (one step, returning a ``StepResult``), ``_remaining_pairs`` (for the ETA) and
 ``_finalize``.
 """
 
 from __future__ import annotations
 
-import contextlib
 import hashlib
+import os
 import random
 import sys
 import time
@@ -24,9 +24,12 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from softcoevo import layout, runio
+from softcoevo import layout, runio, statedata
+from softcoevo.brief import brief
+from softcoevo.statedata import as_bool, as_dict, as_int, as_list, as_str
 from softcoevo.coevolution.neatpop import load_population_config
-from softcoevo.evaluation import BatchStats, Evaluator, PairOutcome, physics_params_from_config
+from softcoevo.evaluation import BatchStats, Evaluator, PairOutcome
+from softcoevo.physics.presets import physics_params_from_config
 
 if TYPE_CHECKING:
     from softcoevo.studyconfig import StudyConfig
@@ -46,6 +49,15 @@ def study_settings(study: StudyConfig) -> dict[str, Any]:
     return {"diverged_fitness": float(study.coevolution.diverged_fitness), "mode": enc.mode,
             "physics": study.section("physics"), "hyperneat": study.section("hyperneat") if enc.hyperneat else None,
             "sam_neat_config": enc.sam_neat_config, "controller_neat_config": enc.controller_neat_config}
+
+
+def _row_from_data(value: Any, where: str, *, required: tuple[str, ...] = runio.GENERATION_COLUMNS) -> dict[str, Any]:
+    """A generations row or a session record of a checkpoint: an object of numbers and strings."""
+    d = as_dict(value, where, keys=required)
+    for key, cell in d.items():
+        if cell is not None and not isinstance(cell, (int, float, str)):
+            raise statedata.StateError(f"{where}.{key}: expected a number or a string, got {brief(cell)}")
+    return d
 
 
 class RunSettings:
@@ -88,14 +100,17 @@ class CheckpointedRun:
     step: int
 
     def __init__(self, settings: Any, out_dir: str | Path, *, threads: int = 1,
-                 log: Callable[[str], None] | None = None, study_config: StudyConfig | None = None) -> None:
+                 log: Callable[[str], None] | None = None, study_config: StudyConfig | None = None,
+                 attempt: str | None = None) -> None:
         self.s = settings
         self.study_config = runio.study_record(study_config)
-        self.lock = runio.prepare_run_dir(out_dir)  # held until run() returns
+        self.log = log or (lambda line: print(line, file=sys.stderr, flush=True))
+        self.attempt = attempt
+        # held until run() returns; a workflow job (attempt given) waits for another writer instead of failing
+        self.lock = runio.prepare_run_dir(out_dir, wait=attempt is not None, log=self._log_line)
         self.out = Path(out_dir)
         try:
             self.threads = int(threads)
-            self.log = log or (lambda line: print(line, file=sys.stderr, flush=True))
             self.sam_cfg = load_population_config(settings.sam_neat_config, settings.population_size)
             self.ctrl_cfg = load_population_config(settings.controller_neat_config, settings.population_size)
             self.params = physics_params_from_config(settings.physics)
@@ -127,16 +142,13 @@ class CheckpointedRun:
         raise NotImplementedError
 
     def _state(self) -> dict[str, Any]:
-        """The subclass's own checkpoint entries."""
+        """The subclass's own checkpoint entries (``best`` included), as JSON data."""
         raise NotImplementedError
 
     def _restore_state(self, state: Mapping[str, Any]) -> None:
-        """Restore the subclass's own entries (before the random state and the evaluator)."""
+        """Restore the subclass's own entries (before the random state and the evaluator); StateError
+        naming the entry that is not what ``_state`` writes."""
         raise NotImplementedError
-
-    def _pickling(self) -> contextlib.AbstractContextManager:
-        """Context in which the checkpoint is pickled."""
-        return contextlib.nullcontext()
 
     def _advance(self) -> StepResult:
         """Do step ``self.step + 1`` and set ``self.step`` to it."""
@@ -155,38 +167,78 @@ class CheckpointedRun:
             self.step_field: self.step,
             "finished": self.finished,
             **self._state(),
-            "random_state": random.getstate(),
+            "random_state": statedata.python_random_to_data(random.getstate()),
             "rows": self.rows,
-            "best": self.best,
             "evaluator": self.evaluator.get_state(),
             "sessions": self.sessions,
             "outputs_sha256": self.outputs_sha256,
         }
-        with self._pickling():
-            runio.save_checkpoint(self.out, state)
+        runio.save_checkpoint(self.out, state)
         runio.write_generations_tsv(self.out, self.rows)
 
     def _restore(self, state: Mapping[str, Any]) -> None:
-        runio.check_resume_identity(state["identity"], self.s.identity(), path=self.out / layout.CHECKPOINT_PKL)
-        self._restore_state(state)
-        random.setstate(state["random_state"])
-        self.step = state[self.step_field]
-        self.finished = state["finished"]
-        self.rows = list(state["rows"])
-        self.best = state["best"]
-        self.evaluator.set_state(state["evaluator"])
-        self.sessions = list(state["sessions"])
-        self.outputs_sha256 = dict(state.get("outputs_sha256", {}))  # checkpoints written before digests lack it
+        path = self.out / layout.CHECKPOINT_JSON
+        try:
+            d = as_dict(state, "checkpoint", keys=("identity", self.step_field, "finished", "random_state", "rows",
+                                                  "evaluator", "sessions", "outputs_sha256"))
+            runio.check_resume_identity(d["identity"], self.s.identity(), path=path)
+            self._restore_state(d)
+            random.setstate(statedata.python_random_from_data(d["random_state"], "random_state"))
+            self.step = as_int(d[self.step_field], self.step_field)
+            self.finished = as_bool(d["finished"], "finished")
+            self.rows = [_row_from_data(r, f"rows[{i}]") for i, r in enumerate(as_list(d["rows"], "rows"))]
+            self.evaluator.set_state(d["evaluator"], "evaluator")
+            self.sessions = [_row_from_data(r, f"sessions[{i}]", required=())
+                             for i, r in enumerate(as_list(d["sessions"], "sessions"))]
+            digests = as_dict(d["outputs_sha256"], "outputs_sha256")
+            self.outputs_sha256 = {as_str(k, "outputs_sha256"): as_str(v, f"outputs_sha256.{k}") for k, v in digests.items()}
+        except statedata.StateError as exc:
+            raise ValueError(f"{path}: {exc}; delete it to restart the run from scratch") from None
 
     # -- driver ------------------------------------------------------------------------------------
+    def _log_line(self, message: str) -> None:
+        self.log(f"[{self.prefix}] {message}")
+
     def run(self) -> dict[str, Any]:
         """Run (or resume, or, when finished, leave alone) and return the run.json record."""
         try:
-            return self._run_locked()
+            info = self._run_locked()
+            if self.attempt is not None:
+                (self.out / layout.ATTEMPT_MARKER).unlink(missing_ok=True)  # this attempt is over
+            return info
         finally:
             self.lock.release()
 
+    def _settle_attempt(self) -> None:
+        """Under the workflow (``attempt``, the lock held): keep the checkpoint when it is this job's
+        interrupted attempt (the marker holds its digest), or when this job waited for another process that
+        wrote the run with the same settings (another checkout of the study on the same results directory);
+        otherwise Snakemake reruns the job on purpose (forced, changed settings or inputs): remove it, unread,
+        and start afresh. Then mark this attempt as in progress."""
+        checkpoint = self.out / layout.CHECKPOINT_JSON
+        marker = self.out / layout.ATTEMPT_MARKER
+        if os.path.lexists(checkpoint):
+            previous = marker.read_text(encoding="utf-8", errors="replace").strip() if runio.is_plain_file(marker) else None
+            if previous == self.attempt:
+                self._log_line(f"resuming the interrupted attempt in {self.out}")
+            elif self.lock.waited and self._checkpoint_has_these_settings():
+                self._log_line(f"another process wrote {self.out} with the same settings while this job waited: "
+                               "taking its run")
+            else:
+                self._log_line(f"not an interrupted attempt of this job: removing {checkpoint}")
+                checkpoint.unlink()
+        runio.atomic_write_text(marker, self.attempt + "\n")
+
+    def _checkpoint_has_these_settings(self) -> bool:
+        try:
+            state = runio.load_checkpoint(self.out)
+        except ValueError:  # unreadable or refused: not a run this job can take
+            return False
+        return state is not None and state.get("identity") == self.s.identity()
+
     def _run_locked(self) -> dict[str, Any]:
+        if self.attempt is not None:
+            self._settle_attempt()
         state = runio.load_checkpoint(self.out)
         if state is None:
             self._fresh()

@@ -2,34 +2,36 @@
 
 Every file is written atomically (a temporary file in the same directory, flushed and fsynced, then
 ``os.replace``), so a run killed at any instant leaves either the old or the new version of each file,
-never a torn one. ``checkpoint.pkl`` holds the whole state of a run after its latest half-step or
+never a torn one. ``checkpoint.json`` holds the whole state of a run after its latest half-step or
 generation; a run started on a directory holding one resumes from it.
 
+``checkpoint.json`` and ``genomes.json`` are data only (softcoevo.statedata: JSON, floats exact); a
+pickled checkpoint of an older version is refused, never loaded (unpickling can run code).
+
 Reproducibility: ``generations.tsv`` (except its ``wall_s`` column), ``best.json``, ``best.vxa`` and
-``genomes.pkl`` are bit-identical between repeats, thread counts and kill-and-resume; in ``run.json``
-only the ``execution`` section (threads, wall times, sessions) differs. ``checkpoint.pkl`` is not part
-of that guarantee (pickle's byte layout depends on object identity history).
+``genomes.json`` are bit-identical between repeats, thread counts and kill-and-resume; in ``run.json``
+only the ``execution`` section (threads, wall times, sessions) differs. ``checkpoint.json`` holds wall
+times too, so it is not compared.
 """
 
 from __future__ import annotations
 
-import copy
 import hashlib
 import json
 import math
 import os
-import pickle
 import platform
-import sys
 import tempfile
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from importlib import metadata
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from softcoevo import safepickle
+from softcoevo import statedata
+from softcoevo.brief import brief
 from softcoevo.canvas import FLAT_ORDER, xyz_to_flat
-from softcoevo.layout import BEST_JSON, BEST_SCHEMA, CHECKPOINT_PKL, GENERATIONS_TSV, GENOMES_PKL, LOCK, RUN_FILES, RUN_JSON
+from softcoevo.layout import (BEST_JSON, BEST_SCHEMA, CHECKPOINT_JSON, GENERATIONS_TSV, GENOMES_JSON, GENOMES_SCHEMA,
+                              LEGACY_CHECKPOINT_PKL, LOCK, RUN_FILES, RUN_JSON)
 
 if TYPE_CHECKING:
     from softcoevo.studyconfig import StudyConfig
@@ -48,7 +50,8 @@ GENERATION_COLUMNS: tuple[str, ...] = (
     "n_diverged",
     "wall_s",
 )
-CHECKPOINT_SCHEMA = "softcoevo/checkpoint/v1"
+CHECKPOINT_SCHEMA = "softcoevo/checkpoint/v2"
+"""``schema`` of checkpoint.json (v1 was the pickled checkpoint.pkl, which is refused)."""
 
 
 def _current_umask() -> int:
@@ -84,13 +87,20 @@ def atomic_write_text(path: str | Path, text: str) -> None:
     atomic_write_bytes(path, text.encode("utf-8"))
 
 
-def output_dir(path: str | Path, *, option: str = "--out") -> Path:
+def output_dir(path: str | Path, *, option: str = "--out", within: str | Path | None = None) -> Path:
     """Create an output directory (and parents); ValueError naming ``option`` when that is impossible.
 
     Outputs are then written with :func:`atomic_write_bytes` (a new file renamed over the final name),
-    so a symlink planted under an output's name is replaced, never followed.
+    so a symlink planted under an output's name is replaced, never followed. The directory itself must
+    not be a symlink (one planted there would send every write, and every removal of a stale output,
+    elsewhere); when it lies under ``within`` (the tree it belongs to, e.g. the results directory), every
+    directory from ``within`` down to it must be a real one (:func:`check_real_tree`).
     """
     path = Path(path)
+    if within is not None and is_under(path, within):
+        check_real_tree(path, inside=within, option=option)
+    if path.is_symlink():
+        raise ValueError(f"{option}: {str(path)!r} is a symbolic link; give the real directory (or remove the link)")
     if path.exists() and not path.is_dir():
         raise ValueError(f"{option}: {str(path)!r} exists and is not a directory")
     try:
@@ -102,29 +112,85 @@ def output_dir(path: str | Path, *, option: str = "--out") -> Path:
     return path
 
 
+def check_real_tree(path: str | Path, *, inside: str | Path, option: str) -> None:
+    """Refuse ``path`` unless it lies under ``inside`` and no directory between them is a symlink or a file.
+
+    ``inside`` itself may be a link (a results directory moved to another disk); below it, the project
+    creates every directory, so a link there was planted and would redirect writes out of the tree.
+    Missing directories are fine (the caller creates them).
+    """
+    if not is_under(path, inside):
+        raise ValueError(f"{option}: {str(path)!r} is not inside {str(inside)!r}")
+    root = Path(os.path.abspath(inside))
+    current = root
+    parts = Path(os.path.abspath(path)).relative_to(root).parts
+    for part in parts:
+        current = current / part
+        if current.is_symlink():
+            raise ValueError(f"{option}: {str(current)!r} is a symbolic link; the directories under "
+                             f"{str(root)!r} must be real ones (remove the link)")
+        if current.exists() and not current.is_dir():
+            raise ValueError(f"{option}: {str(current)!r} exists and is not a directory")
+
+
+def is_under(path: str | Path, root: str | Path) -> bool:
+    """Whether ``path`` is ``root`` or lies below it, by their absolute, normalised spelling (no link resolved)."""
+    path, root = os.path.abspath(path), os.path.abspath(root)
+    return os.path.commonpath([path, root]) == root
+
+
+def open_no_follow(path: str | Path, flags: int, mode: int = 0o644) -> int:
+    """``os.open`` that never follows a symlink at ``path`` (O_NOFOLLOW): a planted link, dangling or not,
+    is refused with a ValueError naming it, and its target is neither created nor changed."""
+    try:
+        return os.open(path, flags | os.O_NOFOLLOW | getattr(os, "O_CLOEXEC", 0), mode)
+    except OSError as exc:
+        if os.path.islink(path):
+            raise ValueError(f"{path}: is a symbolic link; the project never writes through one (remove it)") from None
+        raise ValueError(f"{path}: cannot open ({exc.strerror})") from None
+
+
+def is_plain_file(path: str | Path) -> bool:
+    """A regular file that is not a symlink (what the project reads back of its own bookkeeping files)."""
+    return Path(path).is_file() and not Path(path).is_symlink()
+
+
 class RunDirLock:
     """An exclusive lock on a run directory, so that one process at a time writes it.
 
     ``fcntl.flock`` on ``DIR/.lock``: the kernel releases it when the holder exits or is killed, so a
     lock left by a killed run never blocks its restart. The file holds the holder's pid, host and start
-    time, for the message the next process prints.
+    time, for the message the next process prints. It is opened without following links (a planted
+    ``.lock`` symlink is refused, its target untouched). With ``wait``, a lock held by another process is
+    waited for instead of refused (``waited`` then says so): two Snakemake invocations on one results
+    directory run a shared job once, the second one finding it done.
     """
 
-    def __init__(self, run_dir: Path) -> None:
+    def __init__(self, run_dir: Path, *, wait: bool = False, log: Callable[[str], None] | None = None) -> None:
         import fcntl
         import socket
         import time
 
         self.path = run_dir / LOCK
-        self._fd: int | None = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        self.waited = False
+        self._fd: int | None = open_no_follow(self.path, os.O_RDWR | os.O_CREAT)
         try:
             fcntl.flock(self._fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
             holder = os.pread(self._fd, 512, 0).decode("utf-8", "replace").strip() or "another process"
-            self.release()
-            raise ValueError(
-                f"--out: run directory {str(run_dir)!r} is in use by {holder}; wait for it to finish "
-                "or give this run another --out") from None
+            if not wait:
+                self.release()
+                raise ValueError(
+                    f"--out: run directory {str(run_dir)!r} is in use by {holder}; wait for it to finish "
+                    "or give this run another --out") from None
+            if log is not None:
+                log(f"run directory {str(run_dir)!r} is in use by {holder}: waiting for it to finish")
+            try:
+                fcntl.flock(self._fd, fcntl.LOCK_EX)
+            except BaseException:
+                self.release()
+                raise
+            self.waited = True
         stamp = time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime())
         os.ftruncate(self._fd, 0)
         os.pwrite(self._fd, f"process {os.getpid()} on {socket.gethostname()} since {stamp}\n".encode(), 0)
@@ -136,11 +202,12 @@ class RunDirLock:
             self._fd = None
 
 
-def prepare_run_dir(path: str | Path) -> RunDirLock:
-    """Create the run directory (and parents), lock it against other writers, and remove the temporary
-    files a killed run left behind (only once locked: they may be another live writer's)."""
+def prepare_run_dir(path: str | Path, *, wait: bool = False, log: Callable[[str], None] | None = None) -> RunDirLock:
+    """Create the run directory (and parents), lock it against other writers (waiting for them with
+    ``wait``), and remove the temporary files a killed run left behind (only once locked: they may be
+    another live writer's)."""
     path = output_dir(path)
-    lock = RunDirLock(path)
+    lock = RunDirLock(path, wait=wait, log=log)
     for stale in path.glob(".*.tmp"):
         stale.unlink()
     return lock
@@ -148,29 +215,54 @@ def prepare_run_dir(path: str | Path) -> RunDirLock:
 
 # -- checkpoint ----------------------------------------------------------------------------------
 def save_checkpoint(run_dir: str | Path, state: Mapping[str, Any]) -> None:
-    """Pickle the run state atomically into ``run_dir/checkpoint.pkl``."""
+    """Write the run state (JSON data) atomically into ``run_dir/checkpoint.json``."""
     payload = {"schema": CHECKPOINT_SCHEMA, **state}
-    atomic_write_bytes(Path(run_dir) / CHECKPOINT_PKL, pickle.dumps(payload, protocol=pickle.HIGHEST_PROTOCOL))
+    atomic_write_bytes(Path(run_dir) / CHECKPOINT_JSON, statedata.dumps(payload))
 
 
 def load_checkpoint(run_dir: str | Path) -> dict[str, Any] | None:
-    """The state saved by :func:`save_checkpoint`, or None when the directory holds none."""
-    path = Path(run_dir) / CHECKPOINT_PKL
+    """The state saved by :func:`save_checkpoint` (JSON data), or None when the directory holds none.
+
+    A ``checkpoint.pkl`` of an older softcoevo is refused without being read (unpickling can run code),
+    with what to do; a file that is not a checkpoint is a ValueError naming it and saying to delete it.
+    """
+    run_dir = Path(run_dir)
+    legacy = run_dir / LEGACY_CHECKPOINT_PKL
+    if legacy.exists() or legacy.is_symlink():
+        raise ValueError(
+            f"{legacy}: a pickled checkpoint of an older softcoevo; this version does not load pickles (loading one "
+            f"can run code). To restart the run from scratch, delete the run directory {str(run_dir)!r}; to finish "
+            "it as it was, run it with the softcoevo version that wrote it")
+    path = run_dir / CHECKPOINT_JSON
     if not path.is_file():
         return None
-    state = safepickle.load(path)
-    if not isinstance(state, dict) or state.get("schema") != CHECKPOINT_SCHEMA:
-        raise ValueError(f"{path}: not a softcoevo checkpoint (expected schema {CHECKPOINT_SCHEMA!r})")
+    try:
+        state = statedata.loads(path.read_bytes(), path)
+    except statedata.StateError as exc:
+        raise ValueError(f"{exc}; delete it to restart the run from scratch") from None
+    if statedata.schema_of(state) != CHECKPOINT_SCHEMA:
+        raise ValueError(f"{path}: not a softcoevo checkpoint (expected schema {CHECKPOINT_SCHEMA!r}); "
+                         "delete it to restart the run from scratch")
     return state
 
 
-def check_resume_identity(saved: Mapping[str, Any], current: Mapping[str, Any], *, path: str | Path) -> None:
-    """Refuse to resume a checkpoint made with different settings; name the first differing key."""
-    for key in sorted(set(saved) | set(current)):
+def _as_data(value: Any) -> Any:
+    """``value`` as it reads back from a JSON file (tuples become lists), for comparisons with file data."""
+    return json.loads(json.dumps(value, allow_nan=True))
+
+
+def check_resume_identity(saved: Any, current: Mapping[str, Any], *, path: str | Path) -> None:
+    """Refuse to resume a checkpoint made with different settings; name the first differing key (values
+    shown bounded, whatever the file holds)."""
+    if not isinstance(saved, dict):
+        raise ValueError(f"{path}: identity: expected an object, got {brief(saved)}; delete it to restart the run")
+    current = _as_data(current)
+    for key in sorted(set(saved) | set(current), key=str):
         if saved.get(key) != current.get(key):
+            name = str(key)[:80]  # JSON keys are strings; a crafted one may be long
             raise ValueError(
-                f"{path}: the checkpoint was made with {key}={saved.get(key)!r} but this run has "
-                f"{key}={current.get(key)!r}; use another --out directory or the same settings"
+                f"{path}: the checkpoint was made with {name}={brief(saved.get(key))} but this run has "
+                f"{name}={brief(current.get(key))}; use another --out directory or the same settings"
             )
 
 
@@ -199,7 +291,7 @@ def write_generations_tsv(run_dir: str | Path, rows: Sequence[Mapping[str, Any]]
     atomic_write_text(Path(run_dir) / GENERATIONS_TSV, format_generations_tsv(rows))
 
 
-# -- best.json / best.vxa / genomes.pkl / run.json -----------------------------------------------
+# -- best.json / best.vxa / genomes.json / run.json -----------------------------------------------
 def _json_text(obj: Any) -> str:
     return json.dumps(obj, indent=1, allow_nan=False) + "\n"
 
@@ -215,44 +307,11 @@ def write_best_json(run_dir: str | Path, best: Mapping[str, Any]) -> None:
     atomic_write_text(Path(run_dir) / BEST_JSON, _json_text(dict(best)))
 
 
-def canonical_genome(genome: Any) -> Any:
-    """A deep copy whose object-sharing structure no longer depends on the run's history.
-
-    pickle memoises str and tuple objects by identity, so two equal genomes can pickle to different
-    bytes when one shares an activation-name string with a freshly loaded config and the other one was
-    unpickled from a checkpoint. Interning strings and rebuilding gene-key tuples removes that.
-    """
-    g = copy.deepcopy(genome)
-    for attr in ("nodes", "connections"):
-        genes = getattr(g, attr, None)
-        if not isinstance(genes, dict):
-            continue
-        rebuilt = {}
-        for key, gene in genes.items():
-            new_key = tuple(int(k) for k in key) if isinstance(key, tuple) else int(key)
-            gene.key = new_key
-            for name, value in list(vars(gene).items()):
-                if isinstance(value, str):
-                    setattr(gene, name, sys.intern(value))
-            rebuilt[new_key] = gene
-        setattr(g, attr, rebuilt)
-    return g
-
-
-def write_genomes_pkl(run_dir: str | Path, content: Mapping[str, Any]) -> None:
-    """Pickle genomes (single genomes or dicts of them), canonicalised so the bytes are reproducible."""
-
-    def canon(value: Any) -> Any:
-        if isinstance(value, dict):
-            return {k: canon(v) for k, v in value.items()}
-        if isinstance(value, list):
-            return [canon(v) for v in value]
-        if hasattr(value, "nodes") and hasattr(value, "connections"):
-            return canonical_genome(value)
-        return value
-
-    data = {k: canon(v) for k, v in content.items()}
-    atomic_write_bytes(Path(run_dir) / GENOMES_PKL, pickle.dumps(data, protocol=4))
+def write_genomes_json(run_dir: str | Path, content: Mapping[str, Any]) -> None:
+    """genomes.json: the genomes as JSON data (softcoevo.coevolution.neatdata), ``schema`` first."""
+    if content.get("schema") != GENOMES_SCHEMA:
+        raise ValueError(f"genomes record needs schema {GENOMES_SCHEMA!r}")
+    atomic_write_bytes(Path(run_dir) / GENOMES_JSON, statedata.dumps(dict(content), indent=1))
 
 
 def package_versions() -> dict[str, str]:

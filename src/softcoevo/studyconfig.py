@@ -27,6 +27,7 @@ import jsonschema
 import yaml
 
 from softcoevo.encoding.hyperneat import HyperNeatSettings
+from softcoevo.errors import SoftcoevoError
 
 if TYPE_CHECKING:
     from softcoevo.physics.params import PhysicsParams
@@ -34,7 +35,7 @@ if TYPE_CHECKING:
 SCHEMA_PATH = Path(__file__).resolve().with_name("config.schema.yaml")
 
 
-class StudyConfigError(ValueError):
+class StudyConfigError(SoftcoevoError):
     """A study configuration that cannot be run; the message names the file and the key."""
 
 
@@ -59,11 +60,12 @@ class PhysicsConfig:
     fluid_viscosity_pa_s: float | None
     fluid_density_kg_m3: float | None
     fluid_drag_coefficient: float | None
+    contact_model: str | None
     settle_time_s: float | None
 
     def params(self) -> "PhysicsParams":
-        """The engine's parameters for this section (the evaluation layer's rule: preset, then overrides)."""
-        from softcoevo.evaluation import physics_params_from_config
+        """The engine's parameters for this section (the physics presets' rule: preset, then overrides)."""
+        from softcoevo.physics.presets import physics_params_from_config
 
         return physics_params_from_config(
             {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if getattr(self, f.name) is not None})
@@ -249,6 +251,12 @@ def load_schema() -> dict[str, Any]:
     return copy.deepcopy(_schema_and_validator()[0])
 
 
+def hyperneat_settings(**changes: Any) -> HyperNeatSettings:
+    """The settings a study config gets when its ``hyperneat`` section names only ``changes``."""
+    props = load_schema()["properties"]["hyperneat"]["properties"]
+    return HyperNeatSettings(**({key: spec["default"] for key, spec in props.items()} | changes))
+
+
 def _fill_defaults(instance: Any, schema: dict[str, Any]) -> Any:
     """Recursively add the schema's defaults for absent keys (defaults are deep-copied)."""
     if schema.get("type") != "object" or not isinstance(instance, dict):
@@ -274,18 +282,52 @@ def from_mapping(config: Mapping[str, Any], *, source: str = "<config>", check_f
     """
     if not isinstance(config, Mapping):
         raise StudyConfigError(f"{source}: the config must be a mapping of keys, got {type(config).__name__}")
+    _check_bounded(config, source)
     schema, validator = _schema_and_validator()
     filled = _fill_defaults(copy.deepcopy(dict(config)), schema)
     errors = sorted(validator.iter_errors(filled), key=lambda e: list(e.absolute_path))
     if errors:
         err = errors[0]
-        raise StudyConfigError(f"{source}: key '{_key_path(err)}': {err.message}")
+        raise StudyConfigError(f"{source}: key '{_key_path(err)}': {_bounded(err.message)}")
     try:
         study = _build(filled, source)
     except ValueError as exc:  # HyperNeatSettings' rules beyond the schema (finite maxima); its message names the key
         raise StudyConfigError(f"{source}: key 'hyperneat': {exc}") from None
     _check(study, check_files=check_files)
     return study
+
+
+MAX_CONFIG_VALUES = 100_000
+"""The most values (keys, scalars, containers) a config may hold, counted with YAML aliases expanded: a
+study config holds a few hundred, and a 389-byte file of nested aliases expands to billions, which every
+later step (validation, its messages) would walk."""
+MAX_CONFIG_DEPTH = 32
+"""The deepest nesting a config may have (the schema's is 4)."""
+
+
+def _check_bounded(config: Mapping[str, Any], source: str) -> None:
+    """Refuse a config that is larger or deeper than any study config, in time bounded by the limits
+    (shared structures are counted at every place they appear, and the walk stops at the limit)."""
+    stack: list[tuple[Any, int]] = [(config, 1)]
+    seen = 0
+    while stack:
+        value, depth = stack.pop()
+        seen += 1
+        if seen > MAX_CONFIG_VALUES:
+            raise StudyConfigError(f"{source}: holds more than {MAX_CONFIG_VALUES} values once YAML aliases are "
+                                   "expanded, far more than any study config (nested aliases?)")
+        if depth > MAX_CONFIG_DEPTH:
+            raise StudyConfigError(f"{source}: nested more than {MAX_CONFIG_DEPTH} levels deep; a study config has 4")
+        if isinstance(value, Mapping):
+            seen += len(value)  # the keys
+            stack.extend((v, depth + 1) for v in value.values())
+        elif isinstance(value, (list, tuple)):
+            stack.extend((v, depth + 1) for v in value)
+
+
+def _bounded(message: str, limit: int = 400) -> str:
+    """A validation message cut to ``limit`` characters (it may show a large offending value)."""
+    return message if len(message) <= limit else message[: limit - 3] + "..."
 
 
 def _check(study: StudyConfig, *, check_files: bool) -> None:
@@ -337,9 +379,17 @@ def _check(study: StudyConfig, *, check_files: bool) -> None:
         _check_neat_files(study)
 
 
+def environment_physics(study: StudyConfig, preset: str) -> dict[str, Any]:
+    """The physics section of ``preset``: its keys written out, then the config's own keys besides the preset."""
+    from softcoevo.physics.presets import environment_settings
+
+    own = {k: v for k, v in study.section("physics").items() if k != "preset"}
+    return {"preset": preset, **environment_settings({"preset": preset, **own})}
+
+
 def _check_physics(study: StudyConfig) -> None:
     """The physics section, and that of every environment the study evolves in, give engine parameters."""
-    from softcoevo.evaluation import physics_params_from_config
+    from softcoevo.physics.presets import physics_params_from_config
 
     try:
         study.physics.params()
@@ -347,14 +397,42 @@ def _check_physics(study: StudyConfig) -> None:
         raise StudyConfigError(f"{study.source}: key 'physics': {exc}") from None
     if study.environments is None:
         return
-    from softcoevo.environments import environment_physics  # (pandas: only for configs with the study)
-
     for preset in study.environments.presets:
         try:
             physics_params_from_config(environment_physics(study, preset))
         except ValueError as exc:
             raise StudyConfigError(f"{study.source}: key 'environments.presets': in preset {preset!r} "
                                    f"with this config's physics overrides: {exc}") from None
+
+
+def _case_physics_values(params: PhysicsParams) -> dict[str, list[tuple[str, float]]]:
+    """The engine parameters of a case file that a key of the schema's physics section sets in a config:
+    schema key -> (what the case calls it, value) pairs (friction: one per palette material)."""
+    return {
+        "stop_time_s": [("stop time (s)", params.stop_time)],
+        "settle_time_s": [("settle time before actuation (s)", params.init_cm_time)],
+        "floor_slope_deg": [("floor slope (degrees)", params.floor_slope_deg)],
+        "floor_static_friction": [(f"material {m.id} static friction", m.mu_static) for m in params.materials],
+        "floor_kinetic_friction": [(f"material {m.id} kinetic friction", m.mu_dynamic) for m in params.materials],
+        "fluid_viscosity_pa_s": [("fluid viscosity (Pa s)", params.fluid_viscosity)],
+        "fluid_density_kg_m3": [("fluid density (kg/m^3)", params.fluid_density)],
+        "fluid_drag_coefficient": [("fluid drag coefficient", params.fluid_drag_coefficient)],
+    }
+
+
+def check_case_physics(params: PhysicsParams, *, source: str) -> None:
+    """Refuse a case file's (JSON case, VXA) parameters that a config could not set: each value the schema's
+    physics section constrains is checked against that key's rule (its subschema), so a case and a config
+    obey one set of rules. StudyConfigError naming ``source``, the value and the schema key."""
+    schema, validator = _schema_and_validator()
+    properties = schema["properties"]["physics"]["properties"]
+    for key, values in _case_physics_values(params).items():
+        rule = type(validator)(properties[key])
+        for what, value in values:
+            error = next(iter(rule.iter_errors(value)), None)
+            if error is not None:
+                raise StudyConfigError(f"{source}: {what} {value!r} is refused by the rule of the config key "
+                                       f"'physics.{key}' ({error.message})")
 
 
 def _check_neat_files(study: StudyConfig) -> None:
@@ -385,7 +463,9 @@ def load(path: str | Path) -> StudyConfig:
         with open(path, encoding="utf-8") as fh:
             raw = yaml.safe_load(fh)
     except yaml.YAMLError as exc:
-        raise StudyConfigError(f"{path}: not valid YAML: {exc}") from None
+        raise StudyConfigError(f"{path}: not valid YAML: {_bounded(str(exc))}") from None
+    except RecursionError:
+        raise StudyConfigError(f"{path}: nested deeper than YAML can be read; a study config has 4 levels") from None
     if raw is None:
         raise StudyConfigError(f"{path}: the file is empty; a study config names at least what differs from the "
                                "defaults (see config/README.md), e.g. config/config.yaml")

@@ -12,7 +12,8 @@
 # The validated config is written once to {results_dir}/configs/config-<sha256 prefix>.yaml (named by
 # its content, never overwritten) and that file is what every `softcoevo` command receives: the CLI
 # sees exactly the configuration Snakemake planned with, including --config overrides, and a dry run
-# or a concurrent invocation with another config can never change the file a running job reads.
+# or a concurrent invocation with another config can never change the file a running job reads. A dry
+# run writes nothing (it only names the file in the commands it prints).
 # The file is not an input of any rule and not part of the params rerun trigger (its name changes with
 # any key; see used_config); instead each rule's `params`
 # carry a canonical JSON of only the config sections that affect that rule's results, so that with
@@ -29,7 +30,7 @@ from snakemake.exceptions import WorkflowError
 
 from softcoevo import environments as sc_environments
 from softcoevo import estimate as sc_estimate
-from softcoevo import layout, studyconfig
+from softcoevo import layout, runio, studyconfig
 from softcoevo.studyconfig import StudyConfigError, load_schema
 
 DEFAULT_CONFIGFILE = "config/config.yaml"
@@ -85,16 +86,23 @@ def _validate_config(cfg):
     return study
 
 
+DRY_RUN = bool(getattr(workflow.output_settings, "dryrun", False))
+"""`snakemake -n`: known while the workflow is parsed (workflow.dryrun is set only later, with the executor)."""
+
+
 def _write_used_config(cfg):
-    """Write the validated config under results_dir, named by its content; return its path."""
+    """Write the validated config under results_dir, named by its content; return its path. A dry run
+    (`snakemake -n`) only names the file: it writes nothing into results_dir."""
     text = yaml.safe_dump(cfg, sort_keys=True, default_flow_style=False)
     digest = hashlib.sha256(text.encode("utf-8")).hexdigest()[:16]
     path = Path(cfg["results_dir"]) / layout.CONFIGS / f"config-{digest}.yaml"
-    if not path.is_file():
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-        tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, path)  # atomic: parallel parses (cluster jobs) never see a half file
+    if not DRY_RUN and not path.is_file():
+        # atomic (parallel parses on a cluster never see a half file) and through no planted link
+        try:
+            runio.output_dir(path.parent, option="results_dir", within=cfg["results_dir"])
+            runio.atomic_write_text(path, text)
+        except ValueError as exc:
+            raise WorkflowError(f"cannot write the used config: {exc}") from None
     return str(path)
 
 
@@ -111,6 +119,7 @@ wildcard_constraints:
     strategy="NF|NW|NFW|NR",
     n=r"[1-9][0-9]*",
     seed=r"0|[1-9][0-9]*",
+    method="|".join(layout.VIEWER_METHODS),
 
 
 # ---------------------------------------------------------------------------------------------
@@ -127,7 +136,7 @@ def run_outputs(run_dir):
     """The outputs of a coevolution or AFPO run directory (a pattern or a path), by name; best.json first
     (output_dir takes the directory of the first output)."""
     names = {"best": layout.BEST_JSON, "generations": layout.GENERATIONS_TSV, "vxa": layout.BEST_VXA,
-             "genomes": layout.GENOMES_PKL, "run": layout.RUN_JSON}
+             "genomes": layout.GENOMES_JSON, "run": layout.RUN_JSON}
     assert sorted(names.values()) == sorted(layout.RUN_FILES)
     return {key: f"{run_dir}/{name}" for key, name in names.items()}
 
@@ -155,6 +164,9 @@ STATS_OUTPUTS = [f"{STATS_DIR}/{f}" for f in layout.stats_files(STUDY)]
 """summary.md, then every table `softcoevo stats` writes for this config (layout.stats_tables)."""
 FIGURES_DIR = f"{RESULTS}/{layout.FIGURES}"
 FIGURE_OUTPUTS = [f"{FIGURES_DIR}/{f}" for f in layout.figure_names(STUDY)]
+VIEWER_PAGE = f"{FIGURES_DIR}/{layout.VIEWER_PAGE}"
+"""A viewer page as a pattern over the wildcard method."""
+VIEWER_OUTPUTS = [VIEWER_PAGE.format(method=m) for m in layout.VIEWER_METHODS]
 LOGS = f"{RESULTS}/{layout.LOGS}"
 BENCHMARKS = f"{RESULTS}/{layout.BENCHMARKS}"
 
@@ -188,17 +200,10 @@ def used_config(wildcards, input):
     return USED_CONFIG
 
 
-RESUMABLE = os.path.join(workflow.basedir, "workflow", "scripts", "resumable.sh")
-
-
-def resumable_runner(wildcards, input):
-    """The wrapper that decides between resuming and restarting a checkpointing command."""
-    return RESUMABLE
-
-
 def attempt_digest(settings):
-    """Params function: digest of a job's settings and the contents of its input files, which
-    resumable.sh compares to tell an interrupted attempt of the same job from a rerun."""
+    """Params function: digest of a job's settings and the contents of its input files, which the run
+    command (--attempt) compares with the one its previous attempt left, to tell an interrupted attempt
+    of the same job from a rerun (softcoevo.rundriver)."""
 
     def digest(wildcards, input):
         h = hashlib.sha256(settings.encode("utf-8"))
@@ -234,6 +239,11 @@ def robustness_coevolution_best(wildcards):
     return [f"{coevolution_dir(ROB['strategy'], n, k)}/{layout.BEST_JSON}" for n in COEV["n_values"] for k in COEV["seeds"]]
 
 
+def viewer_best(wildcards):
+    """The best.json files the robustness test picks the method's fittest SAM from (its own inputs)."""
+    return robustness_coevolution_best(wildcards) if wildcards.method == "coevolution" else AFPO_BEST
+
+
 def published_sams_file(wildcards):
     """The optional published SAMs file: an input (for rerun tracking) only when it exists."""
     path = STUDY.robustness.published_sams
@@ -267,7 +277,7 @@ AFPO_SETTINGS = _settings(physics=config["physics"], encoding=config["encoding"]
                           diverged_fitness=COEV["diverged_fitness"], **HYPERNEAT)
 ENV_COEVOLUTION_SETTINGS = {
     p: _settings(
-        physics=sc_environments.environment_physics(STUDY, p),
+        physics=studyconfig.environment_physics(STUDY, p),
         encoding=config["encoding"],
         coevolution=_without(COEV, "strategies", "n_values", "seeds"),
         **HYPERNEAT,
@@ -283,6 +293,7 @@ METHODS_SETTINGS = _settings(physics=config["physics"], robustness=_without(ROB,
                              n_controllers=METHODS["n_controllers"])
 STATS_SETTINGS = _settings(stats=config["stats"], robustness_strategy=ROB["strategy"], methods=METHODS)
 FIGURES_SETTINGS = _settings(stats=config["stats"], robustness_strategy=ROB["strategy"], methods=METHODS["enabled"])
+VIEWER_SETTINGS = _settings(physics=config["physics"], robustness_strategy=ROB["strategy"])
 
 
 # ---------------------------------------------------------------------------------------------

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from softcoevo.canvas import flat_to_xyz, xyz_to_flat
+from softcoevo.errors import naming_file
 from softcoevo.physics.engine import _check_body, _check_params
 from softcoevo.physics.params import Material, PhysicsParams, Region
 
@@ -94,8 +95,14 @@ def _read_palette(root: ET.Element, path: Path) -> tuple[Material, ...]:
 
 
 def read_vxa(path: str | Path) -> VxaBody:
-    """Read a VXA file into (materials, phase_offsets, params); errors name the file and tag."""
+    """Read a VXA file into (materials, phase_offsets, params); errors name the file and tag (any malformed
+    content is an InputFileError naming the file)."""
     path = Path(path)
+    with naming_file(path, what="VXA file"):
+        return _read_vxa(path)
+
+
+def _read_vxa(path: Path) -> VxaBody:
     try:
         root = ET.parse(path).getroot()
     except ET.ParseError as exc:
@@ -110,10 +117,14 @@ def read_vxa(path: str | Path) -> VxaBody:
     compression = structure.get("Compression", "ASCII_READABLE")
     if compression != "ASCII_READABLE":
         raise ValueError(f"{path}: <Structure Compression={compression!r}>: only ASCII_READABLE is supported")
+    raw = [(structure.findtext(t) or "").strip() for t in ("X_Voxels", "Y_Voxels", "Z_Voxels")]
     try:
-        nx, ny, nz = (int(float(structure.findtext(t) or "nan")) for t in ("X_Voxels", "Y_Voxels", "Z_Voxels"))
+        sizes = [float(v) for v in raw]
     except ValueError:
-        raise ValueError(f"{path}: <X_Voxels>, <Y_Voxels> and <Z_Voxels> must be integers") from None
+        sizes = []
+    if len(sizes) != 3 or not all(math.isfinite(v) and v.is_integer() for v in sizes):  # VoxCad writes 20.0
+        raise ValueError(f"{path}: <X_Voxels>, <Y_Voxels> and <Z_Voxels> must be whole numbers, got {raw}")
+    nx, ny, nz = (int(v) for v in sizes)
     if min(nx, ny, nz) <= 0:
         raise ValueError(f"{path}: lattice size must be positive, got {(nx, ny, nz)}")
     layers = [(el.text or "").strip() for el in structure.findall("Data/Layer")]
@@ -180,6 +191,8 @@ def read_vxa(path: str | Path) -> VxaBody:
         self_collisions=rd.flag("Simulator/Collisions/SelfColEnabled", False),
         col_system=int(rd.num("Simulator/Collisions/ColSystem", 3)),
         collision_horizon=rd.num("Simulator/Collisions/CollisionHorizon", 2.0),
+        # our key (docs/contact.md): the original program does not read it; absent means its own law
+        contact_model=rd.text("Simulator/Collisions/ContactModel") or "original",
         stop_time=rd.num("Simulator/StopCondition/StopConditionValue", 0.0),
         init_cm_time=rd.num("Simulator/StopCondition/InitCmTime", 0.0),
         actuation_start_time=rd.num("Simulator/StopCondition/ActuationStartTime", 0.0),
@@ -266,6 +279,15 @@ def _fluid_block(p: PhysicsParams) -> str:
       <Density>{_f(p.fluid_density)}</Density>
       <DragCoefficient>{_f(p.fluid_drag_coefficient)}</DragCoefficient>
     </ViscousFluid>"""
+
+
+def _contact_model_xml(p: PhysicsParams) -> str:
+    """Our contact-model key (docs/contact.md), written only for a law other than the original's: files
+    with the original's law stay exactly as before the key existed."""
+    if p.contact_model == "original":
+        return ""
+    return f"""
+      <ContactModel>{p.contact_model}</ContactModel>"""
 
 
 def write_vxa(path: str | Path, materials: np.ndarray, phase_offsets: np.ndarray,
@@ -355,7 +377,7 @@ def write_vxa(path: str | Path, materials: np.ndarray, phase_offsets: np.ndarray
     <Collisions>
       <SelfColEnabled>{b(p.self_collisions)}</SelfColEnabled>
       <ColSystem>{p.col_system}</ColSystem>
-      <CollisionHorizon>{_f(p.collision_horizon)}</CollisionHorizon>
+      <CollisionHorizon>{_f(p.collision_horizon)}</CollisionHorizon>{_contact_model_xml(p)}
     </Collisions>
     <Features>
       <FluidDampEnabled>0</FluidDampEnabled>

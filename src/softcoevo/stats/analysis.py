@@ -20,7 +20,8 @@ import numpy as np
 import pandas as pd
 
 from softcoevo import layout
-from softcoevo.layout import read_sams_json, read_tsv
+from softcoevo.layout import read_sams_json
+from softcoevo.stored import read_tsv
 from softcoevo.stats.groups import Collected, collect_runs, strategies_reaching, threshold_metres, threshold_table
 from softcoevo.stats.blocked import block_matrix, blocked_ranking, friedman
 from softcoevo.stats.robust import pairwise_table, read_robustness, summary_table

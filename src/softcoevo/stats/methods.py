@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 from scipy import stats as sps
 
-from softcoevo import layout
+from softcoevo import layout, stored
 
 METRICS: dict[str, str] = {"displacement_yz": "mean_yz", "displacement_z": "mean_z"}
 """Robustness metric -> its per-body column of bodies.tsv."""
@@ -28,7 +28,7 @@ COLUMNS = ["group_a", "group_b", "unit", "metric", "n_a", "n_b", "median_a", "me
 
 def read_bodies(path: str | Path) -> pd.DataFrame:
     """Read ``bodies.tsv`` (or its .gz); FileNotFoundError / ValueError naming the file and the problem."""
-    df = layout.read_tsv(path)
+    df = stored.read_tsv(path)
     missing = [c for c in layout.METHODS_BODY_COLUMNS if c not in df.columns]
     if missing:
         raise ValueError(f"{path}: missing column(s) {missing}; expected {list(layout.METHODS_BODY_COLUMNS)}")
