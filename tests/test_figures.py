@@ -179,6 +179,7 @@ def test_figures_draw_any_number_of_sams(tmp_path):
     res = tmp_path / "res"
     cfg = syn.make_study(res, seeds=(0, 1), generations=3, strategies=("NF",), n_values=(1, 2), afpo_seeds=(0,))
     syn.write_robustness(res, k=20)
+    syn.write_method_bodies(res, cfg)
     sams_path = res / "robustness/sams.json"
     sams = json.loads(sams_path.read_text())
     rows = (res / "robustness/robustness.tsv").read_text().splitlines()
