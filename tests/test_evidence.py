@@ -117,3 +117,25 @@ def test_factorial_of_a_body_without_contacts_has_no_interaction() -> None:
     assert abs(f["z_coll_noact"]) < 1e-6 and abs(f["z_nocoll_noact"]) < 1e-6
     assert f["z_coll_act"] == pytest.approx(f["z_nocoll_act"], abs=1e-6)
     assert abs(f["interaction"]) < 1e-6
+
+
+def test_contact_table_finds_the_gap_body_lift_only_under_the_original_law(tmp_path):
+    """A checkerboard of empty sites rises at rest under the original law (its diagonal pairs repel) and
+    stays at rest under the later law; a solid body rests under both and scores the same in both."""
+    from softcoevo.evidence import contact_table
+
+    cfg = syn.make_study(tmp_path, seeds=(0, 1), strategies=("NF",), n_values=(1,), generations=2, afpo_seeds=())
+    run = tmp_path / "coevolution" / "NF" / "n1"
+    gap = np.ones((20, 8, 8), dtype=np.uint8)
+    idx = np.indices(gap.shape).sum(axis=0)
+    gap[1:-1, 1:-1, 1:-1] = np.where(idx[1:-1, 1:-1, 1:-1] % 2 == 0, 3, 0)  # inside the shell: active or empty
+    solid = np.ones((20, 8, 8), dtype=np.uint8)
+    solid[:, :, :3] = 3  # a bottom active layer three voxels thick
+    syn.write_best(run / "seed0" / "best.json", method="coevolution", fitness=0.0, seed=0, materials=gap)
+    syn.write_best(run / "seed1" / "best.json", method="coevolution", fitness=0.0, seed=1, materials=solid)
+    t = contact_table([Arm("syn", tmp_path, syn.study(cfg))]).set_index("seed")
+    assert t.loc[0, "contact_model"] == "original"
+    assert t.loc[0, "unactuated_free_end_m"] > 1e-5  # lifted by the contact springs at rest
+    assert t.loc[1, "unactuated_free_end_m"] < 1e-8
+    assert t.loc[1, "fitness_own_m"] == t.loc[1, "fitness_other_law_m"]  # no contact in a solid body
+    assert (t.loc[1, "band_lo"], t.loc[1, "band_hi"]) == (0, 2)

@@ -330,6 +330,30 @@ def claims_side_by_side(arms: list[Arm]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def contact_table(arms: list[Arm]) -> pd.DataFrame:
+    """Every run's best SAM under its own arm's physics and under the other contact law (docs/contact.md):
+    its fitness re-simulated in both, the largest free-end motion without actuation (a body that moves
+    at rest is lifted by its contact springs, not by actuation), its material counts and where its
+    active tissue sits (softcoevo.anatomy)."""
+    from softcoevo.anatomy import active_profile
+    from softcoevo.physics import simulate
+
+    rows = []
+    for arm in arms:
+        own = arm.config.physics.params()
+        other = own.replace(contact_model="voxelyze2" if own.contact_model == "original" else "original")
+        for group, n, info, sam in every_run(arm):
+            at_rest = simulate(sam.materials, sam.offsets, own.replace(temp_enabled=False))
+            rest_motion = float(np.abs(at_rest.trace[:, 1:] - at_rest.trace[0, 1:]).max()) if len(at_rest.trace) else 0.0
+            rows.append({"arm": arm.name, "contact_model": own.contact_model, "group": group, "n": n,
+                         "seed": info["seed"], "fitness_m": sam.fitness,
+                         "fitness_own_m": simulate(sam.materials, sam.offsets, own).displacement_z,
+                         "fitness_other_law_m": simulate(sam.materials, sam.offsets, other).displacement_z,
+                         "unactuated_free_end_m": max(rest_motion, abs(at_rest.displacement_z)),
+                         **_counts(sam.materials), **active_profile(sam.materials)})
+    return pd.DataFrame(rows)
+
+
 def write_evidence(arms: list[Arm], out: str | Path, *, reference_dir: Path | None, published_sams: Path | None) -> list[Path]:
     """Compute every evidence table for the arms and write them as TSV into ``out``; return the paths."""
     from softcoevo.runio import atomic_write_text, output_dir
@@ -343,6 +367,7 @@ def write_evidence(arms: list[Arm], out: str | Path, *, reference_dir: Path | No
         "threshold_units": pd.concat([threshold_units_table(a) for a in arms], ignore_index=True),
         "runs": runs_table(arms, params=params),
         "controllers": controllers_table(arms, params=params),
+        "contact": contact_table(arms),
     }
     if len(arms) >= 2:
         tables["encoding"] = encoding_table(arms[0], arms[1])
