@@ -7,6 +7,7 @@ the tests never touch the checkout's .snakemake/ or results/.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import re
 import subprocess
@@ -326,20 +327,42 @@ def test_two_checkouts_on_one_results_dir_share_the_runs(tmp_path: Path) -> None
     for d in dirs.values():
         write_config(d, data)
 
+    import signal
+
+    log_path = results / "logs/coevolution/NF/n1/seed0.log"
+
+    def log_text() -> str:
+        return log_path.read_bytes().decode("utf-8", "replace") if log_path.is_file() else ""
+
+    # the first invocation in a session of its own, so that its job can be paused as a whole: however fast
+    # the machine, the run is still being written while the second invocation's job arrives
     first = subprocess.Popen([*SNAKEMAKE, *args], cwd=dirs["first"], stdout=subprocess.PIPE,
-                             stderr=subprocess.STDOUT, text=True)
+                             stderr=subprocess.STDOUT, text=True, start_new_session=True)
+    second = None
     try:
         deadline = time.monotonic() + 300
         while not (run / layout.CHECKPOINT_JSON).is_file():  # the first job holds the run's lock and is writing
             assert first.poll() is None and time.monotonic() < deadline, first.communicate()[0][-3000:]
             time.sleep(0.05)
-        second = snakemake(dirs["second"], *args, timeout=900)
+        os.killpg(first.pid, signal.SIGSTOP)
+        second = subprocess.Popen([*SNAKEMAKE, *args], cwd=dirs["second"], stdout=subprocess.PIPE,
+                                  stderr=subprocess.STDOUT, text=True, env={**os.environ, "PYTHONUNBUFFERED": "1"})
+        deadline = time.monotonic() + 300
+        while "waiting for it to finish" not in log_text():
+            assert second.poll() is None and time.monotonic() < deadline, second.communicate()[0][-3000:]
+            time.sleep(0.05)
+        os.killpg(first.pid, signal.SIGCONT)
         first_out = first.communicate(timeout=900)[0]
+        second_out = second.communicate(timeout=900)[0]
     finally:
-        first.kill()
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(first.pid, signal.SIGCONT)
+            os.killpg(first.pid, signal.SIGKILL)
+        if second is not None:
+            second.kill()
     assert first.returncode == 0, first_out[-3000:]
-    assert second.returncode == 0, (second.stdout + second.stderr)[-3000:]
-    log = (results / "logs/coevolution/NF/n1/seed0.log").read_bytes().decode("utf-8", "replace")
+    assert second.returncode == 0, second_out[-3000:]
+    log = log_text()
     assert "is in use by process" in log and "waiting for it to finish" in log, log[-3000:]
     assert "with the same settings while this job waited: taking its run" in log
     assert all((run / name).is_file() for name in layout.RUN_FILES)
