@@ -359,7 +359,10 @@ def write_evidence(arms: list[Arm], out: str | Path, *, reference_dir: Path | No
     from softcoevo.runio import atomic_write_text, output_dir
 
     out = output_dir(out)
-    params = arms[0].config.physics.params()
+    every_arm, params = arms, arms[0].config.physics.params()
+    # the tables below re-simulate in one physics: the arms that share the first arm's; contact.tsv takes
+    # every arm in its own (an arm in the other contact law compares there)
+    arms = [a for a in arms if a.config.physics.params() == params]
     tables = {
         "fitness": fitness_table(arms, reference_dir=reference_dir),
         "bodies": bodies_table(arms, published_sams=published_sams, params=params),
@@ -367,7 +370,7 @@ def write_evidence(arms: list[Arm], out: str | Path, *, reference_dir: Path | No
         "threshold_units": pd.concat([threshold_units_table(a) for a in arms], ignore_index=True),
         "runs": runs_table(arms, params=params),
         "controllers": controllers_table(arms, params=params),
-        "contact": contact_table(arms),
+        "contact": contact_table(every_arm),
     }
     if len(arms) >= 2:
         tables["encoding"] = encoding_table(arms[0], arms[1])
@@ -386,5 +389,5 @@ def write_evidence(arms: list[Arm], out: str | Path, *, reference_dir: Path | No
         atomic_write_text(path, df.to_csv(sep="\t", index=False, float_format="%.6g"))
         paths.append(path)
     path = out / "claims_side_by_side.md"
-    atomic_write_text(path, claims_side_by_side(arms))
+    atomic_write_text(path, claims_side_by_side(every_arm))
     return [*paths, path]
