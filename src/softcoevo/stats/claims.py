@@ -229,6 +229,20 @@ def _final_tests(a: Analysis) -> GroupTests:
                       ranking=a.ranking, ranking_strings=a.ranking_strings, groups=a.groups, dunn_matrices=a.dunn_matrices)
 
 
+
+def _compare_relations(rel: dict, groups: dict, pmat, *, alpha: float) -> tuple[list[str], list[str], list[str]]:
+    """The claimed relations of a ranking against the observed ones (one post hoc p-value matrix): the
+    mismatched relations, those the data contradict (the other way round), and each pair's p-value."""
+    mismatched, contradicted, pairs = [], [], []
+    for (x, y), want in rel.items():
+        got = observed_relation(x, y, groups, pmat, alpha=alpha)
+        pairs.append(f"{x} vs {y}: {_p(float(pmat.loc[x, y]))}")
+        if got != want:
+            mismatched.append(f"{x}{want}{y} (ours {x}{got}{y})")
+            if got != "=":
+                contradicted.append(f"{x}{got}{y}")
+    return mismatched, contradicted, pairs
+
 def claim_ranking(a: Analysis, t: GroupTests | None = None, *, strategy: str = "NF", ranking: str = PAPER_RANKING) -> Claim:
     """The paper's ranking of n for NF, checked pair by pair against Dunn's test (under the reading ``t``)."""
     t = _final_tests(a) if t is None else t
@@ -248,14 +262,7 @@ def claim_ranking(a: Analysis, t: GroupTests | None = None, *, strategy: str = "
     rk = t.ranking[t.ranking["strategy"] == strategy]
     letters = ", ".join(f"n={int(r.n)} {r.letters} (median {_fmt(r.median)})" for r in rk.itertuples())
     rel = expected_relations(tiers)
-    mismatched, contradicted, pairs = [], [], []
-    for (x, y), want in rel.items():
-        got = observed_relation(x, y, groups, pmat, alpha=a.alpha)
-        pairs.append(f"{x} vs {y}: {_p(float(pmat.loc[x, y]))}")
-        if got != want:
-            mismatched.append(f"{x}{want}{y} (ours {x}{got}{y})")
-            if got != "=":
-                contradicted.append(f"{x}{got}{y}")
+    mismatched, contradicted, pairs = _compare_relations(rel, groups, pmat, alpha=a.alpha)
     strict = [(x, y) for (x, y), want in rel.items() if want == ">"]
     agree = sum(1 for x, y in strict if np.median(groups[x]) > np.median(groups[y]))
     sizes = {g: int(np.isfinite(groups[g]).sum()) for g in wanted}
@@ -301,14 +308,7 @@ def claim_ranking_blocked(a: Analysis, t: GroupTests | None = None, *, strategy:
     pmat = b.matrices[strategy]
     groups = {g: mat[g].to_numpy() for g in mat.columns}
     rel = expected_relations(tiers)
-    mismatched, contradicted, pairs = [], [], []
-    for (x, y), want in rel.items():
-        got = observed_relation(x, y, groups, pmat, alpha=a.alpha)
-        pairs.append(f"{x} vs {y}: {_p(float(pmat.loc[x, y]))}")
-        if got != want:
-            mismatched.append(f"{x}{want}{y} (ours {x}{got}{y})")
-            if got != "=":
-                contradicted.append(f"{x}{got}{y}")
+    mismatched, contradicted, pairs = _compare_relations(rel, groups, pmat, alpha=a.alpha)
     strict = [(x, y) for (x, y), want in rel.items() if want == ">"]
     om = b.omnibus[b.omnibus["scope"] == strategy].iloc[0]
     rk = b.ranking[b.ranking["scope"] == strategy]
