@@ -144,4 +144,6 @@ def test_restored_runs_count_as_done(tmp_path, monkeypatch):
     out = res.stdout + res.stderr
     assert res.returncode == 0, out[-3000:]
     planned = set(re.findall(r"^rule (\w+):", out, re.M)) | set(re.findall(r"^localrule (\w+):", out, re.M))
-    assert planned <= {"stats", "figures", "viewer", "all"}, planned
+    # only analyses of the restored runs (the tiny study published no methods' robustness), no run again
+    assert planned <= {"methods_robustness", "stats", "figures", "viewer", "all"}, planned
+    assert not planned & {"coevolution", "afpo", "robustness"}, planned
