@@ -440,7 +440,7 @@ def test_smoke_study_runs_through_a_cluster_executor(workdir: Path) -> None:
     for r in rows:
         by_rule.setdefault(r["rule"], []).append(r)
     assert {k: len(v) for k, v in by_rule.items()} == {
-        "coevolution": 12, "afpo": 3, "robustness": 1, "stats": 1, "figures": 1, "viewer": 2,
+        "coevolution": 12, "afpo": 3, "robustness": 1, "methods_robustness": 1, "stats": 1, "figures": 1, "viewer": 2,
     }
     smoke = studyconfig.load(REPO / "config/smoke.yaml")
     res_cfg = smoke.resources
@@ -457,6 +457,7 @@ def test_smoke_study_runs_through_a_cluster_executor(workdir: Path) -> None:
         "afpo": ("1500", runtime(estimate.afpo_simulations(population_size=6, generations=2))),
         "robustness": ("2000", runtime(estimate.robustness_simulations(
             n_controllers=20, n_sams=estimate.robustness_sam_count(smoke)))),
+        "methods_robustness": ("2000", runtime(estimate.methods_robustness_simulations(smoke))),
         "stats": ("1000", "10"),
         "figures": ("2000", "20"),
         "viewer": ("1000", "10"),
