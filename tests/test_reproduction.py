@@ -50,7 +50,9 @@ def test_regenerate_reproduces_the_published_statistics_and_figures(folder: Path
         assert (tmp_path / "figures" / f.name).read_bytes() == f.read_bytes(), f"figures/{f.name} differs"
 
 
-def _cheapest_runs(folder: Path, count: int = 2) -> list[tuple[str, int, int]]:
+def _cheapest_runs(folder: Path, count: int = 1) -> list[tuple[str, int, int]]:
+    """The ``count`` runs of ``folder`` that cost the fewest simulations: one per folder keeps CI within its
+    time (each rerun takes 10-60 s); ``_cheapest_runs(folder, 2)`` by hand checks more."""
     config = studyconfig.load(REPO / read_manifest(folder)["config"])
     coev = config.coevolution
     runs = []
