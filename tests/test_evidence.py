@@ -139,3 +139,32 @@ def test_contact_table_finds_the_gap_body_lift_only_under_the_original_law(tmp_p
     assert t.loc[1, "unactuated_free_end_m"] < 1e-8
     assert t.loc[1, "fitness_own_m"] == t.loc[1, "fitness_other_law_m"]  # no contact in a solid body
     assert (t.loc[1, "band_lo"], t.loc[1, "band_hi"]) == (0, 2)
+
+
+def test_strategy_sources_separates_the_recorded_score_from_the_body():
+    # Four (n, seed) blocks; in every block NF's recorded score beats NR's, which beats NW's, while the bodies
+    # are the same under the best common phase. Friedman for b = 4 perfectly ordered blocks of k = 3 groups
+    # (rank sums 12, 8, 4): chi2 = 12 / (b k (k + 1)) * (144 + 64 + 16) - 3 b (k + 1) = 56 - 48 = 8, and with
+    # 2 degrees of freedom p = exp(-8 / 2). AFPO's two runs both above NF's four: U = 8, exact two-sided
+    # p = 2 / C(6, 2) = 2 / 15.
+    import pandas as pd
+
+    from softcoevo.explanations import strategy_sources
+
+    rows, ctrl = [], []
+    for block, (n, seed) in enumerate([(1, 0), (1, 1), (2, 0), (2, 1)]):
+        for rank, group in enumerate(["NF", "NR", "NW"]):
+            rows.append({"arm": "a", "group": group, "n": n, "seed": seed, "fitness_m": 0.005 - 0.001 * rank + 1e-5 * block})
+            ctrl.append({"arm": "a", "group": group, "n": n, "seed": seed, "own_m": 0.005 - 0.0005 * rank,
+                         "phase_max_m": 0.006 + 1e-5 * block})
+    for seed in (0, 1):
+        rows.append({"arm": "a", "group": "AFPO", "n": 0, "seed": seed, "fitness_m": 0.01 + seed * 1e-4})
+        ctrl.append({"arm": "a", "group": "AFPO", "n": 0, "seed": seed, "own_m": 0.01 + seed * 1e-4, "phase_max_m": 0.007 + seed * 1e-4})
+    t = strategy_sources(pd.DataFrame(rows), pd.DataFrame(ctrl)).set_index(["measure", "group"])
+    rec = t.loc["recorded"]
+    assert rec.loc["NF", "statistic"] == pytest.approx(8.0) and rec.loc["NF", "p"] == pytest.approx(np.exp(-4.0))
+    assert list(rec.loc[["NF", "NR", "NW"], "mean_rank"]) == [3.0, 2.0, 1.0]
+    assert rec.loc["NF", "median_m"] == pytest.approx(0.005 + 1.5e-5)
+    body = t.loc["body_common_phase"]
+    assert body.loc["NF", "statistic"] == 0.0 and body.loc["NF", "p"] == 1.0  # every block ties
+    assert body.loc["AFPO", "statistic"] == 8.0 and body.loc["AFPO", "p"] == pytest.approx(2 / 15)

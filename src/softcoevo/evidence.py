@@ -16,8 +16,13 @@ copied):
 - ``threshold_units.tsv``: which strategies' mean best curves reach the threshold under other readings of
   the paper's unit-less "0.1";
 - ``encoding.tsv``: per n, the final best-ever fitness of two arms compared (Mann-Whitney U);
-- ``factorial.tsv``, ``gap_tests.tsv``, ``generation_zero.tsv``, ``agreement.tsv``: the explanations of
-  docs/results.md tested (``softcoevo.explanations``).
+- ``runs.tsv`` also counts each run's simulations (its search budget);
+- ``factorial.tsv``, ``gap_tests.tsv``, ``generation_zero.tsv``, ``agreement.tsv``, ``strategy_sources.tsv``:
+  the explanations of docs/results.md tested (``softcoevo.explanations``);
+- ``contact.tsv``: every run's best SAM in both contact laws and without actuation.
+
+The tables of runs (runs, controllers and the explanations) take every arm in its own physics; fitness,
+bodies, self_collision and encoding set side by side the arms in the first arm's physics.
 """
 
 from __future__ import annotations
@@ -32,7 +37,7 @@ from softcoevo import layout
 from softcoevo.bodies import LoadedSam, fittest, load_best_json, load_published
 from softcoevo.canvas import is_active, material_counts
 from softcoevo.layout import afpo_run_dir, coevolution_run_dir, locate
-from softcoevo.stored import read_text
+from softcoevo.stored import read_text, read_tsv
 from softcoevo.stats.groups import LATTICE_M, collect_runs, threshold_table
 from softcoevo.studyconfig import StudyConfig
 
@@ -175,6 +180,13 @@ def every_run(arm: Arm):
             yield group, n, json.loads(read_text(path)), load_best_json(path)
 
 
+def run_simulations(best_json: str | Path) -> int:
+    """Simulations a run made (its ``generations.tsv``, the column ``n_simulations`` summed): the search's budget,
+    which differs between the methods and strategies (cache hits not counted)."""
+    gens = read_tsv(Path(best_json).with_name(layout.GENERATIONS_TSV))
+    return int(gens["n_simulations"].sum())
+
+
 def runs_table(arms: list[Arm], *, params) -> pd.DataFrame:
     """Every run's best SAM: its fitness, when it was found, its material counts, and its fitness with
     self-collision off (the same offsets re-simulated), to see where each run's fitness comes from."""
@@ -184,7 +196,7 @@ def runs_table(arms: list[Arm], *, params) -> pd.DataFrame:
             active = is_active(sam.materials)
             phase = np.mod(sam.offsets[active], 1.0)  # only the fraction of an offset in cycles matters
             rows.append({"arm": arm.name, "group": group, "n": n, "seed": info["seed"], "fitness_m": sam.fitness,
-                         "generation_found": info.get("generation"), **_counts(sam.materials),
+                         "generation_found": info.get("generation"), "simulations": run_simulations(sam.source), **_counts(sam.materials),
                          "distinct_offsets": int(np.unique(sam.offsets[active]).size),
                          "phase_median": float(np.median(phase)), "phase_sd": float(np.std(phase)),
                          **{k: v for k, v in _collision_share(sam, params).items() if k != "fitness_m"}})
@@ -354,35 +366,47 @@ def contact_table(arms: list[Arm]) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def per_run_tables(arms: list[Arm], *, published_sams: Path | None) -> dict[str, pd.DataFrame]:
+    """runs, controllers and the tested explanations (softcoevo.explanations), every arm's runs re-simulated
+    in that arm's own physics, the arms in their order."""
+    from softcoevo.explanations import agreement_table, factorial_table, gap_tests, generation_zero_table, strategy_sources
+
+    def runs(arm: Arm):  # every run's best SAM of the arm, as softcoevo.explanations takes them
+        return ((arm.name, group, n, info["seed"], sam) for group, n, info, sam in every_run(arm))
+
+    parts: dict[str, list[pd.DataFrame]] = {}
+    for arm in arms:
+        params = arm.config.physics.params()
+        factorial = factorial_table(runs(arm), params=params)
+        run_rows = runs_table([arm], params=params)
+        controllers = controllers_table([arm], params=params)
+        for name, df in {"runs": run_rows, "controllers": controllers, "factorial": factorial,
+                         "gap_tests": gap_tests(factorial), "generation_zero": generation_zero_table(run_rows, factorial),
+                         "agreement": agreement_table(runs(arm), factorial, published_sams=published_sams),
+                         "strategy_sources": strategy_sources(run_rows, controllers)}.items():
+            parts.setdefault(name, []).append(df)
+    return {name: pd.concat([d for d in dfs if len(d)] or dfs[:1], ignore_index=True) for name, dfs in parts.items()}
+
+
 def write_evidence(arms: list[Arm], out: str | Path, *, reference_dir: Path | None, published_sams: Path | None) -> list[Path]:
     """Compute every evidence table for the arms and write them as TSV into ``out``; return the paths."""
     from softcoevo.runio import atomic_write_text, output_dir
 
     out = output_dir(out)
     every_arm, params = arms, arms[0].config.physics.params()
-    # the tables below re-simulate in one physics: the arms that share the first arm's; contact.tsv takes
-    # every arm in its own (an arm in the other contact law compares there)
+    # fitness, bodies, self_collision and encoding set arms side by side in one physics, the first arm's
+    # (the authors' designs re-simulated there); the per-run tables take every arm in its own physics
     arms = [a for a in arms if a.config.physics.params() == params]
     tables = {
         "fitness": fitness_table(arms, reference_dir=reference_dir),
         "bodies": bodies_table(arms, published_sams=published_sams, params=params),
         "self_collision": self_collision_table(arms, reference_dir=reference_dir, params=params),
-        "threshold_units": pd.concat([threshold_units_table(a) for a in arms], ignore_index=True),
-        "runs": runs_table(arms, params=params),
-        "controllers": controllers_table(arms, params=params),
-        "contact": contact_table(every_arm),
+        "threshold_units": pd.concat([threshold_units_table(a) for a in every_arm], ignore_index=True),
     }
     if len(arms) >= 2:
         tables["encoding"] = encoding_table(arms[0], arms[1])
-    from softcoevo.explanations import agreement_table, factorial_table, gap_tests, generation_zero_table
-
-    def runs():  # every run's best SAM of every arm, as softcoevo.explanations takes them
-        return ((arm.name, group, n, info["seed"], sam) for arm in arms for group, n, info, sam in every_run(arm))
-
-    factorial = factorial_table(runs(), params=params)  # the explanations of docs/results.md tested
-    tables |= {"factorial": factorial, "gap_tests": gap_tests(factorial),
-               "generation_zero": generation_zero_table(tables["runs"], factorial),
-               "agreement": agreement_table(runs(), factorial, published_sams=published_sams)}
+    tables |= per_run_tables(every_arm, published_sams=published_sams)
+    tables["contact"] = contact_table(every_arm)
     paths = []
     for name, df in tables.items():
         path = out / f"{name}.tsv"

@@ -12,7 +12,12 @@ given for it:
 - ``generation_zero.tsv``: per group, how many runs' best SAM is one of the generation-0 SAMs (scored by
   the initial full evaluation, every SAM with every controller, not by the strategy's own rule);
 - ``agreement.tsv``: the fittest gap body of each arm against each of the authors' published SAMs, the
-  share of the 1280 sites with the same material.
+  share of the 1280 sites with the same material;
+- ``strategy_sources.tsv``: where the strategies' difference lies. A run's recorded fitness is its best SAM
+  scored under the strategy's own collaborators (the mean over n of them, worst ones for NW, random ones for
+  NR), so the strategies are measured by different rules; the same SAM with its best collaborator, and the
+  body under the best common phase for every active voxel, are read by one rule for all. Per measure: the
+  strategies with the (n, seed) blocks (Friedman, Conover, letters) and AFPO against NF (Mann-Whitney U).
 """
 
 from __future__ import annotations
@@ -116,3 +121,48 @@ def agreement_table(runs: Iterable[RunSam], factorial: pd.DataFrame, *, publishe
             rows.append({"arm": arm, "group": group, "n": n, "seed": seed, "fitness_m": sam.fitness, "published": name,
                          "same_sites": same, "sites": int(m.size), "agreement": same / m.size})
     return pd.DataFrame(rows)
+
+
+SOURCE_MEASURES: dict[str, tuple[str, str]] = {
+    "recorded": ("runs", "fitness_m"),
+    "best_pair": ("controllers", "own_m"),
+    "body_common_phase": ("controllers", "phase_max_m"),
+}
+"""The measures of ``strategy_sources``: the run's recorded best-ever fitness (its strategy's aggregation); its
+best SAM with the offsets of its best single collaborator, re-simulated; that body under the best of the common
+phases of ``controllers.tsv`` (a controller every strategy could find)."""
+
+
+def strategy_sources(runs: pd.DataFrame, controllers: pd.DataFrame, *, p_adjust: str = "holm", alpha: float = 0.05
+                     ) -> pd.DataFrame:
+    """Per arm and measure (``SOURCE_MEASURES``): each strategy's median over its runs, its mean rank and
+    letters within (n, seed) blocks (Friedman, Conover's post hoc), and AFPO's median with a two-sided
+    Mann-Whitney U test against NF (AFPO's runs share no generation 0 with the strategies: unpaired)."""
+    from scipy import stats as sps
+
+    from softcoevo.stats.blocked import block_matrix, blocked_ranking, friedman
+
+    keys = ["arm", "group", "n", "seed"]
+    both = runs[keys + ["fitness_m"]].merge(controllers[keys + ["own_m", "phase_max_m"]], on=keys)
+    cols = ["arm", "measure", "group", "runs", "median_m", "mean_rank", "letters", "test", "statistic", "p"]
+    rows = []
+    for arm, sub in both.groupby("arm", sort=False):
+        coev, afpo = sub[sub["group"] != "AFPO"], sub[sub["group"] == "AFPO"]
+        for measure, (_, column) in SOURCE_MEASURES.items():
+            values = coev.rename(columns={column: "value"})
+            matrix = block_matrix(values, group_col="group", block_cols=["n", "seed"])
+            if matrix.shape[1] >= 2 and len(matrix) >= 2:
+                stat, p, _ = friedman(matrix)  # the paired Wilcoxon test with two strategies (softcoevo.stats.blocked)
+                test = "friedman (n, seed) blocks" if matrix.shape[1] > 2 else "wilcoxon (n, seed) blocks"
+                table, _, _ = blocked_ranking(matrix, p_adjust=p_adjust, alpha=alpha, name="")
+                for r in table.itertuples():
+                    rows.append({"arm": arm, "measure": measure, "group": r.group, "runs": r.n_blocks, "median_m": r.median,
+                                 "mean_rank": r.mean_rank, "letters": r.letters, "test": test,
+                                 "statistic": stat, "p": p})
+            nf = coev.loc[coev["group"] == "NF", column].to_numpy(np.float64)
+            if len(afpo) and len(nf):
+                u = sps.mannwhitneyu(afpo[column].to_numpy(np.float64), nf, alternative="two-sided")
+                rows.append({"arm": arm, "measure": measure, "group": "AFPO", "runs": len(afpo),
+                             "median_m": float(afpo[column].median()), "mean_rank": np.nan, "letters": "",
+                             "test": f"mann-whitney vs NF ({len(nf)} runs)", "statistic": float(u.statistic), "p": float(u.pvalue)})
+    return pd.DataFrame(rows, columns=cols)
