@@ -168,3 +168,26 @@ def test_strategy_sources_separates_the_recorded_score_from_the_body():
     body = t.loc["body_common_phase"]
     assert body.loc["NF", "statistic"] == 0.0 and body.loc["NF", "p"] == 1.0  # every block ties
     assert body.loc["AFPO", "statistic"] == 8.0 and body.loc["AFPO", "p"] == pytest.approx(2 / 15)
+
+
+def _beam(layers: slice) -> tuple[np.ndarray, np.ndarray]:
+    """A solid shell with the interior active in ``layers`` of z, every active voxel at the phase 1/6 cycle."""
+    m = np.ones((20, 8, 8), dtype=np.uint8)
+    m[1:-1, 1:-1, layers] = 3
+    return m, np.where(m == 3, 1 / 6, 0.0)
+
+
+def test_free_end_tells_swelling_from_bending_by_the_mirror_symmetry_of_the_body():
+    from softcoevo.explanations import free_end_rows
+
+    params = PhysicsParams.paper()  # no gravity: a body and its mirror image in z move as mirror images
+    rows = {name: free_end_rows(LoadedSam(*_beam(layers), name, "test"), params)
+            for name, layers in {"filled": slice(1, 7), "bottom": slice(1, 4), "top": slice(4, 7)}.items()}
+    for r in rows.values():  # the top corner is the fitness voxel: its rise is the fitness
+        assert r["top_rise_m"] == pytest.approx(r["fitness_m"], abs=1e-12)
+    filled = rows["filled"]  # symmetric in z: the end swells, its midline stays
+    assert filled["thickening_m"] > 4e-3 and abs(filled["midline_rise_m"]) < 0.01 * filled["thickening_m"]
+    bottom, top = rows["bottom"], rows["top"]  # mirror images: opposite midlines, top and bottom corners swapped
+    assert bottom["midline_rise_m"] == pytest.approx(-top["midline_rise_m"], rel=0.01)
+    assert bottom["top_rise_m"] == pytest.approx(-top["bottom_rise_m"], rel=0.01)
+    assert abs(bottom["midline_rise_m"]) > 0.1 * bottom["thickening_m"]  # a bilayer bends

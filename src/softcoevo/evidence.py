@@ -17,7 +17,8 @@ copied):
   the paper's unit-less "0.1";
 - ``encoding.tsv``: per n, the final best-ever fitness of two arms compared (Mann-Whitney U);
 - ``runs.tsv`` also counts each run's simulations (its search budget);
-- ``factorial.tsv``, ``gap_tests.tsv``, ``generation_zero.tsv``, ``agreement.tsv``, ``strategy_sources.tsv``:
+- ``factorial.tsv``, ``gap_tests.tsv``, ``generation_zero.tsv``, ``agreement.tsv``, ``strategy_sources.tsv``,
+  ``free_end.tsv``:
   the explanations of docs/results.md tested (``softcoevo.explanations``);
 - ``contact.tsv``: every run's best SAM in both contact laws and without actuation.
 
@@ -369,7 +370,8 @@ def contact_table(arms: list[Arm]) -> pd.DataFrame:
 def per_run_tables(arms: list[Arm], *, published_sams: Path | None) -> dict[str, pd.DataFrame]:
     """runs, controllers and the tested explanations (softcoevo.explanations), every arm's runs re-simulated
     in that arm's own physics, the arms in their order."""
-    from softcoevo.explanations import agreement_table, factorial_table, gap_tests, generation_zero_table, strategy_sources
+    from softcoevo.explanations import (agreement_table, factorial_table, free_end_table, gap_tests, generation_zero_table,
+                                        strategy_sources)
 
     def runs(arm: Arm):  # every run's best SAM of the arm, as softcoevo.explanations takes them
         return ((arm.name, group, n, info["seed"], sam) for group, n, info, sam in every_run(arm))
@@ -383,7 +385,8 @@ def per_run_tables(arms: list[Arm], *, published_sams: Path | None) -> dict[str,
         for name, df in {"runs": run_rows, "controllers": controllers, "factorial": factorial,
                          "gap_tests": gap_tests(factorial), "generation_zero": generation_zero_table(run_rows, factorial),
                          "agreement": agreement_table(runs(arm), factorial, published_sams=published_sams),
-                         "strategy_sources": strategy_sources(run_rows, controllers)}.items():
+                         "strategy_sources": strategy_sources(run_rows, controllers),
+                         "free_end": free_end_table(runs(arm), params=params)}.items():
             parts.setdefault(name, []).append(df)
     return {name: pd.concat([d for d in dfs if len(d)] or dfs[:1], ignore_index=True) for name, dfs in parts.items()}
 

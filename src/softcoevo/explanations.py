@@ -13,6 +13,10 @@ given for it:
   the initial full evaluation, every SAM with every controller, not by the strategy's own rule);
 - ``agreement.tsv``: the fittest gap body of each arm against each of the authors' published SAMs, the
   share of the 1280 sites with the same material;
+- ``free_end.tsv``: where a best SAM's fitness comes from at its free end. The fitness is the rise of the
+  top corner voxel (19, 7, 7) between the first and last trace rows (docs/deviations.md P4); the bottom
+  corner below it, (19, 7, 0), tells bending (both corners rise: the midline rises) from swelling (the top
+  rises and the bottom sinks: the end grows thicker, the midline stays);
 - ``strategy_sources.tsv``: where the strategies' difference lies. A run's recorded fitness is its best SAM
   scored under the strategy's own collaborators (the mean over n of them, worst ones for NW, random ones for
   NR), so the strategies are measured by different rules; the same SAM with its best collaborator, and the
@@ -121,6 +125,40 @@ def agreement_table(runs: Iterable[RunSam], factorial: pd.DataFrame, *, publishe
             rows.append({"arm": arm, "group": group, "n": n, "seed": seed, "fitness_m": sam.fitness, "published": name,
                          "same_sites": same, "sites": int(m.size), "agreement": same / m.size})
     return pd.DataFrame(rows)
+
+
+MAX_FRAMES = 10_000
+"""Most frames ``free_end_rows`` records (about 30 kB each for a 20 x 8 x 8 body): beyond it, a clear error."""
+
+
+def free_end_rows(sam, params) -> dict[str, float]:
+    """The z rise (m) of the free end's top corner (the fitness voxel) and of the corner below it, between the
+    steps of the first and last trace rows; thickening = top - bottom, midline = their mean. NaN if diverged."""
+    import math
+
+    from softcoevo.physics import simulate
+
+    first = simulate(sam.materials, sam.offsets, params)
+    nan = dict.fromkeys(["top_rise_m", "bottom_rise_m", "thickening_m", "midline_rise_m"], float("nan"))
+    if first.diverged or len(first.trace) < 2:
+        return {"fitness_m": float(first.displacement_z), **nan}
+    steps = [int(round(t / first.dt)) for t in first.trace[:, 0]]
+    every = math.gcd(*steps)
+    if steps[-1] // every > MAX_FRAMES:
+        raise ValueError(f"{sam.source}: the trace rows lie {every} steps apart over {steps[-1]} steps; recording them "
+                         f"would take more than {MAX_FRAMES} frames")
+    history = simulate(sam.materials, sam.offsets, params, record_every=every).positions_history
+    i, j, k = first.free_end_ijk
+    z = history[[steps[0] // every, steps[-1] // every]][:, i, j, :, 2]  # (2 frames, nz) along the free end's edge
+    top, bottom = float(z[1, k] - z[0, k]), float(z[1, 0] - z[0, 0])
+    return {"fitness_m": float(first.displacement_z), "top_rise_m": top, "bottom_rise_m": bottom,
+            "thickening_m": top - bottom, "midline_rise_m": (top + bottom) / 2}
+
+
+def free_end_table(runs: Iterable[RunSam], *, params) -> pd.DataFrame:
+    """Every run's best SAM with its own offsets: ``free_end_rows``."""
+    return pd.DataFrame([{"arm": arm, "group": group, "n": n, "seed": seed, **free_end_rows(sam, params)}
+                         for arm, group, n, seed, sam in runs])
 
 
 SOURCE_MEASURES: dict[str, tuple[str, str]] = {
