@@ -1,7 +1,7 @@
-# config/paper-contact.yaml's AFPO with twice the generations (400), beside its NF runs with n = 1 (the same
-# runs, byte for byte): AFPO's 200 generations make about half the simulations of an NF run (evidence
-# runs.tsv), and this arm asks whether AFPO's lower fitness there is its budget. Published in
-# reproduction/paper-contact-afpo400.
+# config/paper-contact.yaml's AFPO with twice the generations (400), beside its NF runs with n = 1: the
+# same runs (their best.json, best.vxa and genomes.json are byte-identical to paper-contact's). AFPO's 200
+# generations make about half the simulations of an NF run (evidence runs.tsv); this arm asks whether
+# AFPO's lower fitness there is its budget. Published in reproduction/paper-contact-afpo400.
 results_dir: results/paper-contact-afpo400
 threads: 1
 physics:
