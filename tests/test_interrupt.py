@@ -21,6 +21,7 @@ import numpy as np
 import pytest
 
 from softcoevo.physics import PhysicsParams, write_vxa
+from terminal import default_sigint
 
 PROC = Path("/proc")
 
@@ -47,7 +48,7 @@ def _cpu_seconds(pid: int) -> float:
 @pytest.mark.skipif(not (PROC / "self" / "stat").is_file(), reason="needs Linux /proc for the child's CPU time")
 def test_ctrl_c_stops_a_long_simulation_within_a_second(tmp_path):
     proc = subprocess.Popen(_cli("simulate", str(_long_case(tmp_path))), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)
+                            text=True, preexec_fn=default_sigint)
     try:
         # the CLI's start-up (imports, reading the case) takes well under 1 s of CPU: at 2 s it is simulating
         deadline = time.monotonic() + 300
@@ -80,6 +81,6 @@ def test_ctrl_c_while_the_command_loads_is_not_lost(tmp_path):
     before = ("import os, signal; real = cli.importlib.import_module; "
               "cli.importlib.import_module = lambda *a: (os.kill(os.getpid(), signal.SIGINT), real(*a))[1]; ")
     res = subprocess.run(_cli("simulate", str(_long_case(tmp_path)), before=before), capture_output=True, text=True,
-                         timeout=300)
+                         timeout=300, preexec_fn=default_sigint)
     assert res.returncode == 130, res.stderr
     assert "softcoevo simulate: interrupted" in res.stderr and "Traceback" not in res.stderr

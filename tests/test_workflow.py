@@ -19,6 +19,7 @@ import yaml
 
 from softcoevo import estimate, layout
 from softcoevo import studyconfig
+from terminal import default_sigint
 
 REPO = Path(__file__).resolve().parents[1]
 SNAKEMAKE = [sys.executable, "-m", "snakemake"]
@@ -236,17 +237,6 @@ def _comparable_outputs(run_dir: Path) -> dict[str, object]:
     }
 
 
-def _default_sigint() -> None:
-    """Give the workflow the default SIGINT disposition, as a terminal's Ctrl-C would find it.
-
-    A shell starts background commands with SIGINT ignored, and an ignored signal stays ignored across
-    exec: under such a CI runner neither Snakemake nor its jobs would ever see the interrupt.
-    """
-    import signal
-
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-
-
 @pytest.mark.slow
 def test_interrupted_workflow_resumes_without_redoing_finished_runs(tmp_path: Path) -> None:
     import signal
@@ -275,7 +265,7 @@ def test_interrupted_workflow_resumes_without_redoing_finished_runs(tmp_path: Pa
     # Interrupt (Ctrl-C) once the first run is finished and the second is half-way.
     work = dirs["interrupted"]
     proc = subprocess.Popen([*SNAKEMAKE, *args], cwd=work, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            text=True, start_new_session=True, preexec_fn=_default_sigint)
+                            text=True, start_new_session=True, preexec_fn=default_sigint)
     first_done = second = None
     deadline = time.monotonic() + 300
     while time.monotonic() < deadline and proc.poll() is None:
