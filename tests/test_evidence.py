@@ -191,3 +191,15 @@ def test_free_end_tells_swelling_from_bending_by_the_mirror_symmetry_of_the_body
     assert bottom["midline_rise_m"] == pytest.approx(-top["midline_rise_m"], rel=0.01)
     assert bottom["top_rise_m"] == pytest.approx(-top["bottom_rise_m"], rel=0.01)
     assert abs(bottom["midline_rise_m"]) > 0.1 * bottom["thickening_m"]  # a bilayer bends
+
+
+def test_reference_bodies_are_read_at_their_best_common_phase():
+    from softcoevo.explanations import reference_free_end
+    from softcoevo.physics import simulate
+
+    params = PhysicsParams.paper()
+    t = reference_free_end(params, phases=4).set_index("group")
+    m, _ = _beam(slice(1, 7))
+    z = [simulate(m, np.where(m == 3, k / 4, 0.0), params).displacement_z for k in range(4)]
+    assert t.loc["filled", "seed"] == int(np.argmax(z)) and t.loc["filled", "fitness_m"] == max(z)
+    assert t.loc["filled", "arm"] == "reference (original)"

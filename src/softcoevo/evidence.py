@@ -371,7 +371,7 @@ def per_run_tables(arms: list[Arm], *, published_sams: Path | None) -> dict[str,
     """runs, controllers and the tested explanations (softcoevo.explanations), every arm's runs re-simulated
     in that arm's own physics, the arms in their order."""
     from softcoevo.explanations import (agreement_table, factorial_table, free_end_table, gap_tests, generation_zero_table,
-                                        strategy_sources)
+                                        reference_free_end, strategy_sources)
 
     def runs(arm: Arm):  # every run's best SAM of the arm, as softcoevo.explanations takes them
         return ((arm.name, group, n, info["seed"], sam) for group, n, info, sam in every_run(arm))
@@ -388,6 +388,9 @@ def per_run_tables(arms: list[Arm], *, published_sams: Path | None) -> dict[str,
                          "strategy_sources": strategy_sources(run_rows, controllers),
                          "free_end": free_end_table(runs(arm), params=params)}.items():
             parts.setdefault(name, []).append(df)
+    for model in dict.fromkeys(arm.config.physics.params().contact_model for arm in arms):  # one set per contact law
+        params = next(a.config.physics.params() for a in arms if a.config.physics.params().contact_model == model)
+        parts["free_end"].append(reference_free_end(params))
     return {name: pd.concat([d for d in dfs if len(d)] or dfs[:1], ignore_index=True) for name, dfs in parts.items()}
 
 

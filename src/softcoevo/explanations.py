@@ -16,7 +16,8 @@ given for it:
 - ``free_end.tsv``: where a best SAM's fitness comes from at its free end. The fitness is the rise of the
   top corner voxel (19, 7, 7) between the first and last trace rows (docs/deviations.md P4); the bottom
   corner below it, (19, 7, 0), tells bending (both corners rise: the midline rises) from swelling (the top
-  rises and the bottom sinks: the end grows thicker, the midline stays);
+  rises and the bottom sinks: the end grows thicker, the midline stays); with designed bodies beside them
+  (``REFERENCE_BODIES`` under their best common phase; ``seed`` holds that phase's index);
 - ``strategy_sources.tsv``: where the strategies' difference lies. A run's recorded fitness is its best SAM
   scored under the strategy's own collaborators (the mean over n of them, worst ones for NW, random ones for
   NR), so the strategies are measured by different rules; the same SAM with its best collaborator, and the
@@ -159,6 +160,28 @@ def free_end_table(runs: Iterable[RunSam], *, params) -> pd.DataFrame:
     """Every run's best SAM with its own offsets: ``free_end_rows``."""
     return pd.DataFrame([{"arm": arm, "group": group, "n": n, "seed": seed, **free_end_rows(sam, params)}
                          for arm, group, n, seed, sam in runs])
+
+
+REFERENCE_BODIES: dict[str, slice] = {"filled": slice(1, 7), "active bottom half": slice(1, 4), "active top half": slice(4, 7)}
+"""Designed bodies for ``free_end.tsv``: the forced shell, its inside solid, active in these layers of z."""
+
+
+def reference_free_end(params, *, phases: int = 12) -> pd.DataFrame:
+    """``free_end_rows`` of the ``REFERENCE_BODIES`` (20 x 8 x 8) under the best of ``phases`` common phases: what a
+    body that swells (filled) and two bilayers (mirror images) reach, beside the evolved ones."""
+    from softcoevo.bodies import LoadedSam
+    from softcoevo.physics import simulate_many
+
+    rows = []
+    for name, layers in REFERENCE_BODIES.items():
+        m = np.ones((20, 8, 8), dtype=np.uint8)
+        m[1:-1, 1:-1, layers] = 3
+        offsets = [np.where(m == 3, k / phases, 0.0) for k in range(phases)]
+        z = [r.displacement_z for r in simulate_many([m] * phases, offsets, params, threads=1)]
+        best = int(np.nanargmax(z))
+        rows.append({"arm": f"reference ({params.contact_model})", "group": name, "n": -1, "seed": best,
+                     **free_end_rows(LoadedSam(m, offsets[best], name, f"reference body, phase {best}/{phases}"), params)})
+    return pd.DataFrame(rows)
 
 
 SOURCE_MEASURES: dict[str, tuple[str, str]] = {
