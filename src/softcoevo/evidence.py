@@ -199,7 +199,8 @@ def runs_table(arms: list[Arm], *, params) -> pd.DataFrame:
             rows.append({"arm": arm.name, "group": group, "n": n, "seed": info["seed"], "fitness_m": sam.fitness,
                          "generation_found": info.get("generation"), "simulations": run_simulations(sam.source), **_counts(sam.materials),
                          "distinct_offsets": int(np.unique(sam.offsets[active]).size),
-                         "phase_median": float(np.median(phase)), "phase_sd": float(np.std(phase)),
+                         "phase_median": float(np.median(phase)) if phase.size else float("nan"),
+                         "phase_sd": float(np.std(phase)) if phase.size else float("nan"),
                          **{k: v for k, v in _collision_share(sam, params).items() if k != "fitness_m"}})
     return pd.DataFrame(rows)
 
