@@ -389,9 +389,10 @@ def per_run_tables(arms: list[Arm], *, published_sams: Path | None) -> dict[str,
                          "strategy_sources": strategy_sources(run_rows, controllers),
                          "free_end": free_end_table(runs(arm), params=params)}.items():
             parts.setdefault(name, []).append(df)
-    for model in dict.fromkeys(arm.config.physics.params().contact_model for arm in arms):  # one set per contact law
-        params = next(a.config.physics.params() for a in arms if a.config.physics.params().contact_model == model)
-        parts["free_end"].append(reference_free_end(params))
+    laws = {}  # one set of reference bodies per contact law, in the physics of its first arm
+    for arm in arms:
+        laws.setdefault(arm.config.physics.params().contact_model, arm.config.physics.params())
+    parts["free_end"] += [reference_free_end(params) for params in laws.values()]
     return {name: pd.concat([d for d in dfs if len(d)] or dfs[:1], ignore_index=True) for name, dfs in parts.items()}
 
 

@@ -184,12 +184,8 @@ def reference_free_end(params, *, phases: int = 12) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-SOURCE_MEASURES: dict[str, tuple[str, str]] = {
-    "recorded": ("runs", "fitness_m"),
-    "best_pair": ("controllers", "own_m"),
-    "body_common_phase": ("controllers", "phase_max_m"),
-}
-"""The measures of ``strategy_sources``: the run's recorded best-ever fitness (its strategy's aggregation); its
+SOURCE_MEASURES: dict[str, str] = {"recorded": "fitness_m", "best_pair": "own_m", "body_common_phase": "phase_max_m"}
+"""The measures of ``strategy_sources`` (columns of ``runs.tsv`` and ``controllers.tsv``): the run's recorded best-ever fitness (its strategy's aggregation); its
 best SAM with the offsets of its best single collaborator, re-simulated; that body under the best of the common
 phases of ``controllers.tsv`` (a controller every strategy could find)."""
 
@@ -209,7 +205,7 @@ def strategy_sources(runs: pd.DataFrame, controllers: pd.DataFrame, *, p_adjust:
     rows = []
     for arm, sub in both.groupby("arm", sort=False):
         coev, afpo = sub[sub["group"] != "AFPO"], sub[sub["group"] == "AFPO"]
-        for measure, (_, column) in SOURCE_MEASURES.items():
+        for measure, column in SOURCE_MEASURES.items():
             values = coev.rename(columns={column: "value"})
             matrix = block_matrix(values, group_col="group", block_cols=["n", "seed"])
             if matrix.shape[1] >= 2 and len(matrix) >= 2:
