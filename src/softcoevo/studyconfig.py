@@ -454,14 +454,26 @@ def _check_neat_files(study: StudyConfig) -> None:
             ) from None
 
 
+MAX_CONFIG_BYTES = 1 * 2**20
+"""The largest study config file read (1 MiB; config/*.yaml are about 1 KB): checked before parsing, as a
+YAML parser may take minutes over a 10 MB file."""
+
+
 def load(path: str | Path) -> StudyConfig:
-    """Read a study YAML file and validate it (:func:`from_mapping`, its path as the source)."""
+    """Read a study YAML file and validate it (:func:`from_mapping`, its path as the source); its size is
+    bounded (:data:`MAX_CONFIG_BYTES`) before a byte of it is parsed."""
     path = Path(path)
     if not path.is_file():
         raise StudyConfigError(f"study config file {str(path)!r} does not exist")
     try:
-        with open(path, encoding="utf-8") as fh:
-            raw = yaml.safe_load(fh)
+        with open(path, "rb") as fh:
+            data = fh.read(MAX_CONFIG_BYTES + 1)
+        if len(data) > MAX_CONFIG_BYTES:
+            raise StudyConfigError(f"{path}: larger than {MAX_CONFIG_BYTES // 2**20} MiB, far more than any study "
+                                   "config (about 1 KB); refused before parsing (studyconfig.MAX_CONFIG_BYTES)")
+        raw = yaml.safe_load(data.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise StudyConfigError(f"{path}: not UTF-8 text; a study config is a YAML file") from None
     except yaml.YAMLError as exc:
         raise StudyConfigError(f"{path}: not valid YAML: {_bounded(str(exc))}") from None
     except RecursionError:
