@@ -91,7 +91,7 @@ def _synthetic_results(root: Path):
 
 
 def test_stats_refuse_a_symlinked_stats_dir(tmp_path):
-    from softcoevo.commands.stats import run_stats
+    from softcoevo.stats.report import run_stats
 
     res = tmp_path / "res"
     config = _synthetic_results(res)

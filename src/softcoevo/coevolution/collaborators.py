@@ -12,7 +12,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-STRATEGIES: tuple[str, ...] = ("NF", "NW", "NFW", "NR")
+from softcoevo.coevolution import STRATEGIES
 
 
 def collaborator_count(strategy: str, n: int) -> int:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from softcoevo.coevolution.collaborators import STRATEGIES
+from softcoevo.coevolution import STRATEGIES
 from softcoevo.commands._args import add_config_argument, add_run_arguments, load_config_and_threads, print_run_summary
 
 

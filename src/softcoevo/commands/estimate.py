@@ -6,8 +6,6 @@ import argparse
 import json
 import os
 
-from softcoevo import estimate, studyconfig
-
 
 def _positive_float(text: str) -> float:
     value = float(text)
@@ -50,6 +48,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Print the estimate for ``args.config``."""
+    from softcoevo import estimate, studyconfig  # numpy, jsonschema, the engine: only when the command runs
+
     study = studyconfig.load(args.config)
     rules = estimate.study_simulations(study)
     seconds = args.seconds_per_simulation

@@ -7,9 +7,10 @@ import json
 import math
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from softcoevo.physics import SimResult, read_vxa, simulate
-from softcoevo.physics.refcase import load_refcase
+if TYPE_CHECKING:
+    from softcoevo.physics import SimResult
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -49,6 +50,8 @@ def result_json(result: SimResult) -> dict:
 def load_case(path: Path):
     """(materials, phase_offsets, params) of a JSON case or a VXA file, its physics checked by the config
     schema's rules (a case may set only what a config may)."""
+    from softcoevo.physics import read_vxa
+    from softcoevo.physics.refcase import load_refcase
     from softcoevo.studyconfig import check_case_physics
 
     if not path.is_file():
@@ -65,6 +68,8 @@ def load_case(path: Path):
 
 def run(args: argparse.Namespace) -> int:
     """Simulate args.case; write JSON to args.out or print a summary."""
+    from softcoevo.physics import simulate  # the engine: only when the command runs
+
     materials, offsets, params = load_case(Path(args.case))
     result = simulate(materials, offsets, params)
     doc = result_json(result)

@@ -5,11 +5,11 @@ from __future__ import annotations
 import argparse
 
 from softcoevo.commands._args import add_results_arguments
-from softcoevo.stats.report import run_stats
 
 
 def _main(args: argparse.Namespace) -> int:
     from softcoevo import studyconfig
+    from softcoevo.stats.report import run_stats  # pandas and scipy: only when the command runs
 
     summary = run_stats(studyconfig.load(args.config), results=args.results, out=args.out)
     print(f"softcoevo stats: wrote {summary}")
