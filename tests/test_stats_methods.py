@@ -66,7 +66,7 @@ def test_one_outlier_body_does_not_make_a_method_more_robust(tmp_path: Path) -> 
 def test_equivalent_methods_are_called_equivalent(tmp_path: Path) -> None:
     afpo = [0.003 + 1e-6 * k for k in range(10)]
     c, _ = _claim(tmp_path, [v + 5e-7 for v in afpo], afpo)
-    assert c.verdict == NOT_SUPPORTED and c.note.startswith("equivalent within")
+    assert c.verdict == NOT_SUPPORTED and c.note.startswith("verdict with the seed as the unit: equivalent within")
 
 
 def test_equivalence_needs_the_interval_inside_the_margin() -> None:
@@ -86,3 +86,27 @@ def test_missing_or_broken_bodies_are_named(tmp_path: Path) -> None:
     path.write_text("method\tstrategy\nrobot\tNF\n")
     with pytest.raises(ValueError, match=r"bodies.tsv: missing column"):
         read_bodies(path)
+
+
+def test_the_verdict_reads_the_seed_as_the_unit(tmp_path: Path) -> None:
+    """Five bodies per seed (one per n), each seed's five nearly alike: counted as 50 independent bodies they
+    are more robust than AFPO's 10 (exact one-sided p = 0.014), but the 10 seed means are not (p = 0.053, the
+    exact U = 72 of 100 by hand: seed k's mean exceeds AFPO's k + 3 smallest, at most 10)."""
+    nf_seed = [a + 2.5e-4 for a in AFPO]
+    rows = [{"method": "coevolution", "strategy": "NF", "n": n, "seed": k, "mean_yz": v + 1e-7 * j}
+            for k, v in enumerate(nf_seed) for j, n in enumerate((1, 2, 3, 5, 10))]
+    rows += [{"method": "afpo", "strategy": "AFPO", "n": 0, "seed": k, "mean_yz": v} for k, v in enumerate(AFPO)]
+    df = pd.DataFrame(rows)
+    for col in layout.METHODS_BODY_COLUMNS:
+        if col not in df:
+            df[col] = 0.5 * df["mean_yz"] if col in ("mean_z", "median_yz", "median_z") else 0
+    cfg = syn.make_study(tmp_path, seeds=tuple(range(10)), generations=2, strategies=("NF",), n_values=(1, 2, 3, 5, 10),
+                         afpo_seeds=tuple(range(10)))
+    write_bodies(layout.methods_robustness_dir(tmp_path), df.assign(fitness=0.005, n_sets=50, sd_yz=1e-4, sd_z=1e-4))
+    a = analyse(tmp_path, config=syn.study(cfg))
+    c = {x.key: x for x in all_claims(a)}["robustness_methods"]
+    t = a.methods_tests[a.methods_tests["metric"] == "displacement_yz"].set_index("unit")
+    assert t.loc["seed", "U"] == 72 and sum(min(k + 3, 10) for k in range(10)) == 72
+    assert t.loc["run", "p_greater"] < 0.05 < t.loc["seed", "p_greater"]
+    assert c.verdict == NOT_SUPPORTED and c.p == pytest.approx(t.loc["seed", "p_greater"])
+    assert "with runs as the unit: NF's bodies more robust" in c.note

@@ -69,10 +69,15 @@ def test_readings_built_to_disagree(tmp_path: Path) -> None:
     assert "NR: 2 of 10 runs" in runs.numbers and "NF vs NR: 8:0 discordant" in runs.p_values
     # Holm over NW, NFW (10:0, p = 2^-10 each) and NR (2^-8): 3 * 2^-10, 2 * 2^-10 made monotone, then 2^-8 itself
     assert runs.p == pytest.approx(2.0**-8)
-    assert sorted(a.threshold_tests["p_adjusted"].iloc[1:]) == pytest.approx([3 * 2.0**-10, 3 * 2.0**-10, 2.0**-8])
+    tt = a.threshold_tests
+    mcnemar = tt[tt["test"] == "mcnemar_exact_greater"]
+    assert sorted(mcnemar["p_adjusted"]) == pytest.approx([3 * 2.0**-10, 3 * 2.0**-10, 2.0**-8])
+    # one n per seed: a seed's share is its one run's outcome, so the seed-level sign-flip test is McNemar's
+    seeds = tt[tt["test"] == "sign_flip_exact_greater_seeds"]
+    assert sorted(seeds["p_adjusted"]) == pytest.approx(sorted(mcnemar["p_adjusted"]))
     text = render_summary(a, all_claims(a))
     assert "The readings of the threshold claim disagree" in text
-    tests = a.threshold_tests.set_index("strategy_b")
+    tests = mcnemar.set_index("strategy_b")
     assert tests.loc["NR", "only_a"] == 8 and tests.loc["NR", "only_b"] == 0
 
 

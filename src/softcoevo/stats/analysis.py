@@ -214,6 +214,11 @@ class StrategyTests:
     kruskal: pd.DataFrame  # scope test k n_obs statistic p
     dunn: pd.DataFrame  # scope test group_a group_b p_raw p_adjusted p_adjust
     blocked: BlockedTests
+    seeds: BlockedTests | None = None  # the seed as the unit: each seed's mean over its n values, Friedman and Conover
+
+
+SEED_SCOPE = "strategies (seed means)"
+"""The scope of the strategies' comparison with the seed as the unit (strategies.tsv, strategies_posthoc.tsv)."""
 
 
 def strategy_tests(values: pd.DataFrame, *, strategies: list[str], alpha: float, p_adjust: str) -> StrategyTests:
@@ -231,7 +236,46 @@ def strategy_tests(values: pd.DataFrame, *, strategies: list[str], alpha: float,
     dunn_df = pd.concat(dunn_rows, ignore_index=True)[cols] if dunn_rows else pd.DataFrame(columns=cols)
     blocked = blocked_tests(coev, scopes={"strategies": coev}, group_col="strategy", block_cols=["n", "seed", "generation"],
                             alpha=alpha, p_adjust=p_adjust, name="")
-    return StrategyTests(kw, dunn_df, blocked)
+    # the (n, seed) blocks are seed clusters (their runs share generation 0): one value per seed and strategy, its mean over n
+    complete = block_matrix(coev, group_col="strategy", block_cols=["n", "seed", "generation"]).stack().rename("value").reset_index()
+    means = complete.groupby(["seed", "strategy"], sort=True)["value"].mean().reset_index()
+    return StrategyTests(kw, dunn_df, blocked, seed_unit_tests(means, scope=SEED_SCOPE, alpha=alpha, p_adjust=p_adjust))
+
+
+def seed_unit_tests(means: pd.DataFrame, *, scope: str, alpha: float, p_adjust: str) -> BlockedTests:
+    """The groups (column ``strategy``) compared with the seed as the unit (one ``value`` per seed and group):
+    Friedman over the seeds, and for each pair the exact two-sided sign-flip test (``p_adjust`` across the
+    pairs; softcoevo.stats.seeds) instead of Conover's t, whose p-values can fall far below what 10 seeds can
+    show (a distribution-free paired test of 10 seeds cannot go below 2 / 2^10); letters from those pairs."""
+    from itertools import combinations
+
+    from softcoevo.stats.seeds import friedman_seeds, seed_matrix, seed_pairs
+    from softcoevo.stats.tests import compact_letters, ranking_string
+
+    mat = seed_matrix(means, group_col="strategy")
+    k, b = mat.shape[1], len(mat)
+    stat, p = friedman_seeds(mat)
+    om = pd.DataFrame([{"scope": scope, "test": "friedman" if k > 2 else "sign_flip_exact", "blocks": b, "k": k,
+                        "statistic": stat, "p": p}], columns=OMNIBUS_COLUMNS)
+    if k < 2 or b < 2:
+        return BlockedTests(om, pd.DataFrame(columns=POSTHOC_COLUMNS), pd.DataFrame(columns=RANKING_COLUMNS), {}, {}, {})
+    ranks = mat.rank(axis=1)
+    table = pd.DataFrame({"group": list(mat.columns), "n_blocks": b, "median": [float(mat[g].median()) for g in mat.columns],
+                          "mean": [float(mat[g].mean()) for g in mat.columns],
+                          "mean_rank": [float(ranks[g].mean()) for g in mat.columns]})
+    table = table.sort_values(["median", "mean"], ascending=False, kind="stable").reset_index(drop=True)
+    order = table["group"].tolist()
+    pairs = seed_pairs(mat, list(combinations(order, 2)), alternative="two-sided", p_adjust=p_adjust)
+    pmat = pd.DataFrame(np.ones((k, k)), index=order, columns=order)
+    for r in pairs.itertuples():
+        pmat.loc[r.a, r.b] = pmat.loc[r.b, r.a] = r.p_adjusted
+    letters = compact_letters(order, pmat, alpha=alpha)
+    table["letters"] = [letters[g] for g in order]
+    table["position"] = np.arange(1, k + 1)
+    ph = pd.DataFrame({"scope": scope, "test": "sign_flip_exact", "group_a": pairs["a"], "group_b": pairs["b"],
+                       "p_raw": pairs["p_raw"], "p_adjusted": pairs["p_adjusted"], "p_adjust": p_adjust}, columns=POSTHOC_COLUMNS)
+    return BlockedTests(om, ph, table.assign(scope=scope)[RANKING_COLUMNS], {scope: ranking_string(order, letters, name="")},
+                        {scope: pmat}, {scope: mat})
 
 
 def _run_seeds(results_dir: Path, strategy: str, n: int) -> list[int]:

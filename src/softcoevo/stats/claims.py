@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from softcoevo.stats.analysis import Analysis, GroupTests
+from softcoevo.stats.analysis import SEED_SCOPE, Analysis, GroupTests
 from softcoevo.stats.groups import LATTICE_M
 from softcoevo.stats.tests import expected_relations, ideal_ranking_reproducible, observed_relation, parse_ranking
 
@@ -139,25 +139,43 @@ def claim_threshold_median(a: Analysis) -> Claim:
 
 
 def claim_threshold_runs(a: Analysis) -> Claim:
-    """Per run: NF's runs reach the threshold more often than each other strategy's, by exact one-sided
-    McNemar tests on the (n, seed) blocks (adjusted across the comparisons), beside Cochran's Q."""
-    text = (f"{THRESHOLD_CLAIM} (per run: NF's runs reach it more often than every other strategy's; exact McNemar, "
-            f"(n, seed) blocks, {a.p_adjust}, p < {a.alpha})")
+    """Per run: NF's runs reach the threshold more often than each other strategy's. The verdict reads the
+    tests with the seed as the unit (each seed's share of its runs reaching it; exact one-sided sign-flip
+    tests, adjusted across the comparisons; softcoevo.stats.seeds); the exact McNemar tests and Cochran's Q
+    over the (n, seed) blocks stand beside them (those blocks are seed clusters, not independent)."""
+    from softcoevo.stats.threshold import SEED_TESTS
+
+    text = (f"{THRESHOLD_CLAIM} (per run: NF's runs reach it more often than every other strategy's; the seed as the unit, "
+            f"exact sign-flip tests of each seed's share of runs reaching it, {a.p_adjust}, p < {a.alpha}; exact McNemar "
+            "on the (n, seed) blocks beside it)")
     rows, missing = _threshold_rows(a)
     parts = [f"{s}: {int(r['runs_reaching'].sum())} of {int(r['runs'].sum())} runs" for s, r in rows.items()]
     t = a.threshold_tests
     pairs = t[t["test"] == "mcnemar_exact_greater"] if len(t) else t
+    seed_pairs = t[t["test"] == SEED_TESTS[1]] if len(t) else t
     if "NF" in missing or len(pairs) == 0:
         return Claim("threshold_runs", text, _head(a) + "; ".join(parts), "—", NOT_TESTABLE,
                      f"no data for {', '.join(missing) or 'a second strategy'}: no comparison between strategies")
     q = t[t["test"] == "cochran_q"].iloc[0]
-    pv = (f"Cochran's Q={_fmt(q['statistic'])} ({int(q['blocks'])} blocks), p={_p(q['p_raw'])}; McNemar ({a.p_adjust}): "
-          + "; ".join(f"NF vs {r.strategy_b}: {int(r.only_a)}:{int(r.only_b)} discordant, {_p(r.p_adjusted)}" for r in pairs.itertuples()))
-    weaker = [r.strategy_b for r in pairs.itertuples() if not r.p_adjusted < a.alpha]
-    p_claim = float(pairs["p_adjusted"].max())
+    blocks_pv = (f"(n, seed) blocks: Cochran's Q={_fmt(q['statistic'])} ({int(q['blocks'])} blocks), p={_p(q['p_raw'])}; "
+                 f"McNemar ({a.p_adjust}): " + "; ".join(f"NF vs {r.strategy_b}: {int(r.only_a)}:{int(r.only_b)} discordant, "
+                                                         f"{_p(r.p_adjusted)}" for r in pairs.itertuples()))
+    if len(seed_pairs) == 0:  # fewer than two seeds: only the blocks can be read
+        return Claim("threshold_runs", text, _head(a) + "; ".join(parts), blocks_pv, NOT_TESTABLE,
+                     "fewer than 2 seeds with every strategy's runs: no test with the seed as the unit")
+    fr = t[t["test"] == SEED_TESTS[0]].iloc[0]
+    seed_pv = (f"seed as the unit ({int(fr['blocks'])} seeds): Friedman p={_p(fr['p_raw'])}; sign-flip ({a.p_adjust}): "
+               + "; ".join(f"NF vs {r.strategy_b}: higher in {int(r.only_a)}, lower in {int(r.only_b)} seeds, {_p(r.p_adjusted)}"
+                           for r in seed_pairs.itertuples()))
+    pv = seed_pv + "; " + blocks_pv
+    weaker = [r.strategy_b for r in seed_pairs.itertuples() if not r.p_adjusted < a.alpha]
+    p_claim = float(seed_pairs["p_adjusted"].max())
     if missing:
         return Claim("threshold_runs", text, _head(a) + "; ".join(parts), pv, NOT_TESTABLE, f"no data for {', '.join(missing)}", p_claim)
+    blocks_weaker = [r.strategy_b for r in pairs.itertuples() if not r.p_adjusted < a.alpha]
     note = "NF more often than every other strategy" if not weaker else f"not more often than {', '.join(weaker)}"
+    note += " (the seed as the unit"
+    note += ")" if set(weaker) == set(blocks_weaker) else f"; over the (n, seed) blocks: not more often than {', '.join(blocks_weaker) or 'none'})"
     return Claim("threshold_runs", text, _head(a) + "; ".join(parts), pv, NOT_SUPPORTED if weaker else SUPPORTED,
                  note + "; only complete blocks count (every strategy's run of that n and seed present)", p_claim)
 
@@ -366,10 +384,12 @@ def claim_robustness(a: Analysis, *, other_role: str = "afpo", metric: str = "di
 
 def claim_robustness_methods(a: Analysis, *, metric: str = "displacement_yz") -> Claim:
     """The methods compared by their runs: every run's best SAM of robustness.strategy against every AFPO run's,
-    one value per body (its mean over the same random controllers), one-sided Mann-Whitney U."""
+    one value per body (its mean over the same random controllers), one-sided Mann-Whitney U. The verdict reads
+    the test with the seed as the unit (one value per seed: the mean of its bodies; the runs of one seed share
+    their generation-0 populations) where the table has it, the test over runs beside it."""
     s = a.config.robustness.strategy
     text = (f"coevolution ({s}) discovers more robust SAMs than AFPO (every run's best SAM, its mean {metric} under "
-            f"the same random controllers; runs as the unit; one-sided Mann-Whitney U, p < {a.alpha})")
+            f"the same random controllers; the seed as the unit, runs beside it; one-sided Mann-Whitney U, p < {a.alpha})")
     t = a.methods_tests
     if t is None or t.empty:
         return Claim("robustness_methods", text, "no robustness of the methods", "—", NOT_TESTABLE,
@@ -377,25 +397,35 @@ def claim_robustness_methods(a: Analysis, *, metric: str = "displacement_yz") ->
     rows = t[(t["group_a"] == s) & (t["metric"] == metric)].set_index("unit")
     if "run" not in rows.index or not np.isfinite(rows.loc["run", "p_greater"]):
         return Claim("robustness_methods", text, f"no bodies of {s} or of AFPO", "—", NOT_TESTABLE, "")
-    r = rows.loc["run"]
-    numbers = (f"{s}: {int(r['n_a'])} bodies, median of per-body means {_fmt(r['median_a'], ' m')}; AFPO: {int(r['n_b'])} bodies, "
-               f"{_fmt(r['median_b'], ' m')}; shift (Hodges-Lehmann) {_fmt(r['shift'], ' m')}, 95 % interval "
-               f"[{_fmt(r['ci_low'])}, {_fmt(r['ci_high'])}] m")
-    pv = f"Mann-Whitney p (greater)={_p(r['p_greater'])}, two-sided {_p(r['p_two_sided'])}; equivalence (±{_fmt(r['margin'], ' m')}) p={_p(r['p_equivalence'])}"
-    ok = bool(r["p_greater"] < a.alpha)
-    if ok:
-        note = f"{s}'s bodies more robust"
-    elif r["p_equivalence"] < a.alpha:
-        note = f"equivalent within ±{_fmt(r['margin'], ' m')} ({a.config.methods_robustness.equivalence_margin:g} x AFPO's median)"
-    elif r["p_two_sided"] < a.alpha and r["shift"] < 0:
-        note = "AFPO's bodies more robust"
-    else:
-        note = "no difference shown, nor equivalence within the margin"
-    if "seed" in rows.index:
-        q = rows.loc["seed"]
-        note += (f"; with one value per seed ({int(q['n_a'])} vs {int(q['n_b'])}): p (greater)={_p(q['p_greater'])}, "
-                 f"shift {_fmt(q['shift'], ' m')}")
-    return Claim("robustness_methods", text, numbers, pv, SUPPORTED if ok else NOT_SUPPORTED, note, float(r["p_greater"]))
+
+    def reading(r: pd.Series) -> str:
+        if r["p_greater"] < a.alpha:
+            return f"{s}'s bodies more robust"
+        if r["p_equivalence"] < a.alpha:
+            return f"equivalent within ±{_fmt(r['margin'], ' m')} ({a.config.methods_robustness.equivalence_margin:g} x AFPO's median)"
+        if r["p_two_sided"] < a.alpha and r["shift"] < 0:
+            return "AFPO's bodies more robust"
+        return "no difference shown, nor equivalence within the margin"
+
+    def numbers_of(r: pd.Series, unit: str) -> str:
+        return (f"{unit}: {s} {int(r['n_a'])}, median {_fmt(r['median_a'], ' m')}; AFPO {int(r['n_b'])}, {_fmt(r['median_b'], ' m')}; "
+                f"shift (Hodges-Lehmann) {_fmt(r['shift'], ' m')}, 95 % interval [{_fmt(r['ci_low'])}, {_fmt(r['ci_high'])}] m")
+
+    def p_of(r: pd.Series, unit: str) -> str:
+        return (f"{unit}: Mann-Whitney ({r['method']}) p (greater)={_p(r['p_greater'])}, two-sided {_p(r['p_two_sided'])}; "
+                f"equivalence (±{_fmt(r['margin'], ' m')}) p={_p(r['p_equivalence'])}")
+
+    run = rows.loc["run"]
+    units = [("seed", "seeds (one value per seed)")] if "seed" in rows.index and np.isfinite(rows.loc["seed", "p_greater"]) else []
+    units.append(("run", "runs (per-body means)"))
+    decisive = rows.loc[units[0][0]]
+    numbers = "; ".join(numbers_of(rows.loc[u], label) for u, label in units)
+    pv = "; ".join(p_of(rows.loc[u], label) for u, label in units)
+    ok = bool(decisive["p_greater"] < a.alpha)
+    note = f"verdict with the {units[0][0]} as the unit: {reading(decisive)}"
+    if len(units) > 1:
+        note += f"; with runs as the unit: {reading(run)}"
+    return Claim("robustness_methods", text, numbers, pv, SUPPORTED if ok else NOT_SUPPORTED, note, float(decisive["p_greater"]))
 
 
 def claim_normality_robustness(a: Analysis, *, metric: str = "displacement_yz") -> Claim:
@@ -663,4 +693,12 @@ def _strategy_lines(a: Analysis) -> list[str]:
         lines.append(f"- (n, seed) as the block: {test}={_fmt(r['statistic'])}, p={_p(r['p'])} ({int(r['blocks'])} blocks); "
                      f"Conover ({a.p_adjust}): " + "; ".join(f"{x.group_a} vs {x.group_b}: {_p(x.p_adjusted)}" for x in b.posthoc.itertuples())
                      + f"; ranking {b.ranking_strings['strategies']}")
+    sd = st.seeds
+    if sd is not None and len(sd.omnibus) and SEED_SCOPE in sd.ranking_strings:
+        r = sd.omnibus.iloc[0]
+        test = "Friedman chi2" if r["test"] == "friedman" else "mean difference"
+        lines.append(f"- the seed as the unit (each seed's mean over its n values; the (n, seed) blocks of one seed share its "
+                     f"generation-0 populations): {test}={_fmt(r['statistic'])}, p={_p(r['p'])} ({int(r['blocks'])} seeds); "
+                     f"exact sign-flip ({a.p_adjust}): " + "; ".join(f"{x.group_a} vs {x.group_b}: {_p(x.p_adjusted)}" for x in sd.posthoc.itertuples())
+                     + f"; ranking {sd.ranking_strings[SEED_SCOPE]}")
     return lines

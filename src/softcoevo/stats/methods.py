@@ -56,9 +56,10 @@ def hodges_lehmann(x: np.ndarray, y: np.ndarray, *, confidence: float = 0.95) ->
 
 
 def _mwu(x: np.ndarray, y: np.ndarray, alternative: str) -> tuple[float, float, str]:
-    method = "exact" if len(np.unique(np.concatenate([x, y]))) == len(x) + len(y) else "asymptotic"
-    res = sps.mannwhitneyu(x, y, alternative=alternative, method=method)
-    return float(res.statistic), float(res.pvalue), method
+    """Exact where cheap, also with ties (identical bodies give identical values; softcoevo.stats.seeds)."""
+    from softcoevo.stats.seeds import mann_whitney
+
+    return mann_whitney(x, y, alternative=alternative)
 
 
 def compare(x: np.ndarray, y: np.ndarray, *, margin: float) -> dict[str, float | str | int]:

@@ -35,9 +35,9 @@ def run_stats(config: StudyConfig, *, results: str | Path, out: str | Path) -> P
         "dunn": a.dunn,
         "ranking": a.ranking,
         **_blocked_tables(a.final_tests, ""),
-        "strategies": pd.concat([a.strategy_tests.kruskal, a.strategy_tests.blocked.omnibus.assign(
-            n_obs=lambda d: d["blocks"] * d["k"])[["scope", "test", "k", "n_obs", "statistic", "p"]]], ignore_index=True),
-        "strategies_posthoc": pd.concat([a.strategy_tests.dunn, a.strategy_tests.blocked.posthoc], ignore_index=True),
+        "strategies": pd.concat([a.strategy_tests.kruskal, *[b.omnibus.assign(n_obs=lambda d: d["blocks"] * d["k"])[
+            ["scope", "test", "k", "n_obs", "statistic", "p"]] for b in _strategy_blocked(a)]], ignore_index=True),
+        "strategies_posthoc": pd.concat([a.strategy_tests.dunn, *[b.posthoc for b in _strategy_blocked(a)]], ignore_index=True),
         "robustness_summary": a.robustness_summary,
         "robustness_tests": a.robustness_tests,
         "claims": claims_frame(claims),
@@ -63,6 +63,12 @@ def run_stats(config: StudyConfig, *, results: str | Path, out: str | Path) -> P
     for gap in a.gaps:
         print(f"softcoevo stats: warning: {gap}")
     return summary
+
+
+def _strategy_blocked(a) -> list:
+    """The strategies' blocked tests: over the (n, seed) blocks, then with the seed as the unit (when computed)."""
+    st = a.strategy_tests
+    return [st.blocked] + ([st.seeds] if st.seeds is not None and len(st.seeds.omnibus) else [])
 
 
 def _blocked_tables(t, suffix: str) -> dict[str, pd.DataFrame]:

@@ -4,7 +4,10 @@ The paper's rule reads one summary, the mean best curve over seeds. On bimodal d
 solid ones) a mean can cross the threshold through a few runs, so the claim is read four ways
 (docs/statistics.md): the mean curve (the paper's rule), the mean curve with its 95 % t-interval, the
 median curve, and per run (how many runs reach it, with tests between strategies that respect the seed
-blocks: every strategy of one (n, seed) starts from the same generation-0 populations).
+blocks: every strategy of one (n, seed) starts from the same generation-0 populations). The per-run tests
+are made twice: over the (n, seed) blocks (Cochran's Q, McNemar) and with the seed as the unit (each
+seed's share of its runs reaching it; the 50 blocks are 10 seed clusters, softcoevo.stats.seeds), which
+the verdict reads.
 """
 
 from __future__ import annotations
@@ -108,4 +111,32 @@ def reach_tests(finals: pd.DataFrame, *, threshold_m: float, strategies: list[st
     raw = np.array([r["p_raw"] for r in pairs])
     adj = raw if p_adjust == "none" else multipletests(raw, method=p_adjust)[1]
     rows += [{**r, "p_adjusted": float(pa), "p_adjust": p_adjust} for r, pa in zip(pairs, adj)]
+    rows += seed_reach_rows(wide, reference=reference, p_adjust=p_adjust)
     return pd.DataFrame(rows, columns=cols)
+
+
+SEED_TESTS: tuple[str, str] = ("friedman_seeds", "sign_flip_exact_greater_seeds")
+"""The test names of ``threshold_tests.tsv``'s rows with the seed as the unit (omnibus, pairs)."""
+
+
+def seed_reach_rows(wide: pd.DataFrame, *, reference: str, p_adjust: str) -> list[dict]:
+    """The same comparison with the seed as the unit (softcoevo.stats.seeds): each seed's share of its runs
+    (its n values) that reach the threshold, per strategy; Friedman over the seeds, then the exact one-sided
+    sign-flip test of ``reference`` against each other strategy (``p_adjust`` across them). ``only_a`` /
+    ``only_b`` count the seeds where the reference's share is higher / lower; ``statistic`` is the mean
+    difference of the shares."""
+    from softcoevo.stats.seeds import friedman_seeds, seed_matrix, seed_pairs
+
+    long = wide.reset_index().melt(id_vars=["n", "seed"], var_name="strategy", value_name="value")
+    matrix = seed_matrix(long, group_col="strategy")
+    matrix = matrix.reindex(columns=[c for c in wide.columns if c in matrix.columns])
+    if len(matrix) < 2:
+        return []
+    stat, p = friedman_seeds(matrix)
+    rows = [{"test": SEED_TESTS[0], "strategy_a": "all", "strategy_b": "all", "blocks": len(matrix), "statistic": stat,
+             "dof": matrix.shape[1] - 1, "only_a": np.nan, "only_b": np.nan, "p_raw": p, "p_adjusted": p, "p_adjust": "none"}]
+    pairs = seed_pairs(matrix, [(reference, c) for c in matrix.columns if c != reference], alternative="greater", p_adjust=p_adjust)
+    rows += [{"test": SEED_TESTS[1], "strategy_a": r.a, "strategy_b": r.b, "blocks": r.seeds, "statistic": r.mean_difference,
+              "dof": np.nan, "only_a": r.seeds_a_higher, "only_b": r.seeds_b_higher, "p_raw": r.p_raw,
+              "p_adjusted": r.p_adjusted, "p_adjust": p_adjust} for r in pairs.itertuples()]
+    return rows
