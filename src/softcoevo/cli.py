@@ -39,6 +39,8 @@ COMMANDS: dict[str, str] = {
     "restore": "restore",
     "environments": "environments",
     "view": "view",
+    "verdicts": "verdicts",
+    "status": "status",
 }
 
 
