@@ -24,7 +24,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from softcoevo import layout, runio, statedata
+from softcoevo import layout, records, runio, statedata
 from softcoevo.brief import brief
 from softcoevo.statedata import as_bool, as_dict, as_int, as_list, as_str
 from softcoevo.coevolution.neatpop import load_population_config
@@ -184,12 +184,19 @@ class CheckpointedRun:
             runio.check_resume_identity(d["identity"], self.s.identity(), path=path)
             self._restore_state(d)
             random.setstate(statedata.python_random_from_data(d["random_state"], "random_state"))
+            records.check_checkpoint(d, step_field=self.step_field, total=self.total, params=self.params,
+                                     diverged_fitness=self.s.diverged_fitness,
+                                     genome_configs={"sam": self.sam_cfg.genome_config,
+                                                     "controller": self.ctrl_cfg.genome_config},
+                                     reading=self._reading_name())
             self.step = as_int(d[self.step_field], self.step_field)
             self.finished = as_bool(d["finished"], "finished")
             self.rows = [_row_from_data(r, f"rows[{i}]") for i, r in enumerate(as_list(d["rows"], "rows"))]
             self.evaluator.set_state(d["evaluator"], "evaluator")
             self.sessions = [_row_from_data(r, f"sessions[{i}]", required=())
                              for i, r in enumerate(as_list(d["sessions"], "sessions"))]
+            records.check_cache_values(self.evaluator.cache, "evaluator.cache", params=self.params,
+                                       reading=self._reading_name())
             digests = as_dict(d["outputs_sha256"], "outputs_sha256")
             self.outputs_sha256 = {as_str(k, "outputs_sha256"): as_str(v, f"outputs_sha256.{k}") for k, v in digests.items()}
         except statedata.StateError as exc:
@@ -197,6 +204,11 @@ class CheckpointedRun:
 
     # -- driver ------------------------------------------------------------------------------------
     def _log_line(self, message: str) -> None:
+    def _reading_name(self) -> str | None:
+        """The study's ``physics.reading`` (what a fitness is: a displacement or an angle), None for the paper's."""
+        physics = getattr(self.s, "physics", None)
+        return physics.get("reading") if isinstance(physics, Mapping) else None
+
         self.log(f"[{self.prefix}] {message}")
 
     def run(self) -> dict[str, Any]:
@@ -248,7 +260,7 @@ class CheckpointedRun:
                 runio.check_output_digests(self.out, self.outputs_sha256)
             if self.finished and runio.outputs_complete(self.out):
                 self.log(f"[{self.prefix}] finished run in {self.out}; nothing to do")
-                return runio.load_json(self.out / layout.RUN_JSON)
+                return records.read_run_json(self.out / layout.RUN_JSON)
             runio.write_generations_tsv(self.out, self.rows)  # the TSV may lag the checkpoint by one row
             if self.finished:
                 self.log(f"[{self.prefix}] finished run with missing outputs: writing them again")

@@ -155,6 +155,20 @@ def is_plain_file(path: str | Path) -> bool:
     return Path(path).is_file() and not Path(path).is_symlink()
 
 
+def check_own_lock(path: Path, st: os.stat_result) -> None:
+    """Refuse a lock file that is not one the project made: a regular file of one name (a hard link planted
+    under ``.lock`` would have the lock write its holder line into another file), owned by this user."""
+    import stat
+
+    if not stat.S_ISREG(st.st_mode):
+        raise ValueError(f"{path}: not a regular file; the run's lock is one (remove it)")
+    if st.st_nlink != 1:
+        raise ValueError(f"{path}: a hard link ({st.st_nlink} names for one file); the run's lock would write into "
+                         "a file that is not its own (remove it)")
+    if hasattr(os, "geteuid") and st.st_uid != os.geteuid():
+        raise ValueError(f"{path}: belongs to another user; the run's lock writes only into its own file (remove it)")
+
+
 class RunDirLock:
     """An exclusive lock on a run directory, so that one process at a time writes it.
 
@@ -173,7 +187,12 @@ class RunDirLock:
 
         self.path = run_dir / LOCK
         self.waited = False
-        self._fd: int | None = open_no_follow(self.path, os.O_RDWR | os.O_CREAT)
+        self._fd: int | None = open_no_follow(self.path, os.O_RDWR | os.O_CREAT | os.O_NONBLOCK)
+        try:
+            check_own_lock(self.path, os.fstat(self._fd))
+        except ValueError:
+            self.release()
+            raise
         try:
             fcntl.flock(self._fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
@@ -214,6 +233,11 @@ def prepare_run_dir(path: str | Path, *, wait: bool = False, log: Callable[[str]
 
 
 # -- checkpoint ----------------------------------------------------------------------------------
+MAX_CHECKPOINT_BYTES = 1 * 2**30
+"""The largest checkpoint.json read back (1 GiB; a paper-scale run's is a few MB, most of it its cache):
+checked before a byte is parsed."""
+
+
 def save_checkpoint(run_dir: str | Path, state: Mapping[str, Any]) -> None:
     """Write the run state (JSON data) atomically into ``run_dir/checkpoint.json``."""
     payload = {"schema": CHECKPOINT_SCHEMA, **state}
@@ -234,10 +258,12 @@ def load_checkpoint(run_dir: str | Path) -> dict[str, Any] | None:
             f"can run code). To restart the run from scratch, delete the run directory {str(run_dir)!r}; to finish "
             "it as it was, run it with the softcoevo version that wrote it")
     path = run_dir / CHECKPOINT_JSON
-    if not path.is_file():
+    if not os.path.lexists(path):
         return None
+    from softcoevo.stored import read_regular
+
     try:
-        state = statedata.loads(path.read_bytes(), path)
+        state = statedata.loads(read_regular(path, limit=MAX_CHECKPOINT_BYTES, own=True), path)
     except statedata.StateError as exc:
         raise ValueError(f"{exc}; delete it to restart the run from scratch") from None
     if statedata.schema_of(state) != CHECKPOINT_SCHEMA:
@@ -344,11 +370,13 @@ def file_digests(run_dir: str | Path, names: Sequence[str]) -> dict[str, str]:
 def check_output_digests(run_dir: str | Path, recorded: Mapping[str, str]) -> None:
     """Refuse a finished run whose outputs differ from what the run wrote (truncated, edited or replaced),
     naming the first such file and what to do."""
+    from softcoevo.stored import read_regular
+
     for name, digest in sorted(recorded.items()):
         path = Path(run_dir) / name
-        if not path.is_file():
+        if not os.path.lexists(path):
             continue  # a missing output is written again by the caller
-        if hashlib.sha256(path.read_bytes()).hexdigest() != digest:
+        if hashlib.sha256(read_regular(path, own=True)).hexdigest() != digest:
             raise ValueError(
                 f"{path}: differs from the file this run wrote (truncated, edited or replaced); restore it, "
                 f"or delete the run directory {str(Path(run_dir))!r} to compute the run again"
