@@ -182,33 +182,33 @@ class CheckpointedRun:
             d = as_dict(state, "checkpoint", keys=("identity", self.step_field, "finished", "random_state", "rows",
                                                   "evaluator", "sessions", "outputs_sha256"))
             runio.check_resume_identity(d["identity"], self.s.identity(), path=path)
-            self._restore_state(d)
-            random.setstate(statedata.python_random_from_data(d["random_state"], "random_state"))
             records.check_checkpoint(d, step_field=self.step_field, total=self.total, params=self.params,
                                      diverged_fitness=self.s.diverged_fitness,
                                      genome_configs={"sam": self.sam_cfg.genome_config,
                                                      "controller": self.ctrl_cfg.genome_config},
                                      reading=self._reading_name())
+            self._restore_state(d)
+            random.setstate(statedata.python_random_from_data(d["random_state"], "random_state"))
             self.step = as_int(d[self.step_field], self.step_field)
             self.finished = as_bool(d["finished"], "finished")
             self.rows = [_row_from_data(r, f"rows[{i}]") for i, r in enumerate(as_list(d["rows"], "rows"))]
             self.evaluator.set_state(d["evaluator"], "evaluator")
-            self.sessions = [_row_from_data(r, f"sessions[{i}]", required=())
-                             for i, r in enumerate(as_list(d["sessions"], "sessions"))]
             records.check_cache_values(self.evaluator.cache, "evaluator.cache", params=self.params,
                                        reading=self._reading_name())
+            self.sessions = [_row_from_data(r, f"sessions[{i}]", required=())
+                             for i, r in enumerate(as_list(d["sessions"], "sessions"))]
             digests = as_dict(d["outputs_sha256"], "outputs_sha256")
             self.outputs_sha256 = {as_str(k, "outputs_sha256"): as_str(v, f"outputs_sha256.{k}") for k, v in digests.items()}
         except statedata.StateError as exc:
             raise ValueError(f"{path}: {exc}; delete it to restart the run from scratch") from None
 
-    # -- driver ------------------------------------------------------------------------------------
-    def _log_line(self, message: str) -> None:
     def _reading_name(self) -> str | None:
         """The study's ``physics.reading`` (what a fitness is: a displacement or an angle), None for the paper's."""
         physics = getattr(self.s, "physics", None)
         return physics.get("reading") if isinstance(physics, Mapping) else None
 
+    # -- driver ------------------------------------------------------------------------------------
+    def _log_line(self, message: str) -> None:
         self.log(f"[{self.prefix}] {message}")
 
     def run(self) -> dict[str, Any]:
