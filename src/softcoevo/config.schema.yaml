@@ -75,6 +75,44 @@ properties:
           Voxelyze engines' (Voxelyze 2, voxcraft-sim: radius 0.625, stiffness 2 E L, damped by the
           collision damping). Absent means original; no schema default, so that a config without it
           records what it recorded before.
+      actuation:
+        type: string
+        enum: [oscillating, held]
+        description: >
+          How active voxels are driven (docs/bend.md). oscillating: the paper's sinusoid of period 0.25 s,
+          each voxel at its phase offset. held: each active voxel holds the strain its offset gives
+          (CTE A sin(2 pi offset)) from t = 0, so that the body bends to a rest shape. Absent means oscillating.
+      reading:
+        type: string
+        enum: [corner_rise, end_rise, tip_angle]
+        description: >
+          What the fitness reads at the end of the run (softcoevo.physics.readings). corner_rise: the paper's,
+          the free end's top corner's rise. end_rise: the rise of the free-end slab's centroid (metres).
+          tip_angle: the free-end slab's rotation about y, pitch-up positive (radians). Every best SAM
+          records all three. Absent means corner_rise.
+      slow_damping_z:
+        type: number
+        minimum: 0
+        exclusiveMaximum: 0.14
+        description: >
+          The model's global damping ratio (SlowDampingZ; paper 0.01). Below 0.14 only: beyond it the model's
+          per-step spin factor is negative and the damping drives the body instead of damping it (docs/bend.md).
+      rest_speed_m_s:
+        type: number
+        exclusiveMinimum: 0
+        description: >
+          Rest, for a reading at rest: every voxel slower than this (m/s) over the last rest_window_s of the
+          run. A body not at rest when read gets coevolution.diverged_fitness and is counted (run.json
+          counts.n_unsettled, a warning in the log). Absent means no rest rule (the paper's reading).
+      rest_window_s:
+        type: number
+        minimum: 0
+        description: Seconds over which rest_speed_m_s must hold (see rest_speed_m_s). Absent means 0 (the last step).
+      stop_at_rest:
+        type: boolean
+        description: >
+          End each simulation once the body is at rest (rest_speed_m_s over rest_window_s), before
+          stop_time_s: saves steps; a settled body reads the same within 1e-4 (docs/bend.md). Absent means false.
       settle_time_s:
         type: number
         minimum: 0

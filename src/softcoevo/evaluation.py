@@ -8,9 +8,12 @@ of the active voxels, exactly what the engine reads. An elite re-evaluated with 
 two genomes that decode to the same body, or two controllers that differ only on passive sites cost
 one simulation. The engine is deterministic, so the cache changes costs, never results.
 
-Fitness of a pair = ``displacement_z`` (free-end corner rise, metres). A diverged simulation gets
-``diverged_fitness`` instead (the authors' random draw in [0.0025, 0.0045] is not reproduced: it
-would make fitness depend on an extra random stream and reward numerically broken bodies).
+Fitness of a pair = the study's reading (``softcoevo.physics.readings``; the paper's is the free-end
+corner's rise, metres, ``displacement_z``). A diverged simulation, and under a reading at rest a body not
+at rest when read, gets ``diverged_fitness`` instead (the authors' random draw in [0.0025, 0.0045] is not
+reproduced: it would make fitness depend on an extra random stream and reward numerically broken bodies);
+the bodies not at rest are counted apart (``BatchStats.n_unsettled``), so that a window too short for the
+task shows in every run's log and run.json.
 """
 
 from __future__ import annotations
@@ -25,13 +28,16 @@ import numpy as np
 
 from softcoevo.physics.key import KEY_BYTES, actuated_ids, result_key
 from softcoevo.physics.params import PhysicsParams
+from softcoevo.physics.readings import Reading
 from softcoevo.statedata import (StateError, as_bool, as_dict, as_float, as_int, as_list, as_str, packed_from_data,
                                  packed_to_data)
 
 
 @dataclass(frozen=True)
 class PairOutcome:
-    """What a simulation of one pair says (also what the cache stores)."""
+    """What a simulation of one pair says (also what the cache stores): ``displacement_z`` holds the study's
+    reading (for the paper's, the corner's rise); ``diverged`` is set for a failed reading (a diverged run, or
+    a body not at rest under a reading at rest)."""
 
     displacement_z: float
     displacement_yz: float
@@ -48,9 +54,10 @@ class BatchStats:
     n_diverged: int = 0
     decode_s: float = 0.0
     simulate_s: float = 0.0
+    n_unsettled: int = 0  # simulations of this call not at rest when read (their outcomes are failed too)
 
     def add(self, other: "BatchStats") -> None:
-        for name in ("n_pairs", "n_simulations", "n_cache_hits", "n_diverged", "decode_s", "simulate_s"):
+        for name in ("n_pairs", "n_simulations", "n_cache_hits", "n_diverged", "decode_s", "simulate_s", "n_unsettled"):
             setattr(self, name, getattr(self, name) + getattr(other, name))
 
 
@@ -127,6 +134,7 @@ class Evaluator:
         decode_morphology: Callable[..., np.ndarray] | None = None,
         decode_controller: Callable[..., np.ndarray] | None = None,
         simulate_many: Callable[..., list] | None = None,
+        reading: Reading | None = None,
     ) -> None:
         # mode and diverged_fitness come from a validated study config (the decoders check mode too);
         # threads may come from a caller or --threads
@@ -152,6 +160,7 @@ class Evaluator:
         # A decoder that can query the actuated sites alone (HyperNEAT) is asked for those only
         self._actuated_only = bool(getattr(decode_controller, "queries_actuated_sites", False))
         self._simulate_many = simulate_many
+        self.reading = reading if reading is not None else Reading()
         self.cache: dict[bytes, tuple[float, float, bool]] = {}
         self._actuated = actuated_ids(params if params is not None else PhysicsParams.paper())
         self.totals = BatchStats()
@@ -193,6 +202,15 @@ class Evaluator:
     def fitness_of(self, outcome: PairOutcome) -> float:
         return self.diverged_fitness if outcome.diverged else float(outcome.displacement_z)
 
+    def outcome_of(self, result: Any) -> PairOutcome:
+        """What the study reads of one simulation result (the one rule, for evolution and re-simulation)."""
+        value = self.reading.value(result)
+        dyz = float(result.displacement_yz)
+        failed = bool(result.diverged) or not (math.isfinite(value) and math.isfinite(dyz))
+        if not failed and not self.reading.at_rest(result):
+            failed = True
+        return PairOutcome(float(value), dyz, failed)
+
     # -- evaluation --------------------------------------------------------------------------------
     def evaluate(self, pairs: Sequence[tuple[Any, Any]]) -> BatchResult:
         """Simulate every (SAM genome, controller genome) pair not in the cache, in one batch."""
@@ -221,9 +239,10 @@ class Evaluator:
             results = self._simulate_many([mats[i] for i in idx], [offs[i] for i in idx], self.params,
                                           threads=self.threads)
             for key, res in zip(todo, results):
-                dz, dyz = float(res.displacement_z), float(res.displacement_yz)
-                diverged = bool(res.diverged) or not (math.isfinite(dz) and math.isfinite(dyz))
-                self.cache[key] = (dz, dyz, diverged)
+                out = self.outcome_of(res)
+                if out.diverged and not res.diverged and math.isfinite(out.displacement_z):
+                    stats.n_unsettled += 1
+                self.cache[key] = (out.displacement_z, out.displacement_yz, out.diverged)
         t2 = time.perf_counter()
         outcomes = [PairOutcome(*self.cache[key]) for key in keys]
         stats.n_simulations = len(todo)
@@ -248,7 +267,8 @@ class Evaluator:
         diverged = np.fromiter((v[2] for v in self.cache.values()), dtype=np.uint8, count=n)
         return {"cache": {"size": n, "keys": packed_to_data(np.frombuffer(b"".join(self.cache), dtype=np.uint8)),
                           "displacements": packed_to_data(outcomes), "diverged": packed_to_data(diverged)},
-                "counts": [t.n_pairs, t.n_simulations, t.n_cache_hits, t.n_diverged]}
+                "counts": [t.n_pairs, t.n_simulations, t.n_cache_hits, t.n_diverged]
+                + ([t.n_unsettled] if self.reading.rest_speed is not None else [])}
 
     def set_state(self, state: Any, where: str) -> None:
         """Restore :meth:`get_state`'s data; StateError naming the entry (under ``where``) that is wrong."""
@@ -257,7 +277,10 @@ class Evaluator:
             cache = _cache_from_entries(d["cache"], f"{where}.cache")
         else:
             cache = _cache_from_columns(d["cache"], f"{where}.cache")
-        counts = [as_int(c, f"{where}.counts[{i}]") for i, c in enumerate(as_list(d["counts"], f"{where}.counts", length=4))]
+        length = 5 if self.reading.rest_speed is not None else 4  # a reading at rest also counts the bodies not at rest
+        counts = [as_int(c, f"{where}.counts[{i}]")
+                  for i, c in enumerate(as_list(d["counts"], f"{where}.counts", length=length))]
         self.cache = cache
-        n_pairs, n_sim, n_hit, n_div = counts
-        self.totals = BatchStats(n_pairs=n_pairs, n_simulations=n_sim, n_cache_hits=n_hit, n_diverged=n_div)
+        n_pairs, n_sim, n_hit, n_div = counts[:4]
+        self.totals = BatchStats(n_pairs=n_pairs, n_simulations=n_sim, n_cache_hits=n_hit, n_diverged=n_div,
+                                 n_unsettled=counts[4] if length == 5 else 0)

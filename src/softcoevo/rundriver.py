@@ -29,7 +29,8 @@ from softcoevo.brief import brief
 from softcoevo.statedata import as_bool, as_dict, as_int, as_list, as_str
 from softcoevo.coevolution.neatpop import load_population_config
 from softcoevo.evaluation import BatchStats, Evaluator, PairOutcome
-from softcoevo.physics.presets import physics_params_from_config
+from softcoevo.physics.presets import physics_params_from_config, reading_from_config
+from softcoevo.physics.readings import read_all
 
 if TYPE_CHECKING:
     from softcoevo.studyconfig import StudyConfig
@@ -114,6 +115,7 @@ class CheckpointedRun:
             self.sam_cfg = load_population_config(settings.sam_neat_config, settings.population_size)
             self.ctrl_cfg = load_population_config(settings.controller_neat_config, settings.population_size)
             self.params = physics_params_from_config(settings.physics)
+            self.reading = reading_from_config(settings.physics)
             decode_controller = None
             if settings.hyperneat is not None:
                 from softcoevo.encoding.hyperneat import HyperNeatDecoder, HyperNeatSettings
@@ -121,7 +123,7 @@ class CheckpointedRun:
                 decode_controller = HyperNeatDecoder(HyperNeatSettings.from_config(settings.hyperneat))
             self.evaluator = Evaluator(self.sam_cfg, self.ctrl_cfg, params=self.params, mode=settings.mode,
                                        threads=self.threads, diverged_fitness=settings.diverged_fitness,
-                                       decode_controller=decode_controller)
+                                       decode_controller=decode_controller, reading=self.reading)
         except BaseException:
             self.lock.release()
             raise
@@ -285,6 +287,10 @@ class CheckpointedRun:
                                          sims_per_s=session["simulations"] / max(session["wall_s"], 1e-9),
                                          eta_s=self._remaining_pairs(self.step) / max(rate, 1e-9),
                                          total_steps=self.total))
+            if result.stats.n_unsettled:
+                self.log(f"[{self.prefix}] warning: {result.stats.n_unsettled} of {result.stats.n_simulations} "
+                         f"simulations not at rest when read (rest: every voxel below {self.reading.rest_speed:g} m/s "
+                         f"over the last {self.reading.rest_window:g} s); they got the failure fitness")
         info = self._finalize()
         self.finished = True
         self.outputs_sha256 = runio.file_digests(self.out, layout.RUN_FILES)
@@ -301,12 +307,20 @@ class CheckpointedRun:
         from softcoevo.physics import simulate, write_vxa
 
         res = simulate(materials, offsets, self.params)
-        resim = PairOutcome(float(res.displacement_z), float(res.displacement_yz), bool(res.diverged))
+        resim = self.evaluator.outcome_of(res)
         refit = self.evaluator.fitness_of(resim)
         if refit != recorded:
             self.log(f"[{self.prefix}] warning: {what} re-simulated to {refit!r}, evolution recorded {recorded!r}")
+        if not self.reading.at_rest(res):
+            self.log(f"[{self.prefix}] warning: {what}: {self.reading.describe_unrest(res)}")
+        # beside the reading selected on, every reading of the best SAM (a study that reads the paper's
+        # corner keeps its best.json as it was)
+        readings = None if self.reading.is_paper else read_all(res, self.params.lattice_dim)
+        if readings is not None:  # best.json's displacements stay the corner's; the readings sit beside them
+            resim = PairOutcome(float(res.displacement_z), float(res.displacement_yz), resim.diverged)
         runio.write_best_json(self.out, runio.best_record(
-            method=self.method, seed=self.s.seed, materials=materials, offsets=offsets, resimulated=resim, **record))
+            method=self.method, seed=self.s.seed, materials=materials, offsets=offsets, resimulated=resim,
+            readings=readings, **record))
         write_vxa(self.out / layout.BEST_VXA, materials, offsets, self.params)
 
     def _write_run_json(self, *, strategy: str | None, n: int | None, counts: Mapping[str, Any],
@@ -322,7 +336,8 @@ class CheckpointedRun:
             "identity": self.s.identity(),
             "versions": runio.package_versions(),
             "counts": {**counts, "pairs": t.n_pairs, "n_simulations": t.n_simulations,
-                       "n_cache_hits": t.n_cache_hits, "n_diverged": t.n_diverged},
+                       "n_cache_hits": t.n_cache_hits, "n_diverged": t.n_diverged,
+                       **({"n_unsettled": t.n_unsettled} if self.reading.rest_speed is not None else {})},
             "best_fitness": best_fitness,
             "execution": {"threads": self.threads, "wall_s": wall,
                           "pairs_per_s": t.n_pairs / wall if wall > 0 else None, "sessions": self.sessions,

@@ -417,8 +417,10 @@ def best_record(
     sam_genome_key: int,
     controller_genome_key: int | None,
     generation: int,
+    readings: Mapping[str, float] | None = None,
 ) -> dict[str, Any]:
-    """The best.json record (docs/architecture.md), flat lists in x-fastest order."""
+    """The best.json record (docs/architecture.md), flat lists in x-fastest order; ``readings`` (every reading
+    of the re-simulated best SAM, a study that reads other than the paper's corner) goes in ``resimulated``."""
     import numpy as np
 
     m = np.asarray(materials)
@@ -438,6 +440,7 @@ def best_record(
             "displacement_z": _finite_or_none(float(resimulated.displacement_z)),
             "displacement_yz": _finite_or_none(float(resimulated.displacement_yz)),
             "diverged": bool(resimulated.diverged),
+            **({} if readings is None else {"readings": {k: _finite_or_none(float(v)) for k, v in readings.items()}}),
         },
         "sam_genome_key": int(sam_genome_key),
         "controller_genome_key": None if controller_genome_key is None else int(controller_genome_key),

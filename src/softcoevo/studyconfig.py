@@ -61,6 +61,12 @@ class PhysicsConfig:
     fluid_density_kg_m3: float | None
     fluid_drag_coefficient: float | None
     contact_model: str | None
+    actuation: str | None
+    reading: str | None
+    slow_damping_z: float | None
+    rest_speed_m_s: float | None
+    rest_window_s: float | None
+    stop_at_rest: bool | None
     settle_time_s: float | None
 
     def params(self) -> "PhysicsParams":
@@ -392,9 +398,16 @@ def _check_physics(study: StudyConfig) -> None:
     from softcoevo.physics.presets import physics_params_from_config
 
     try:
-        study.physics.params()
+        params = study.physics.params()
     except ValueError as exc:
         raise StudyConfigError(f"{study.source}: key 'physics': {exc}") from None
+    ph = study.physics
+    if ph.stop_at_rest and ph.rest_speed_m_s is None:
+        raise StudyConfigError(f"{study.source}: key 'physics.stop_at_rest': needs physics.rest_speed_m_s "
+                               "(the speed below which the body counts as at rest)")
+    if ph.rest_window_s is not None and ph.rest_window_s >= params.stop_time - params.init_cm_time:
+        raise StudyConfigError(f"{study.source}: key 'physics.rest_window_s': {ph.rest_window_s!r} s is not shorter "
+                               f"than the run's actuated time ({params.stop_time - params.init_cm_time:g} s)")
     if study.environments is None:
         return
     for preset in study.environments.presets:

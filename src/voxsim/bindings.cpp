@@ -141,6 +141,9 @@ nb::dict to_dict(voxsim::Result&& r, int nx, int ny, int nz) {
     d["step_free_end"] = to_numpy(std::move(r.step_free_end), {steps, 3});
     const size_t nsc = r.step_num_collisions.size();
     d["step_num_collisions"] = to_numpy(std::move(r.step_num_collisions), {nsc});
+    const size_t nms = r.step_max_speed.size();
+    d["step_max_speed"] = to_numpy(std::move(r.step_max_speed), {nms});
+    d["stopped_at_rest"] = r.stopped_at_rest;
     const size_t p1 = r.pairs_step1.size() / 2, pf = r.pairs_final.size() / 2;
     d["pairs_step1"] = to_numpy(std::move(r.pairs_step1), {p1, 2});
     d["pairs_final"] = to_numpy(std::move(r.pairs_final), {pf, 2});
@@ -212,7 +215,10 @@ NB_MODULE(_voxsim, m) {
         .def_rw("contract_only", &voxsim::Params::contract_only)
         .def_rw("regions", &voxsim::Params::regions)
         .def_rw("materials", &voxsim::Params::materials)
-        .def_rw("max_steps", &voxsim::Params::max_steps);
+        .def_rw("max_steps", &voxsim::Params::max_steps)
+        .def_rw("actuation_ramp_time", &voxsim::Params::actuation_ramp_time)
+        .def_rw("rest_speed", &voxsim::Params::rest_speed)
+        .def_rw("rest_window", &voxsim::Params::rest_window);
 
     m.def(
         "simulate",

@@ -281,6 +281,11 @@ double Simulation::update_voxels(double t) {
     // the sine depends on the voxel only through its float32 offset: once per distinct offset
     if (act_on)
         for (size_t u = 0; u < uphi_.size(); ++u) usin_[u] = std::sin(P32_ * ((phase_t + uphi_[u]) + 0.0));
+    if (act_on && p_->actuation_ramp_time > 0.0 && t < p_->actuation_ramp_time) {
+        constexpr double kPi = 3.14159265358979323846;
+        const double ramp = 0.5 * (1.0 - std::cos(kPi * (t / p_->actuation_ramp_time)));
+        for (double& v : usin_) v *= ramp;
+    }
     const ScaleView sv{scale_.data(), cte_.data(), usin_.data(), uidx_.data(), size_t(n_), act_on && !usin_.empty(),
                        L, A32_};
     for (int i = int(kernels_->scale(sv, cte_on, base, lower, upper)); i < n_; ++i) {
@@ -377,6 +382,9 @@ Result Simulation::run_steps(Result r, LoopState s, int64_t record_every) {
     double t_last_row = s.t_last_row;
     int64_t n = s.n;
     const bool settles = p_->init_cm_time > 0.0;
+    const bool stops_at_rest = p_->rest_speed > 0.0;
+    const double rest_from = std::max(p_->actuation_ramp_time, p_->init_cm_time);
+    double t_moving = 0.0;  // the end of the last step with a voxel at rest_speed or faster
     while (!(t > p_->stop_time)) {
         if (settles && !settled_.valid && t >= p_->init_cm_time)
             keep_settled(r, LoopState{t, dt_var, vmax, t_last_row, have_row, n}, record_every);
@@ -439,6 +447,15 @@ Result Simulation::run_steps(Result r, LoopState s, int64_t record_every) {
         r.step_free_end.push_back(pos_[fe].y);
         r.step_free_end.push_back(pos_[fe].z);
         r.step_num_collisions.push_back(int(pairs_.size()));
+        r.step_max_speed.push_back(vmax);
+        if (stops_at_rest) {
+            if (!(vmax < p_->rest_speed)) t_moving = t;
+            if (t >= rest_from && t - t_moving >= p_->rest_window) {
+                r.stopped_at_rest = true;
+                if (record_every > 0 && n % record_every != 0) snapshot();
+                break;
+            }
+        }
         if (n == 1)
             for (const Pair& pr : pairs_) {
                 r.pairs_step1.push_back(lattice_[pr.i]);
@@ -489,6 +506,8 @@ std::string validate(const Body& body, const Params& p) {
     if (!(p.lattice_dim > 0.0) || !std::isfinite(p.lattice_dim)) return "lattice_dim must be positive";
     if (!(p.dt_frac > 0.0)) return "dt_frac must be positive";
     if (!(p.stop_time > 0.0) || !std::isfinite(p.stop_time)) return "stop_time must be positive and finite";
+    for (const double v : {p.actuation_ramp_time, p.rest_speed, p.rest_window})
+        if (!(v >= 0.0) || !std::isfinite(v)) return "actuation_ramp_time, rest_speed and rest_window must be finite and >= 0";
     return {};
 }
 

@@ -75,6 +75,13 @@ struct Params {
     std::vector<Region> regions;
     std::vector<Material> materials;  // indexed by material id; [0] is unused (empty)
     int64_t max_steps = 100000000;    // safety bound; exceeding it is reported, never looped
+    // Extensions for held actuation (docs/bend.md), off at 0 so that the model's bits are unchanged:
+    // the actuation rises over actuation_ramp_time as (1 - cos(pi t / t_ramp)) / 2 instead of at once;
+    // with rest_speed > 0 the run ends once every voxel has moved slower than rest_speed for rest_window
+    // seconds (and the ramp is over).
+    double actuation_ramp_time = 0.0;
+    double rest_speed = 0.0;
+    double rest_window = 0.0;
 };
 
 // A body: nx*ny*nz material ids and phase offsets (cycles) in flat order x + nx*(y + ny*z).
@@ -101,6 +108,8 @@ struct Result {
     std::vector<double> final_quat;          // per voxel, (w, x, y, z)
     std::vector<double> step_free_end;       // per step, 3 values (free end after the step)
     std::vector<int> step_num_collisions;    // per step, size of the collision candidate list
+    std::vector<double> step_max_speed;      // per step, the largest voxel speed after the step (m/s)
+    bool stopped_at_rest = false;            // the run ended by the rest_speed rule, before stop_time
     std::vector<int> pairs_step1;            // lattice index pairs after step 1
     std::vector<int> pairs_final;            // lattice index pairs at the end
     int64_t record_every = 0;

@@ -335,7 +335,9 @@ bool same_params(const Params& a, const Params& b) {
           a.floor_slope_deg == b.floor_slope_deg && a.expand_only == b.expand_only &&
           a.contract_only == b.contract_only && a.max_steps == b.max_steps &&
           a.fluid_viscosity == b.fluid_viscosity && a.fluid_density == b.fluid_density &&
-          a.fluid_drag_coefficient == b.fluid_drag_coefficient))
+          a.fluid_drag_coefficient == b.fluid_drag_coefficient &&
+          a.actuation_ramp_time == b.actuation_ramp_time && a.rest_speed == b.rest_speed &&
+          a.rest_window == b.rest_window))
         return false;
     if (a.regions.size() != b.regions.size() || a.materials.size() != b.materials.size()) return false;
     for (size_t k = 0; k < a.regions.size(); ++k)

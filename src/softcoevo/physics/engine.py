@@ -53,6 +53,8 @@ class SimResult:
     collisions_per_step: np.ndarray | None = None  # (num_steps,) candidate-list sizes
     collision_pairs_step1: np.ndarray | None = None  # (k, 2) flat lattice indices
     collision_pairs_final: np.ndarray | None = None  # (k, 2) flat lattice indices
+    max_speed_per_step: np.ndarray | None = None  # (num_steps,) the largest voxel speed after each step, m/s
+    stopped_at_rest: bool = False  # the run ended by params.rest_speed before stop_time
 
 
 @functools.lru_cache(maxsize=64)
@@ -64,7 +66,7 @@ def _native_params(params: PhysicsParams) -> _voxsim.Params:
                  "actuation_start_time", "temp_enabled", "temp_amplitude", "temp_period", "min_temp_fact",
                  "time_between_traces", "gravity_enabled", "gravity_acc", "floor_enabled", "floor_slope_deg",
                  "expand_only", "contract_only", "max_steps", "fluid_viscosity", "fluid_density",
-                 "fluid_drag_coefficient"):
+                 "fluid_drag_coefficient", "actuation_ramp_time", "rest_speed", "rest_window"):
         setattr(p, name, getattr(params, name))
     p.contact_model = CONTACT_MODELS.index(params.contact_model)
     regions = []
@@ -219,6 +221,8 @@ def _result(raw: dict, dims: tuple[int, int, int], where: str = "") -> SimResult
         collisions_per_step=raw["step_num_collisions"],
         collision_pairs_step1=raw["pairs_step1"],
         collision_pairs_final=raw["pairs_final"],
+        max_speed_per_step=raw["step_max_speed"],
+        stopped_at_rest=bool(raw["stopped_at_rest"]),
     )
 
 

@@ -126,12 +126,18 @@ class PhysicsParams:
     fluid_viscosity: float = 0.0  # Pa s: linear (Stokes-like) drag of a fluid at rest (docs/environment.md)
     fluid_density: float = 0.0  # kg/m^3: with fluid_drag_coefficient, the quadratic drag
     fluid_drag_coefficient: float = 0.0  # Cd of the quadratic term (1.05 for a cube face-on)
+    # Held actuation (our extensions, docs/bend.md; 0 = off, the model's bits unchanged): the actuation
+    # rises as (1 - cos(pi t / actuation_ramp_time)) / 2 over actuation_ramp_time; with rest_speed > 0 the run
+    # ends once every voxel has been slower than rest_speed (m/s) for rest_window seconds, past the ramp.
+    actuation_ramp_time: float = 0.0
+    rest_speed: float = 0.0
+    rest_window: float = 0.0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "fixed_regions", tuple(self.fixed_regions))
         object.__setattr__(self, "materials", tuple(self.materials))
         positive = ("lattice_dim", "dt_frac", "stop_time", "temp_period", "collision_horizon")
-        finite = ("fluid_viscosity", "fluid_density", "fluid_drag_coefficient", "bond_damping_z", "col_damping_z", "slow_damping_z", "init_cm_time",
+        finite = ("actuation_ramp_time", "rest_speed", "rest_window", "fluid_viscosity", "fluid_density", "fluid_drag_coefficient", "bond_damping_z", "col_damping_z", "slow_damping_z", "init_cm_time",
                   "actuation_start_time", "temp_base", "temp_amplitude", "min_temp_fact",
                   "time_between_traces", "gravity_acc", "floor_slope_deg")
         for name in positive + finite:
@@ -158,7 +164,7 @@ class PhysicsParams:
         if self.time_between_traces < 0:
             raise ValueError(f"PhysicsParams.time_between_traces must be >= 0, got {self.time_between_traces!r}")
         for name in ("fluid_viscosity", "fluid_density", "fluid_drag_coefficient", "bond_damping_z", "col_damping_z",
-                     "slow_damping_z"):
+                     "slow_damping_z", "actuation_ramp_time", "rest_speed", "rest_window"):
             if getattr(self, name) < 0:
                 raise ValueError(f"PhysicsParams.{name} must be >= 0, got {getattr(self, name)!r}")
         if self.dt_frac > 1:

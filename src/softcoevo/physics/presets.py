@@ -38,6 +38,7 @@ from types import MappingProxyType
 from typing import Any, Mapping
 
 from softcoevo.physics.params import PhysicsParams
+from softcoevo.physics.readings import Reading
 
 EARTH_GRAVITY_M_S2 = 9.81
 SILICONE_DENSITY_KG_M3 = 1150.0
@@ -80,6 +81,28 @@ def environment_settings(physics: Mapping[str, Any]) -> dict[str, Any]:
     return {**PRESETS[preset], **{k: v for k, v in physics.items() if v is not None}}
 
 
+HELD_PERIOD_S = 1e9
+"""The actuation period of ``actuation: held``: so much longer than any run that each active voxel holds the
+strain CTE A sin(2 pi phi) of its offset phi from t = 0 (its drift over a 12 s run is below 1e-7 of it).
+It is an ordinary period, so a held body's best.vxa runs the same in any Voxelyze-model program."""
+
+SLOW_DAMPING_LIMIT = 0.14
+"""Largest ``physics.slow_damping_z`` accepted. The model applies the global damping to a voxel's spin as
+the factor k = 1 - 10 zeta I^-1 c_rot dt per step (MODEL.md 6.5): with the study's voxels and time step k
+reaches 0 at zeta = 0.142, flips the spin every step beyond it and amplifies it beyond 0.285, so heavier
+damping drives the body by a numerical artefact instead of damping it (docs/bend.md)."""
+
+
+def reading_from_config(physics: Mapping[str, Any]) -> Reading:
+    """The reading a study selects on (``physics.reading``) and its rest rule (``rest_speed_m_s``,
+    ``rest_window_s``): the one derivation, beside the physics it reads."""
+    params = physics_params_from_config(physics)
+    speed = physics.get("rest_speed_m_s")
+    return Reading(name=str(physics.get("reading") or "corner_rise"), lattice_dim=params.lattice_dim,
+                   rest_speed=None if speed is None else float(speed),
+                   rest_window=float(physics.get("rest_window_s") or 0.0))
+
+
 def physics_params_from_config(physics: Mapping[str, Any]) -> PhysicsParams:
     """PhysicsParams for the study config's ``physics`` section (its preset's keys, then the config's): the one
     derivation, shared by the config's validation and every simulation of a study."""
@@ -98,6 +121,12 @@ def physics_params_from_config(physics: Mapping[str, Any]) -> PhysicsParams:
             changes[field] = float(physics[key])
     if physics.get("contact_model") is not None:
         changes["contact_model"] = str(physics["contact_model"])
+    if physics.get("actuation") == "held":
+        changes["temp_period"] = HELD_PERIOD_S
+    if physics.get("slow_damping_z") is not None:
+        changes["slow_damping_z"] = float(physics["slow_damping_z"])
+    if physics.get("stop_at_rest"):
+        changes.update(rest_speed=float(physics["rest_speed_m_s"]), rest_window=float(physics.get("rest_window_s") or 0.0))
     mu_s, mu_k = physics.get("floor_static_friction"), physics.get("floor_kinetic_friction")
     if mu_s is not None or mu_k is not None:
         changes["materials"] = tuple(dataclasses.replace(
