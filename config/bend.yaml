@@ -21,13 +21,13 @@ coevolution:
   strategies: [NF, NR]
   n_values: [1]
   seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
-  generations: 40
+  generations: 50
   population_size: 25
   aggregation: arithmetic
   diverged_fitness: 0.0
 afpo:
   seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
-  generations: 40
+  generations: 50
   population_size: 50
   active_voxels_objective: false
 robustness:
