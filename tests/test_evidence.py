@@ -96,10 +96,15 @@ def test_gap_tests_find_the_one_strategy_that_differs() -> None:
 
     rows = [{"arm": "x", "group": g, "n": n, "seed": k, "gap_body": g == "C" or k < 2}
             for g in ("A", "B", "C") for n in (1, 2) for k in range(10)]
-    t = gap_tests(pd.DataFrame(rows)).set_index(["a", "b"])
+    all_tests = gap_tests(pd.DataFrame(rows))
+    t = all_tests[all_tests["test"] == "mcnemar_exact"].set_index(["a", "b"])
     assert t.loc[("A", "B"), "p_raw"] == 1.0
     assert t.loc[("A", "C"), "only_b"] == 16 and t.loc[("A", "C"), "p_raw"] == pytest.approx(2 * 2.0**-16)
     assert t.loc[("A", "C"), "p_holm"] == pytest.approx(3 * 2 * 2.0**-16)
+    # with the seed as the unit the 16 blocks are 8 seeds: p = 2 * 2^-8, Holm over the three pairs
+    seeds = all_tests[all_tests["test"] == "sign_flip_exact_seeds"].set_index(["a", "b"])
+    assert seeds.loc[("A", "C"), "only_b"] == 8 and seeds.loc[("A", "C"), "p_raw"] == pytest.approx(2 * 2.0**-8)
+    assert seeds.loc[("A", "B"), "p_raw"] == 1.0
 
 
 def test_factorial_of_a_body_without_contacts_has_no_interaction() -> None:
@@ -160,7 +165,8 @@ def test_strategy_sources_separates_the_recorded_score_from_the_body():
     for seed in (0, 1):
         rows.append({"arm": "a", "group": "AFPO", "n": 0, "seed": seed, "fitness_m": 0.01 + seed * 1e-4})
         ctrl.append({"arm": "a", "group": "AFPO", "n": 0, "seed": seed, "own_m": 0.01 + seed * 1e-4, "phase_max_m": 0.007 + seed * 1e-4})
-    t = strategy_sources(pd.DataFrame(rows), pd.DataFrame(ctrl)).set_index(["measure", "group"])
+    t = strategy_sources(pd.DataFrame(rows), pd.DataFrame(ctrl))
+    t = t[~t["test"].str.contains("seed means")].set_index(["measure", "group"])  # the (n, seed) blocks and the runs
     rec = t.loc["recorded"]
     assert rec.loc["NF", "statistic"] == pytest.approx(8.0) and rec.loc["NF", "p"] == pytest.approx(np.exp(-4.0))
     assert list(rec.loc[["NF", "NR", "NW"], "mean_rank"]) == [3.0, 2.0, 1.0]
@@ -185,12 +191,18 @@ def test_free_end_tells_swelling_from_bending_by_the_mirror_symmetry_of_the_body
             for name, layers in {"filled": slice(1, 7), "bottom": slice(1, 4), "top": slice(4, 7)}.items()}
     for r in rows.values():  # the top corner is the fitness voxel: its rise is the fitness
         assert r["top_rise_m"] == pytest.approx(r["fitness_m"], abs=1e-12)
-    filled = rows["filled"]  # symmetric in z: the end swells, its midline stays
-    assert filled["thickening_m"] > 4e-3 and abs(filled["midline_rise_m"]) < 0.01 * filled["thickening_m"]
-    bottom, top = rows["bottom"], rows["top"]  # mirror images: opposite midlines, top and bottom corners swapped
-    assert bottom["midline_rise_m"] == pytest.approx(-top["midline_rise_m"], rel=0.01)
+    filled = rows["filled"]  # symmetric in z: the end swells, neither its corners' mean nor its end slab moves
+    assert filled["thickening_m"] > 4e-3 and abs(filled["corner_mean_rise_m"]) < 0.01 * filled["thickening_m"]
+    assert abs(filled["end_rise_m"]) < 0.01 * filled["thickening_m"] and abs(filled["tip_angle_rad"]) < 1e-3
+    bottom, top = rows["bottom"], rows["top"]  # mirror images: opposite readings, top and bottom corners swapped
+    assert bottom["corner_mean_rise_m"] == pytest.approx(-top["corner_mean_rise_m"], rel=0.01)
     assert bottom["top_rise_m"] == pytest.approx(-top["bottom_rise_m"], rel=0.01)
-    assert abs(bottom["midline_rise_m"]) > 0.1 * bottom["thickening_m"]  # a bilayer bends
+    assert bottom["end_rise_m"] == pytest.approx(-top["end_rise_m"], rel=0.01)
+    # the active bottom half expands below the neutral axis: the bar bends up (its end slab rises and turns up);
+    # the active top half bends it down, and yet the two corners' mean rises: the top corner swells up more than
+    # the bar carries it down, so that mean is no bending measure (issue 33)
+    assert bottom["end_rise_m"] > 0 and bottom["tip_angle_rad"] > 0
+    assert top["end_rise_m"] < 0 and top["tip_angle_rad"] < 0 and top["corner_mean_rise_m"] > 0
 
 
 def test_reference_bodies_are_read_at_their_best_common_phase():
@@ -203,3 +215,100 @@ def test_reference_bodies_are_read_at_their_best_common_phase():
     z = [simulate(m, np.where(m == 3, k / 4, 0.0), params).displacement_z for k in range(4)]
     assert t.loc["filled", "seed"] == int(np.argmax(z)) and t.loc["filled", "fitness_m"] == max(z)
     assert t.loc["filled", "arm"] == "reference (original)"
+
+
+def test_passive_prefix_keeps_what_the_passive_slabs_never_did():
+    """A shell whose inside is active only in slabs x = 10..18: turning slabs 1..k passive changes nothing for
+    k < 10 (the same body: kept share exactly 1), and for k = 18 leaves no active voxel (a passive body without
+    gravity does not move: kept share 0 to float rounding)."""
+    from softcoevo.explanations import PREFIX_SLABS, passive_prefix_rows
+
+    m = np.ones((20, 8, 8), dtype=np.uint8)
+    m[10:19, 1:-1, 1:-1] = 3
+    sam = LoadedSam(m, np.where(m == 3, 0.2, 0.0), "prefix", "test")
+    r = passive_prefix_rows(sam, PhysicsParams.paper())
+    assert r["fitness_m"] > 1e-3
+    assert [r[f"kept_k{k}"] for k in range(1, 10)] == [1.0] * 9
+    assert abs(r[f"kept_k{PREFIX_SLABS}"]) < 1e-5  # nanometres of float rounding (docs/contact.md: a body at rest)
+    assert 0.0 < r["kept_k14"] < 1.0
+    with pytest.raises(ValueError, match="slabs must lie in"):
+        passive_prefix_rows(sam, PhysicsParams.paper(), slabs=20)
+
+
+def test_identical_bodies_are_counted_by_their_materials_not_their_offsets():
+    from softcoevo.explanations import filled_shell, identical_bodies_table
+
+    filled = filled_shell((20, 8, 8))
+    other = filled.copy()
+    other[5, 4, 4] = 1
+    runs = [("a", "NW", 1, 0, LoadedSam(filled, np.zeros(filled.shape), "x", "t")),
+            ("a", "NW", 2, 0, LoadedSam(filled.copy(), np.full(filled.shape, 0.3), "y", "t")),  # other offsets, same body
+            ("a", "NW", 1, 1, LoadedSam(other, np.zeros(other.shape), "z", "t")),
+            ("a", "NF", 1, 0, LoadedSam(other.copy(), np.zeros(other.shape), "w", "t"))]
+    t = identical_bodies_table(runs).set_index("group")
+    assert t.loc["NW", ["runs", "distinct_bodies", "filled_shell", "commonest_body_runs"]].tolist() == [3, 2, 2, 2]
+    assert t.loc["NW", "commonest_body_first_run"] == "n1 seed0"
+    assert t.loc["NF", ["runs", "distinct_bodies", "filled_shell"]].tolist() == [1, 1, 0]
+    assert filled.sum() == 1 * (20 * 8 * 8 - 18 * 6 * 6) + 3 * 18 * 6 * 6  # the shell passive, every inner site active
+
+
+def test_gap_counts_with_the_seed_as_the_unit():
+    """A ends with a gap body in every run, B in none of seeds 0..2 and in every run of seeds 3..9, two n values:
+    McNemar over the 20 (n, seed) blocks sees 6 : 0 (two-sided p = 2 / 2^6), the seeds are three: p = 2 / 2^3."""
+    import pandas as pd
+
+    from softcoevo.explanations import gap_tests
+
+    rows = [{"arm": "x", "group": g, "n": n, "seed": s, "gap_body": g == "A" or s >= 3} for g in "AB" for n in (1, 2)
+            for s in range(10)]
+    t = gap_tests(pd.DataFrame(rows)).set_index("test")
+    assert t.loc["mcnemar_exact", "p_raw"] == pytest.approx(2 / 2**6)
+    assert t.loc["sign_flip_exact_seeds", "p_raw"] == pytest.approx(2 / 2**3)
+    assert (t.loc["sign_flip_exact_seeds", "blocks"], t.loc["sign_flip_exact_seeds", "only_a"]) == (10, 3)
+
+
+def test_strategy_sources_with_the_seed_as_the_unit():
+    """The blocks of test_strategy_sources_separates_the_recorded_score_from_the_body, read per seed: two seeds
+    ordering NF > NR > NW, Friedman chi2 = 12 / (2 * 3 * 4) * (36 + 16 + 4) - 3 * 2 * 4 = 4, p = exp(-2); AFPO's
+    two runs above NF's two seed means: U = 4, exact two-sided p = 2 / C(4, 2) = 1 / 3."""
+    import pandas as pd
+
+    from softcoevo.explanations import strategy_sources
+
+    rows, ctrl = [], []
+    for block, (n, seed) in enumerate([(1, 0), (1, 1), (2, 0), (2, 1)]):
+        for rank, group in enumerate(["NF", "NR", "NW"]):
+            rows.append({"arm": "a", "group": group, "n": n, "seed": seed, "fitness_m": 0.005 - 0.001 * rank + 1e-5 * block})
+            ctrl.append({"arm": "a", "group": group, "n": n, "seed": seed, "own_m": 0.0, "phase_max_m": 0.0})
+    for seed in (0, 1):
+        rows.append({"arm": "a", "group": "AFPO", "n": 0, "seed": seed, "fitness_m": 0.01 + seed * 1e-4})
+        ctrl.append({"arm": "a", "group": "AFPO", "n": 0, "seed": seed, "own_m": 0.0, "phase_max_m": 0.0})
+    t = strategy_sources(pd.DataFrame(rows), pd.DataFrame(ctrl))
+    rec = t[t["measure"] == "recorded"]
+    seeds = rec[rec["test"].str.contains("seed means")].set_index("group")
+    assert seeds.loc["NF", "statistic"] == pytest.approx(4.0) and seeds.loc["NF", "p"] == pytest.approx(np.exp(-2.0))
+    assert seeds.loc["NF", "runs"] == 2
+    afpo = rec[rec["group"] == "AFPO"].set_index("test")
+    by_seed = afpo[afpo.index.str.contains("2 seed means")].iloc[0]
+    assert by_seed["statistic"] == 4.0 and by_seed["p"] == pytest.approx(1 / 3)
+    by_run = afpo[afpo.index.str.contains("4 runs")].iloc[0]
+    assert by_run["statistic"] == 8.0 and by_run["p"] == pytest.approx(2 / 15)
+
+
+def test_penalty_contact_is_passed_through_above_its_energy_bound():
+    """A voxel driven onto a fixed one stops when the contact spring can take up its kinetic energy: below
+    v* = c sqrt(k / m) (c the contact distance) it bounces, above it passes through. By hand for the authors'
+    soft material (E = 5 MPa, 1000 t/m^3 scaled density, L = 5 cm, m = 125 kg): original c = 1.5 L,
+    k = E L: v* = 0.075 * sqrt(2.5e5 / 125) = 3.354 m/s; later law c = 1.25 L, k = 2 E L: 3.953 m/s."""
+    from softcoevo.evidence import contact_impact_rows
+
+    paper = PhysicsParams.paper()
+    for law, bound in (("original", 3.354102), ("voxelyze2", 3.952847)):
+        params = paper.replace(contact_model=law, col_damping_z=0.0)
+        below, above = contact_impact_rows(params, 0.8 * bound), contact_impact_rows(params, 1.2 * bound)
+        assert below["energy_bound_speed_m_s"] == pytest.approx(bound, rel=1e-6)
+        assert below["measured_speed_m_s"] == pytest.approx(0.8 * bound, rel=0.01)
+        assert not below["passes_through"] and above["passes_through"], law
+        assert below["weight_sag_L"] < 0.05  # the weight alone would not push it through
+    # the later law's dashpot (zeta 0.8) holds at 1.2 v*
+    assert not contact_impact_rows(paper.replace(contact_model="voxelyze2"), 1.2 * 3.952847)["passes_through"]

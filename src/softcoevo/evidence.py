@@ -15,12 +15,14 @@ copied):
   active voxel at one common phase), to see which bodies rise whatever their controller does;
 - ``threshold_units.tsv``: which strategies' mean best curves reach the threshold under other readings of
   the paper's unit-less "0.1";
-- ``encoding.tsv``: per n, the final best-ever fitness of two arms compared (Mann-Whitney U);
+- ``encoding.tsv``: per n, the final best-ever fitness of two arms compared (Mann-Whitney U, exact where cheap);
 - ``runs.tsv`` also counts each run's simulations (its search budget);
 - ``factorial.tsv``, ``gap_tests.tsv``, ``generation_zero.tsv``, ``agreement.tsv``, ``strategy_sources.tsv``,
-  ``free_end.tsv``:
+  ``free_end.tsv``, ``passive_prefix.tsv``, ``identical_bodies.tsv``:
   the explanations of docs/results.md tested (``softcoevo.explanations``);
-- ``contact.tsv``: every run's best SAM in both contact laws and without actuation.
+- ``contact.tsv``: every run's best SAM in both contact laws and without actuation;
+- ``contact_impact.tsv``: where penalty contact stops holding: a voxel driven onto a fixed one at rising impact
+  speeds, in both contact laws, and whether it passes through.
 
 The tables of runs (runs, controllers and the explanations) take every arm in its own physics; fitness,
 bodies, self_collision and encoding set side by side the arms in the first arm's physics.
@@ -265,7 +267,7 @@ def threshold_units_table(arm: Arm) -> pd.DataFrame:
 
 def encoding_table(a: Arm, b: Arm, *, strategy: str = "NF") -> pd.DataFrame:
     """Per n: final best-ever fitness of arm ``a`` against arm ``b`` (medians, two-sided Mann-Whitney U)."""
-    from scipy.stats import mannwhitneyu
+    from softcoevo.stats.seeds import mann_whitney
 
     def finals(arm: Arm) -> pd.DataFrame:
         coev = arm.config.coevolution
@@ -277,7 +279,7 @@ def encoding_table(a: Arm, b: Arm, *, strategy: str = "NF") -> pd.DataFrame:
     for key in sorted(set(zip(fa["strategy"], fa["n"])) & set(zip(fb["strategy"], fb["n"]))):
         x = fa[(fa["strategy"] == key[0]) & (fa["n"] == key[1])]["final_best_fitness"].to_numpy()
         y = fb[(fb["strategy"] == key[0]) & (fb["n"] == key[1])]["final_best_fitness"].to_numpy()
-        p = float(mannwhitneyu(x, y, alternative="two-sided").pvalue) if len(x) and len(y) else np.nan
+        p = mann_whitney(x, y, alternative="two-sided")[1] if len(x) and len(y) else np.nan  # exact where cheap
         rows.append({"group": key[0], "n": int(key[1]), f"runs_{a.name}": len(x), f"runs_{b.name}": len(y),
                      f"median_{a.name}_m": float(np.median(x)), f"median_{b.name}_m": float(np.median(y)),
                      "mann_whitney_p": p})
@@ -368,11 +370,57 @@ def contact_table(arms: list[Arm]) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+IMPACT_SPEEDS_M_S: tuple[float, ...] = (0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0)
+"""Impact speeds of ``contact_impact_table`` (m/s): the study's bodies move their free end about 5 mm in 0.07 s."""
+IMPACT_FALL_SITES = 40
+"""Empty sites between the falling voxel and the fixed one: a long fall needs little gravity, so the weight's sag
+(m g / k) stays far below the contact distance and the impact speed alone decides."""
+
+
+def contact_impact_rows(params, speed_m_s: float) -> dict[str, float]:
+    """A free voxel falls onto a fixed one from ``IMPACT_FALL_SITES`` empty sites above it, under the gravity that
+    gives it ``speed_m_s`` at first touch; the deepest centre distance reached (voxel lengths) and whether it passes
+    through (its centre ends below the fixed voxel's). ``energy_bound_speed_m_s`` is the speed at which the
+    contact spring's energy at zero distance, k c^2 / 2 (c the contact distance), equals the voxel's kinetic
+    energy: the speed above which no penalty spring of stiffness k can stop it (weight and damping aside)."""
+    from softcoevo.physics import Region, simulate
+
+    L, sites = params.lattice_dim, IMPACT_FALL_SITES
+    m = np.zeros((1, 1, sites + 2), np.uint8)
+    m[0, 0, 0] = m[0, 0, -1] = 1
+    later = params.contact_model == "voxelyze2"
+    reach = (1.25 if later else 1.5) * L  # both voxels of base size L: 0.625 or 0.75 times (s_i + s_j)
+    e = params.materials[0].elastic_modulus
+    k = 2 * e * L if later else e * L  # docs/contact.md: harmonic mean of 2 E L, or E_b L, for equal voxels
+    mass = params.materials[0].density * L**3
+    fall = (sites + 1) * L - reach
+    g = speed_m_s**2 / (2 * fall)
+    run = params.replace(temp_enabled=False, gravity_enabled=True, gravity_acc=-g, slow_damping_z=0.0, fixed_regions=(
+        Region((0.0, 0.0, 0.0), (1.0, 1.0, 0.5 / (sites + 2)), 63),), stop_time=2 * fall / speed_m_s + 40 * L / speed_m_s)
+    r = simulate(m, np.zeros(m.shape), run, record_every=1)
+    gap = r.positions_history[:, 0, 0, -1, 2] - r.positions_history[:, 0, 0, 0, 2]
+    touch = int(np.argmax(gap < reach)) if np.any(gap < reach) else len(gap) - 1
+    measured = float((gap[touch - 1] - gap[touch]) / r.dt) if touch > 0 else float("nan")
+    return {"contact_model": params.contact_model, "col_damping_z": params.col_damping_z if later else 0.0,
+            "impact_speed_m_s": speed_m_s, "measured_speed_m_s": measured, "gravity_m_s2": g, "weight_sag_L": mass * g / k / L,
+            "contact_distance_L": reach / L, "deepest_gap_L": float(gap.min() / L), "final_gap_L": float(gap[-1] / L),
+            "passes_through": bool(gap.min() < 0), "energy_bound_speed_m_s": reach * np.sqrt(k / mass)}
+
+
+def contact_impact_table(params) -> pd.DataFrame:
+    """``contact_impact_rows`` at every ``IMPACT_SPEEDS_M_S``: the original law (no contact damping), the later law
+    with ``params``' collision damping and without it; ``params``' materials otherwise, no global damping (it
+    would slow the fall)."""
+    laws = [params.replace(contact_model="original"), params.replace(contact_model="voxelyze2"),
+            params.replace(contact_model="voxelyze2", col_damping_z=0.0)]
+    return pd.DataFrame([contact_impact_rows(p, v) for p in laws for v in IMPACT_SPEEDS_M_S])
+
+
 def per_run_tables(arms: list[Arm], *, published_sams: Path | None) -> dict[str, pd.DataFrame]:
     """runs, controllers and the tested explanations (softcoevo.explanations), every arm's runs re-simulated
     in that arm's own physics, the arms in their order."""
     from softcoevo.explanations import (agreement_table, factorial_table, free_end_table, gap_tests, generation_zero_table,
-                                        reference_free_end, strategy_sources)
+                                        identical_bodies_table, passive_prefix_table, reference_free_end, strategy_sources)
 
     def runs(arm: Arm):  # every run's best SAM of the arm, as softcoevo.explanations takes them
         return ((arm.name, group, n, info["seed"], sam) for group, n, info, sam in every_run(arm))
@@ -387,7 +435,9 @@ def per_run_tables(arms: list[Arm], *, published_sams: Path | None) -> dict[str,
                          "gap_tests": gap_tests(factorial), "generation_zero": generation_zero_table(run_rows, factorial),
                          "agreement": agreement_table(runs(arm), factorial, published_sams=published_sams),
                          "strategy_sources": strategy_sources(run_rows, controllers),
-                         "free_end": free_end_table(runs(arm), params=params)}.items():
+                         "free_end": free_end_table(runs(arm), params=params),
+                         "passive_prefix": passive_prefix_table(runs(arm), params=params),
+                         "identical_bodies": identical_bodies_table(runs(arm))}.items():
             parts.setdefault(name, []).append(df)
     laws = {}  # one set of reference bodies per contact law, in the physics of its first arm
     for arm in arms:
@@ -415,6 +465,7 @@ def write_evidence(arms: list[Arm], out: str | Path, *, reference_dir: Path | No
         tables["encoding"] = encoding_table(arms[0], arms[1])
     tables |= per_run_tables(every_arm, published_sams=published_sams)
     tables["contact"] = contact_table(every_arm)
+    tables["contact_impact"] = contact_impact_table(params)
     paths = []
     for name, df in tables.items():
         path = out / f"{name}.tsv"
