@@ -59,7 +59,7 @@ def test_robustness_replaces_planted_symlinks(study, tmp_path):
     names = ["offset_sets.npy", "robustness.tsv", "sams.json"]
     _plant(out, names, victim)
     assert cli.main(["robustness", "--config", str(config), "--coevolution", str(results / "coevolution/NF/n1/seed0/best.json"),
-                     "--afpo", str(results / "afpo/seed0/best.json"), "--out", str(out)]) == 0
+                     "--afpo", str(results / "afpo/seed0/best.json"), "--out", str(out), "--unverified"]) == 0
     _check(out, names, victim)
 
 

@@ -11,6 +11,7 @@ import pandas as pd
 import pytest
 
 from softcoevo.bodies import LoadedSam
+from softcoevo.bodies import UNVERIFIED_MARK
 from softcoevo.robustness import Arm, choose_arms, draw_offset_sets, parse_user_sam, simulate_arms, write_outputs
 from synthetic_results import body, write_best
 
@@ -81,12 +82,13 @@ def test_choose_arms_fittest_and_published(tmp_path):
     write_best(afpo[1], method="afpo", fitness=0.002, strategy=None, n=None, seed=11)
     user = tmp_path / "u.json"
     write_best(user, method="afpo", fitness=0.1, strategy=None, n=None, seed=12)
-    arms, notes = choose_arms(coev, afpo, user_sams=[f"mine={user}"], published=tmp_path / "absent.json")
+    # synthetic best.json files: no run.json vouches for them (softcoevo.bodies.vouched_best)
+    arms, notes = choose_arms(coev, afpo, user_sams=[f"mine={user}"], published=tmp_path / "absent.json", unverified=True)
     assert [(a.sam.label, a.role) for a in arms] == [("coevolution", "coevolution"), ("afpo", "afpo"), ("mine", "user")]
-    assert arms[0].sam.source == str(coev[1]) and arms[1].sam.source == str(afpo[0])
+    assert arms[0].sam.source == str(coev[1]) + UNVERIFIED_MARK and arms[1].sam.source == str(afpo[0]) + UNVERIFIED_MARK
     assert notes and "absent.json" in notes[0] and "skipped" in notes[0]
     if PUBLISHED.is_file():
-        arms, notes = choose_arms(coev, afpo, published=PUBLISHED)
+        arms, notes = choose_arms(coev, afpo, published=PUBLISHED, unverified=True)
         assert arms[-1].sam.label == "catheter_1" and arms[-1].role == "published" and not notes
 
 
@@ -151,7 +153,8 @@ def test_cli_end_to_end(tmp_path, monkeypatch):
     cfg.write_text(f"robustness:\n  n_controllers: 4\n  seed: 11\n  published_sams: {tmp_path / 'none.json'}\n")
     monkeypatch.chdir(REPO)  # the config's NEAT files are relative to the repository
     out = tmp_path / "rob"
-    assert main(["robustness", "--config", str(cfg), "--coevolution", str(coev), "--afpo", str(afpo), "--out", str(out), "--threads", "1"]) == 0
+    assert main(["robustness", "--config", str(cfg), "--coevolution", str(coev), "--afpo", str(afpo), "--out", str(out), "--threads", "1",
+                 "--unverified"]) == 0
     table = pd.read_csv(out / "robustness.tsv", sep="\t")
     assert table.groupby("sam").size().to_dict() == {"afpo": 4, "coevolution": 4}
     assert np.array_equal(np.load(out / "offset_sets.npy"), draw_offset_sets(4, seed=11))

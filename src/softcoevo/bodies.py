@@ -9,6 +9,7 @@ came from, and every malformed file is rejected with a message that names it.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,6 +31,7 @@ class LoadedSam:
     label: str
     source: str  # the file (and entry) it came from
     fitness: float | None = None  # the fitness stored in the file, where it has one
+    resimulated: dict | None = None  # best.json's claim of what a re-simulation gives, where it has one
 
 
 def validate_materials(materials: np.ndarray, *, source: str, dims: tuple[int, int, int] | None = DIMS) -> np.ndarray:
@@ -125,6 +127,9 @@ def _best_from_dict(data: dict, *, source: str, label: str | None, dims) -> Load
     fitness = data["fitness"]
     if not isinstance(fitness, (int, float)) or isinstance(fitness, bool):
         raise ValueError(f"{source}: key 'fitness' must be a number, got {brief(fitness)}")
+    from softcoevo.records import check_best_json
+
+    check_best_json(data, path=source)
     if label is None:
         method = data.get("method", "sam")
         parts = [str(method)]
@@ -132,7 +137,8 @@ def _best_from_dict(data: dict, *, source: str, label: str | None, dims) -> Load
             parts += [str(data.get("strategy")), f"n{data.get('n')}"]
         parts.append(f"seed{data.get('seed')}")
         label = "_".join(parts)
-    return LoadedSam(materials=materials, offsets=offsets, label=label, source=source, fitness=float(fitness))
+    return LoadedSam(materials=materials, offsets=offsets, label=label, source=source, fitness=float(fitness),
+                     resimulated=data.get("resimulated"))
 
 
 def load_published(path: str | Path, entry: str, *, label: str | None = None, dims: tuple[int, int, int] | None = DIMS) -> LoadedSam:
@@ -207,20 +213,101 @@ def load_sam(spec: str | Path, *, label: str | None = None, dims: tuple[int, int
     raise ValueError(f"{path}: key 'schema' is {brief(schema)}, expected {BEST_SCHEMA!r} or {PUBLISHED_SAMS_SCHEMA!r}")
 
 
-def fittest(paths: "list[str | Path]", *, label: str | None = None, dims: tuple[int, int, int] | None = DIMS) -> LoadedSam:
+def fittest(paths: "list[str | Path]", *, label: str | None = None, dims: tuple[int, int, int] | None = DIMS,
+            verify: bool = False, unverified: bool = False) -> LoadedSam:
     """The SAM with the highest stored ``fitness`` among ``best.json`` files (ties: the first given).
 
-    Every file is validated, so a malformed one is reported even when another is fitter.
+    Every file is validated, so a malformed one is reported even when another is fitter. With ``verify``
+    (where the choice decides something: the robustness test, the viewer), every file must be vouched for
+    by its run's run.json (:func:`vouched_best`; ``unverified`` takes one that is not, marked so in its
+    ``source``) and the winner's claim is re-simulated (:func:`check_claim`).
     """
     if not paths:
         raise ValueError("no best.json files given to choose the fittest SAM from")
     best: LoadedSam | None = None
     for p in paths:
-        sam = load_best_json(p, label=label, dims=dims)
+        sam = vouched_best(p, label=label, dims=dims, unverified=unverified) if verify else load_best_json(p, label=label, dims=dims)
         if not np.isfinite(sam.fitness):
             continue
         if best is None or sam.fitness > best.fitness:
             best = sam
     if best is None:
         raise ValueError(f"none of {[str(p) for p in paths]} has a finite fitness")
+    if verify:
+        check_claim(best)
     return best
+
+
+UNVERIFIED_MARK = " (unverified: no run.json vouches for it)"
+"""What the ``source`` of a SAM taken with ``--unverified`` says, in every output that names it."""
+
+
+def vouched_best(path: str | Path, *, label: str | None = None, dims: tuple[int, int, int] | None = DIMS,
+                 unverified: bool = False) -> LoadedSam:
+    """A best.json whose run's run.json is there to vouch for it (its digest checked on reading, the record
+    itself checked by softcoevo.records); without one, refused unless ``unverified`` (then its ``source``
+    says so, :data:`UNVERIFIED_MARK`)."""
+    from softcoevo.layout import RUN_JSON
+    from softcoevo.stored import UnvouchedFileError
+
+    path = Path(path)
+    sam = load_best_json(path, label=label, dims=dims)  # what is wrong inside it is named first
+    if locate(path.parent / RUN_JSON) is None:
+        if not unverified:
+            raise UnvouchedFileError(
+                f"{path}: no {RUN_JSON} beside it records its digest, so nothing vouches for what it claims (a run "
+                f"writes {RUN_JSON} last, when it finishes); restore the run's {RUN_JSON}, or give --unverified to "
+                "use it anyway (every output then says so)")
+        return dataclasses.replace(sam, source=sam.source + UNVERIFIED_MARK)
+    return sam
+
+
+CLAIM_ABS_TOL = 1e-9
+"""Metres (or radians): how far a re-simulation may differ from what best.json claims (the engine is
+deterministic; the margin is for another machine's floating-point rounding)."""
+CLAIM_REL_TOL = 1e-6
+
+
+def _close(a: float | None, b: float | None) -> bool:
+    if a is None or b is None:
+        return a is None and b is None
+    return abs(a - b) <= CLAIM_ABS_TOL + CLAIM_REL_TOL * max(abs(a), abs(b))
+
+
+def check_claim(sam: LoadedSam) -> None:
+    """Re-simulate a vouched best.json's body (one simulation, in its run's physics from run.json) and refuse
+    it unless the result is what the file claims (``resimulated``) and the claimed fitness is no more than
+    the re-simulated pair gives (a SAM's fitness aggregates its pairs; the file keeps its best one).
+    Nothing to check for a body taken ``--unverified`` or one without a claim."""
+    if sam.source.endswith(UNVERIFIED_MARK) or sam.resimulated is None or sam.fitness is None:
+        return
+    from softcoevo import records
+    from softcoevo.layout import RUN_JSON
+    from softcoevo.physics import simulate
+
+    path = Path(sam.source)
+    run_json = locate(path.parent / RUN_JSON)
+    if run_json is None:
+        return
+    info = records.read_run_json(run_json)
+    params = records.run_physics(info, path=run_json)
+    reading = (info["settings"].get("physics") or {}).get("reading")
+    res = simulate(sam.materials, sam.offsets, params)
+    actual = {"displacement_z": None if res.diverged else float(res.displacement_z),
+              "displacement_yz": None if res.diverged else float(res.displacement_yz), "diverged": bool(res.diverged)}
+    claimed = sam.resimulated
+    for key in ("displacement_z", "displacement_yz"):
+        if actual["diverged"] != claimed["diverged"] or not _close(actual[key], claimed[key]):
+            raise ValueError(f"{sam.source}: key 'resimulated.{key}': the file claims {claimed[key]!r} "
+                             f"(diverged={claimed['diverged']}), a re-simulation of its body in its run's physics "
+                             f"gives {actual[key]!r} (diverged={actual['diverged']}); the file was edited")
+    value = actual["displacement_z"]
+    if reading not in (None, "corner_rise"):
+        from softcoevo.physics.readings import read_all
+
+        value = None if res.diverged else read_all(res, params.lattice_dim).get(reading)
+    diverged_fitness = float(info["settings"].get("diverged_fitness", 0.0))
+    most = diverged_fitness if value is None or not np.isfinite(value) else max(value, diverged_fitness)
+    if sam.fitness > most and not _close(sam.fitness, most):
+        raise ValueError(f"{sam.source}: key 'fitness': the file claims {sam.fitness!r}, more than its body gives "
+                         f"when re-simulated in its run's physics ({most!r}); the file was edited")

@@ -35,7 +35,7 @@ from typing import TYPE_CHECKING
 from softcoevo import layout
 from softcoevo.layout import locate
 from softcoevo.runio import atomic_write_bytes, check_real_tree, output_dir, outputs_complete
-from softcoevo.stored import read_bytes, read_run_output
+from softcoevo.stored import read_bytes, read_regular, read_run_output
 
 if TYPE_CHECKING:
     from softcoevo.studyconfig import StudyConfig
@@ -43,6 +43,8 @@ if TYPE_CHECKING:
 MANIFEST = "published.json"
 """The folder's manifest: which config made it and the matplotlib version its PNG files come from."""
 MANIFEST_SCHEMA = "softcoevo/published/v1"
+MAX_MANIFEST_BYTES = 64 * 2**10
+"""The largest manifest read (64 KiB; softcoevo writes about 100 bytes)."""
 
 RUN_FILES: tuple[str, ...] = layout.RUN_FILES
 """The files of a run that a published folder keeps (compressed): all of its outputs."""
@@ -69,14 +71,16 @@ def read_manifest(folder: str | Path) -> dict[str, str]:
     """The manifest of a published folder, its ``config`` checked by :func:`confined_config_path`'s rule;
     ValueError naming the file when it is missing, malformed or names a config outside its bounds."""
     path = Path(folder) / MANIFEST
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
+    try:  # a regular file of its own (no FIFO to hang on, no link), small: checked before it is read
+        data = json.loads(read_regular(path, limit=MAX_MANIFEST_BYTES, own=True).decode("utf-8"))
     except FileNotFoundError:
         raise ValueError(f"{path}: missing; {folder} is not a published folder (see `softcoevo publish`)") from None
     except (json.JSONDecodeError, UnicodeDecodeError, RecursionError) as exc:
         raise ValueError(f"{path}: not valid JSON ({type(exc).__name__})") from None
     if not isinstance(data, dict) or data.get("schema") != MANIFEST_SCHEMA or not isinstance(data.get("config"), str):
         raise ValueError(f"{path}: expected a {MANIFEST_SCHEMA} object with a 'config' path")
+    if not isinstance(data.get("matplotlib", ""), str):
+        raise ValueError(f"{path}: key 'matplotlib': expected a version string, got {type(data['matplotlib']).__name__}")
     confined_config_path(data["config"], folder=folder, what=f"{path}: config")
     return data
 
@@ -154,23 +158,23 @@ def publish_runs(config: StudyConfig, *, results: str | Path, out: str | Path) -
             continue
         target = output_dir(out / run_dir.relative_to(results), option="--out", within=out)
         for name in RUN_FILES:  # each checked against its run's digest first
-            write_gzip(target / f"{name}.gz", read_run_output(run_dir / name))
+            write_gzip(target / f"{name}.gz", _own_file(run_dir / name, results, reader=read_run_output))
         copied += 1
     rob, rob_out = layout.robustness_dir(results), layout.robustness_dir(out)
     has_rob = (rob / layout.ROBUSTNESS_TSV).is_file() and (rob / layout.SAMS_JSON).is_file()
     if has_rob:
         output_dir(rob_out, option="--out", within=out)
-        write_gzip(rob_out / f"{layout.ROBUSTNESS_TSV}.gz", (rob / layout.ROBUSTNESS_TSV).read_bytes())
-        atomic_write_bytes(rob_out / layout.SAMS_JSON, (rob / layout.SAMS_JSON).read_bytes())
+        write_gzip(rob_out / f"{layout.ROBUSTNESS_TSV}.gz", _own_file(rob / layout.ROBUSTNESS_TSV, results))
+        atomic_write_bytes(rob_out / layout.SAMS_JSON, _own_file(rob / layout.SAMS_JSON, results))
     bodies = layout.methods_robustness_dir(results) / layout.METHODS_BODIES_TSV
     if bodies.is_file():  # small (one row per run): kept as written
         target = output_dir(layout.methods_robustness_dir(out), option="--out", within=out) / layout.METHODS_BODIES_TSV
-        atomic_write_bytes(target, bodies.read_bytes())
+        atomic_write_bytes(target, _own_file(bodies, results))
     env, env_out = layout.environments_dir(results), layout.environments_dir(out)
     if config.environments is not None and all((env / f).is_file() for f in ENVIRONMENT_KEPT):
         output_dir(env_out, option="--out", within=out)
         for f in ENVIRONMENT_KEPT:
-            atomic_write_bytes(env_out / f, (env / f).read_bytes())
+            atomic_write_bytes(env_out / f, _own_file(env / f, results))
     return PublishReport(runs=copied, incomplete=incomplete, robustness=has_rob)
 
 
@@ -194,10 +198,8 @@ def restore_runs(config: StudyConfig, *, published: str | Path, results: str | P
                 raise ValueError(f"{locate(run_dir / layout.LEGACY_GENOMES_PKL)}: a pickled genomes file of an older "
                                  "softcoevo, which this version does not read; publish the folder again")
             continue
-        for name in RUN_FILES:
-            if not _inside(locate(run_dir / name), published):
-                raise ValueError(f"{locate(run_dir / name)}: a link out of the published folder {str(published)!r}")
-        files = {name: read_run_output(run_dir / name) for name in RUN_FILES}  # the four checked against run.json
+        files = {name: _own_file(run_dir / name, published, reader=read_run_output)  # the four checked against run.json
+                 for name in RUN_FILES}
         target = output_dir(results / run_dir.relative_to(published), option="results_dir", within=results)
         restored += _restore_run(target, files)
     rob, rob_out = layout.robustness_dir(published), layout.robustness_dir(results)
@@ -206,7 +208,7 @@ def restore_runs(config: StudyConfig, *, published: str | Path, results: str | P
         pair = (layout.ROBUSTNESS_TSV, layout.SAMS_JSON)
         if not all((rob_out / name).exists() for name in pair):  # both local, or both published: never a mix
             for name in pair:
-                atomic_write_bytes(rob_out / name, read_bytes(rob / name))
+                atomic_write_bytes(rob_out / name, _own_file(rob / name, published, reader=read_bytes))
         sets = rob_out / layout.OFFSET_SETS_NPY
         if not sets.exists():  # not published: drawn again, exactly, from the seed
             import io
@@ -223,8 +225,19 @@ def restore_runs(config: StudyConfig, *, published: str | Path, results: str | P
     target = layout.methods_robustness_dir(results) / layout.METHODS_BODIES_TSV
     if bodies.is_file() and not target.exists():  # after the runs and the robustness files, as they are its inputs
         output_dir(target.parent, option="results_dir", within=results)
-        atomic_write_bytes(target, bodies.read_bytes())
+        atomic_write_bytes(target, _own_file(bodies, published))
     return restored
+
+
+def _own_file(path: Path, folder: Path, *, reader=None) -> bytes:
+    """The bytes of a file softcoevo wrote into ``folder`` (a results directory or a published folder), as
+    publish and restore copy it: found inside the folder, links of its directories resolved (none leads out),
+    a regular file of one name (softcoevo.stored.open_regular: no link, FIFO or hard link), read by
+    ``reader`` (default: bounded, unchecked by digest)."""
+    found = locate(path) or path
+    if not _inside(found.parent, folder) or (found.is_symlink() and not _inside(found, folder)):
+        raise ValueError(f"{found}: a link out of the published folder {str(folder)!r}")
+    return (reader or read_regular)(path)
 
 
 def _restore_run(target: Path, files: dict[str, bytes]) -> bool:

@@ -220,11 +220,16 @@ def read_run_json(path: str | Path) -> dict[str, Any]:
 
     from softcoevo.stored import read_stored
 
+    path = Path(path)
+    if path.name.endswith(".json.gz"):  # read_stored finds the .gz of the plain name, and decompresses it
+        path = path.with_suffix("")
     try:
         info = json.loads(read_stored(path).decode("utf-8"))
     except (json.JSONDecodeError, UnicodeDecodeError, RecursionError):
         raise ValueError(f"{path}: not valid JSON; restore the run's files or delete the run to compute it again") from None
-    return check_run_json(info, path=path)
+    from softcoevo.layout import locate
+
+    return check_run_json(info, path=locate(path) or path)
 
 
 def run_physics(info: Mapping[str, Any], *, path: str | Path) -> PhysicsParams:

@@ -91,22 +91,30 @@ def choose_arms(
     user_sams: Sequence[str] = (),
     published: str | Path | None = None,
     published_entry: str = "catheter_1",
+    unverified: bool = False,
 ) -> tuple[list[Arm], list[str]]:
     """The arms of the test: fittest coevolution and AFPO SAMs, user SAMs, and the published AFPO SAM if present.
 
-    Returns (arms in that order, notes about what was skipped).
+    Every best.json among them decides what is tested, so it must be vouched for by its run's run.json
+    (``unverified`` takes one that is not; its source then says so) and its claim is re-simulated (one
+    simulation each, softcoevo.bodies.check_claim). Returns (arms in that order, notes about what was
+    skipped).
     """
-    from softcoevo.bodies import fittest, load_published, load_sam
+    from softcoevo.bodies import check_claim, fittest, load_published, load_sam, vouched_best
 
     notes: list[str] = []
     arms: list[Arm] = []
     if coevolution:
-        arms.append(Arm(fittest(list(coevolution), label="coevolution"), "coevolution"))
+        arms.append(Arm(fittest(list(coevolution), label="coevolution", verify=True, unverified=unverified), "coevolution"))
     if afpo:
-        arms.append(Arm(fittest(list(afpo), label="afpo"), "afpo"))
+        arms.append(Arm(fittest(list(afpo), label="afpo", verify=True, unverified=unverified), "afpo"))
     for spec in user_sams:
         label, path = parse_user_sam(spec)
-        arms.append(Arm(load_sam(path, label=label), "user"))
+        sam = load_sam(path, label=label)
+        if sam.fitness is not None:  # a best.json: it claims a result
+            sam = vouched_best(path, label=label, unverified=unverified)
+            check_claim(sam)
+        arms.append(Arm(sam, "user"))
     if published is not None:
         p = Path(published)
         if p.is_file():

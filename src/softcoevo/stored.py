@@ -38,13 +38,14 @@ MAX_DECOMPRESSED_BYTES = 256 * 2**20
 """The most bytes a stored ``.gz`` file may expand to (256 MiB): far above any softcoevo output of a
 paper-scale study (the largest, a genomes.json, is about 1 MB), far below what would exhaust memory."""
 
-class UnvouchedFileError(ValueError):
-    """A run's output that no run.json vouches for, read where only a finished run's files belong."""
-
-
 class AlteredFileError(ValueError):
     """A run's output differs from the digest its run recorded. Readers that report a missing or partial
     run as a gap let this one through: an altered result must stop the analysis, not vanish from it."""
+
+
+class UnvouchedFileError(AlteredFileError):
+    """A run's output that no run.json vouches for, read where only a finished run's files belong; it stops
+    the analysis as an altered file does."""
 
 
 OWN_NAMES: frozenset[str] = frozenset({

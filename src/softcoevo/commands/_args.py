@@ -39,13 +39,24 @@ def load_config_and_threads(args: argparse.Namespace) -> tuple[StudyConfig, int]
     return study, threads_option(args, study)
 
 
+MAX_THREADS = 1024
+"""The most simulation threads an option may ask for (each is an engine thread; far above any machine's cores)."""
+
+
+def check_int_option(name: str, value: int, *, minimum: int, maximum: int | None = None) -> int:
+    """A numeric option checked at the command line, before it reaches a library or the engine (whose
+    binding takes 64-bit integers): ValueError naming the option otherwise."""
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum or (maximum is not None and value > maximum):
+        bound = f">= {minimum}" if maximum is None else f"in [{minimum}, {maximum}]"
+        raise ValueError(f"{name}: expected an integer {bound}, got {str(value)[:40]}")
+    return value
+
+
 def threads_option(args: argparse.Namespace, study: StudyConfig) -> int:
     """--threads (checked here: it is no config value), else the config's ``threads``."""
     if args.threads is None:
         return study.threads
-    if args.threads < 1:
-        raise ValueError(f"--threads: expected an integer >= 1, got {args.threads}")
-    return args.threads
+    return check_int_option("--threads", args.threads, minimum=1, maximum=MAX_THREADS)
 
 
 def print_run_summary(info: dict[str, Any], out: str) -> None:

@@ -12,7 +12,8 @@ def _main(args: argparse.Namespace) -> int:
 
     study, threads = load_config_and_threads(args)
     rob = study.robustness
-    arms, notes = choose_arms(args.coevolution, args.afpo, user_sams=args.sam or [], published=rob.published_sams)
+    arms, notes = choose_arms(args.coevolution, args.afpo, user_sams=args.sam or [], published=rob.published_sams,
+                              unverified=args.unverified)
     for note in notes:
         print(f"softcoevo robustness: note: {note}")
     sets = draw_offset_sets(rob.n_controllers, seed=rob.seed)
@@ -37,5 +38,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--afpo", nargs="+", default=[], metavar="BEST.json", help="AFPO best.json files; the fittest is tested")
     p.add_argument("--sam", action="append", metavar="LABEL=PATH", help="extra SAM (best.json, .vxa or FILE.json#entry); repeatable")
     p.add_argument("--out", required=True, help="output directory, e.g. RESULTS/robustness")
+    p.add_argument("--unverified", action="store_true",
+                   help="also take best.json files that no run.json vouches for (sams.json and the log say so)")
     p.add_argument("--threads", type=int, default=None, help="simulation threads (default: the config's threads)")
     p.set_defaults(func=_main)

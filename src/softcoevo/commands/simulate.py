@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -25,7 +26,45 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("case", metavar="CASE", help="voxelyze_ref/v1 JSON case or .vxa file")
     p.add_argument("--out", metavar="FILE", default=None, help="write the result as JSON here ('-' = stdout)")
+    add_max_steps_argument(p)
     p.set_defaults(func=run)
+
+
+MAX_CASE_BYTES = 64 * 2**20
+"""The largest case file read (64 MiB; a study body's case is about 100 KB): checked before it is parsed."""
+
+
+def add_max_steps_argument(p: argparse.ArgumentParser) -> None:
+    """--max-steps: the bound on one simulation's engine steps (softcoevo.simbudget)."""
+    from softcoevo.simbudget import DEFAULT_MAX_STEPS
+
+    p.add_argument("--max-steps", type=int, default=DEFAULT_MAX_STEPS, metavar="N",
+                   help=f"refuse a simulation of more engine steps than N (default {DEFAULT_MAX_STEPS:,}; the "
+                   "estimate is printed before it starts, and progress while a long one runs)")
+
+
+def engine_call(source: str, work):
+    """``work()``, an error of the engine (a case it refuses) named by the case file ``source``."""
+    try:
+        return work()
+    except (ValueError, TypeError) as exc:
+        if str(exc).startswith(source):
+            raise
+        raise ValueError(f"{source}: {exc}") from None
+
+
+def budgeted_simulate(source: str, materials, offsets, params, *, max_steps: int, record_every: int = 0,
+                      label: str = "softcoevo simulate"):
+    """One simulation of a case, bounded before it starts (softcoevo.simbudget): its steps estimated,
+    refused beyond ``max_steps`` with the estimate, a progress line while a long one runs; every error of
+    the engine names ``source``."""
+    from softcoevo import simbudget
+    from softcoevo.physics import simulate
+
+    est = engine_call(source, lambda: simbudget.estimate(materials, offsets, params))
+    simbudget.check_steps(est, max_steps=max_steps, source=source)
+    return engine_call(source, lambda: simbudget.with_progress(
+        lambda: simulate(materials, offsets, params, record_every=record_every), est, label=f"{label}: {source}"))
 
 
 def _finite_or_none(value: float) -> float | None:
@@ -54,8 +93,18 @@ def load_case(path: Path):
     from softcoevo.physics.refcase import load_refcase
     from softcoevo.studyconfig import check_case_physics
 
-    if not path.is_file():
+    from softcoevo.stored import open_regular
+
+    if not path.exists() and not path.is_symlink():
         raise FileNotFoundError(f"CASE {path}: no such file")
+    fd = open_regular(path, own=False)  # a regular file (a FIFO would block the parser), of a bounded size
+    try:
+        size = os.fstat(fd).st_size
+    finally:
+        os.close(fd)
+    if size > MAX_CASE_BYTES:
+        raise ValueError(f"{path}: {size / 2**20:.1f} MiB, more than the {MAX_CASE_BYTES // 2**20} MiB of any case "
+                         "file; refused before parsing it")
     if path.suffix.lower() == ".vxa":
         body = read_vxa(path)
         materials, offsets, params = body.materials, body.phase_offsets, body.params
@@ -68,10 +117,11 @@ def load_case(path: Path):
 
 def run(args: argparse.Namespace) -> int:
     """Simulate args.case; write JSON to args.out or print a summary."""
-    from softcoevo.physics import simulate  # the engine: only when the command runs
+    from softcoevo.commands._args import check_int_option
 
+    check_int_option("--max-steps", args.max_steps, minimum=1)
     materials, offsets, params = load_case(Path(args.case))
-    result = simulate(materials, offsets, params)
+    result = budgeted_simulate(str(args.case), materials, offsets, params, max_steps=args.max_steps)
     doc = result_json(result)
     if args.out is None:
         dz = "nan" if result.diverged else f"{result.displacement_z:.9g}"

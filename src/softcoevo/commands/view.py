@@ -9,19 +9,36 @@ from softcoevo.layout import VIEWER_METHODS
 
 
 def _main(args: argparse.Namespace) -> int:
+    import dataclasses
+
+    from softcoevo import simbudget
+    from softcoevo.commands._args import check_int_option
+    from softcoevo.commands.simulate import engine_call
     from softcoevo.viewer.motion import compare_params, simulate_motion
     from softcoevo.viewer.page import write_viewer
     from softcoevo.viewer.source import resolve
 
     if not str(args.out).lower().endswith((".html", ".htm")):
         raise ValueError(f"--out: {args.out!r} must name an .html file")
+    check_int_option("--record-every", args.record_every, minimum=1)
+    check_int_option("--max-steps", args.max_steps, minimum=1)
     t0 = time.perf_counter()
-    view = resolve(args.source, config=args.config, method=args.method)
+    view = resolve(args.source, config=args.config, method=args.method, unverified=args.unverified)
     runs = [(view.params, args.label or "source physics")]
     for spec in args.compare or []:
         runs.append((compare_params(view.params, spec), spec))
-    motions = [simulate_motion(view.materials, view.offsets, params, label=label, record_every=args.record_every)
-               for params, label in runs]
+    motions, notes = [], list(view.notes)
+    for params, label in runs:  # each bounded before it starts (softcoevo.simbudget)
+        est = engine_call(view.source, lambda: simbudget.estimate(view.materials, view.offsets, params))
+        simbudget.check_steps(est, max_steps=args.max_steps, source=view.source)
+        every = simbudget.frames_every(est.steps, record_every=args.record_every, voxels=est.voxels, runs=len(runs))
+        if every != args.record_every:
+            notes.append(f"[{label}] {est.steps:,} steps: a frame every {every} steps (the page holds at most "
+                         f"{simbudget.MAX_PAGE_FRAMES} frames a run)")
+        motions.append(engine_call(view.source, lambda: simbudget.with_progress(
+            lambda: simulate_motion(view.materials, view.offsets, params, label=label, record_every=every),
+            est, label=f"softcoevo view: {view.label} [{label}]")))
+    view = dataclasses.replace(view, notes=tuple(notes))
     facts = write_viewer(args.out, view, motions)
     total = time.perf_counter() - t0
     for m in motions:
@@ -55,5 +72,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                    "environment preset, e.g. preset=bench (repeatable)")
     p.add_argument("--label", default=None, help="name of the first run on the page (default: 'source physics')")
     p.add_argument("--record-every", type=int, default=1, metavar="K",
-                   help="a frame every K engine steps (default 1: every step)")
+                   help="a frame every K engine steps (default 1: every step; more where the page would hold more "
+                   "than its bound of frames)")
+    p.add_argument("--unverified", action="store_true",
+                   help="also show a best.json that no run.json vouches for (the page says so)")
+    from softcoevo.commands.simulate import add_max_steps_argument
+
+    add_max_steps_argument(p)
     p.set_defaults(func=_main)

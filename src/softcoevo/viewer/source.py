@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from softcoevo import layout
-from softcoevo.bodies import LoadedSam, fittest, load_sam, load_vxa
+from softcoevo.bodies import LoadedSam, check_claim, fittest, load_sam, load_vxa, vouched_best
 
 if TYPE_CHECKING:
     from softcoevo.physics import PhysicsParams
@@ -44,17 +44,15 @@ def _physics_of_config(path: str | Path) -> PhysicsParams:
 
 def _physics_of_run(run_dir: Path) -> tuple[PhysicsParams, str] | None:
     """The physics a run evolved in, from its ``run.json`` (``study_config.physics``), or None without one."""
-    from softcoevo.physics.presets import physics_params_from_config
-    from softcoevo.stored import read_text
+    from softcoevo import records
 
     run_json = run_dir / layout.RUN_JSON
     if layout.locate(run_json) is None:
         return None
-    try:
-        physics = json.loads(read_text(run_json))["study_config"]["physics"]
-        return physics_params_from_config(physics), f"physics of {run_json} (preset {physics.get('preset', '?')})"
-    except (json.JSONDecodeError, UnicodeDecodeError, KeyError, TypeError) as exc:
-        raise ValueError(f"{run_json}: cannot read the run's physics (study_config.physics): {exc}") from None
+    info = records.read_run_json(run_json)  # its sections' types, and its physics by the config's rules
+    params = records.run_physics(info, path=run_json)
+    physics = (info.get("study_config") or {}).get("physics") or info["settings"].get("physics") or {}
+    return params, f"physics of {run_json} (preset {physics.get('preset', 'paper')})"
 
 
 def _paper_physics() -> PhysicsParams:
@@ -64,6 +62,10 @@ def _paper_physics() -> PhysicsParams:
 
 
 def _finish(sam: LoadedSam, params: PhysicsParams, notes: list[str]) -> ViewSource:
+    from softcoevo.bodies import UNVERIFIED_MARK
+
+    if sam.source.endswith(UNVERIFIED_MARK):
+        notes.append(f"taken with --unverified: no run.json vouches for {sam.source[:-len(UNVERIFIED_MARK)]}")
     offsets = sam.offsets
     if offsets is None:
         offsets = np.zeros(sam.materials.shape, dtype=np.float64)
@@ -95,7 +97,18 @@ def _runs_physics(best: Path, config: str | None, notes: list[str]) -> PhysicsPa
     return found[0]
 
 
-def _results_dir(path: Path, *, config: str | None, method: str) -> ViewSource:
+def _decisive(best: Path | str, *, unverified: bool, label: str | None = None) -> LoadedSam:
+    """A SAM file the page shows as a run's result: a best.json must be vouched for by its run.json (or be
+    taken ``unverified``, the page then says so) and is re-simulated against its claim; any other file as it is."""
+    sam = load_sam(best, label=label)
+    if sam.fitness is None or "#" in str(best):
+        return sam
+    sam = vouched_best(best, label=label, unverified=unverified)
+    check_claim(sam)
+    return sam
+
+
+def _results_dir(path: Path, *, config: str | None, method: str, unverified: bool = False) -> ViewSource:
     """The fittest SAM of ``method`` in a results directory or published folder (as `softcoevo robustness`)."""
     from softcoevo import studyconfig
     from softcoevo.figures.build import best_json_paths
@@ -114,16 +127,19 @@ def _results_dir(path: Path, *, config: str | None, method: str) -> ViewSource:
     paths = best_json_paths(path, study, method=method)
     if not paths:
         raise ValueError(f"{path}: no {method} best.json of the runs {config} plans")
-    sam = fittest(paths)
+    sam = fittest(paths, verify=True, unverified=unverified)
     notes = [f"the fittest {method} SAM of {len(paths)} runs in {path}", f"physics of {config}"]
     return _finish(sam, study.physics.params(), notes)
 
 
-def resolve(sources: Sequence[str | Path], *, config: str | None = None, method: str = "coevolution") -> ViewSource:
+def resolve(sources: Sequence[str | Path], *, config: str | None = None, method: str = "coevolution",
+            unverified: bool = False) -> ViewSource:
     """The body, offsets and physics that SOURCE(s) describe; ValueError / FileNotFoundError naming the file.
 
     The physics is ``config``'s when given, else the file's own (a ``.vxa``, a JSON case, a run's
-    ``run.json``, a published folder's config), else the paper's; the page says which.
+    ``run.json``, a published folder's config), else the paper's; the page says which. A best.json must be
+    vouched for by its run's run.json unless ``unverified`` (softcoevo.bodies.vouched_best), and its claim
+    is re-simulated.
     """
     if not sources:
         raise ValueError("SOURCE: name a best.json, a run or results directory, a .vxa or a JSON case")
@@ -133,7 +149,7 @@ def resolve(sources: Sequence[str | Path], *, config: str | None = None, method:
         for p, b in zip(paths, bests):
             if b is None:
                 raise ValueError(f"{p}: several SOURCEs must all be best.json files or run directories")
-        sam = fittest(bests)
+        sam = fittest(bests, verify=True, unverified=unverified)
         notes = [f"the fittest of {len(bests)} best.json files"]
         return _finish(sam, _runs_physics(Path(sam.source), config, notes), notes)
     spec = str(sources[0])
@@ -142,10 +158,10 @@ def resolve(sources: Sequence[str | Path], *, config: str | None = None, method:
         best = _best_json_of(path)
         if best is not None:
             notes: list[str] = []
-            sam = load_sam(best)
+            sam = _decisive(best, unverified=unverified)
             return _finish(sam, _runs_physics(best, config, notes), notes)
         if any((path / d).is_dir() for d in ("coevolution", "afpo")):
-            return _results_dir(path, config=config, method=method)
+            return _results_dir(path, config=config, method=method, unverified=unverified)
         raise ValueError(f"{path}: neither a run directory (no {layout.BEST_JSON}) nor a results directory "
                          "(no coevolution/ or afpo/)")
     if not path.exists() and layout.locate(path) is None:
@@ -169,7 +185,7 @@ def resolve(sources: Sequence[str | Path], *, config: str | None = None, method:
     if "#" not in spec and _schema(best) == "voxelyze_ref/v1":
         return _refcase(best, config)
     notes = []
-    sam = load_sam(f"{best}#{spec.split('#', 1)[1]}" if "#" in spec else best)
+    sam = _decisive(f"{best}#{spec.split('#', 1)[1]}" if "#" in spec else best, unverified=unverified)
     if sam.offsets is None and config is None:  # a published_sams/v1 layout: no run beside it
         notes.append("the paper's physics")
         return _finish(sam, _paper_physics(), notes)
