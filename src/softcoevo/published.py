@@ -240,6 +240,30 @@ def _own_file(path: Path, folder: Path, *, reader=None) -> bytes:
     return (reader or read_regular)(path)
 
 
+def check_published_files(config: StudyConfig, published: str | Path) -> None:
+    """Refuse a published folder whose run files are not what publish writes, before anything reads them:
+    each one present is a regular file of one name inside the folder (softcoevo.stored.open_regular), and a
+    run with any file has its run.json.gz, the record that vouches for the others (the readers would take
+    a FIFO or a lost run.json for a run not yet published)."""
+    import os
+
+    from softcoevo.stored import open_regular
+
+    published = Path(published)
+    for run_dir in run_dirs(config, published):
+        present = []
+        for name in RUN_FILES:
+            for candidate in (run_dir / name, run_dir / f"{name}.gz"):
+                if os.path.lexists(candidate):
+                    if candidate.is_symlink() and not _inside(candidate, published):
+                        raise ValueError(f"{candidate}: a link out of the published folder {str(published)!r}")
+                    os.close(open_regular(candidate, own=True))
+                    present.append(name)
+        if present and layout.RUN_JSON not in present:
+            raise ValueError(f"{run_dir}: holds {', '.join(sorted(set(present)))} but no {layout.RUN_JSON}.gz, the "
+                             "record that vouches for them; restore it, or publish the run again")
+
+
 def _restore_run(target: Path, files: dict[str, bytes]) -> bool:
     """Put one published run (``files``: name -> bytes) into ``target`` unless a finished run is there;
     True when it was written. The run's lock is held meanwhile (a run in progress there stops it)."""
@@ -288,6 +312,7 @@ def regenerate(config: StudyConfig, *, published: str | Path, out: str | Path | 
     staging = out / ".figures-staging"
     for written_dir in (stats_dir, figures_dir, staging):  # written and deleted in: real directories of out
         check_real_tree(written_dir, inside=out, option="--out" if out != published else "--published")
+    check_published_files(config, published)
     summary = run_stats(config, results=published, out=stats_dir)
     shutil.rmtree(staging, ignore_errors=True)
     written, gaps = build_figures(config, results=published, out=staging, animate=False)

@@ -87,9 +87,14 @@ def estimate(materials: np.ndarray, offsets: np.ndarray, params: PhysicsParams) 
     return Estimate(steps=steps, dt=dt, voxels=int(first.num_voxels), seconds=steps * per_step)
 
 
-def check_steps(est: Estimate, *, max_steps: int, source: str, option: str = "--max-steps") -> None:
+def check_steps(est: Estimate, *, max_steps: int, source: str, option: str = "--max-steps",
+                engine_max_steps: int | None = None) -> None:
     """Refuse a simulation of more than ``max_steps`` steps before it starts, with its estimate and the
-    option that allows it."""
+    option that allows it; and one beyond the engine's own bound (``PhysicsParams.max_steps``), which no
+    option lifts."""
+    if engine_max_steps is not None and est.steps > engine_max_steps:
+        raise ValueError(f"{source}: the simulation needs {est.describe()}, more than the engine runs "
+                         f"(max_steps {engine_max_steps:,}); shorten its stop time or coarsen its lattice")
     if est.steps > max_steps:
         raise ValueError(f"{source}: the simulation needs {est.describe()}, more than {option} "
                          f"{max_steps:,}; give {option} {est.steps} (or more) to run it")

@@ -20,6 +20,7 @@ from __future__ import annotations
 import base64
 import binascii
 import json
+import math
 import random
 from collections.abc import Mapping
 from pathlib import Path
@@ -49,6 +50,14 @@ def as_float(value: Any, where: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise StateError(f"{where}: expected a number, got {brief(value)}")
     return float(value)
+
+
+def as_finite_float(value: Any, where: str) -> float:
+    """A number that is neither NaN nor infinite (a gene: neat draws and mutates only finite values)."""
+    x = as_float(value, where)
+    if not math.isfinite(x):
+        raise StateError(f"{where}: {value!r} is not a finite number")
+    return x
 
 
 def as_opt_float(value: Any, where: str) -> float | None:

@@ -26,7 +26,8 @@ from neat.innovation import InnovationTracker
 from neat.species import Species
 
 from softcoevo import statedata
-from softcoevo.statedata import (StateError, as_bool, as_dict, as_float, as_int, as_list, as_opt_float, as_str)
+from softcoevo.statedata import (StateError, as_bool, as_dict, as_finite_float, as_float, as_int, as_list, as_opt_float,
+                                 as_str)
 
 GENOME_ATTRIBUTES = frozenset({"key", "nodes", "connections", "fitness"})
 SPECIES_ATTRIBUTES = frozenset({"key", "created", "last_improved", "representative", "members", "fitness",
@@ -70,7 +71,7 @@ def _gene_from_data(value: Any, where: str, connection: bool) -> Any:
     for a in attrs:
         w = f"{where}.{a.name}"
         if isinstance(a, FloatAttribute):
-            setattr(gene, a.name, as_float(d[a.name], w))
+            setattr(gene, a.name, as_finite_float(d[a.name], w))
         elif isinstance(a, BoolAttribute):
             setattr(gene, a.name, as_bool(d[a.name], w))
         elif isinstance(a, StringAttribute):

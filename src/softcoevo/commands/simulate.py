@@ -62,7 +62,7 @@ def budgeted_simulate(source: str, materials, offsets, params, *, max_steps: int
     from softcoevo.physics import simulate
 
     est = engine_call(source, lambda: simbudget.estimate(materials, offsets, params))
-    simbudget.check_steps(est, max_steps=max_steps, source=source)
+    simbudget.check_steps(est, max_steps=max_steps, source=source, engine_max_steps=params.max_steps)
     return engine_call(source, lambda: simbudget.with_progress(
         lambda: simulate(materials, offsets, params, record_every=record_every), est, label=f"{label}: {source}"))
 

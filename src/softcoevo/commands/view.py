@@ -30,7 +30,7 @@ def _main(args: argparse.Namespace) -> int:
     motions, notes = [], list(view.notes)
     for params, label in runs:  # each bounded before it starts (softcoevo.simbudget)
         est = engine_call(view.source, lambda: simbudget.estimate(view.materials, view.offsets, params))
-        simbudget.check_steps(est, max_steps=args.max_steps, source=view.source)
+        simbudget.check_steps(est, max_steps=args.max_steps, source=view.source, engine_max_steps=params.max_steps)
         every = simbudget.frames_every(est.steps, record_every=args.record_every, voxels=est.voxels, runs=len(runs))
         if every != args.record_every:
             notes.append(f"[{label}] {est.steps:,} steps: a frame every {every} steps (the page holds at most "
