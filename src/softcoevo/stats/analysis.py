@@ -255,7 +255,7 @@ def seed_unit_tests(means: pd.DataFrame, *, scope: str, alpha: float, p_adjust: 
     mat = seed_matrix(means, group_col="strategy")
     k, b = mat.shape[1], len(mat)
     stat, p = friedman_seeds(mat)
-    om = pd.DataFrame([{"scope": scope, "test": "friedman" if k > 2 else "sign_flip_exact", "blocks": b, "k": k,
+    om = pd.DataFrame([{"scope": scope, "test": "sign_flip_exact" if k == 2 else "friedman", "blocks": b, "k": k,
                         "statistic": stat, "p": p}], columns=OMNIBUS_COLUMNS)
     if k < 2 or b < 2:
         return BlockedTests(om, pd.DataFrame(columns=POSTHOC_COLUMNS), pd.DataFrame(columns=RANKING_COLUMNS), {}, {}, {})

@@ -696,7 +696,7 @@ def _strategy_lines(a: Analysis) -> list[str]:
     sd = st.seeds
     if sd is not None and len(sd.omnibus) and SEED_SCOPE in sd.ranking_strings:
         r = sd.omnibus.iloc[0]
-        test = "Friedman chi2" if r["test"] == "friedman" else "mean difference"
+        test = "mean difference" if r["test"] == "sign_flip_exact" else "Friedman chi2"
         lines.append(f"- the seed as the unit (each seed's mean over its n values; the (n, seed) blocks of one seed share its "
                      f"generation-0 populations): {test}={_fmt(r['statistic'])}, p={_p(r['p'])} ({int(r['blocks'])} seeds); "
                      f"exact sign-flip ({a.p_adjust}): " + "; ".join(f"{x.group_a} vs {x.group_b}: {_p(x.p_adjusted)}" for x in sd.posthoc.itertuples())
