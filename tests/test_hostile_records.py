@@ -568,3 +568,42 @@ def test_an_engine_refusal_names_the_case_file(tmp_path, capsys):
 def test_a_simulation_beyond_the_engines_own_bound_is_refused_before_it_starts(tmp_path, capsys):
     case = _case(tmp_path, stop_time=60.0, lattice=1e-6, dims=(2, 1, 2))  # about 940 million steps
     _refused(capsys, ["simulate", str(case), "--max-steps", str(10**12)], f"{case}: ", "more than the engine runs")
+
+
+@pytest.mark.parametrize("plant", ["link out", "link inside", "hard link", "fifo"])
+def test_regenerate_checks_the_robustness_files_for_what_they_are(checkout, tmp_path, plant):
+    sams = checkout / "published/robustness/sams.json"
+    elsewhere = tmp_path / "elsewhere.json"
+    shutil.copy(sams, elsewhere)
+    sams.unlink()
+    if plant == "link out":
+        sams.symlink_to(elsewhere)
+    elif plant == "link inside":
+        shutil.copy(elsewhere, checkout / "published/copy.json")
+        sams.symlink_to(checkout / "published/copy.json")
+    elif plant == "hard link":
+        os.link(elsewhere, sams)
+    else:
+        os.mkfifo(sams)
+    proc = _in_child(["regenerate", "--published", "published", "--out", "again"], cwd=checkout)
+    assert proc.returncode == 2, proc.stderr
+    words = {"link out": "a link out of the published folder", "link inside": "a symbolic link",
+             "hard link": "a hard link", "fifo": "a FIFO"}[plant]
+    assert "published/robustness/sams.json: " + words in proc.stderr, proc.stderr
+
+
+def test_the_statistics_read_no_planted_sams_json(checkout, tmp_path, capsys):
+    from softcoevo.layout import read_sams_json
+    from softcoevo.errors import InputFileError
+
+    sams = checkout / "results/robustness/sams.json"
+    victim = tmp_path / "victim.json"
+    victim.write_text(json.dumps({"x": {"role": "user"}}))
+    sams.unlink()
+    sams.symlink_to(victim)
+    with pytest.raises(InputFileError, match="sams.json: a symbolic link"):
+        read_sams_json(sams)
+    sams.unlink()
+    os.mkfifo(sams)
+    with pytest.raises(InputFileError, match="sams.json: not a regular file"):
+        read_sams_json(sams)

@@ -250,6 +250,10 @@ def locate(path: str | Path) -> Path | None:
     return packed if packed.is_file() else None
 
 
+MAX_SAMS_JSON_BYTES = 64 * 2**20
+"""The largest sams.json read (a few SAMs of 1280 sites: about 20 KB each)."""
+
+
 def read_sams_json(path: str | Path) -> dict[str, dict]:
     """The robustness SAMs of ``sams.json`` (label -> role, source, fitness, dims, materials, counts); {} if absent.
 
@@ -257,12 +261,22 @@ def read_sams_json(path: str | Path) -> dict[str, dict]:
     the file, the label and the bad field."""
     from softcoevo.errors import InputFileError, naming_file
 
+    import os
+    import stat
+
     path = Path(path)
-    if not path.is_file():
+    if not os.path.lexists(path):
         return {}
+    st = os.lstat(path)  # what the file is, before it is opened: softcoevo.stored.open_regular's rule (stdlib here)
+    if not stat.S_ISREG(st.st_mode) or st.st_nlink != 1:
+        what = "a symbolic link" if stat.S_ISLNK(st.st_mode) else "a hard link" if stat.S_ISREG(st.st_mode) else "not a regular file"
+        raise InputFileError(path, f"{what}, where softcoevo wrote sams.json; refused without reading it")
+    if st.st_size > MAX_SAMS_JSON_BYTES:
+        raise InputFileError(path, f"{st.st_size / 2**20:.1f} MiB, more than any sams.json; refused before parsing it")
     with naming_file(path, what="sams.json"):
         try:
-            with open(path, encoding="utf-8") as fh:
+            fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK)
+            with os.fdopen(fd, encoding="utf-8") as fh:
                 data = json.load(fh)
         except (json.JSONDecodeError, UnicodeDecodeError) as exc:
             raise InputFileError(path, f"not valid JSON ({exc})") from None

@@ -262,6 +262,13 @@ def check_published_files(config: StudyConfig, published: str | Path) -> None:
         if present and layout.RUN_JSON not in present:
             raise ValueError(f"{run_dir}: holds {', '.join(sorted(set(present)))} but no {layout.RUN_JSON}.gz, the "
                              "record that vouches for them; restore it, or publish the run again")
+    others = [layout.robustness_dir(published) / name for name in (layout.ROBUSTNESS_TSV, layout.SAMS_JSON)]
+    others.append(layout.methods_robustness_dir(published) / layout.METHODS_BODIES_TSV)
+    others += [layout.environments_dir(published) / name for name in ENVIRONMENT_KEPT]
+    for path in others:
+        for candidate in (path, path.with_name(path.name + ".gz")):
+            if os.path.lexists(candidate):
+                _own_file(candidate, published, reader=lambda p: os.close(open_regular(p, own=True)))
 
 
 def _restore_run(target: Path, files: dict[str, bytes]) -> bool:
