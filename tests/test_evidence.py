@@ -312,3 +312,42 @@ def test_penalty_contact_is_passed_through_above_its_energy_bound():
         assert below["weight_sag_L"] < 0.05  # the weight alone would not push it through
     # the later law's dashpot (zeta 0.8) holds at 1.2 v*
     assert not contact_impact_rows(paper.replace(contact_model="voxelyze2"), 1.2 * 3.952847)["passes_through"]
+
+
+def test_run_wall_times_read_both_fields(tmp_path):
+    import json
+
+    from softcoevo.evidence import run_wall_times
+
+    import hashlib
+
+    gens = b"generation\twall_s\n0\t1.5\n1\t2.25\n"
+    (tmp_path / "generations.tsv").write_bytes(gens)
+    digests = {"generations.tsv": hashlib.sha256(gens).hexdigest()}  # the run's outputs are read against run.json's digests
+    (tmp_path / "run.json").write_text(json.dumps({"execution": {"wall_s": 12.5, "outputs_sha256": digests}}))
+    assert run_wall_times(tmp_path / "best.json") == {"run_wall_s": 12.5, "generations_wall_s": 3.75}
+    (tmp_path / "run.json").write_text(json.dumps({"execution": {"outputs_sha256": digests}}))
+    with pytest.raises(ValueError, match=r"run.json: no number at execution.wall_s"):
+        run_wall_times(tmp_path / "best.json")
+
+
+def test_time_scales_of_the_paper_bar_by_hand():
+    """E = 5 MPa, rho = 1e6 kg/m^3: c = sqrt(5) = 2.236 m/s. The 20 x 8 x 8 bar of 5 cm voxels: l = 0.95 m,
+    h = 0.4 m, I / A = h^2 / 12 = 0.01333 m^2; omega = 1.8751^2 sqrt(5 * 0.01333 / 0.95^4) = 1.006 rad/s,
+    T1 = 6.25 s; the trace rows of the paper lie 0.064 s apart: 1 % of T1, a wave travel of 2.9 voxels."""
+    import math
+    from pathlib import Path
+
+    from softcoevo import studyconfig
+    from softcoevo.evidence import Arm, time_scales_table
+
+    folder = Path(__file__).resolve().parents[1] / "reproduction" / "paper-contact"
+    if not folder.is_dir():
+        pytest.skip("reproduction/paper-contact not present")
+    arm = Arm("paper-contact", folder, studyconfig.load(str(folder.parents[1] / "config" / "paper-contact.yaml")))
+    row = time_scales_table([arm]).iloc[0]
+    omega = 1.8751040687**2 * math.sqrt(5e6 * 0.4**2 / 12 / (1e6 * 0.95**4))
+    assert row["wave_speed_m_s"] == pytest.approx(math.sqrt(5.0))
+    assert row["first_bending_period_s"] == pytest.approx(2 * math.pi / omega) and 6.2 < 2 * math.pi / omega < 6.3
+    assert row["window_s"] == pytest.approx(0.064, abs=1e-3)
+    assert row["wave_travel_voxels"] == pytest.approx(math.sqrt(5.0) * row["window_s"] / 0.05)

@@ -16,11 +16,13 @@ copied):
 - ``threshold_units.tsv``: which strategies' mean best curves reach the threshold under other readings of
   the paper's unit-less "0.1";
 - ``encoding.tsv``: per n, the final best-ever fitness of two arms compared (Mann-Whitney U, exact where cheap);
-- ``runs.tsv`` also counts each run's simulations (its search budget);
+- ``runs.tsv`` also counts each run's simulations (its search budget) and its wall time (run.json's and the
+  generations' sum, ``run_wall_times``);
 - ``factorial.tsv``, ``gap_tests.tsv``, ``generation_zero.tsv``, ``agreement.tsv``, ``strategy_sources.tsv``,
   ``free_end.tsv``, ``passive_prefix.tsv``, ``identical_bodies.tsv``:
   the explanations of docs/results.md tested (``softcoevo.explanations``);
 - ``contact.tsv``: every run's best SAM in both contact laws and without actuation;
+- ``time_scales.tsv``: the fitness window beside a strain wave's travel and the bar's first bending period;
 - ``contact_impact.tsv``: where penalty contact stops holding: a voxel driven onto a fixed one at rising impact
   speeds, in both contact laws, and whether it passes through.
 
@@ -190,6 +192,20 @@ def run_simulations(best_json: str | Path) -> int:
     return int(gens["n_simulations"].sum())
 
 
+def run_wall_times(best_json: str | Path) -> dict[str, float]:
+    """A run's wall time (s) two ways: ``run_wall_s``, run.json's ``execution.wall_s`` (the whole run, every
+    session, as the run measured it), and ``generations_wall_s``, the column ``wall_s`` of its generations.tsv
+    summed (the generation steps only; the rest of the run, its setup and writing, is left out)."""
+    import json
+
+    path = Path(best_json)
+    run = json.loads(read_text(path.with_name(layout.RUN_JSON)))
+    wall = run.get("execution", {}).get("wall_s") if isinstance(run, dict) else None
+    if not isinstance(wall, (int, float)):
+        raise ValueError(f"{path.with_name(layout.RUN_JSON)}: no number at execution.wall_s")
+    return {"run_wall_s": float(wall), "generations_wall_s": float(read_tsv(path.with_name(layout.GENERATIONS_TSV))["wall_s"].sum())}
+
+
 def runs_table(arms: list[Arm], *, params) -> pd.DataFrame:
     """Every run's best SAM: its fitness, when it was found, its material counts, and its fitness with
     self-collision off (the same offsets re-simulated), to see where each run's fitness comes from."""
@@ -199,7 +215,8 @@ def runs_table(arms: list[Arm], *, params) -> pd.DataFrame:
             active = is_active(sam.materials)
             phase = np.mod(sam.offsets[active], 1.0)  # only the fraction of an offset in cycles matters
             rows.append({"arm": arm.name, "group": group, "n": n, "seed": info["seed"], "fitness_m": sam.fitness,
-                         "generation_found": info.get("generation"), "simulations": run_simulations(sam.source), **_counts(sam.materials),
+                         "generation_found": info.get("generation"), "simulations": run_simulations(sam.source),
+                         **run_wall_times(sam.source), **_counts(sam.materials),
                          "distinct_offsets": int(np.unique(sam.offsets[active]).size),
                          "phase_median": float(np.median(phase)) if phase.size else float("nan"),
                          "phase_sd": float(np.std(phase)) if phase.size else float("nan"),
@@ -370,6 +387,36 @@ def contact_table(arms: list[Arm]) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+EULER_BERNOULLI_ROOT = 1.8751040687
+"""The first root of 1 + cos(x) cosh(x) = 0: a clamped-free beam's first bending mode."""
+
+
+def time_scales_table(arms: list[Arm]) -> pd.DataFrame:
+    """Per arm, the fitness window beside the body's own time scales, for a bar of the soft material of the
+    lattice of its first best SAM (estimates of the order of magnitude, not of an evolved body): the distance a
+    longitudinal strain wave travels in the window (c = sqrt(E / rho)), in voxel lengths, and the first bending
+    period of the clamped bar (Euler-Bernoulli, free length (nx - 1) L from the clamped voxel's centre, height
+    nz L: T1 = 2 pi / (1.8751^2 sqrt(E I / (rho A l^4))), I / A = h^2 / 12) and the window's share of it."""
+    from softcoevo.physics import simulate
+
+    rows = []
+    for arm in arms:
+        params = arm.config.physics.params()
+        (group, n, info, sam) = next(every_run(arm))
+        r = simulate(sam.materials, sam.offsets, params)
+        window = float(r.trace[-1, 0] - r.trace[0, 0])
+        mat = params.materials[0]
+        nx, _, nz = sam.materials.shape
+        L = params.lattice_dim
+        c = float(np.sqrt(mat.elastic_modulus / mat.density))
+        length, height = (nx - 1) * L, nz * L
+        omega = EULER_BERNOULLI_ROOT**2 * np.sqrt(mat.elastic_modulus * height**2 / 12 / (mat.density * length**4))
+        period = float(2 * np.pi / omega)
+        rows.append({"arm": arm.name, "window_s": window, "wave_speed_m_s": c, "wave_travel_voxels": c * window / L,
+                     "first_bending_period_s": period, "window_share_of_period": window / period})
+    return pd.DataFrame(rows)
+
+
 IMPACT_SPEEDS_M_S: tuple[float, ...] = (0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0)
 """Impact speeds of ``contact_impact_table`` (m/s): the study's bodies move their free end about 5 mm in 0.07 s."""
 IMPACT_FALL_SITES = 40
@@ -466,6 +513,7 @@ def write_evidence(arms: list[Arm], out: str | Path, *, reference_dir: Path | No
     tables |= per_run_tables(every_arm, published_sams=published_sams)
     tables["contact"] = contact_table(every_arm)
     tables["contact_impact"] = contact_impact_table(params)
+    tables["time_scales"] = time_scales_table(every_arm)
     paths = []
     for name, df in tables.items():
         path = out / f"{name}.tsv"
