@@ -325,9 +325,46 @@ def check_checkpoint(state: Mapping[str, Any], *, step_field: str, total: int, p
     for where, population in _populations(state):
         if not population:
             raise StateError(f"{where}: empty; no run leaves an empty population or species set")
+    for name in ("sam", "controller"):
+        _check_species(state.get(name), name, low=low, high=high)
     for i, ind in enumerate(state.get("population") or []):  # AFPO's individuals
         if isinstance(ind, Mapping) and ind.get("fitness") is not None:
             check_number(ind["fitness"], f"population[{i}].fitness", low=low, high=high)
+
+
+def _check_species(part: Any, where: str, *, low: float, high: float) -> None:
+    """A NEAT population's species set: every genome of the population in exactly the species
+    ``genome_to_species`` names, no species without members, finite fitness values (neat's stagnation
+    compares them)."""
+    if not isinstance(part, Mapping) or not isinstance(part.get("species"), Mapping):
+        return
+    population = part.get("population")
+    species = part["species"].get("species")
+    mapping = part["species"].get("genome_to_species")
+    if not (isinstance(population, list) and isinstance(species, list) and isinstance(mapping, list)):
+        return  # the readers name a wrong type
+    keys = [g.get("key") for g in population if isinstance(g, Mapping)]
+    members: dict[Any, Any] = {}
+    for k, s in enumerate(species):
+        w = f"{where}.species.species[{k}]"
+        if not isinstance(s, Mapping):
+            continue
+        listed = s.get("members")
+        if isinstance(listed, list) and not listed:
+            raise StateError(f"{w}.members: empty; neat removes a species that has none")
+        for m in listed if isinstance(listed, list) else []:
+            members[m.get("key") if isinstance(m, Mapping) else m] = s.get("key")
+        for name in ("fitness", "adjusted_fitness"):
+            if s.get(name) is not None:
+                check_number(s[name], f"{w}.{name}", low=-math.inf, high=math.inf)
+        for i, f in enumerate(s.get("fitness_history") or []):
+            check_number(f, f"{w}.fitness_history[{i}]", low=low, high=high)
+    if sorted(members, key=str) != sorted(keys, key=str):
+        raise StateError(f"{where}.species.species: the species' members are not the population's genomes")
+    for i, item in enumerate(mapping):
+        if isinstance(item, list) and len(item) == 2 and members.get(item[0]) != item[1]:
+            raise StateError(f"{where}.species.genome_to_species[{i}]: genome {brief(item[0])} is in species "
+                             f"{brief(members.get(item[0]))}, not {brief(item[1])}")
 
 
 def _check_counts(evaluator: Any, sums: Mapping[str, int]) -> None:
