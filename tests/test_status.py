@@ -38,20 +38,21 @@ def _finish(run_dir: Path) -> None:
 
 @pytest.fixture
 def study_dir(tmp_path):
-    """NF and NW x n = 1, 2 x seeds 0, 1 and one AFPO run. Finished, with a benchmark: NF n1 s0, NF n1 s1,
-    NF n2 s0 (0.01 s per simulation), NW n1 s0 (0.02), NW n1 s1 (0.04), AFPO s0 (0.01); finished without one
-    (restored): NW n2 s0; started at half-step 2 (generation 1): NF n2 s1; missing: NW n2 s1."""
+    """NF and NW x n = 1, 2 x seeds 0, 1 and one AFPO run. Finished, with a benchmark whose CPU time is
+    1 s + 0.01 s per simulation: NF n1 s0, NF n1 s1, NF n2 s0, AFPO s0; twice and four times that: NW n1 s0,
+    NW n1 s1; finished without one (restored): NW n2 s0; started at half-step 2 (generation 1): NF n2 s1;
+    missing: NW n2 s1. Each job's wall time is its CPU time + 0.5 s."""
     res = tmp_path / "results"
     cfg = syn.make_study(res, seeds=(0, 1), generations=3, strategies=("NF", "NW"), n_values=(1, 2), afpo_seeds=(0,))
     cfg["methods_robustness"] = {"enabled": False}
     coev = lambda s, n, k: layout.coevolution_run_dir(res, s, n, k)  # noqa: E731
-    for (s, n, k), cpu in {("NF", 1, 0): 8.01, ("NF", 1, 1): 8.01, ("NF", 2, 0): 9.76, ("NW", 1, 0): 16.02,
-                           ("NW", 1, 1): 32.04}.items():
+    for (s, n, k), cpu in {("NF", 1, 0): 9.01, ("NF", 1, 1): 9.01, ("NF", 2, 0): 10.76, ("NW", 1, 0): 18.02,
+                           ("NW", 1, 1): 36.04}.items():
         _finish(coev(s, n, k))
         _benchmark(res, f"coevolution/{s}/n{n}/seed{k}", cpu)
     _finish(coev("NW", 2, 0))
     _finish(layout.afpo_run_dir(res, 0))
-    _benchmark(res, "afpo/seed0", 2.04)
+    _benchmark(res, "afpo/seed0", 3.04)
     syn.write_generations(coev("NF", 2, 1) / layout.GENERATIONS_TSV, syn.curve(0.005, 1))  # half-steps 0, 1, 2
     (coev("NF", 2, 1) / layout.BEST_JSON).unlink()
     shutil.rmtree(coev("NW", 2, 1))
@@ -72,8 +73,9 @@ def test_runs_finished_started_and_missing(study_dir):
     assert runs["NW n=2 seed=1"].simulations_left == N2
     assert runs["NF n=1 seed=0"].simulations == NF1
     assert runs["seed=0"].simulations == AFPO and runs["seed=0"].rule == "afpo"
-    assert runs["NW n=2 seed=0"].state == "finished" and runs["NW n=2 seed=0"].cost_per_simulation is None
-    assert runs["NW n=1 seed=1"].cost_per_simulation == pytest.approx(0.04)
+    assert runs["NW n=2 seed=0"].state == "finished" and runs["NW n=2 seed=0"].seconds("cpu") is None
+    assert runs["NW n=1 seed=1"].seconds("cpu") == pytest.approx(36.04)
+    assert runs["NW n=1 seed=1"].seconds("wall") == pytest.approx(36.54)
 
 
 def test_jobs_done_of_total(study_dir):
@@ -83,28 +85,45 @@ def test_jobs_done_of_total(study_dir):
                                  "figures": (0, 1), "viewer": (0, 2)}
 
 
-def test_cpu_spent_is_the_sum_of_the_benchmark_files(study_dir):
+def test_time_spent_is_the_sum_of_the_benchmark_files(study_dir):
     _, study, _ = study_dir
     st = studystatus.study_status(study)
-    assert st.benchmark_files == 6 and st.unsampled_files == 0
-    assert st.cpu_spent_s == pytest.approx(8.01 * 2 + 9.76 + 16.02 + 32.04 + 2.04)
+    assert st.benchmark_files == 6
+    assert st.cpu_spent_s == pytest.approx(9.01 * 2 + 10.76 + 18.02 + 36.04 + 3.04)
+    assert st.job_time_s == pytest.approx(st.cpu_spent_s + 6 * 0.5)
 
 
-def test_time_left_from_the_finished_runs_costs(study_dir):
-    """Costs per simulation: NF 0.01 (three runs), NW 0.02 and 0.04, AFPO 0.01; all six: median 0.01, range
-    0.01-0.04. Left: the started NF run's 251 simulations at NF's cost, the missing NW run's 976 at NW's
-    (median 0.03, range 0.02-0.04), the robustness test's 50 x 2 and the figures' 1 at every run's."""
+def test_the_cost_model_is_the_line_through_the_finished_runs():
+    """Theil-Sen: the median of the pairwise slopes and of y - slope x, so the two slower NW runs move neither."""
+    runs = [studystatus.RunStatus("coevolution", f"r{i}", Path("."), group, "finished", 1, 1, 0, 1, sims, 0,
+                                  studystatus.Benchmark(cpu, cpu), 0.0, None)
+            for i, (group, sims, cpu) in enumerate([("NF", 801, 9.01), ("NF", 801, 9.01), ("NF", 976, 10.76),
+                                                    ("afpo", 204, 3.04), ("NW", 801, 18.02), ("NW", 801, 36.04)])]
+    cm = studystatus.cost_model(runs, "cpu")
+    assert (cm.fixed_s, cm.per_simulation_s) == pytest.approx((1.0, 0.01))
+    assert {g: pytest.approx(r) for g, r in cm.ratios.items()} == {"NF": [1, 1, 1], "afpo": [1], "NW": [2, 4]}
+    assert cm.pool("NW") == pytest.approx([2, 4]) and sorted(cm.pool("NR")) == pytest.approx([1, 1, 1, 1, 2, 4])
+    two = studystatus.cost_model(runs[:2], "cpu")  # too few for a line: the median seconds per simulation
+    assert (two.fixed_s, two.per_simulation_s) == pytest.approx((0.0, 9.01 / 801))
+
+
+def test_time_left_from_the_finished_runs(study_dir):
+    """The line: 1 s + 0.01 s per simulation; ratios NF 1, 1, 1, AFPO 1, NW 2 and 4 (median 3); all six: median 1,
+    range 1-4. Left: the started NF run's 251 simulations (no start) at NF's ratios; the missing NW run,
+    1 + 9.76 s, at NW's; the robustness test (1 + 100 x 0.01 s), the statistics (1 s), the figures (1.01 s) and
+    the two viewer pages (1 s each) at every run's."""
     _, study, _ = study_dir
-    left = studystatus.study_status(study).left
-    assert left.simulations == 251 + 976 + 100 + 1
-    assert left.costs == 6
-    assert (left.cost_low, left.cost_median, left.cost_high) == pytest.approx((0.01, 0.01, 0.04))
-    assert left.cpu_s == pytest.approx(2.51 + 976 * 0.03 + 100 * 0.01 + 0.01)
-    assert left.cpu_low_s == pytest.approx(2.51 + 976 * 0.02 + 100 * 0.01 + 0.01)
-    assert left.cpu_high_s == pytest.approx(2.51 + 976 * 0.04 + 100 * 0.04 + 0.04)
+    left = studystatus.study_status(study).left["cpu"]
+    assert (left.jobs, left.simulations, left.runs) == (7, 251 + 976 + 100 + 1, 6)
+    assert (left.fixed_s, left.per_simulation_s) == pytest.approx((1.0, 0.01))
+    others = 2 + 1 + 1.01 + 2
+    assert left.seconds == pytest.approx((2.51 + 10.76 * 3 + others, 2.51 + 10.76 * 2 + others, 2.51 + 10.76 * 4 + others * 4))
+    assert left.longest_job_s == pytest.approx((10.76 * 3, 10.76 * 2, 10.76 * 4))
     # on 2 cores the missing NW run (one job on one core) is longer than half of everything left
-    assert left.wall_s(2) == pytest.approx((976 * 0.03, 976 * 0.02, 976 * 0.04))
-    assert left.wall_s(1) == pytest.approx((left.cpu_s, left.cpu_low_s, left.cpu_high_s))
+    assert left.wall_s(2) == pytest.approx((10.76 * 3, 10.76 * 2, 10.76 * 4))
+    assert left.wall_s(1) == pytest.approx(left.seconds)
+    wall = studystatus.study_status(study).left["wall"]  # every job 0.5 s longer: the line's fixed part
+    assert (wall.fixed_s, wall.per_simulation_s) == pytest.approx((1.5, 0.01))
 
 
 def test_the_report_and_the_command(study_dir, capsys, tmp_path):
@@ -117,9 +136,9 @@ def test_the_report_and_the_command(study_dir, capsys, tmp_path):
     out = capsys.readouterr().out
     assert "jobs done: 7 of 14" in out
     assert "coevolution NF n=2 seed=1: generation 1 of 3 (step 3 of 8)" in out
-    assert "CPU time spent: 1 min 16 s in 6 finished jobs" in out  # 75.88 s
-    assert "time left: about 33 s of CPU (23 s to 46 s); on 2 cores about 29 s (20 s to 39 s)" in out
-    assert "1,328 simulations left" in out
+    assert "time spent: 1 min 26 s of CPU in 6 finished jobs" in out  # 85.89 s
+    assert "time left: 7 jobs, 1,328 simulations" in out
+    assert "about 41 s of CPU (30 s to 1 min 10 s): on 2 cores about 32 s (22 s to 43 s); a run ~ 1 s + 10 ms per simulation" in out
 
 
 def test_nothing_finished_yet_says_so(tmp_path):
@@ -128,7 +147,7 @@ def test_nothing_finished_yet_says_so(tmp_path):
     for d in (layout.coevolution_run_dir(res, "NF", 1, 0), layout.afpo_run_dir(res, 0)):
         (d / layout.BEST_JSON).unlink()  # both started, neither finished
     st = studystatus.study_status(syn.study(cfg))
-    assert st.left is None
+    assert st.left == {"cpu": None, "wall": None}
     assert "no finished run has a benchmark file yet" in studystatus.format_status(st, cores=2)
 
 
@@ -147,16 +166,17 @@ def test_a_finished_study_has_no_time_left(study_dir):
         layout.viewer_page(res, method).write_bytes(b"")
     st = studystatus.study_status(study, res)
     assert all(d == t for d, t in st.jobs_by_rule().values())
-    assert st.left.simulations == 0 and st.left.cpu_s == 0
+    assert st.left["cpu"].jobs == 0 and st.left["cpu"].seconds == (0, 0, 0)
     assert "time left: none, every job is done" in studystatus.format_status(st, cores=2)
 
 
-def test_an_unsampled_job_counts_at_its_wall_time(tmp_path):
-    """Snakemake writes cpu_time 0 for a job that ends before its first sample: its wall time stands in."""
+def test_an_unsampled_job_has_no_cpu_time_but_its_wall_time(tmp_path):
+    """Snakemake writes cpu_time 0 for a job that ends before its first sample: no CPU measurement, not a free job."""
     _benchmark(tmp_path, "stats", 0.0, wall=1.78)
     bench = studystatus.read_benchmark(tmp_path / layout.BENCHMARKS / "stats.tsv")
-    assert (bench.cpu_s, bench.wall_s, bench.seconds, bench.sampled) == (0.0, 1.78, 1.78, False)
-    assert studystatus.cpu_spent(tmp_path) == (pytest.approx(1.78), 1, 1)
+    assert (bench.cpu_s, bench.wall_s) == (0.0, 1.78)
+    assert studystatus.job_seconds(bench, "cpu") is None and studystatus.job_seconds(bench, "wall") == 1.78
+    assert studystatus.time_spent(tmp_path) == (0.0, pytest.approx(1.78), 1)
 
 
 def test_bad_files_are_errors_naming_them(tmp_path):

@@ -6,14 +6,17 @@ nothing adds them up. This module reads what the study has written so far, witho
 - a run is *finished* when its five outputs exist, *started* when it has a ``generations.tsv`` (the run
   writes one row per completed step with its checkpoint), else *missing*;
 - the other jobs are done when their outputs exist (layout names them);
-- CPU time is the ``cpu_time`` of Snakemake's benchmark files (``benchmarks/<job>.tsv``, written when a
-  job ends; workflow/rules/*.smk), the wall time ``s`` of a job too short for Snakemake to sample; a
-  started run's time so far is the sum of its rows' ``wall_s``;
-- the time left is the simulations left (``estimate``'s count of each run, less the steps done) times
-  the CPU cost per simulation that the finished runs' benchmark files show. That cost differs between
-  runs (cache hits, strategy, n, the machine's load), so the estimate is given with the range that the
-  lowest and the highest of those costs give, and it says how many runs it rests on. The jobs that
-  run no simulations (statistics, the viewer pages) add time that is not in it.
+- a finished job's times are those of Snakemake's benchmark file (``benchmarks/<job>.tsv``, written when
+  the job ends; workflow/rules/*.smk): its CPU time ``cpu_time``, which Snakemake samples (a job that ends
+  before its first sample shows 0), and its wall time ``s``; a started run's time so far is the sum of
+  its rows' ``wall_s``;
+- the time left is costed by the finished runs: a line through their seconds against their simulation
+  counts (``estimate``'s count of each run) gives a job's fixed seconds and its seconds per simulation;
+  each job left (a missing run, the simulations left of a started one, the other jobs) counts at that
+  line times the finished runs' ratios to it. The runs differ (cache hits, strategy, n, the machine's
+  load), so the estimate takes the median ratio and gives the range of the lowest and the highest, by
+  CPU time and by wall time (the pace at the machine's load so far), and says how many runs it rests
+  on. Snakemake's own scheduling is not in it.
 """
 
 from __future__ import annotations
@@ -54,12 +57,12 @@ class RunStatus:
     wall_so_far_s: float  # the rows' wall_s
     updated: float | None  # mtime of generations.tsv
 
-    @property
-    def cost_per_simulation(self) -> float | None:
-        """CPU seconds per counted simulation of the finished job (None without a benchmark file)."""
-        if self.benchmark is None or self.state != FINISHED or self.simulations <= 0:
+    def seconds(self, measure: str) -> float | None:
+        """The finished job's seconds by ``measure`` (:func:`job_seconds`); None for a run not finished by a job
+        of this results directory (restored runs have no benchmark file)."""
+        if self.state != FINISHED or self.benchmark is None:
             return None
-        return self.benchmark.seconds / self.simulations
+        return job_seconds(self.benchmark, measure)
 
 
 @dataclass(frozen=True)
@@ -74,22 +77,21 @@ class JobStatus:
 
 @dataclass(frozen=True)
 class TimeLeft:
-    """CPU seconds left: the median cost's estimate and the range of the lowest and highest costs."""
+    """The seconds of the jobs left by one measure (CPU, or the jobs' wall time): the estimate at the typical
+    finished run's pace and the range of the slowest and fastest, with the model they rest on."""
 
+    measure: str
     simulations: int
-    cpu_s: float
-    cpu_low_s: float
-    cpu_high_s: float
-    costs: int  # finished runs the costs come from
-    cost_low: float
-    cost_median: float
-    cost_high: float
+    jobs: int
+    seconds: tuple[float, float, float]  # estimate, low, high: summed over the jobs left
     longest_job_s: tuple[float, float, float]  # the largest job left (estimate, low, high): no wall time is shorter
+    runs: int  # finished runs the model is fitted to
+    fixed_s: float  # a job's seconds without simulations (starting Python, imports, writing)
+    per_simulation_s: float
 
     def wall_s(self, cores: int) -> tuple[float, float, float]:
         """(estimate, low, high) wall seconds on ``cores`` cores, one job per core (the workflow's threads: 1)."""
-        mid, low, high = (max(c / cores, longest) for c, longest in
-                          zip((self.cpu_s, self.cpu_low_s, self.cpu_high_s), self.longest_job_s))
+        mid, low, high = (max(c / cores, longest) for c, longest in zip(self.seconds, self.longest_job_s))
         return mid, low, high
 
 
@@ -98,10 +100,10 @@ class StudyStatus:
     results: Path
     runs: list[RunStatus]
     jobs: list[JobStatus]
-    cpu_spent_s: float  # every benchmark file under the results directory
+    cpu_spent_s: float  # every benchmark file under the results directory, as Snakemake sampled it
+    job_time_s: float  # their wall times summed
     benchmark_files: int
-    unsampled_files: int  # of them, the jobs too short for Snakemake to sample their CPU time (their wall time counts)
-    left: TimeLeft | None = field(default=None)
+    left: dict[str, TimeLeft | None] = field(default_factory=dict)  # by measure (MEASURES)
 
     def jobs_by_rule(self) -> dict[str, tuple[int, int]]:
         """rule -> (done, total), in the workflow's order."""
@@ -131,15 +133,20 @@ class Benchmark:
     cpu_s: float | None  # None where Snakemake wrote NA
     wall_s: float
 
-    @property
-    def seconds(self) -> float:
-        """The job's CPU time; its wall time where Snakemake measured none. Snakemake samples the job's
-        processes a few times a second, so a job that ends before its first sample shows a CPU time of 0."""
-        return self.cpu_s if self.cpu_s else self.wall_s
 
-    @property
-    def sampled(self) -> bool:
-        return bool(self.cpu_s)
+MEASURES: tuple[str, ...] = ("cpu", "wall")
+"""What a job's time is read as: its CPU time (what the machine must do) or its wall time (at the pace the
+machine's load allowed)."""
+
+
+def job_seconds(bench: Benchmark, measure: str) -> float | None:
+    """A job's CPU seconds (None where Snakemake sampled none: NA, or 0 for a job that ended before its first
+    sample) or its wall seconds."""
+    if measure == "cpu":
+        return bench.cpu_s or None
+    if measure == "wall":
+        return bench.wall_s
+    raise ValueError(f"measure: expected one of {', '.join(MEASURES)}, got {measure!r}")
 
 
 def _seconds(path: Path, line: int, column: str, text: str) -> float | None:
@@ -284,44 +291,84 @@ def study_jobs(study: StudyConfig, results: str | Path) -> list[JobStatus]:
     return jobs
 
 
-def cpu_spent(results: str | Path) -> tuple[float, int, int]:
-    """(seconds, files, files without a sampled CPU time) of every Snakemake benchmark file under the results
-    directory: each job's CPU time, or its wall time where Snakemake sampled none (:attr:`Benchmark.seconds`)."""
+def time_spent(results: str | Path) -> tuple[float, float, int]:
+    """(CPU seconds, wall seconds, files) of every Snakemake benchmark file under the results directory."""
     root = Path(results) / layout.BENCHMARKS
-    total, count, unsampled = 0.0, 0, 0
+    cpu, wall, count = 0.0, 0.0, 0
     for path in sorted(root.rglob("*.tsv")) if root.is_dir() else []:
         bench = read_benchmark(path)
         if bench is not None:
-            total += bench.seconds
+            cpu += bench.cpu_s or 0.0
+            wall += bench.wall_s
             count += 1
-            unsampled += not bench.sampled
-    return total, count, unsampled
+    return cpu, wall, count
 
 
 # -- the estimate ----------------------------------------------------------------------------------
-def time_left(runs: list[RunStatus], jobs: list[JobStatus]) -> TimeLeft | None:
-    """CPU time of what is left, at the costs per simulation of the finished runs; None without any.
+@dataclass(frozen=True)
+class CostModel:
+    """A run's seconds ~ ``fixed_s`` + ``per_simulation_s`` x its simulations, and how far each finished run
+    was from it (its seconds over the model's), by group.
 
-    A run left is costed at the runs of its own group (its strategy, or AFPO) where some have finished,
-    else at all finished runs; the other jobs' simulations at all finished runs."""
-    costs = [(r.group, c) for r in runs if (c := r.cost_per_simulation) is not None]
-    if not costs:
+    Why both parts: a small run's time is mostly the job's start (Python, imports, writing its files), a large
+    one's its simulations; a cost per simulation alone would undercount a study of many small runs. The line
+    is Theil-Sen's (scipy): the median of the pairwise slopes, robust to a few runs slowed by the machine's load."""
+
+    fixed_s: float
+    per_simulation_s: float
+    ratios: dict[str, list[float]]
+    runs: int
+
+    def model(self, simulations: int, *, started: bool = False) -> float:
+        """The model's seconds of a job of ``simulations`` (a started run has paid its start already)."""
+        return (0.0 if started else self.fixed_s) + self.per_simulation_s * simulations
+
+    def pool(self, group: str | None) -> list[float]:
+        """The ratios of the group's finished runs, else of every finished run."""
+        return self.ratios.get(group or "", []) or [r for rs in self.ratios.values() for r in rs]
+
+
+def cost_model(runs: list[RunStatus], measure: str) -> CostModel | None:
+    """The cost model of the finished runs' benchmark files; None without any. With fewer than three runs
+    or a single size (or a line that would give a job negative seconds) the fixed part is 0 and the cost per
+    simulation is the median of the runs' ratios."""
+    points = [(r.group, r.simulations, sec) for r in runs if (sec := r.seconds(measure)) is not None and r.simulations > 0]
+    if not points:
         return None
-    every = [c for _, c in costs]
+    sims = [float(x) for _, x, _ in points]
+    secs = [y for _, _, y in points]
+    fixed, per = 0.0, statistics.median(y / x for x, y in zip(sims, secs))
+    if len(points) >= 3 and len(set(sims)) >= 2:
+        from scipy.stats import theilslopes
 
-    def pool(group: str | None) -> list[float]:
-        return [c for g, c in costs if g == group] or every
+        fit = theilslopes(secs, sims, method="joint")
+        if fit.slope > 0 and fit.intercept >= 0:
+            fixed, per = float(fit.intercept), float(fit.slope)
+    ratios: dict[str, list[float]] = {}
+    for group, x, y in points:
+        ratios.setdefault(group, []).append(y / (fixed + per * x))
+    return CostModel(fixed, per, ratios, len(points))
 
-    parts = [(r.simulations_left, pool(r.group)) for r in runs if r.simulations_left > 0]
-    parts += [(j.simulations, every) for j in jobs if not j.done and j.simulations > 0]
-    levels = [[s * statistics.median(p) for s, p in parts], [s * min(p) for s, p in parts], [s * max(p) for s, p in parts]]
+
+def time_left(runs: list[RunStatus], jobs: list[JobStatus], measure: str = "cpu") -> TimeLeft | None:
+    """The seconds of what is left by ``measure``, from the finished runs' cost model; None without a finished run.
+
+    Each job left counts its model's seconds times a ratio of the finished runs: a run's own group's (its
+    strategy, or AFPO) where some have finished, else every run's; the estimate takes the median ratio, the
+    range the lowest and the highest. A started run counts its simulations left and no start."""
+    cm = cost_model(runs, measure)
+    if cm is None:
+        return None
+    parts = [(cm.model(r.simulations_left, started=r.state == STARTED), cm.pool(r.group), r.simulations_left)
+             for r in runs if r.state != FINISHED]
+    parts += [(cm.model(j.simulations), cm.pool(None), j.simulations) for j in jobs if not j.done]
+    levels = [[m * statistics.median(p) for m, p, _ in parts], [m * min(p) for m, p, _ in parts],
+              [m * max(p) for m, p, _ in parts]]
     mid, low, high = (sum(level) for level in levels)
     longest = tuple(max(level, default=0.0) for level in levels)
-    return TimeLeft(
-        simulations=sum(s for s, _ in parts), cpu_s=mid, cpu_low_s=low, cpu_high_s=high,
-        costs=len(every), cost_low=min(every), cost_median=statistics.median(every), cost_high=max(every),
-        longest_job_s=longest,  # type: ignore[arg-type]
-    )
+    return TimeLeft(measure=measure, simulations=sum(s for _, _, s in parts), jobs=len(parts), seconds=(mid, low, high),
+                    longest_job_s=longest, runs=cm.runs, fixed_s=cm.fixed_s,  # type: ignore[arg-type]
+                    per_simulation_s=cm.per_simulation_s)
 
 
 def study_status(study: StudyConfig, results: str | Path | None = None) -> StudyStatus:
@@ -331,8 +378,8 @@ def study_status(study: StudyConfig, results: str | Path | None = None) -> Study
         raise FileNotFoundError(f"{results}: no results directory (the study has not started, or set --results)")
     runs = study_runs(study, results)
     jobs = study_jobs(study, results)
-    spent, files, unsampled = cpu_spent(results)
-    return StudyStatus(results, runs, jobs, spent, files, unsampled, time_left(runs, jobs))
+    cpu, wall, files = time_spent(results)
+    return StudyStatus(results, runs, jobs, cpu, wall, files, {m: time_left(runs, jobs, m) for m in MEASURES})
 
 
 # -- the report ---------------------------------------------------------------------------------------
@@ -365,45 +412,51 @@ def format_status(st: StudyStatus, *, cores: int, now: float | None = None) -> s
             gen = "-" if r.generation is None else r.generation
             lines.append(f"  {r.rule} {r.label}: generation {gen} of {r.generations} "
                          f"(step {r.steps_done} of {r.steps_total}){age}")
-    unsampled = (f"; {st.unsampled_files} at their wall time, too short for Snakemake to sample their CPU"
-                 if st.unsampled_files else "")
-    lines += ["", f"CPU time spent: {duration(st.cpu_spent_s)} in {st.benchmark_files} finished jobs (their benchmark "
-              f"files{unsampled})"
+    lines += ["", f"time spent: {duration(st.cpu_spent_s)} of CPU in {st.benchmark_files} finished jobs (as Snakemake "
+              f"sampled it, their benchmark files), {duration(st.job_time_s)} of their wall time summed"
               + (f"; the started runs {duration(sum(r.wall_so_far_s for r in started))} of wall time so far" if started else "")]
-    left = st.left
+    cpu, wall = st.left.get("cpu"), st.left.get("wall")
     if done == total:
         lines.append("time left: none, every job is done")
-    elif left is None:
+    elif cpu is None and wall is None:
         lines.append("time left: no finished run has a benchmark file yet to measure the cost from "
                      "(`softcoevo estimate --config CONFIG` projects one from a short benchmark)")
     else:
-        wall, low, high = left.wall_s(cores)
-        lines += [
-            f"time left: about {duration(left.cpu_s)} of CPU ({duration(left.cpu_low_s)} to {duration(left.cpu_high_s)}); "
-            f"on {cores} cores about {duration(wall)} ({duration(low)} to {duration(high)})",
-            f"  {left.simulations:,} simulations left (upper bounds: the cache skips repeated pairs) at "
-            f"{left.cost_low * 1e3:.2f} to {left.cost_high * 1e3:.2f} ms CPU each (median {left.cost_median * 1e3:.2f} ms), "
-            f"the costs of {left.costs} finished runs (the jobs without simulations, statistics and viewer pages, add their own time)",
-        ]
+        ref = cpu or wall
+        lines += [f"time left: {ref.jobs} jobs, {ref.simulations:,} simulations (upper bounds: the cache skips repeated pairs), "
+                  f"costed by {ref.runs} finished runs"]
+        for left, what in ((cpu, "of CPU"), (wall, "of the jobs' wall time, at the finished jobs' pace (the machine's load included)")):
+            if left is None:
+                continue
+            w_mid, w_low, w_high = left.wall_s(cores)
+            lines.append(f"  about {duration(left.seconds[0])} {what} ({duration(left.seconds[1])} to "
+                         f"{duration(left.seconds[2])}): on {cores} cores about {duration(w_mid)} ({duration(w_low)} to "
+                         f"{duration(w_high)}); a run ~ {left.fixed_s:.2g} s + {left.per_simulation_s * 1e3:.2g} ms per simulation")
+        lines.append("  the range: the finished runs' slowest and fastest pace against that line; Snakemake's own "
+                     "scheduling is not included")
     return "\n".join(lines)
 
 
 def status_json(st: StudyStatus, *, cores: int) -> dict[str, Any]:
     """The same numbers as data (``softcoevo status --json``)."""
-    left = None
-    if st.left is not None:
-        wall, low, high = st.left.wall_s(cores)
-        left = {"simulations": st.left.simulations, "cpu_s": st.left.cpu_s, "cpu_low_s": st.left.cpu_low_s,
-                "cpu_high_s": st.left.cpu_high_s, "wall_s": wall, "wall_low_s": low, "wall_high_s": high, "cores": cores,
-                "finished_runs_costed": st.left.costs, "cost_per_simulation_s": [st.left.cost_low, st.left.cost_median,
-                                                                                  st.left.cost_high]}
+    left: dict[str, Any] = {}
+    for measure, tl in st.left.items():
+        if tl is None:
+            left[measure] = None
+            continue
+        wall, low, high = tl.wall_s(cores)
+        left[measure] = {"jobs": tl.jobs, "simulations": tl.simulations, "seconds": list(tl.seconds),
+                         "wall_s_on_cores": [wall, low, high], "cores": cores, "finished_runs": tl.runs,
+                         "fixed_s": tl.fixed_s, "per_simulation_s": tl.per_simulation_s}
     return {
         "results": str(st.results),
         "jobs": {rule: {"done": d, "total": t} for rule, (d, t) in st.jobs_by_rule().items()},
         "runs": [{"rule": r.rule, "run": r.label, "state": r.state, "generation": r.generation,
                   "generations": r.generations, "steps_done": r.steps_done, "steps_total": r.steps_total,
                   "simulations_left": r.simulations_left,
-                  "seconds": None if r.benchmark is None else r.benchmark.seconds} for r in st.runs],
+                  "cpu_s": None if r.benchmark is None else r.benchmark.cpu_s,
+                  "wall_s": None if r.benchmark is None else r.benchmark.wall_s} for r in st.runs],
         "cpu_spent_s": st.cpu_spent_s,
+        "job_time_s": st.job_time_s,
         "time_left": left,
     }
