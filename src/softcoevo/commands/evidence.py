@@ -7,6 +7,15 @@ from pathlib import Path
 
 
 def _main(args: argparse.Namespace) -> int:
+    if args.task:
+        from softcoevo.taskevidence import write_task_evidence
+
+        for path in write_task_evidence(args.out):
+            print(f"softcoevo evidence: wrote {path}")
+    if not args.published:
+        if not args.task:
+            raise SystemExit("softcoevo evidence: name --published folders, --task, or both")
+        return 0
     from softcoevo import studyconfig
     from softcoevo.evidence import Arm, write_evidence
     from softcoevo.published import read_manifest
@@ -21,7 +30,9 @@ def _main(args: argparse.Namespace) -> int:
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("evidence", help="tables that explain the published results (docs/results.md)")
-    p.add_argument("--published", nargs="+", required=True, metavar="FOLDER",
+    p.add_argument("--task", action="store_true",
+                   help="also the bending task's measurements: damping, actuation, rest, beam theory (docs/bend.md)")
+    p.add_argument("--published", nargs="+", metavar="FOLDER",
                    help="published folders, e.g. reproduction/paper reproduction/paper-authors (the first two are compared)")
     p.add_argument("--out", required=True, help="output directory, e.g. reproduction/evidence")
     p.add_argument("--reference", default="../shared/voxelyze_ref",

@@ -1,0 +1,175 @@
+"""The measurements that define the bending task (docs/bend.md): damping, actuation, rest, beam theory.
+
+Each table is computed from designed bars (softcoevo.beam) in the engine, so that every sentence of
+docs/bend.md about the task's window, its damping and its rest rule points to a row here
+(`softcoevo evidence --task --out reproduction/evidence`):
+
+- ``task_damping.tsv``: the bottom-half bar under held actuation for 40 s at global damping ratios from
+  0.005 to 0.3, with the model's per-step factors on a voxel's momentum (1 - zeta c_slow dt / m) and
+  spin (1 - 10 zeta c_rot dt / I, MODEL.md 6.5), the rise at 12 s and 40 s, how soon it stays within 1 %
+  and 0.1 mm of its 40-s value, and the largest voxel speed at the end;
+- ``task_actuation.tsv``: a step to the held strain against smooth ramps, at the task's damping;
+- ``task_rest.tsv``: the stop at rest against the full window (steps saved, change of the reading);
+- ``task_beam.tsv``: designed bars of three section heights against Euler-Bernoulli with an eigenstrain.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from softcoevo.beam import beam_prediction, designed_bar, section_strains
+from softcoevo.physics import PhysicsParams, simulate
+from softcoevo.physics.presets import physics_params_from_config
+from softcoevo.physics.readings import end_rise, read_all, tip_angle
+
+TASK_PHYSICS: Mapping[str, Any] = {"preset": "paper", "contact_model": "voxelyze2", "actuation": "held",
+                                   "reading": "end_rise", "stop_time_s": 12.0, "slow_damping_z": 0.015,
+                                   "rest_speed_m_s": 1e-4, "rest_window_s": 1.0}
+"""The physics section of config/bend.yaml (tests/test_taskevidence.py checks that they agree)."""
+
+DAMPING_RATIOS: tuple[float, ...] = (0.005, 0.01, 0.015, 0.02, 0.03, 0.05, 0.1, 0.14, 0.2, 0.3)
+RAMP_TIMES: tuple[float, ...] = (0.0, 1.0, 2.0, 4.0)
+HORIZON_S = 40.0
+RECORD_EVERY = 10
+
+
+def task_params(**changes: Any) -> PhysicsParams:
+    """The bending task's engine parameters (TASK_PHYSICS), with engine fields changed."""
+    return physics_params_from_config(TASK_PHYSICS).replace(**changes)
+
+
+def voxel_factors(params: PhysicsParams, dt: float) -> tuple[float, float]:
+    """The model's per-step factors of global damping on a soft voxel's momentum and spin (MODEL.md 2, 6.2, 6.5)."""
+    L = params.lattice_dim
+    mat = params.material(1)
+    m = mat.density * L ** 3
+    inertia = m * L * L / 6.0
+    c_slow = 2.0 * math.sqrt(m * mat.elastic_modulus * L)
+    c_rot = 2.0 * math.sqrt(inertia * mat.elastic_modulus * L ** 3)
+    z = params.slow_damping_z
+    return 1.0 - z * c_slow * dt / m, 1.0 - 10.0 * z * c_rot * dt / inertia
+
+
+def end_rise_history(result: Any, lattice_dim: float) -> np.ndarray:
+    """The free-end slab centroid's rise at every recorded frame."""
+    h = result.positions_history
+    mask = ~np.isnan(h[0, -1, :, :, 2])
+    start = (np.nonzero(mask)[1] + 0.5) * lattice_dim
+    return np.array([np.mean(frame[-1, :, :, 2][mask]) for frame in h]) - np.mean(start)
+
+
+def settled_since(values: np.ndarray, times: np.ndarray, *, rel: float = 0.0, abs_m: float = 0.0) -> float:
+    """The earliest recorded time after which ``values`` stay within tolerance of their last value (NaN if never)."""
+    tol = max(rel * abs(values[-1]), abs_m)
+    out = np.nonzero(np.abs(values - values[-1]) > tol)[0]
+    if len(out) == 0:
+        return float(times[0])
+    return float(times[out[-1] + 1]) if out[-1] + 1 < len(times) - 1 else float("nan")
+
+
+def _history(m: np.ndarray, o: np.ndarray, params: PhysicsParams) -> tuple[Any, np.ndarray, np.ndarray]:
+    r = simulate(m, o, params, record_every=RECORD_EVERY)
+    if r.diverged:
+        return r, np.array([np.nan]), np.array([np.nan])
+    rise = end_rise_history(r, params.lattice_dim)
+    return r, rise, np.arange(len(rise)) * RECORD_EVERY * r.dt
+
+
+def damping_rows(ratios: Sequence[float] = DAMPING_RATIOS) -> list[dict[str, Any]]:
+    m, o = designed_bar("bottom half active")
+    rows = []
+    for zeta in ratios:
+        p = task_params(slow_damping_z=zeta, stop_time=HORIZON_S)
+        r, rise, t = _history(m, o, p)
+        k_lin, k_spin = voxel_factors(p, r.dt)
+        at12 = float(rise[np.searchsorted(t, 12.0)]) if len(t) > 1 else float("nan")
+        rows.append({"slow_damping_z": zeta, "momentum_factor": k_lin, "spin_factor": k_spin,
+                     "diverged": bool(r.diverged), "rise_12s_mm": 1e3 * at12,
+                     "rise_40s_mm": 1e3 * float(rise[-1]),
+                     "within_1pct_from_s": settled_since(rise, t, rel=0.01) if len(t) > 1 else float("nan"),
+                     "within_0.1mm_from_s": settled_since(rise, t, abs_m=1e-4) if len(t) > 1 else float("nan"),
+                     "max_speed_40s_m_s": float(r.max_speed_per_step[-1])})
+    return rows
+
+
+def actuation_rows(ramps: Sequence[float] = RAMP_TIMES) -> list[dict[str, Any]]:
+    rows = []
+    for design in ("bottom half active", "bilayer"):
+        m, o = designed_bar(design)
+        for ramp in ramps:
+            p = task_params(actuation_ramp_time=ramp, stop_time=HORIZON_S)
+            r, rise, t = _history(m, o, p)
+            rows.append({"design": design, "ramp_s": ramp, "rise_40s_mm": 1e3 * float(rise[-1]),
+                         "within_1pct_from_s": settled_since(rise, t, rel=0.01),
+                         "within_0.1mm_from_s": settled_since(rise, t, abs_m=1e-4)})
+    return rows
+
+
+def rest_rows() -> list[dict[str, Any]]:
+    """The stop at rest (TASK_PHYSICS's rule) against the full 12-s window and a 30-s reference."""
+    rows = []
+    rule = {"rest_speed": TASK_PHYSICS["rest_speed_m_s"], "rest_window": TASK_PHYSICS["rest_window_s"]}
+    for design in ("bottom half active", "top half active", "bilayer", "filled one phase"):
+        m, o = designed_bar(design)
+        ref, full, short = (simulate(m, o, p) for p in (task_params(stop_time=30.0), task_params(),
+                                                         task_params(**rule)))
+        r_ref = end_rise(ref, ref_dim := task_params().lattice_dim)
+        rows.append({"design": design, "rise_30s_mm": 1e3 * r_ref,
+                     "rise_12s_minus_30s_mm": 1e3 * (end_rise(full, ref_dim) - r_ref),
+                     "stopped_at_s": short.final_time, "stopped_at_rest": short.stopped_at_rest,
+                     "steps_saved": 1.0 - short.num_steps / full.num_steps,
+                     "rise_stop_minus_12s_mm": 1e3 * (end_rise(short, ref_dim) - end_rise(full, ref_dim))})
+    return rows
+
+
+def beam_rows(sides: Sequence[int] = (8, 6, 4)) -> list[dict[str, Any]]:
+    rows = []
+    p = task_params(stop_time=30.0)
+    cte = {mat.id: mat.cte for mat in p.materials}
+    for side in sides:
+        for design in ("bottom half active", "bilayer"):
+            m, o = designed_bar(design, (20, side, side))
+            r = simulate(m, o, p)
+            pred = beam_prediction(section_strains(m, o, cte=cte, amplitude=p.temp_amplitude),
+                                   active_length=18, lattice_dim=p.lattice_dim)
+            got = read_all(r, p.lattice_dim)
+            rows.append({"section": f"{side}x{side}", "design": design,
+                         "engine_rise_mm": 1e3 * got["end_rise"], "beam_rise_mm": 1e3 * pred.end_rise,
+                         "rise_ratio": got["end_rise"] / pred.end_rise,
+                         "engine_angle_deg": math.degrees(got["tip_angle"]),
+                         "beam_angle_deg": math.degrees(pred.tip_angle),
+                         "angle_ratio": got["tip_angle"] / pred.tip_angle,
+                         "corner_rise_mm": 1e3 * got["corner_rise"],
+                         "max_speed_end_m_s": float(r.max_speed_per_step[-1])})
+    return rows
+
+
+TABLES = {"task_damping.tsv": damping_rows, "task_actuation.tsv": actuation_rows, "task_rest.tsv": rest_rows,
+          "task_beam.tsv": beam_rows}
+
+
+def _cell(v: Any) -> str:
+    if isinstance(v, bool):
+        return str(v)
+    if isinstance(v, float):
+        return "nan" if math.isnan(v) else f"{v:.6g}"
+    return str(v)
+
+
+def write_task_evidence(out: str | Path) -> list[Path]:
+    """Compute and write every table of TABLES into ``out`` (about a minute on one core)."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name, rows_of in TABLES.items():
+        rows = rows_of()
+        lines = ["\t".join(rows[0])] + ["\t".join(_cell(v) for v in row.values()) for row in rows]
+        path = out / name
+        path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+        written.append(path)
+    return written

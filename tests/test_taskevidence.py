@@ -1,0 +1,45 @@
+"""The bending task's measurements (softcoevo.taskevidence): hand-made cases and the published tables."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from softcoevo import taskevidence
+from softcoevo.physics import PhysicsParams
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_settled_since_finds_the_last_excursion():
+    t = np.arange(10.0)
+    v = np.array([0.0, 5.0, 9.0, 10.5, 9.8, 10.05, 9.99, 10.0, 10.0, 10.0])
+    assert taskevidence.settled_since(v, t, rel=0.01) == 5.0  # |9.8 - 10| = 0.2 > 0.1 at t = 4
+    assert taskevidence.settled_since(v, t, abs_m=0.5) == 3.0  # 10.5 is 0.5 away: within; 9.0 is not
+    assert math.isnan(taskevidence.settled_since(np.array([0.0, 1.0, 0.0, 1.0, 0.0]), np.arange(5.0), abs_m=0.1))
+
+
+def test_voxel_factors_follow_model_md():
+    # MODEL.md 2: m = 125 kg, I = 0.0520833 kg m^2, c_slow = 11180.34, c_rot = 11.41089 for the paper's voxels
+    p = PhysicsParams.paper()
+    dt = 0.001
+    k_lin, k_spin = taskevidence.voxel_factors(p, dt)
+    assert k_lin == pytest.approx(1 - 0.01 * 11180.34 * dt / 125, rel=1e-6)
+    assert k_spin == pytest.approx(1 - 10 * 0.01 * 11.41089 * dt / 0.0520833, rel=1e-5)
+
+
+def test_the_task_physics_is_config_bend():
+    cfg = yaml.safe_load((ROOT / "config" / "bend.yaml").read_text())
+    assert cfg["physics"] == dict(taskevidence.TASK_PHYSICS)
+
+
+@pytest.mark.slow
+def test_the_published_rest_table_is_recomputed_byte_for_byte(tmp_path, monkeypatch):
+    published = ROOT / "reproduction" / "evidence" / "task_rest.tsv"
+    monkeypatch.setattr(taskevidence, "TABLES", {"task_rest.tsv": taskevidence.rest_rows})
+    (path,) = taskevidence.write_task_evidence(tmp_path)
+    assert path.read_bytes() == published.read_bytes()
