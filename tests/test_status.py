@@ -5,6 +5,7 @@ files are written by Snakemake's own writer, so the reader is checked against th
 
 from __future__ import annotations
 
+import json
 import shutil
 from pathlib import Path
 
@@ -139,6 +140,12 @@ def test_the_report_and_the_command(study_dir, capsys, tmp_path):
     assert "time spent: 1 min 26 s of CPU in 6 finished jobs" in out  # 85.89 s
     assert "time left: 7 jobs, 1,328 simulations" in out
     assert "about 41 s of CPU (30 s to 1 min 10 s): on 2 cores about 32 s (22 s to 43 s); a run ~ 1 s + 10 ms per simulation" in out
+    assert main(["status", "--config", str(config), "--cores", "2", "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["jobs"]["coevolution"] == {"done": 6, "total": 8}
+    assert data["time_left"]["cpu"]["seconds"] == pytest.approx([40.80, 30.04, 69.59])
+    assert data["time_left"]["cpu"]["wall_s_on_cores"] == pytest.approx([32.28, 21.52, 43.04])
+    assert [r["state"] for r in data["runs"] if r["run"] == "NF n=2 seed=1"] == ["started"]
 
 
 def test_nothing_finished_yet_says_so(tmp_path):
