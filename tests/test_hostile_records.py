@@ -397,9 +397,12 @@ def test_numeric_options_are_checked_at_the_cli(runs, tmp_path, capsys, args, op
 
 
 @pytest.mark.parametrize(("args", "option"), [
-    (["--record-every", "0"], "--record-every: expected an integer >= 1, got 0"),
-    (["--record-every", "-3"], "--record-every: expected an integer >= 1"),
+    (["--record-every", "0"], "--record-every: expected an integer in [1, 2147483647], got 0"),
+    (["--record-every", "-3"], "--record-every: expected an integer in [1, 2147483647], got -3"),
     (["--max-steps", "0"], "--max-steps: expected an integer >= 1"),
+    (["--record-every", str(10**20)], "--record-every: expected an integer in [1, 2147483647]"),
+    (["--compare", "max_steps=99999999999999999999"], "--compare: max_steps takes an integer of the engine's range"),
+    (["--compare", "temp_period=inf"], "--compare: temp_period takes a finite number"),
 ])
 def test_the_viewers_numeric_options_are_checked_at_the_cli(runs, tmp_path, capsys, args, option):
     _, coev, _ = runs

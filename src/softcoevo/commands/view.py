@@ -14,13 +14,13 @@ def _main(args: argparse.Namespace) -> int:
     from softcoevo import simbudget
     from softcoevo.commands._args import check_int_option
     from softcoevo.commands.simulate import engine_call
-    from softcoevo.viewer.motion import compare_params, simulate_motion
+    from softcoevo.viewer.motion import INT32_LIMIT, compare_params, simulate_motion
     from softcoevo.viewer.page import write_viewer
     from softcoevo.viewer.source import resolve
 
     if not str(args.out).lower().endswith((".html", ".htm")):
         raise ValueError(f"--out: {args.out!r} must name an .html file")
-    check_int_option("--record-every", args.record_every, minimum=1)
+    check_int_option("--record-every", args.record_every, minimum=1, maximum=INT32_LIMIT - 1)
     check_int_option("--max-steps", args.max_steps, minimum=1)
     t0 = time.perf_counter()
     view = resolve(args.source, config=args.config, method=args.method, unverified=args.unverified)

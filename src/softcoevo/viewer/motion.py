@@ -8,6 +8,7 @@ after steps k, 2k, ...). The default k = 1 records every step: the paper's physi
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -63,6 +64,8 @@ def simulate_motion(materials: np.ndarray, offsets: np.ndarray, params: PhysicsP
     )
 
 
+INT32_LIMIT = 2**31
+"""The engine's integer parameters are C ints: a --compare value beyond them is refused here, not by its binding."""
 FIXED = frozenset({"lattice_dim"})
 """Fields a side-by-side run may not change: every run of a page is drawn on one lattice."""
 
@@ -103,8 +106,12 @@ def compare_params(params: PhysicsParams, spec: str) -> PhysicsParams:
                 value = float(text)
             except ValueError:
                 raise ValueError(f"--compare: {key} takes a number, got {text!r}") from None
+            if not math.isfinite(value):
+                raise ValueError(f"--compare: {key} takes a finite number, got {text!r}")
             if isinstance(current, int) and value != int(value):
                 raise ValueError(f"--compare: {key} takes an integer, got {text!r}")
+            if isinstance(current, int) and not -INT32_LIMIT < value < INT32_LIMIT:
+                raise ValueError(f"--compare: {key} takes an integer of the engine's range (|value| < 2**31), got {text!r}")
             changes[key] = int(value) if isinstance(current, int) else value
     if not changes:
         raise ValueError("--compare: expected KEY=VALUE, e.g. self_collisions=off")
