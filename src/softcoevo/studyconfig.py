@@ -477,7 +477,8 @@ def load(path: str | Path) -> StudyConfig:
     bounded (:data:`MAX_CONFIG_BYTES`) before a byte of it is parsed."""
     path = Path(path)
     if not path.is_file():
-        raise StudyConfigError(f"study config file {str(path)!r} does not exist")
+        what = "is not a regular file (a FIFO or a device?)" if path.exists() else "does not exist"
+        raise StudyConfigError(f"study config file {str(path)!r} {what}")
     try:
         with open(path, "rb") as fh:
             data = fh.read(MAX_CONFIG_BYTES + 1)
