@@ -53,10 +53,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--batch", type=int, default=16, help="simulations per simulate_many call")
     parser.add_argument("--calls", type=int, default=None,
                         help="only run 1 + CALLS simulate() per case, untimed (for valgrind --tool=callgrind)")
+    parser.add_argument("--task-only", action="store_true",
+                        help="only the bending task's cost (config/bend.yaml's physics) beside the paper's run")
     args = parser.parse_args(argv)
     if not REF_DIR.is_dir():
         print(f"reference cases not found in {REF_DIR}", file=sys.stderr)
         return 1
+    if args.task_only:
+        bending_task(load_refcase(REF_DIR / f"{CASES[0]}.json"), load_refcase(REF_DIR / f"{CASES[1]}.json"),
+                     repeats=max(1, args.repeats // 10))
+        return 0
     if args.calls is not None:
         cases = [load_refcase(REF_DIR / f"{name}.json") for name in CASES]
         for c in cases:
@@ -174,7 +180,40 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{CASES[0]} presets: " + "; ".join(
         f"{k} first run {first[k] * 1e3:.3f} ms, next controller {again[k] * 1e3:.3f} ms ({again[k] / base:.2f}x paper)"
         for k in presets))
+    bending_task(cases[CASES[0]], cases[CASES[1]], repeats=max(1, args.repeats // 10))
     return 0
+
+
+def bending_task(case, other, *, repeats: int) -> None:
+    """One evaluation of the bending task (config/bend.yaml: held actuation, read at rest after 12 s) beside the
+    paper's 22-step run, with and without the stop at rest, interleaved; and the cost per step of the first
+    second against the rest of the run (bodies with holes gain contacts as they bend)."""
+    from softcoevo.physics.presets import physics_params_from_config
+    from softcoevo.taskevidence import TASK_PHYSICS
+
+    task = physics_params_from_config(TASK_PHYSICS)
+    variants = {"paper (0.07 s)": case.params, "bend task (12 s)": task,
+                "bend task, stop at rest": task.replace(rest_speed=TASK_PHYSICS["rest_speed_m_s"],
+                                                        rest_window=TASK_PHYSICS["rest_window_s"]),
+                "bend task, first 1 s": task.replace(stop_time=1.0)}
+    for body_name, body in (("random_p50_s2", case), ("authors_neat_fittest", other)):
+        m, o = body.materials, np.mod(body.phase_offsets, 1.0)
+        best = {k: float("inf") for k in variants}
+        steps = {}
+        for _ in range(repeats):
+            for k, pk in variants.items():
+                simulate(m, np.roll(o, 1), pk)  # the same materials first: each timed call rewinds
+                t0 = time.perf_counter()
+                r = simulate(m, o, pk)
+                best[k] = min(best[k], time.perf_counter() - t0)
+                steps[k] = r.num_steps
+        paper = best["paper (0.07 s)"]
+        first, whole = best["bend task, first 1 s"], best["bend task (12 s)"]
+        later_per_step = (whole - first) / (steps["bend task (12 s)"] - steps["bend task, first 1 s"])
+        print(f"{body_name} bending task: " + "; ".join(
+            f"{k} {steps[k]} steps {best[k] * 1e3:.1f} ms ({best[k] / steps[k] * 1e3:.3f} ms/step, {best[k] / paper:.0f}x paper)"
+            for k in variants) + f"; ms/step after the first second {later_per_step * 1e3:.3f} "
+            f"({later_per_step / (first / steps['bend task, first 1 s']):.2f}x the first second's)")
 
 
 if __name__ == "__main__":
