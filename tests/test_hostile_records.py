@@ -615,3 +615,24 @@ def test_the_statistics_read_no_planted_sams_json(checkout, tmp_path, capsys):
     os.mkfifo(sams)
     with pytest.raises(InputFileError, match="sams.json: not a regular file"):
         read_sams_json(sams)
+
+
+def test_offsets_beyond_the_engines_range_in_a_sam_file_are_named_by_it(runs, tmp_path, capsys):
+    cfg, coev, _ = runs
+    run = _copy(coev, tmp_path)
+    best = json.loads((run / "best.json").read_text())
+    _edit_best(run, phase_offsets=[1e300] + best["phase_offsets"][1:])
+    _redigest(run)
+    _refused(capsys, _robustness(cfg, tmp_path, run), f"{run / 'best.json'}: phase offsets beyond the engine's float32 range")
+
+
+def test_an_engine_refusal_in_the_robustness_test_names_the_sam(tmp_path):
+    from softcoevo.bodies import LoadedSam
+    from softcoevo.physics import PhysicsParams
+    from softcoevo.robustness import Arm, simulate_arms
+
+    m = np.ones((4, 2, 2), dtype=np.uint8)
+    sam = LoadedSam(materials=m, offsets=None, label="x", source="some/best.json")
+    stiff = PhysicsParams.paper().replace(stop_time=1e4, max_steps=10)  # the engine refuses: steps beyond max_steps
+    with pytest.raises(ValueError, match="^some/best.json: simulate"):
+        simulate_arms([Arm(sam, "user")], np.zeros((1, 4, 2, 2)), params=stiff, threads=1)

@@ -64,7 +64,13 @@ def _validate_offsets(offsets: np.ndarray, *, source: str, shape: tuple[int, ...
         raise ValueError(f"{source}: phase offsets have shape {arr.shape}, expected {shape}")
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{source}: phase offsets contain NaN or infinite values")
+    if arr.size and float(np.max(np.abs(arr))) > FLOAT32_MAX:
+        raise ValueError(f"{source}: phase offsets beyond the engine's float32 range (|offset| <= {FLOAT32_MAX:.4g} cycles)")
     return arr
+
+
+FLOAT32_MAX = float(np.finfo(np.float32).max)
+"""The engine stores offsets as float32 (softcoevo.physics.engine refuses larger ones, naming no file)."""
 
 
 def _dims_of(data: dict, *, source: str) -> tuple[int, int, int]:
@@ -292,7 +298,10 @@ def check_claim(sam: LoadedSam) -> None:
     info = records.read_run_json(run_json)
     params = records.run_physics(info, path=run_json)
     reading = (info["settings"].get("physics") or {}).get("reading")
-    res = simulate(sam.materials, sam.offsets, params)
+    try:
+        res = simulate(sam.materials, sam.offsets, params)
+    except (ValueError, TypeError) as exc:
+        raise ValueError(f"{sam.source}: {exc}") from None
     actual = {"displacement_z": None if res.diverged else float(res.displacement_z),
               "displacement_yz": None if res.diverged else float(res.displacement_yz), "diverged": bool(res.diverged)}
     claimed = sam.resimulated

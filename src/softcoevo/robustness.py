@@ -64,7 +64,10 @@ def simulate_arms(arms: Sequence[Arm], offset_sets: np.ndarray, *, params=None, 
         div = np.zeros(len(sets), dtype=bool)
         for start in range(0, len(sets), CHUNK):
             chunk = sets[start : start + CHUNK]
-            results = simulate_many([arm.sam.materials] * len(chunk), list(chunk), params, threads=threads)
+            try:
+                results = simulate_many([arm.sam.materials] * len(chunk), list(chunk), params, threads=threads)
+            except (ValueError, TypeError) as exc:  # the engine's refusal, named by the SAM's file
+                raise ValueError(f"{arm.sam.source}: {exc}") from None
             for j, r in enumerate(results):
                 dz[start + j] = r.displacement_z
                 dyz[start + j] = r.displacement_yz
