@@ -171,3 +171,19 @@ def test_reading_rules_refuse_bad_values():
         Reading("midline")
     with pytest.raises(ValueError, match="rest_speed"):
         Reading("end_rise", rest_speed=-1.0)
+
+
+def test_the_robustness_test_reads_the_task_under_random_strain_maps():
+    from softcoevo.bodies import LoadedSam
+    from softcoevo.robustness import Arm, simulate_arms
+
+    m, _ = designed_bar("bottom half active")
+    sets = np.stack([np.full(m.shape, 0.25), np.full(m.shape, 0.75)])  # expand, contract: up, then down
+    arm = Arm(LoadedSam(m, None, "bar", "designed"), "user")
+    table = simulate_arms([arm], sets, params=held(), reading=reading_from_config(BEND_PHYSICS))
+    assert list(table.columns) == ["sam", "set_index", "displacement_z", "displacement_yz", "diverged",
+                                   "end_rise", "tip_angle", "at_rest"]
+    up, down = table["end_rise"].to_numpy()
+    assert up > 0.09 and down < -0.05 and table["at_rest"].all()
+    paper = simulate_arms([arm], sets, params=held(), reading=Reading())
+    assert list(paper.columns) == ["sam", "set_index", "displacement_z", "displacement_yz", "diverged"]

@@ -47,9 +47,18 @@ def draw_offset_sets(k: int, *, seed: int, dims: tuple[int, int, int] = DIMS) ->
     return rng.uniform(OFFSET_LOW, OFFSET_HIGH, size=(int(k), *dims))
 
 
-def simulate_arms(arms: Sequence[Arm], offset_sets: np.ndarray, *, params=None, threads: int | None = None) -> pd.DataFrame:
-    """Simulate every arm with every offset set; tidy table (sam, set_index, displacement_z, displacement_yz, diverged)."""
+def simulate_arms(arms: Sequence[Arm], offset_sets: np.ndarray, *, params=None, threads: int | None = None,
+                  reading=None) -> pd.DataFrame:
+    """Simulate every arm with every offset set; tidy table (sam, set_index, displacement_z, displacement_yz, diverged).
+
+    Under a study reading other than the paper's corner (``reading``, a ``physics.readings.Reading``) the table
+    also holds every reading of the end slab (``end_rise``, ``tip_angle``) and ``at_rest`` (the reading's rest
+    rule): with held actuation a random offset set is a random strain map, read at rest like evolution's."""
     from softcoevo.physics import simulate_many
+    from softcoevo.physics.readings import READINGS, read_all
+
+    extra = reading is not None and not reading.is_paper
+    extra_names = [name for name in READINGS if name != "corner_rise"] if extra else []
 
     labels = [a.sam.label for a in arms]
     if len(set(labels)) != len(labels):
@@ -62,6 +71,8 @@ def simulate_arms(arms: Sequence[Arm], offset_sets: np.ndarray, *, params=None, 
         dz = np.empty(len(sets))
         dyz = np.empty(len(sets))
         div = np.zeros(len(sets), dtype=bool)
+        more = {name: np.empty(len(sets)) for name in extra_names}
+        rest = np.zeros(len(sets), dtype=bool)
         for start in range(0, len(sets), CHUNK):
             chunk = sets[start : start + CHUNK]
             try:
@@ -72,7 +83,14 @@ def simulate_arms(arms: Sequence[Arm], offset_sets: np.ndarray, *, params=None, 
                 dz[start + j] = r.displacement_z
                 dyz[start + j] = r.displacement_yz
                 div[start + j] = r.diverged
-        rows.append(pd.DataFrame({"sam": arm.sam.label, "set_index": np.arange(len(sets)), "displacement_z": dz, "displacement_yz": dyz, "diverged": div}))
+                if extra:
+                    values = read_all(r, reading.lattice_dim)
+                    for name in extra_names:
+                        more[name][start + j] = values[name]
+                    rest[start + j] = not r.diverged and reading.at_rest(r)
+        columns = {"sam": arm.sam.label, "set_index": np.arange(len(sets)), "displacement_z": dz, "displacement_yz": dyz,
+                   "diverged": div, **more, **({"at_rest": rest} if extra else {})}
+        rows.append(pd.DataFrame(columns))
     return pd.concat(rows, ignore_index=True)
 
 

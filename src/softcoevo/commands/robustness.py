@@ -18,7 +18,10 @@ def _main(args: argparse.Namespace) -> int:
         print(f"softcoevo robustness: note: {note}")
     sets = draw_offset_sets(rob.n_controllers, seed=rob.seed)
     t0 = time.perf_counter()
-    table = simulate_arms(arms, sets, params=study.physics.params(), threads=threads)
+    from softcoevo.physics.presets import reading_from_config
+
+    table = simulate_arms(arms, sets, params=study.physics.params(), threads=threads,
+                          reading=reading_from_config(study.section("physics")))
     wall = time.perf_counter() - t0
     paths = write_outputs(args.out, offset_sets=sets, table=table, arms=arms)
     for a in arms:
