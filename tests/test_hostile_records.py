@@ -636,3 +636,44 @@ def test_an_engine_refusal_in_the_robustness_test_names_the_sam(tmp_path):
     stiff = PhysicsParams.paper().replace(stop_time=1e4, max_steps=10)  # the engine refuses: steps beyond max_steps
     with pytest.raises(ValueError, match="^some/best.json: simulate"):
         simulate_arms([Arm(sam, "user")], np.zeros((1, 4, 2, 2)), params=stiff, threads=1)
+
+
+# -- the bending task's readings (physics.reading): an angle's bound, a reading at rest ------------------
+@pytest.fixture(scope="module")
+def bend_run(tmp_path_factory):
+    """A tiny coevolution run of the bending task read as the tip's angle (radians), held actuation."""
+    tmp = tmp_path_factory.mktemp("bend")
+    cfg = _config(tmp, preset="paper", contact_model="voxelyze2", actuation="held", reading="tip_angle",
+                  stop_time_s=1.0, slow_damping_z=0.015, rest_speed_m_s=1.0e-4, rest_window_s=0.3)
+    args = ["coevolve", "--config", str(cfg), "--strategy", "NF", "--n", "1", "--seed", "0", "--out", str(tmp / "coev")]
+    assert cli.main(args) == 0
+    return cfg, tmp / "coev"
+
+
+def test_a_bending_run_passes_its_checks(bend_run, tmp_path):
+    cfg, run = bend_run
+    copy = _copy(run, tmp_path)
+    assert cli.main(_args(cfg, copy)) == 0  # its checkpoint and run.json read back
+    assert cli.main(_robustness(cfg, tmp_path, copy)) == 0  # its best.json re-simulated
+
+
+def test_a_bending_checkpoint_claiming_an_angle_beyond_pi_is_refused(bend_run, tmp_path, capsys):
+    cfg, run = bend_run
+    copy = _copy(run, tmp_path)
+    _edit_checkpoint(copy, lambda s: _cache_columns(s, 4.0))  # 4 rad: no tip turns that far
+    _refused(capsys, _args(cfg, copy), "evaluator.cache[0].reading: a simulation that did not fail reports 4.0",
+             "|value| <= 3.14")
+
+
+def test_a_forged_tip_angle_is_refused_by_its_re_simulation(bend_run, tmp_path, capsys):
+    cfg, run = bend_run
+    copy = _copy(run, tmp_path)
+    _edit_best(copy, fitness=1.0)
+    _redigest(copy, best_fitness=1.0)
+    _refused(capsys, _robustness(cfg, tmp_path, copy), f"{copy / 'best.json'}: key 'fitness'", "re-simulated")
+    copy2 = _copy(run, tmp_path / "b")
+    best = json.loads((copy2 / "best.json").read_text())
+    best["resimulated"]["readings"]["tip_angle"] = 1.0
+    (copy2 / "best.json").write_text(json.dumps(best, indent=1) + "\n")
+    _redigest(copy2)
+    _refused(capsys, _robustness(cfg, tmp_path, copy2), f"{copy2 / 'best.json'}: key 'resimulated.readings.tip_angle'")

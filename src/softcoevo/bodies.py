@@ -13,6 +13,7 @@ import dataclasses
 import json
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -282,14 +283,17 @@ def _close(a: float | None, b: float | None) -> bool:
 
 def check_claim(sam: LoadedSam) -> None:
     """Re-simulate a vouched best.json's body (one simulation, in its run's physics from run.json) and refuse
-    it unless the result is what the file claims (``resimulated``) and the claimed fitness is no more than
-    the re-simulated pair gives (a SAM's fitness aggregates its pairs; the file keeps its best one).
-    Nothing to check for a body taken ``--unverified`` or one without a claim."""
+    it unless the result is what the file claims (``resimulated``: the corner's displacements, whether the
+    reading failed, every reading recorded beside them) and the claimed fitness is no more than the
+    re-simulated pair gives (a SAM's fitness aggregates its pairs; the file keeps its best one). Nothing to
+    check for a body taken ``--unverified`` or one without a claim."""
     if sam.source.endswith(UNVERIFIED_MARK) or sam.resimulated is None or sam.fitness is None:
         return
     from softcoevo import records
     from softcoevo.layout import RUN_JSON
     from softcoevo.physics import simulate
+    from softcoevo.physics.presets import reading_from_config
+    from softcoevo.physics.readings import read_all
 
     path = Path(sam.source)
     run_json = locate(path.parent / RUN_JSON)
@@ -297,26 +301,37 @@ def check_claim(sam: LoadedSam) -> None:
         return
     info = records.read_run_json(run_json)
     params = records.run_physics(info, path=run_json)
-    reading = (info["settings"].get("physics") or {}).get("reading")
+    settings = info["settings"]
+    reading = reading_from_config(settings.get("physics") or (info.get("study_config") or {}).get("physics") or {})
     try:
         res = simulate(sam.materials, sam.offsets, params)
     except (ValueError, TypeError) as exc:
         raise ValueError(f"{sam.source}: {exc}") from None
-    actual = {"displacement_z": None if res.diverged else float(res.displacement_z),
-              "displacement_yz": None if res.diverged else float(res.displacement_yz), "diverged": bool(res.diverged)}
+    failed = bool(res.diverged) or not reading.at_rest(res)
+    value = reading.value(res)
+    actual = {"displacement_z": None if res.diverged else _finite(res.displacement_z),
+              "displacement_yz": None if res.diverged else _finite(res.displacement_yz), "diverged": failed}
     claimed = sam.resimulated
-    for key in ("displacement_z", "displacement_yz"):
-        if actual["diverged"] != claimed["diverged"] or not _close(actual[key], claimed[key]):
-            raise ValueError(f"{sam.source}: key 'resimulated.{key}': the file claims {claimed[key]!r} "
-                             f"(diverged={claimed['diverged']}), a re-simulation of its body in its run's physics "
-                             f"gives {actual[key]!r} (diverged={actual['diverged']}); the file was edited")
-    value = actual["displacement_z"]
-    if reading not in (None, "corner_rise"):
-        from softcoevo.physics.readings import read_all
 
-        value = None if res.diverged else read_all(res, params.lattice_dim).get(reading)
-    diverged_fitness = float(info["settings"].get("diverged_fitness", 0.0))
-    most = diverged_fitness if value is None or not np.isfinite(value) else max(value, diverged_fitness)
+    def refuse(key: str, claim: Any, got: Any) -> None:
+        raise ValueError(f"{sam.source}: key '{key}': the file claims {claim!r}, a re-simulation of its body in "
+                         f"its run's physics gives {got!r}; the file was edited")
+
+    if claimed["diverged"] != failed:
+        refuse("resimulated.diverged", claimed["diverged"], failed)
+    for key in ("displacement_z", "displacement_yz"):
+        if not _close(actual[key], claimed[key]):
+            refuse(f"resimulated.{key}", claimed[key], actual[key])
+    if isinstance(claimed.get("readings"), dict):
+        for name, got in read_all(res, params.lattice_dim).items():
+            if name in claimed["readings"] and not _close(_finite(got), claimed["readings"][name]):
+                refuse(f"resimulated.readings.{name}", claimed["readings"][name], _finite(got))
+    diverged_fitness = float(settings.get("diverged_fitness", 0.0))
+    most = diverged_fitness if failed or not np.isfinite(value) else max(float(value), diverged_fitness)
     if sam.fitness > most and not _close(sam.fitness, most):
         raise ValueError(f"{sam.source}: key 'fitness': the file claims {sam.fitness!r}, more than its body gives "
                          f"when re-simulated in its run's physics ({most!r}); the file was edited")
+
+
+def _finite(x: float) -> float | None:
+    return float(x) if np.isfinite(x) else None

@@ -152,7 +152,9 @@ BEST_JSON_SCHEMA: dict[str, Any] = {
         "resimulated": {"type": "object", "required": ["displacement_z", "displacement_yz", "diverged"],
                         "properties": {"displacement_z": {"type": ["number", "null"], "finite": True},
                                        "displacement_yz": {"type": ["number", "null"], "finite": True, "minimum": 0},
-                                       "diverged": {"type": "boolean"}}},
+                                       "diverged": {"type": "boolean"},
+                                       "readings": {"type": "object",
+                                                    "additionalProperties": {"type": ["number", "null"], "finite": True}}}},
         "sam_genome_key": _INT,
         "controller_genome_key": {"type": ["integer", "null"]},
         "generation": _COUNT,
@@ -257,7 +259,9 @@ def check_best_json(data: Any, *, path: str | Path, bound: float | None = None) 
     if resim is not None:
         for key in ("displacement_z", "displacement_yz"):
             value = resim[key]
-            if resim["diverged"] != (value is None):
+            # a diverged simulation has no displacement, any other one has; under a reading at rest
+            # (``readings`` beside them) a body not at rest is failed with its displacements kept
+            if (value is None and not resim["diverged"]) or (value is not None and resim["diverged"] and "readings" not in resim):
                 raise RecordError(path, f"resimulated.{key}", f"{brief(value)} with diverged={resim['diverged']}: "
                                   "a diverged simulation has no displacement, any other one has")
             if value is not None and abs(value) > bound:
