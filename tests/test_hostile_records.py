@@ -483,14 +483,15 @@ def test_a_fifo_in_place_of_a_published_run_file_is_refused_without_blocking(che
     assert proc.returncode == 2 and "best.json.gz: a FIFO" in proc.stderr, proc.stderr
 
 
-def test_a_published_run_without_its_run_json_is_refused_by_regenerate(checkout, capsys):
+def test_a_published_run_without_its_run_json_is_refused_by_regenerate_and_restore(checkout, capsys):
     run = checkout / "published/coevolution/NF/n1/seed0"
     (run / "run.json.gz").unlink()
     best = json.loads(gzip.decompress((run / "best.json.gz").read_bytes()))
     best["fitness"] = 0.5
     (run / "best.json.gz").write_bytes(gzip.compress(json.dumps(best).encode(), mtime=0))
-    _refused(capsys, ["regenerate", "--published", "published", "--out", "again"], "no run.json.gz, the record that vouches")
-    assert cli.main(["restore", "--published", "published", "--results", "again"]) == 0  # the run is not unpacked
+    for command in (["regenerate", "--published", "published", "--out", "again"],
+                    ["restore", "--published", "published", "--results", "again"]):
+        _refused(capsys, command, "published/coevolution/NF/n1/seed0: holds", "no run.json.gz, the record that vouches")
     assert not (checkout / "again/coevolution/NF/n1/seed0/best.json").exists()
 
 

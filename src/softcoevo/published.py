@@ -191,6 +191,7 @@ def restore_runs(config: StudyConfig, *, published: str | Path, results: str | P
     runs restored.
     """
     published, results = Path(published), Path(results)
+    check_published_files(config, published)
     restored = 0
     for run_dir in run_dirs(config, published):
         if not all(locate(run_dir / name) for name in RUN_FILES):
