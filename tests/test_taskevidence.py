@@ -43,3 +43,28 @@ def test_the_published_rest_table_is_recomputed_byte_for_byte(tmp_path, monkeypa
     monkeypatch.setattr(taskevidence, "TABLES", {"task_rest.tsv": taskevidence.rest_rows})
     (path,) = taskevidence.write_task_evidence(tmp_path)
     assert path.read_bytes() == published.read_bytes()
+
+
+def test_the_bodies_table_reads_a_folder_and_the_designed_bars(tmp_path):
+    """A results folder with one AFPO run whose best SAM is the bilayer: its row is the designed bilayer's."""
+    import json
+
+    from softcoevo.beam import designed_bar
+    from softcoevo.canvas import xyz_to_flat
+
+    m, o = designed_bar("bilayer")
+    run = tmp_path / "afpo" / "seed3"
+    run.mkdir(parents=True)
+    (run / "best.json").write_text(json.dumps({
+        "schema": "softcoevo/best/v1", "method": "afpo", "strategy": None, "n": None, "seed": 3, "dims": [20, 8, 8],
+        "flat_order": "x + nx*(y + ny*z)", "materials": [int(v) for v in xyz_to_flat(m)],
+        "phase_offsets": [float(v) for v in xyz_to_flat(o)], "fitness": 0.19, "sam_genome_key": 1,
+        "controller_genome_key": 2, "generation": 5}))
+    rows = taskevidence.body_rows(tmp_path)
+    assert [r["method"] for r in rows] == ["designed", "designed", "designed", "afpo"]
+    designed, evolved = rows[1], rows[3]
+    assert evolved["seed"] == 3 and evolved["fitness"] == 0.19
+    for key in ("end_rise_mm", "tip_angle_deg", "strain_curvature", "opposite_sides"):
+        assert evolved[key] == designed[key]
+    assert evolved["opposite_sides"] and abs(evolved["unactuated_end_rise_mm"]) < 1e-6
+    assert tuple(rows[0]) == taskevidence.BODY_COLUMNS

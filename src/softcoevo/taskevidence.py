@@ -149,6 +149,67 @@ def beam_rows(sides: Sequence[int] = (8, 6, 4)) -> list[dict[str, Any]]:
     return rows
 
 
+def _best_files(folder: Path) -> list[tuple[str, str | None, int, Path]]:
+    """(method, strategy label, seed, best.json path) of every finished run of a results or published folder."""
+    from softcoevo.layout import locate
+
+    found = []
+    for path in sorted(folder.glob("coevolution/*/n*/seed*/best.json*")):
+        if path.name in ("best.json", "best.json.gz") and locate(path.parent / "best.json") == path:
+            found.append(("coevolution", f"{path.parts[-4]} n{path.parts[-3][1:]}", int(path.parts[-2][4:]), path))
+    for path in sorted(folder.glob("afpo/seed*/best.json*")):
+        if path.name in ("best.json", "best.json.gz") and locate(path.parent / "best.json") == path:
+            found.append(("afpo", None, int(path.parts[-2][4:]), path))
+    return found
+
+
+BODY_COLUMNS: tuple[str, ...] = (
+    "method", "strategy", "seed", "fitness", "corner_rise_mm", "end_rise_mm", "tip_angle_deg", "unactuated_end_rise_mm",
+    "n_empty", "n_passive", "n_active", "lower_strain", "upper_strain", "opposite_sides", "strain_curvature",
+    "active_lower_share", "beam_end_rise_mm")
+
+
+def body_rows(folder: str | Path) -> list[dict[str, Any]]:
+    """Every finished run's best SAM of a bending-task folder, and the designed bars under the same task: its
+    readings, the bend it gets without actuation (the same body and physics, actuation off), its anatomy and
+    what its strain map asks for (softcoevo.strainmap; ``beam_end_rise_mm``: that curvature through the
+    beam formula over the 18 interior slabs)."""
+    from softcoevo.bodies import load_best_json
+    from softcoevo.canvas import material_counts
+    from softcoevo.strainmap import summarise_strains
+
+    p = task_params()
+    entries: list[tuple[str, str | None, int | None, np.ndarray, np.ndarray, float | None]] = []
+    for design in ("bottom half active", "bilayer", "filled one phase"):
+        m, o = designed_bar(design)
+        entries.append(("designed", design, None, m, o, None))
+    for method, strategy, seed, path in _best_files(Path(folder)):
+        sam = load_best_json(path.parent / "best.json")
+        entries.append((method, strategy, seed, sam.materials, sam.offsets, sam.fitness))
+    rows = []
+    for method, strategy, seed, m, o, fitness in entries:
+        got = read_all(simulate(m, o, p), p.lattice_dim)
+        still = end_rise(simulate(m, o, p.replace(temp_enabled=False)), p.lattice_dim)
+        counts = material_counts(m)
+        strain = summarise_strains(m, o, p)
+        k = strain.strain_curvature
+        beam_rise = 0.0 if k == 0 else (1.0 - math.cos(18 * k)) / k * p.lattice_dim
+        rows.append({"method": method, "strategy": strategy or "", "seed": "" if seed is None else seed,
+                     "fitness": float("nan") if fitness is None else fitness,
+                     "corner_rise_mm": 1e3 * got["corner_rise"], "end_rise_mm": 1e3 * got["end_rise"],
+                     "tip_angle_deg": math.degrees(got["tip_angle"]), "unactuated_end_rise_mm": 1e3 * still,
+                     "n_empty": int(counts["n_empty"]), "n_passive": int(counts["n_passive"]),
+                     "n_active": int(counts["n_active"]), **{key: v for key, v in strain.as_row().items()},
+                     "beam_end_rise_mm": 1e3 * beam_rise})
+    return rows
+
+
+def write_rows(path: Path, rows: Sequence[Mapping[str, Any]]) -> Path:
+    lines = ["\t".join(rows[0])] + ["\t".join(_cell(v) for v in row.values()) for row in rows]
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
+
+
 TABLES = {"task_damping.tsv": damping_rows, "task_actuation.tsv": actuation_rows, "task_rest.tsv": rest_rows,
           "task_beam.tsv": beam_rows}
 
@@ -167,9 +228,14 @@ def write_task_evidence(out: str | Path) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     written = []
     for name, rows_of in TABLES.items():
-        rows = rows_of()
-        lines = ["\t".join(rows[0])] + ["\t".join(_cell(v) for v in row.values()) for row in rows]
-        path = out / name
-        path.write_text("\n".join(lines) + "\n", encoding="utf-8")
-        written.append(path)
+        written.append(write_rows(out / name, rows_of()))
     return written
+
+
+def write_body_evidence(folder: str | Path, out: str | Path) -> Path:
+    """``task_bodies_{folder name}.tsv`` of a bending-task folder (body_rows) into ``out``."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = body_rows(folder)
+    assert all(tuple(r) == BODY_COLUMNS for r in rows)
+    return write_rows(out / f"task_bodies_{Path(folder).name}.tsv", rows)

@@ -12,9 +12,14 @@ def _main(args: argparse.Namespace) -> int:
 
         for path in write_task_evidence(args.out):
             print(f"softcoevo evidence: wrote {path}")
+    if args.task_folder:
+        from softcoevo.taskevidence import write_body_evidence
+
+        for folder in args.task_folder:
+            print(f"softcoevo evidence: wrote {write_body_evidence(folder, args.out)}")
     if not args.published:
-        if not args.task:
-            raise SystemExit("softcoevo evidence: name --published folders, --task, or both")
+        if not (args.task or args.task_folder):
+            raise SystemExit("softcoevo evidence: name --published folders, --task or --task-folder")
         return 0
     from softcoevo import studyconfig
     from softcoevo.evidence import Arm, write_evidence
@@ -32,6 +37,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser("evidence", help="tables that explain the published results (docs/results.md)")
     p.add_argument("--task", action="store_true",
                    help="also the bending task's measurements: damping, actuation, rest, beam theory (docs/bend.md)")
+    p.add_argument("--task-folder", nargs="+", metavar="FOLDER",
+                   help="bending-task folders (e.g. reproduction/bend): every best SAM's readings, anatomy and strain map")
     p.add_argument("--published", nargs="+", metavar="FOLDER",
                    help="published folders, e.g. reproduction/paper reproduction/paper-authors (the first two are compared)")
     p.add_argument("--out", required=True, help="output directory, e.g. reproduction/evidence")
