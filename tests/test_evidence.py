@@ -250,6 +250,11 @@ def test_identical_bodies_are_counted_by_their_materials_not_their_offsets():
     assert t.loc["NW", "commonest_body_first_run"] == "n1 seed0"
     assert t.loc["NF", ["runs", "distinct_bodies", "filled_shell"]].tolist() == [1, 1, 0]
     assert filled.sum() == 1 * (20 * 8 * 8 - 18 * 6 * 6) + 3 * 18 * 6 * 6  # the shell passive, every inner site active
+    from softcoevo.explanations import REFERENCE_BODIES
+
+    designed = np.ones((20, 8, 8), dtype=np.uint8)
+    designed[1:-1, 1:-1, REFERENCE_BODIES["filled"]] = 3
+    assert np.array_equal(filled, designed)  # the body counted is free_end.tsv's designed "filled" row
 
 
 def test_gap_counts_with_the_seed_as_the_unit():
