@@ -10,8 +10,8 @@ uses any of it.
 
 Two error styles, the same as the files they check already had:
 
-- JSON records (``run.json``, ``best.json``, the published manifest) are checked against schemas of the
-  same JSON-schema dialect as the study config (``config.schema.yaml``), and a failure is a
+- JSON records (``run.json``, ``best.json``) are checked against schemas of the same JSON-schema dialect
+  as the study config (``config.schema.yaml``), and a failure is a
   :class:`RecordError` worded as a config error: ``FILE: key 'FIELD': problem``.
 - the run's state (``checkpoint.json``, genomes) is checked by code that raises
   :class:`softcoevo.statedata.StateError` naming the place (``rows[3].half_step``); the reader adds the
