@@ -15,6 +15,7 @@ group, the mean over its runs (its n values), and the groups are compared over t
 
 from __future__ import annotations
 
+import inspect
 from math import comb
 
 import numpy as np
@@ -48,11 +49,20 @@ def sign_flip_exact(x: np.ndarray, y: np.ndarray, *, alternative: str = "greater
         raise ValueError(f"sign_flip_exact: alternative must be greater, less or two-sided, got {alternative!r}")
     if len(x) == 0 or not np.any(x != y):
         return 1.0
-    exact = len(x) <= EXACT_SIGN_FLIP_SEEDS
+    kwargs: dict = {"n_resamples": np.inf}
+    if len(x) > EXACT_SIGN_FLIP_SEEDS:  # a seeded draw; the generator's keyword changed name in scipy 1.15
+        rng_key = "rng" if "rng" in inspect.signature(sps.permutation_test).parameters else "random_state"
+        kwargs = {"n_resamples": 99_999, rng_key: np.random.default_rng(0)}
     res = sps.permutation_test((x, y), lambda a, b, axis: np.mean(a - b, axis=axis), permutation_type="samples",
-                               vectorized=True, alternative=alternative, n_resamples=np.inf if exact else 99_999,
-                               rng=None if exact else np.random.default_rng(0))
+                               vectorized=True, alternative=alternative, **kwargs)
     return float(res.pvalue)
+
+
+def _u_statistic(x: np.ndarray, y: np.ndarray, axis: int = -1) -> np.ndarray:
+    """Mann-Whitney U of x (ties counted a half) from the midranks of the pooled sample, along ``axis``."""
+    n = x.shape[axis]
+    ranks = sps.rankdata(np.concatenate([x, y], axis=axis), axis=axis)
+    return np.take(ranks, np.arange(n), axis=axis).sum(axis=axis) - n * (n + 1) / 2
 
 
 def mann_whitney(x: np.ndarray, y: np.ndarray, *, alternative: str) -> tuple[float, float, str]:
@@ -66,9 +76,9 @@ def mann_whitney(x: np.ndarray, y: np.ndarray, *, alternative: str) -> tuple[flo
     if len(np.unique(np.concatenate([x, y]))) == len(x) + len(y):
         res = sps.mannwhitneyu(x, y, alternative=alternative, method="exact")
         return (float(res.statistic), float(res.pvalue), "exact")
-    if comb(len(x) + len(y), len(x)) <= EXACT_PARTITIONS:
-        res = sps.mannwhitneyu(x, y, alternative=alternative,
-                               method=sps.PermutationMethod(n_resamples=np.inf))
+    if comb(len(x) + len(y), len(x)) <= EXACT_PARTITIONS:  # every split of the pooled values, enumerated
+        res = sps.permutation_test((x, y), _u_statistic, permutation_type="independent", vectorized=True,
+                                   alternative=alternative, n_resamples=np.inf)
         return (float(res.statistic), float(res.pvalue), "exact permutation (ties)")
     res = sps.mannwhitneyu(x, y, alternative=alternative, method="asymptotic")
     return (float(res.statistic), float(res.pvalue), "asymptotic (ties)")
