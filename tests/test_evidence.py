@@ -356,3 +356,40 @@ def test_time_scales_of_the_paper_bar_by_hand():
     assert row["first_bending_period_s"] == pytest.approx(2 * math.pi / omega) and 6.2 < 2 * math.pi / omega < 6.3
     assert row["window_s"] == pytest.approx(0.064, abs=1e-3)
     assert row["wave_travel_voxels"] == pytest.approx(math.sqrt(5.0) * row["window_s"] / 0.05)
+
+
+def test_the_published_evidence_of_issue_33_regenerates_byte_for_byte():
+    """reproduction/evidence's identical_bodies, time_scales, contact_impact and passive_prefix (the first runs of
+    paper-contact) computed again, written as write_evidence writes them, are the published bytes."""
+    from pathlib import Path
+
+    import pandas as pd
+
+    from softcoevo import studyconfig
+    from softcoevo.evidence import Arm, contact_impact_table, every_run, time_scales_table
+    from softcoevo.explanations import identical_bodies_table, passive_prefix_table
+
+    root = Path(__file__).resolve().parents[1]
+    folder, evidence = root / "reproduction" / "paper-contact", root / "reproduction" / "evidence"
+    if not (folder.is_dir() and (evidence / "passive_prefix.tsv").is_file()):
+        pytest.skip("the published folders are not present")
+    arm = Arm("paper-contact", folder, studyconfig.load(str(root / "config" / "paper-contact.yaml")))
+    params = arm.config.physics.params()
+
+    def text(df: pd.DataFrame) -> str:
+        return df.to_csv(sep="\t", index=False, float_format="%.6g")
+
+    def published_rows(name: str, keep) -> str:
+        df = pd.read_csv(evidence / f"{name}.tsv", sep="\t", dtype=str, keep_default_na=False)
+        lines = (evidence / f"{name}.tsv").read_text().splitlines(keepends=True)
+        return lines[0] + "".join(line for line, k in zip(lines[1:], keep(df)) if k)
+
+    runs = [(arm.name, g, n, info["seed"], sam) for g, n, info, sam in every_run(arm)]
+    assert text(identical_bodies_table(runs)) == published_rows("identical_bodies", lambda d: d["arm"] == "paper-contact")
+    first = runs[:3]
+    ours = lambda d: d["arm"] == "paper-contact"  # noqa: E731
+    pp = published_rows("passive_prefix", lambda d: ours(d) & ours(d).cumsum().le(3))  # its first three runs
+    assert text(passive_prefix_table(first, params=params)) == pp
+    assert text(time_scales_table([arm])) == published_rows("time_scales", lambda d: d["arm"] == "paper-contact")
+    # written from the first arm's (paper's) params; the table sets the contact law of each row itself
+    assert text(contact_impact_table(params)) == (evidence / "contact_impact.tsv").read_text()
