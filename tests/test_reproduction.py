@@ -63,7 +63,15 @@ def _cheapest_runs(folder: Path, count: int = 1) -> list[tuple[str, int, int]]:
     return [(s, n, k) for _, s, n, k in sorted(runs)[:count]]
 
 
-CASES = [(folder, run) for folder in FOLDERS for run in _cheapest_runs(folder)]
+def _held(folder: Path) -> bool:
+    """A bending-task folder (physics.actuation: held): its evaluations are 170 times the paper's steps."""
+    return (studyconfig.load(REPO / read_manifest(folder)["config"]).physics.actuation == "held")
+
+
+# A bending-task run takes tens of minutes, so its folders are checked by their cheapest start instead (below).
+CASES = [(folder, run) for folder in FOLDERS if not _held(folder) for run in _cheapest_runs(folder)]
+HELD_CASES = [(folder, int(p.parent.name[4:])) for folder in FOLDERS if _held(folder)
+              for p in sorted(folder.glob("afpo/seed*/generations.tsv.gz"))[:1]]
 
 
 def _without_wall_times(name: str, data: bytes) -> object:
@@ -94,3 +102,22 @@ def test_published_run_reruns_bit_identically(folder: Path, run: tuple[str, int,
         assert ours == _without_wall_times(name, read_bytes(published / name)), f"{name} of {strategy} n={n} seed={seed} differs"
     if (published / "best.vxa.gz").is_file():
         assert (out / "best.vxa").read_bytes() == read_bytes(published / "best.vxa")
+
+
+@pytest.mark.parametrize(("folder", "seed"), HELD_CASES, ids=[f"{f.name}-afpo-seed{k}" for f, k in HELD_CASES])
+def test_published_bending_run_starts_bit_identically(folder: Path, seed: int, tmp_path: Path, monkeypatch) -> None:
+    """The first generation of a published bending-task AFPO run (about 100 evaluations), rerun from scratch
+    under the folder's config with one generation, gives the published run's first rows of generations.tsv."""
+    import yaml
+
+    monkeypatch.chdir(REPO)
+    config = yaml.safe_load((REPO / read_manifest(folder)["config"]).read_text(encoding="utf-8"))
+    config["afpo"]["generations"] = 1
+    config["results_dir"] = str(tmp_path / "results")
+    short = tmp_path / "config.yaml"
+    short.write_text(yaml.safe_dump(config), encoding="utf-8")
+    out = tmp_path / "run"
+    assert cli.main(["afpo", "--config", str(short), "--seed", str(seed), "--out", str(out)]) == 0
+    ours = _without_wall_times("generations.tsv", (out / "generations.tsv").read_bytes())
+    published = _without_wall_times("generations.tsv", read_bytes(folder / "afpo" / f"seed{seed}" / "generations.tsv"))
+    assert len(ours) == 3 and ours == published[:3]

@@ -13,6 +13,7 @@ properties:
   threads:
     type: integer
     minimum: 1
+    maximum: 1024
     default: 1
     description: C++ simulation threads per evolution job (simulate_many). Snakemake's --cores bounds the total.
   physics:
