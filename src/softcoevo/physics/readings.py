@@ -35,17 +35,18 @@ def corner_rise(result: Any, lattice_dim: float) -> float:
     return float("nan") if result.diverged else float(result.displacement_z)
 
 
-def _end_slab(result: Any) -> np.ndarray:
-    """Boolean mask (ny, nz) of the voxels of the free-end slab x = nx - 1."""
-    return ~np.isnan(result.final_positions[-1, :, :, 0])
+def _end_slab(result: Any) -> np.ndarray | None:
+    """Boolean mask (ny, nz) of the voxels of the free-end slab x = nx - 1; None for a diverged run or an empty slab."""
+    if result.diverged:
+        return None
+    mask = ~np.isnan(result.final_positions[-1, :, :, 0])
+    return mask if mask.any() else None
 
 
 def end_rise(result: Any, lattice_dim: float) -> float:
     """Rise of the free-end slab's centroid from its lattice place (voxel k of a column starts at (k + 0.5) L)."""
-    if result.diverged:
-        return float("nan")
     mask = _end_slab(result)
-    if not mask.any():
+    if mask is None:
         return float("nan")
     z_now = result.final_positions[-1, :, :, 2][mask]
     z_start = (np.nonzero(mask)[1] + 0.5) * float(lattice_dim)
@@ -54,10 +55,8 @@ def end_rise(result: Any, lattice_dim: float) -> float:
 
 def tip_angle(result: Any, lattice_dim: float) -> float:
     """Rotation of the free-end slab about y (pitch-up positive), radians, from its voxels' quaternions."""
-    if result.diverged:
-        return float("nan")
     mask = _end_slab(result)
-    if not mask.any():
+    if mask is None:
         return float("nan")
     w, x, y, z = (result.final_orientations[-1, :, :, k][mask] for k in range(4))
     ex = np.mean(1.0 - 2.0 * (y * y + z * z))  # the rotated x axis, averaged over the slab
