@@ -118,3 +118,48 @@ def test_strategies_with_the_seed_as_the_unit(tmp_path: Path) -> None:
     assert sd.posthoc.iloc[0]["p_adjusted"] == pytest.approx(2.0**-9)
     assert sd.ranking_strings[SEED_SCOPE] == "NF (a) > NR (b)"
     assert a.strategy_tests.blocked.omnibus.iloc[0]["blocks"] == 20  # the (n, seed) blocks beside it
+
+
+def test_one_value_samples_get_exact_p_values_not_an_exception() -> None:
+    """scipy's permutation_test wants two values per sample; a study with one AFPO run (or one seed) still gets
+    the exact p. x = {1, 1, 2} against the lone y = {0}: U of x = 3; the lone value is each of the 4 pooled
+    values in turn, U = 3 only when it is the 0, so p (greater) = 1/4; two-sided 1/2."""
+    u, p, method = mann_whitney(np.array([1.0, 1.0, 2.0]), np.array([0.0]), alternative="greater")
+    assert (u, method) == (3.0, "exact permutation (ties)") and p == pytest.approx(1 / 4)
+    assert mann_whitney(np.array([1.0, 1.0, 2.0]), np.array([0.0]), alternative="two-sided")[1] == pytest.approx(1 / 2)
+    # the lone value in x, tied with one of y = {1, 1, 2}: U of x = 0.5 + 0.5 = 1; null over x in {1, 1, 1, 2}:
+    # x = 1 gives 1 (three ways), x = 2 gives 3, so p (less) = 3/4 and p (greater) = 1
+    u, p, _ = mann_whitney(np.array([1.0]), np.array([1.0, 1.0, 2.0]), alternative="less")
+    assert u == 1.0 and p == pytest.approx(3 / 4)
+    assert mann_whitney(np.array([1.0]), np.array([1.0, 1.0, 2.0]), alternative="greater")[1] == pytest.approx(1.0)
+    # one seed: two sign patterns, +d and -d
+    assert sign_flip_exact(np.array([2.0]), np.array([1.0])) == pytest.approx(1 / 2)
+    assert sign_flip_exact(np.array([2.0]), np.array([1.0]), alternative="less") == pytest.approx(1.0)
+    assert sign_flip_exact(np.array([2.0]), np.array([1.0]), alternative="two-sided") == pytest.approx(1.0)
+
+
+def test_stats_of_a_study_too_small_to_test_reports_not_testable(tmp_path: Path) -> None:
+    """The default study's sizes (regression: `softcoevo stats` raised scipy's "each sample in `data` must contain
+    two or more observations"): one strategy, n = 1 and 2, three seeds, one AFPO run, and identical bodies in the
+    methods' robustness (tied values). Every table is written; the methods' claim, whose best case (every NF
+    seed above the lone AFPO body) has p = 1 / C(4, 3) = 0.25, is not testable, never an error."""
+    from softcoevo.method_robustness import write_bodies
+    from softcoevo.stats.claims import NOT_TESTABLE
+    from softcoevo.stats.report import run_stats
+
+    cfg = syn.make_study(tmp_path, seeds=(0, 1, 2), generations=2, strategies=("NF",), n_values=(1, 2), afpo_seeds=(0,))
+    syn.write_robustness(tmp_path, k=4)
+    rows = [{"method": "coevolution", "strategy": "NF", "n": n, "seed": s, "mean_yz": 5e-4 + 1e-5 * s} for n in (1, 2) for s in range(3)]
+    rows.append({"method": "afpo", "strategy": "AFPO", "n": 0, "seed": 0, "mean_yz": 4e-4})
+    bodies = pd.DataFrame([{**r, "fitness": 0.005, "n_empty": 0, "n_passive": 632, "n_active": 648, "n_sets": 4, "n_diverged": 0,
+                            "median_yz": r["mean_yz"], "sd_yz": 1e-5, "mean_z": -r["mean_yz"] / 2, "median_z": -r["mean_yz"] / 2,
+                            "sd_z": 1e-5} for r in rows])
+    write_bodies(tmp_path / "methods_robustness", bodies)
+    config = syn.study(cfg)
+    run_stats(config, results=tmp_path, out=tmp_path / "stats")
+    claims = pd.read_csv(tmp_path / "stats" / "claims.tsv", sep="\t").set_index("key")
+    assert claims.loc["robustness_methods", "verdict"] == NOT_TESTABLE
+    assert "1 / C(4, 3) = 0.25" in claims.loc["robustness_methods", "note"]
+    methods = pd.read_csv(tmp_path / "stats" / "methods_robustness.tsv", sep="\t").set_index(["unit", "metric"])
+    assert methods.loc[("run", "displacement_yz"), "p_greater"] == pytest.approx(1 / 7)  # 6 tied-in-pairs bodies above 1
+    assert methods.loc[("seed", "displacement_yz"), "p_greater"] == pytest.approx(1 / 4)

@@ -8,6 +8,7 @@ not reach significance (so a non-significant result says nothing).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from math import comb
 
 import numpy as np
 import pandas as pd
@@ -425,6 +426,11 @@ def claim_robustness_methods(a: Analysis, *, metric: str = "displacement_yz") ->
     note = f"verdict with the {units[0][0]} as the unit: {reading(decisive)}"
     if len(units) > 1:
         note += f"; with runs as the unit: {reading(run)}"
+    n_a, n_b = int(decisive["n_a"]), int(decisive["n_b"])
+    if not ok and 1 / comb(n_a + n_b, n_a) >= a.alpha:  # the smallest exact one-sided p: complete separation
+        return Claim("robustness_methods", text, numbers, pv, NOT_TESTABLE,
+                     f"even completely separated values of {n_a} against {n_b} could not reach p < {a.alpha} (smallest exact "
+                     f"one-sided p 1 / C({n_a + n_b}, {n_a}) = {_p(1 / comb(n_a + n_b, n_a))}); " + note, float(decisive["p_greater"]))
     return Claim("robustness_methods", text, numbers, pv, SUPPORTED if ok else NOT_SUPPORTED, note, float(decisive["p_greater"]))
 
 

@@ -49,6 +49,9 @@ def sign_flip_exact(x: np.ndarray, y: np.ndarray, *, alternative: str = "greater
         raise ValueError(f"sign_flip_exact: alternative must be greater, less or two-sided, got {alternative!r}")
     if len(x) == 0 or not np.any(x != y):
         return 1.0
+    if len(x) == 1:  # scipy's permutation_test wants two seeds; one seed has two sign patterns, +d and -d
+        d = float(x[0] - y[0])
+        return _p_from_null(np.array([d, -d]), d, alternative)
     kwargs: dict = {"n_resamples": np.inf}
     if len(x) > EXACT_SIGN_FLIP_SEEDS:  # a seeded draw; the generator's keyword changed name in scipy 1.15
         rng_key = "rng" if "rng" in inspect.signature(sps.permutation_test).parameters else "random_state"
@@ -65,17 +68,42 @@ def _u_statistic(x: np.ndarray, y: np.ndarray, axis: int = -1) -> np.ndarray:
     return np.take(ranks, np.arange(n), axis=axis).sum(axis=axis) - n * (n + 1) / 2
 
 
+def _p_from_null(null: np.ndarray, observed: float, alternative: str) -> float:
+    """p of ``observed`` against an enumerated null distribution, by scipy.stats.permutation_test's rules (its
+    relative tolerance 100 eps for equal values; two-sided twice the smaller tail, at most 1)."""
+    gamma = abs(np.finfo(np.float64).eps * 100 * observed)
+    less = float(np.mean(null <= observed + gamma))
+    greater = float(np.mean(null >= observed - gamma))
+    return {"less": less, "greater": greater, "two-sided": min(1.0, 2 * min(less, greater))}[alternative]
+
+
+def _u_single(x: np.ndarray, y: np.ndarray, *, alternative: str) -> tuple[float, float, str]:
+    """U of x and its exact permutation p when one sample holds a single value, with ties (scipy's
+    permutation_test needs two values per sample): each of the n + m pooled values is the lone one in turn."""
+    pooled = np.concatenate([x, y])
+    lone_is_x = len(x) == 1
+    null = []
+    for i in range(len(pooled)):
+        rest = np.delete(pooled, i)
+        split = (pooled[i:i + 1], rest) if lone_is_x else (rest, pooled[i:i + 1])
+        null.append(float(_u_statistic(*split)))
+    observed = float(_u_statistic(x, y))
+    return (observed, _p_from_null(np.array(null), observed, alternative), "exact permutation (ties)")
+
+
 def mann_whitney(x: np.ndarray, y: np.ndarray, *, alternative: str) -> tuple[float, float, str]:
     """(U of x, p, method) of two independent samples: the exact distribution of U without ties (any sizes);
     with ties the exact permutation distribution of U when there are at most ``EXACT_PARTITIONS`` partitions,
     else the normal approximation (tie-corrected). A U = 0 of 10 against 10 gets 2 / C(20, 10), not the
-    normal tail."""
+    normal tail. An empty sample gives nan (no test)."""
     x, y = np.asarray(x, np.float64), np.asarray(y, np.float64)
     if len(x) == 0 or len(y) == 0:
         return (float("nan"), float("nan"), "")
     if len(np.unique(np.concatenate([x, y]))) == len(x) + len(y):
         res = sps.mannwhitneyu(x, y, alternative=alternative, method="exact")
         return (float(res.statistic), float(res.pvalue), "exact")
+    if min(len(x), len(y)) == 1:
+        return _u_single(x, y, alternative=alternative)
     if comb(len(x) + len(y), len(x)) <= EXACT_PARTITIONS:  # every split of the pooled values, enumerated
         res = sps.permutation_test((x, y), _u_statistic, permutation_type="independent", vectorized=True,
                                    alternative=alternative, n_resamples=np.inf)
