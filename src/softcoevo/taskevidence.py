@@ -24,7 +24,7 @@ import numpy as np
 
 from softcoevo.beam import beam_prediction, designed_bar, section_strains
 from softcoevo.physics import PhysicsParams, simulate
-from softcoevo.physics.presets import physics_params_from_config
+from softcoevo.physics.presets import physics_params_from_config, reading_from_config
 from softcoevo.physics.readings import end_rise, read_all, tip_angle
 
 TASK_PHYSICS: Mapping[str, Any] = {"preset": "paper", "contact_model": "voxelyze2", "actuation": "held",
@@ -166,19 +166,22 @@ def _best_files(folder: Path) -> list[tuple[str, str | None, int, Path]]:
 BODY_COLUMNS: tuple[str, ...] = (
     "method", "strategy", "seed", "fitness", "corner_rise_mm", "end_rise_mm", "tip_angle_deg", "unactuated_end_rise_mm",
     "n_empty", "n_passive", "n_active", "lower_strain", "upper_strain", "opposite_sides", "strain_curvature",
-    "active_lower_share", "beam_end_rise_mm")
+    "active_lower_share", "beam_end_rise_mm", "at_rest", "rest_stop_s", "rest_stop_change_mm")
 
 
 def body_rows(folder: str | Path) -> list[dict[str, Any]]:
     """Every finished run's best SAM of a bending-task folder, and the designed bars under the same task: its
     readings, the bend it gets without actuation (the same body and physics, actuation off), its anatomy and
     what its strain map asks for (softcoevo.strainmap; ``beam_end_rise_mm``: that curvature through the
-    beam formula over the 18 interior slabs)."""
+    beam formula over the 18 interior slabs), whether it is at rest at 12 s, and when the stop at rest ends
+    its run and how much that moves its reading."""
     from softcoevo.bodies import load_best_json
     from softcoevo.canvas import material_counts
     from softcoevo.strainmap import summarise_strains
 
     p = task_params()
+    rule = reading_from_config(TASK_PHYSICS)
+    stops = p.replace(rest_speed=rule.rest_speed, rest_window=rule.rest_window)
     entries: list[tuple[str, str | None, int | None, np.ndarray, np.ndarray, float | None]] = []
     for design in ("bottom half active", "bilayer", "filled one phase"):
         m, o = designed_bar(design)
@@ -188,7 +191,9 @@ def body_rows(folder: str | Path) -> list[dict[str, Any]]:
         entries.append((method, strategy, seed, sam.materials, sam.offsets, sam.fitness))
     rows = []
     for method, strategy, seed, m, o, fitness in entries:
-        got = read_all(simulate(m, o, p), p.lattice_dim)
+        full = simulate(m, o, p)
+        got = read_all(full, p.lattice_dim)
+        short = simulate(m, o, stops)
         still = end_rise(simulate(m, o, p.replace(temp_enabled=False)), p.lattice_dim)
         counts = material_counts(m)
         strain = summarise_strains(m, o, p)
@@ -200,7 +205,9 @@ def body_rows(folder: str | Path) -> list[dict[str, Any]]:
                      "tip_angle_deg": math.degrees(got["tip_angle"]), "unactuated_end_rise_mm": 1e3 * still,
                      "n_empty": int(counts["n_empty"]), "n_passive": int(counts["n_passive"]),
                      "n_active": int(counts["n_active"]), **{key: v for key, v in strain.as_row().items()},
-                     "beam_end_rise_mm": 1e3 * beam_rise})
+                     "beam_end_rise_mm": 1e3 * beam_rise, "at_rest": rule.at_rest(full),
+                     "rest_stop_s": short.final_time if short.stopped_at_rest else float("nan"),
+                     "rest_stop_change_mm": 1e3 * (end_rise(short, p.lattice_dim) - got["end_rise"])})
     return rows
 
 
