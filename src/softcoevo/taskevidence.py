@@ -10,7 +10,8 @@ docs/bend.md about the task's window, its damping and its rest rule points to a 
   and 0.1 mm of its 40-s value, and the largest voxel speed at the end;
 - ``task_actuation.tsv``: a step to the held strain against smooth ramps, at the task's damping;
 - ``task_rest.tsv``: the stop at rest against the full window (steps saved, change of the reading);
-- ``task_beam.tsv``: designed bars of three section heights against Euler-Bernoulli with an eigenstrain.
+- ``task_beam.tsv``: designed bars of three section heights against Euler-Bernoulli with an eigenstrain;
+- ``task_energy.tsv``: whether the bond model keeps an undamped body's energy, and which damping bounds it.
 """
 
 from __future__ import annotations
@@ -217,8 +218,33 @@ def write_rows(path: Path, rows: Sequence[Mapping[str, Any]]) -> Path:
     return path
 
 
+ENERGY_VARIANTS: Mapping[str, Mapping[str, float]] = {
+    "undamped": {"bond_damping_z": 0.0, "slow_damping_z": 0.0, "col_damping_z": 0.0},
+    "bond damping 1.0 only": {"slow_damping_z": 0.0, "col_damping_z": 0.0},
+    "the task's (bond 1.0, global 0.015, collision 0.8)": {},
+}
+
+
+def energy_rows() -> list[dict[str, Any]]:
+    """The bilayer under held actuation for 10 s in each contact law: once its strain is set (t = 0) nothing
+    does work on it, so without damping its swing must keep its size; a growing swing is energy the model
+    adds. The free-end corner's range of z and the largest voxel speed, over 1-3 s and over the last 2 s."""
+    m, o = designed_bar("bilayer")
+    rows = []
+    for law in ("original", "voxelyze2"):
+        for name, changes in ENERGY_VARIANTS.items():
+            p = task_params(contact_model=law, stop_time=10.0, **changes)
+            r = simulate(m, o, p)
+            k = int(round(1.0 / r.dt))
+            z, v = r.free_end_per_step[:, 2], r.max_speed_per_step
+            rows.append({"contact_model": law, "damping": name, "diverged": bool(r.diverged),
+                         "swing_1_3s_mm": 1e3 * float(np.ptp(z[k:3 * k])), "swing_8_10s_mm": 1e3 * float(np.ptp(z[-2 * k:])),
+                         "max_speed_1_3s_m_s": float(v[k:3 * k].max()), "max_speed_8_10s_m_s": float(v[-2 * k:].max())})
+    return rows
+
+
 TABLES = {"task_damping.tsv": damping_rows, "task_actuation.tsv": actuation_rows, "task_rest.tsv": rest_rows,
-          "task_beam.tsv": beam_rows}
+          "task_beam.tsv": beam_rows, "task_energy.tsv": energy_rows}
 
 
 def _cell(v: Any) -> str:
