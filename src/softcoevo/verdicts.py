@@ -34,8 +34,12 @@ VERDICT_WORDS: dict[str, str] = {
     "supported": "supported",
     "not supported": "not supported",
     "not testable at this scale": "not testable",
+    "not applicable": "not applicable",
 }
-"""The claims table's verdicts as a cell spells them (the legend says what "not testable" stands for)."""
+"""The claims table's verdicts as a cell spells them (the legend says what "not testable" stands for, and what
+"not applicable" does where an arm has one)."""
+NOT_APPLICABLE_LEGEND = (" \"not applicable\": the claim is about a measurement the arm does not make (the paper's "
+                         "threshold, a corner's rise after 0.07 s, in an arm with another reading; docs/statistics.md).")
 
 
 @dataclass(frozen=True)
@@ -173,7 +177,7 @@ def matrix(arms: list[Arm], *, root_link: str = "reproduction") -> str:
         "Each cell: the verdict of the arm's `stats/claims.tsv` (its primary reading of the data; the pooled and "
         "auc readings are in `claims_pooled.tsv`, `claims_auc.tsv`) and the number named in the row; p is the "
         "p-value the verdict reads; \"not testable\" is \"not testable at this scale\"; — the arm does not test "
-        "the claim.",
+        "the claim." + (NOT_APPLICABLE_LEGEND if any(r["verdict"] == "not applicable" for arm in arms for r in arm.claims.values()) else ""),
     ]
     return "\n".join(lines)
 

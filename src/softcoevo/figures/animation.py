@@ -106,6 +106,10 @@ def write_gif(frames: list[Image.Image], path: str | Path, *, frame_ms: int = 80
     return path
 
 
+HELD_RECORD_EVERY = 30
+"""Steps per frame of a held-actuation animation: the bending task's 12 s run (3,747 steps) in 125 frames."""
+
+
 def animate_sam(
     materials: np.ndarray,
     offsets: np.ndarray,
@@ -117,14 +121,19 @@ def animate_sam(
     title: str = "",
     factor: float | None = None,
 ) -> dict:
-    """Simulate one SAM for one actuation period, recording positions, and write the GIF.
+    """Simulate one SAM for one actuation period, recording positions, and write the GIF. With held actuation
+    (``physics.presets.HELD_PERIOD_S``, docs/bend.md) there is no period to show: the animation covers the run, the
+    bend to its rest, recording every ``HELD_RECORD_EVERY`` steps at least.
 
     Returns facts about the animation (frames, factor, times) for logs and tests.
     """
     from softcoevo.physics import PhysicsParams, simulate
+    from softcoevo.physics.presets import HELD_PERIOD_S
 
     base = params if params is not None else PhysicsParams.paper()
     period = float(period_s if period_s is not None else base.temp_period)
+    if period_s is None and period >= HELD_PERIOD_S:  # held actuation (physics.actuation: held): the run itself
+        period, record_every = float(base.stop_time), max(record_every, HELD_RECORD_EVERY)
     run_params = base.replace(stop_time=period)
     res = simulate(np.asarray(materials, dtype=np.uint8), np.asarray(offsets, dtype=np.float64), run_params, record_every=record_every)
     if res.diverged:

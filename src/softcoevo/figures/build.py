@@ -75,7 +75,8 @@ def build_figures(config: StudyConfig, *, results: str | Path, out: str | Path, 
     from softcoevo.figures.phasemap import plot_phase_map
     from softcoevo.figures.violins import plot_robustness
     from softcoevo.runio import output_dir
-    from softcoevo.stats.robust import read_robustness
+    from softcoevo.stats.measure import measure_of
+    from softcoevo.stats.robust import metrics_for, read_robustness
 
     results = Path(results)
     out = output_dir(out, within=results)  # a real directory, also below results (no planted link)
@@ -84,7 +85,9 @@ def build_figures(config: StudyConfig, *, results: str | Path, out: str | Path, 
     collected = collect_runs(results, strategies=coev.strategies, n_values=coev.n_values, seeds=coev.seeds)
     gaps = list(collected.gaps)
     thr = threshold_metres(float(config.stats.threshold_voxel_lengths))
-    fig, _ = plot_convergence(collected.curves, strategies=list(coev.strategies), n_values=list(coev.n_values), threshold_m=thr)
+    measure = measure_of(config)
+    fig, _ = plot_convergence(collected.curves, strategies=list(coev.strategies), n_values=list(coev.n_values), threshold_m=thr,
+                              measure=measure)
     written += save_figure(fig, out, layout.FIG_CONVERGENCE)
 
     rob_dir = layout.robustness_dir(results)
@@ -92,18 +95,20 @@ def build_figures(config: StudyConfig, *, results: str | Path, out: str | Path, 
         rob = read_robustness(rob_dir / layout.ROBUSTNESS_TSV)
         sams = read_sams_json(rob_dir / layout.SAMS_JSON)
         roles = {k: v.get("role", "user") for k, v in sams.items()}
-        fig, _, _ = plot_robustness(rob, roles=roles)
+        metric = metrics_for(rob, measure.name)[0] if not measure.is_paper else "displacement_yz"  # the study's reading
+        fig, _, _ = plot_robustness(rob, roles=roles, metric=metric)
         written += save_figure(fig, out, layout.FIG_ROBUSTNESS)
     except (FileNotFoundError, ValueError) as exc:
         gaps.append(f"Fig. 2 skipped: {exc}")
 
     if config.methods_robustness.enabled:
         from softcoevo.figures.violins import plot_methods_robustness
-        from softcoevo.stats.methods import read_bodies
+        from softcoevo.stats.methods import methods_metrics, read_bodies
 
         try:
             bodies = read_bodies(layout.methods_robustness_dir(results) / layout.METHODS_BODIES_TSV)
-            fig, _ = plot_methods_robustness(bodies, strategies=list(coev.strategies))
+            metric = next(iter(methods_metrics(bodies, measure.name)))  # the study's reading where bodies.tsv has it
+            fig, _ = plot_methods_robustness(bodies, strategies=list(coev.strategies), metric=metric)
             written += save_figure(fig, out, layout.FIG_METHODS_ROBUSTNESS)
         except (FileNotFoundError, ValueError) as exc:
             gaps.append(f"robustness of the methods' figure skipped: {exc}")
@@ -120,7 +125,7 @@ def build_figures(config: StudyConfig, *, results: str | Path, out: str | Path, 
         gaps.append(f"animation and phase map skipped: no best.json of strategy {config.robustness.strategy} under {results / 'coevolution'}")
         return written, gaps
     best: LoadedSam = fittest(paths)
-    title = f"fittest {best.label} (fitness {best.fitness:.4g} m)"
+    title = f"fittest {best.label} (fitness {best.fitness:.4g} {measure.unit})"
     fig, _ = plot_phase_map(best.materials, best.offsets, title=title)
     written += save_figure(fig, out, layout.PHASE_MAP)
     if animate:

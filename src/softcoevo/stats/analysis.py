@@ -23,8 +23,9 @@ from softcoevo import layout
 from softcoevo.layout import read_sams_json
 from softcoevo.stored import read_tsv
 from softcoevo.stats.groups import Collected, collect_runs, strategies_reaching, threshold_metres, threshold_table
+from softcoevo.stats.measure import PAPER, Measure, measure_of
 from softcoevo.stats.blocked import block_matrix, blocked_ranking, friedman
-from softcoevo.stats.robust import pairwise_table, read_robustness, summary_table
+from softcoevo.stats.robust import METRICS, metrics_for, pairwise_table, read_robustness, summary_table
 from softcoevo.stats.tests import kruskal, pairwise_long, rank_groups, shapiro_table, dunn
 from softcoevo.stats.threshold import curve_peaks, reach_tests, runs_reaching
 
@@ -204,6 +205,13 @@ class Analysis:
     versus: pd.DataFrame | None = None  # stats.compare_with: per n, this study against the other
     environment_tests: pd.DataFrame | None = None  # environments: softcoevo.environments' tests.tsv
     gaps: list[str] = field(default_factory=list)
+    measure: Measure = PAPER  # the study's reading (physics.reading): the threshold claims, the robustness metric
+    robustness_metrics: tuple[str, ...] = METRICS  # the robustness tables' metrics, the study's reading first
+
+    @property
+    def robustness_metric(self) -> str:
+        """The metric the robustness claims read: the study's reading where robustness.tsv has it."""
+        return self.robustness_metrics[0]
 
 
 @dataclass
@@ -325,6 +333,7 @@ def analyse(results_dir: str | Path, *, config: StudyConfig) -> Analysis:
     """Run every statistic the study config asks for on ``results_dir``."""
     results_dir = Path(results_dir)
     coev, st = config.coevolution, config.stats
+    measure = measure_of(config)
     alpha = float(st.alpha)
     p_adjust = st.p_adjust
     thr = threshold_metres(float(st.threshold_voxel_lengths))
@@ -356,6 +365,7 @@ def analyse(results_dir: str | Path, *, config: StudyConfig) -> Analysis:
 
     rob_dir = layout.robustness_dir(results_dir)
     rob = rob_sum = rob_tests = None
+    rob_metrics = METRICS
     roles: dict[str, str] = {}
     try:
         rob = read_robustness(rob_dir / layout.ROBUSTNESS_TSV)
@@ -369,14 +379,18 @@ def analyse(results_dir: str | Path, *, config: StudyConfig) -> Analysis:
             sams = {}
         for label in dict.fromkeys(rob["sam"].tolist()):
             roles[label] = str(sams.get(label, {}).get("role", label if label in ("coevolution", "afpo") else "user"))
-        rob_sum = summary_table(rob, alpha=alpha)
+        rob_metrics = metrics_for(rob, measure.name) if not measure.is_paper else METRICS
+        if not measure.is_paper and rob_metrics[0] != measure.name:
+            gaps.append(f"{rob_dir / layout.ROBUSTNESS_TSV}: no column {measure.name!r} (the study's reading); the robustness "
+                        "claims read displacement_yz")
+        rob_sum = summary_table(rob, alpha=alpha, metrics=rob_metrics)
         if rob["sam"].nunique() >= 2:
-            rob_tests = pairwise_table(rob)
+            rob_tests = pairwise_table(rob, metrics=rob_metrics)
         else:
             gaps.append(f"{rob_dir / layout.ROBUSTNESS_TSV}: only one SAM ({rob['sam'].iloc[0]!r}); no paired test")
     methods_bodies = methods_tests = None
     if config.methods_robustness.enabled:
-        from softcoevo.stats.methods import COLUMNS, methods_table, read_bodies
+        from softcoevo.stats.methods import COLUMNS, methods_metrics, methods_table, read_bodies
 
         methods_tests = pd.DataFrame(columns=COLUMNS)  # written (empty) also when the bodies are missing: a gap says why
 
@@ -387,7 +401,8 @@ def analyse(results_dir: str | Path, *, config: StudyConfig) -> Analysis:
             gaps.append(f"{exc} (softcoevo methods-robustness); no comparison of the methods' runs")
         if methods_bodies is not None:
             methods_tests = methods_table(methods_bodies, strategies=list(coev.strategies), reference=config.robustness.strategy,
-                                          margin_fraction=config.methods_robustness.equivalence_margin)
+                                          margin_fraction=config.methods_robustness.equivalence_margin,
+                                          metrics=methods_metrics(methods_bodies, measure.name))
     versus = None
     other = st.compare_with
     if other is not None:
@@ -431,4 +446,6 @@ def analyse(results_dir: str | Path, *, config: StudyConfig) -> Analysis:
         methods_tests=methods_tests,
         strategy_tests=strategy_tests(final.values, strategies=list(coev.strategies), alpha=alpha, p_adjust=p_adjust),
         gaps=gaps,
+        measure=measure,
+        robustness_metrics=rob_metrics,
     )

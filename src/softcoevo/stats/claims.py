@@ -2,7 +2,9 @@
 
 Verdicts are one of ``supported``, ``not supported`` and ``not testable at this scale``; the last is
 used when the data needed is absent, or when even perfectly separated data of our sample sizes could
-not reach significance (so a non-significant result says nothing).
+not reach significance (so a non-significant result says nothing). A claim that is about another
+measurement than the study makes gets ``not applicable``: the paper's threshold claims in a study whose
+fitness is not the paper's corner rise (softcoevo.stats.measure; docs/statistics.md).
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from softcoevo.stats.tests import expected_relations, ideal_ranking_reproducible
 SUPPORTED = "supported"
 NOT_SUPPORTED = "not supported"
 NOT_TESTABLE = "not testable at this scale"
+NOT_APPLICABLE = "not applicable"
 
 PAPER_STRATEGIES: tuple[str, ...] = ("NF", "NW", "NFW", "NR")
 PAPER_RANKING = "2 > 3 = 5 > 1 > 10"
@@ -100,8 +103,28 @@ def _head(a: Analysis) -> str:
     return f"threshold {_fmt(a.threshold_m, ' m')} ({_fmt(a.threshold_m / LATTICE_M)} voxel lengths); "
 
 
+def _not_applicable(a: Analysis, key: str, text: str) -> Claim | None:
+    """The threshold claim ``key`` as not applicable where the study's reading is not the paper's; else None."""
+    from softcoevo.stats.measure import threshold_not_applicable
+
+    why = threshold_not_applicable(a.measure)
+    if not why:
+        return None
+    return Claim(key, text, f"the study's fitness is {a.measure.describe}; no threshold is read", "—", NOT_APPLICABLE, why)
+
+
+def _unit(metric: str) -> str:
+    """The unit of a robustness metric: a reading's (softcoevo.physics.readings.UNITS), metres for a displacement."""
+    from softcoevo.physics.readings import UNITS
+
+    return f" {UNITS.get(metric, 'm')}"
+
+
 def claim_threshold(a: Analysis) -> Claim:
     """The paper's rule: NF is the only strategy whose mean best curve reaches the threshold (for some n)."""
+    text = f"{THRESHOLD_CLAIM} (mean best curve, the paper's rule)"
+    if (na := _not_applicable(a, "threshold", text)) is not None:
+        return na
     rows, missing = _threshold_rows(a)
     states = {s: bool(r["reaches"].any()) for s, r in rows.items()}
     parts = [f"{s}: peak {_fmt(float(r['peak_mean_best_m'].max()), ' m')} ({_fmt(float(r['peak_mean_best_m'].max()) / LATTICE_M)} vl)"
@@ -109,12 +132,15 @@ def claim_threshold(a: Analysis) -> Claim:
     verdict, why = _threshold_verdict(states, missing)
     seeds = sorted(set(a.thresholds["n_seeds"].tolist())) if len(a.thresholds) else []
     note = f"{why}; mean over {', '.join(map(str, seeds)) or 0} seeds per (strategy, n); descriptive rule, no test"
-    return Claim("threshold", f"{THRESHOLD_CLAIM} (mean best curve, the paper's rule)", _head(a) + "; ".join(parts), "—", verdict, note)
+    return Claim("threshold", text, _head(a) + "; ".join(parts), "—", verdict, note)
 
 
 def claim_threshold_interval(a: Analysis) -> Claim:
     """The mean curve with its 95 % t-interval: a strategy reaches when the lower bound does, stays below
     when the upper bound never reaches, and is undecided in between."""
+    text = f"{THRESHOLD_CLAIM} (mean best curve with its 95 % t-interval)"
+    if (na := _not_applicable(a, "threshold_interval", text)) is not None:
+        return na
     rows, missing = _threshold_rows(a)
     thr = a.threshold_m
     states: dict[str, bool | None] = {}
@@ -125,17 +151,20 @@ def claim_threshold_interval(a: Analysis) -> Claim:
         word = {True: "reaches", False: "stays below", None: "interval spans it"}[states[s]]
         parts.append(f"{s}: peak lower bound {_fmt(low, ' m')}, peak upper bound {_fmt(high, ' m')} ({word})")
     verdict, why = _threshold_verdict(states, missing)
-    return Claim("threshold_interval", f"{THRESHOLD_CLAIM} (mean best curve with its 95 % t-interval)", _head(a) + "; ".join(parts),
+    return Claim("threshold_interval", text, _head(a) + "; ".join(parts),
                  "—", verdict, f"{why}; per generation the interval over seeds (docs/statistics.md), its bounds' peaks over n")
 
 
 def claim_threshold_median(a: Analysis) -> Claim:
     """The median curve over seeds instead of the mean (robust to a few gap-body runs)."""
+    text = f"{THRESHOLD_CLAIM} (median best curve)"
+    if (na := _not_applicable(a, "threshold_median", text)) is not None:
+        return na
     rows, missing = _threshold_rows(a)
     states = {s: bool(float(r["peak_median_m"].max()) >= a.threshold_m) for s, r in rows.items()}
     parts = [f"{s}: peak {_fmt(float(r['peak_median_m'].max()), ' m')}{' reaches' if states[s] else ''}" for s, r in rows.items()]
     verdict, why = _threshold_verdict(states, missing)
-    return Claim("threshold_median", f"{THRESHOLD_CLAIM} (median best curve)", _head(a) + "; ".join(parts), "—", verdict,
+    return Claim("threshold_median", text, _head(a) + "; ".join(parts), "—", verdict,
                  f"{why}; descriptive rule, no test")
 
 
@@ -149,6 +178,8 @@ def claim_threshold_runs(a: Analysis) -> Claim:
     text = (f"{THRESHOLD_CLAIM} (per run: NF's runs reach it more often than every other strategy's; the seed as the unit, "
             f"exact sign-flip tests of each seed's share of runs reaching it, {a.p_adjust}, p < {a.alpha}; exact McNemar "
             "on the (n, seed) blocks beside it)")
+    if (na := _not_applicable(a, "threshold_runs", text)) is not None:
+        return na
     rows, missing = _threshold_rows(a)
     parts = [f"{s}: {int(r['runs_reaching'].sum())} of {int(r['runs'].sum())} runs" for s, r in rows.items()]
     t = a.threshold_tests
@@ -291,7 +322,8 @@ def claim_ranking(a: Analysis, t: GroupTests | None = None, *, strategy: str = "
     numbers = (f"ours: {ours}; letters: {letters}; {runs_word} per n: {sorted(set(sizes.values()))}; medians ordered as "
                f"claimed in {agree} of {len(strict)} claimed '>' pairs")
     pv = f"{kw_txt}; Dunn ({a.p_adjust}): " + "; ".join(pairs)
-    note = "" if strategy in set(a.thresholds.loc[a.thresholds["reaches"], "strategy"]) else f"{strategy} does not reach the threshold; "
+    note = "" if (strategy in set(a.thresholds.loc[a.thresholds["reaches"], "strategy"]) or not a.measure.is_paper) else \
+        f"{strategy} does not reach the threshold; "
     note += _pseudo_note(t, strategy)
     p_claim = max((float(pmat.loc[x, y]) for x, y in strict), default=float("nan"))  # every claimed '>' must be significant
     if not mismatched:
@@ -355,8 +387,22 @@ def _role_label(a: Analysis, role: str) -> str | None:
     return None
 
 
-def claim_robustness(a: Analysis, *, other_role: str = "afpo", metric: str = "displacement_yz") -> Claim:
-    """Coevolution's SAM is more robust (higher mean displacement over the same offset sets) than the other."""
+def _not_at_rest(a: Analysis, labels: list[str]) -> str:
+    """Where robustness.tsv records rest: how many sets of each SAM were not at rest when read (left out like
+    diverged ones); empty for the paper's table."""
+    s = a.robustness_summary
+    if s is None or "n_not_at_rest" not in s.columns:
+        return ""
+    first = s.drop_duplicates("sam").set_index("sam")
+    return ("; not at rest when read (left out like diverged sets): " +
+            ", ".join(f"{x} {int(first.loc[x, 'n_not_at_rest'])} of {int(first.loc[x, 'n_sets'])}" for x in labels if x in first.index))
+
+
+def claim_robustness(a: Analysis, *, other_role: str = "afpo", metric: str | None = None) -> Claim:
+    """Coevolution's SAM is more robust (higher mean of the study's reading, the paper's displacement_yz, over the
+    same offset sets) than the other."""
+    metric = a.robustness_metric if metric is None else metric
+    u = _unit(metric)
     names = {"afpo": "our AFPO SAM", "published": "the authors' AFPO SAM (catheter_1)"}
     text = f"coevolution's fittest SAM is more robust than {names.get(other_role, other_role)} (mean {metric}; Wilcoxon and paired t, p < {a.alpha})"
     key = f"robustness_{other_role}"
@@ -374,8 +420,9 @@ def claim_robustness(a: Analysis, *, other_role: str = "afpo", metric: str = "di
     mean_c, mean_o = (r["mean_a"], r["mean_b"]) if sign > 0 else (r["mean_b"], r["mean_a"])
     med_c, med_o = (r["median_a"], r["median_b"]) if sign > 0 else (r["median_b"], r["median_a"])
     dz, rb = sign * r["cohen_dz"], sign * r["rank_biserial"]
-    numbers = (f"{coev}: mean {_fmt(mean_c, ' m')}, median {_fmt(med_c, ' m')}; {other}: mean {_fmt(mean_o, ' m')}, "
-               f"median {_fmt(med_o, ' m')}; {int(r['n_pairs'])} paired sets; Cohen's d_z {_fmt(dz)}, rank-biserial {_fmt(rb)}")
+    numbers = (f"{coev}: mean {_fmt(mean_c, u)}, median {_fmt(med_c, u)}; {other}: mean {_fmt(mean_o, u)}, "
+               f"median {_fmt(med_o, u)}; {int(r['n_pairs'])} paired sets; Cohen's d_z {_fmt(dz)}, rank-biserial {_fmt(rb)}"
+               + _not_at_rest(a, [coev, other]))
     pv = f"Wilcoxon p={_p(r['wilcoxon_p'])}; paired t p={_p(r['t_p'])}"
     sig = bool(r["wilcoxon_p"] < a.alpha and r["t_p"] < a.alpha)
     ok = sig and mean_c > mean_o
@@ -383,11 +430,16 @@ def claim_robustness(a: Analysis, *, other_role: str = "afpo", metric: str = "di
     return Claim(key, text, numbers, pv, SUPPORTED if ok else NOT_SUPPORTED, note, float(max(r["wilcoxon_p"], r["t_p"])))
 
 
-def claim_robustness_methods(a: Analysis, *, metric: str = "displacement_yz") -> Claim:
+def claim_robustness_methods(a: Analysis, *, metric: str | None = None) -> Claim:
     """The methods compared by their runs: every run's best SAM of robustness.strategy against every AFPO run's,
     one value per body (its mean over the same random controllers), one-sided Mann-Whitney U. The verdict reads
     the test with the seed as the unit (one value per seed: the mean of its bodies; the runs of one seed share
-    their generation-0 populations) where the table has it, the test over runs beside it."""
+    their generation-0 populations) where the table has it, the test over runs beside it. The metric is the
+    study's reading where bodies.tsv has it (a reading at rest), else displacement_yz."""
+    if metric is None:
+        t = a.methods_tests
+        metric = a.measure.name if t is not None and (t["metric"] == a.measure.name).any() else "displacement_yz"
+    u = _unit(metric)
     s = a.config.robustness.strategy
     text = (f"coevolution ({s}) discovers more robust SAMs than AFPO (every run's best SAM, its mean {metric} under "
             f"the same random controllers; the seed as the unit, runs beside it; one-sided Mann-Whitney U, p < {a.alpha})")
@@ -403,25 +455,26 @@ def claim_robustness_methods(a: Analysis, *, metric: str = "displacement_yz") ->
         if r["p_greater"] < a.alpha:
             return f"{s}'s bodies more robust"
         if r["p_equivalence"] < a.alpha:
-            return f"equivalent within ±{_fmt(r['margin'], ' m')} ({a.config.methods_robustness.equivalence_margin:g} x AFPO's median)"
+            return f"equivalent within ±{_fmt(r['margin'], u)} ({a.config.methods_robustness.equivalence_margin:g} x AFPO's median)"
         if r["p_two_sided"] < a.alpha and r["shift"] < 0:
             return "AFPO's bodies more robust"
         return "no difference shown, nor equivalence within the margin"
 
     def numbers_of(r: pd.Series, unit: str) -> str:
-        return (f"{unit}: {s} {int(r['n_a'])}, median {_fmt(r['median_a'], ' m')}; AFPO {int(r['n_b'])}, {_fmt(r['median_b'], ' m')}; "
-                f"shift (Hodges-Lehmann) {_fmt(r['shift'], ' m')}, 95 % interval [{_fmt(r['ci_low'])}, {_fmt(r['ci_high'])}] m")
+        return (f"{unit}: {s} {int(r['n_a'])}, median {_fmt(r['median_a'], u)}; AFPO {int(r['n_b'])}, {_fmt(r['median_b'], u)}; "
+                f"shift (Hodges-Lehmann) {_fmt(r['shift'], u)}, 95 % interval [{_fmt(r['ci_low'])}, {_fmt(r['ci_high'])}]{u}")
 
     def p_of(r: pd.Series, unit: str) -> str:
         return (f"{unit}: Mann-Whitney ({r['method']}) p (greater)={_p(r['p_greater'])}, two-sided {_p(r['p_two_sided'])}; "
-                f"equivalence (±{_fmt(r['margin'], ' m')}) p={_p(r['p_equivalence'])}")
+                f"equivalence (±{_fmt(r['margin'], u)}) p={_p(r['p_equivalence'])}")
 
     run = rows.loc["run"]
     units = [("seed", "seeds (one value per seed)")] if "seed" in rows.index and np.isfinite(rows.loc["seed", "p_greater"]) else []
     units.append(("run", "runs (per-body means)"))
     decisive = rows.loc[units[0][0]]
-    numbers = "; ".join(numbers_of(rows.loc[u], label) for u, label in units)
-    pv = "; ".join(p_of(rows.loc[u], label) for u, label in units)
+    numbers = "; ".join(numbers_of(rows.loc[unit], label) for unit, label in units)
+    pv = "; ".join(p_of(rows.loc[unit], label) for unit, label in units)
+    numbers += _not_at_rest_bodies(a)
     ok = bool(decisive["p_greater"] < a.alpha)
     note = f"verdict with the {units[0][0]} as the unit: {reading(decisive)}"
     if len(units) > 1:
@@ -434,8 +487,21 @@ def claim_robustness_methods(a: Analysis, *, metric: str = "displacement_yz") ->
     return Claim("robustness_methods", text, numbers, pv, SUPPORTED if ok else NOT_SUPPORTED, note, float(decisive["p_greater"]))
 
 
-def claim_normality_robustness(a: Analysis, *, metric: str = "displacement_yz") -> Claim:
-    """Robustness samples are not normal (Shapiro-Wilk), per SAM."""
+def _not_at_rest_bodies(a: Analysis) -> str:
+    """Where bodies.tsv records rest: the sets not at rest when read, summed over the bodies of each method."""
+    b = a.methods_bodies
+    if b is None or "n_not_at_rest" not in b.columns:
+        return ""
+    s = a.config.robustness.strategy
+    parts = [(name, sub) for name, sub in ((s, b[(b["method"] == "coevolution") & (b["strategy"] == s)]),
+                                          ("AFPO", b[b["method"] == "afpo"])) if len(sub)]
+    return ("; sets not at rest when read (left out like diverged ones): " +
+            ", ".join(f"{name} {int(sub['n_not_at_rest'].sum())} of {int(sub['n_sets'].sum())}" for name, sub in parts))
+
+
+def claim_normality_robustness(a: Analysis, *, metric: str | None = None) -> Claim:
+    """Robustness samples are not normal (Shapiro-Wilk), per SAM; the study's reading where robustness.tsv has it."""
+    metric = a.robustness_metric if metric is None else metric
     text = f"robustness samples ({metric}) are not normally distributed (Shapiro-Wilk p < {a.alpha})"
     s = a.robustness_summary
     if s is None or s.empty:
@@ -572,9 +638,8 @@ def render_summary(a: Analysis, claims: list[Claim]) -> str:
         "",
         f"Results directory: `{a.results_dir}`. Strategies {list(coev.strategies)}, n values {list(coev.n_values)}, "
         f"seeds {list(coev.seeds)}; AFPO seeds {list(a.config.afpo.seeds)}. "
-        f"Significance level {a.alpha}; Dunn's p-values adjusted by {a.p_adjust}. Threshold "
-        f"{a.config.stats.threshold_voxel_lengths} voxel lengths = {a.threshold_m:.4g} m "
-        "(see docs/statistics.md). Fitness unit: metres (free-end corner z rise).",
+        f"Significance level {a.alpha}; Dunn's p-values adjusted by {a.p_adjust}. "
+        + _fitness_sentence(a),
         "",
         FAMILY_NOTE,
         "",
@@ -594,12 +659,7 @@ def render_summary(a: Analysis, claims: list[Claim]) -> str:
         lines = lines[:-2] + _reading_table(a)
     lines += _strategy_lines(a)
     if a.robustness_summary is not None and len(a.robustness_summary):
-        k = a.config.robustness.n_controllers
-        lines += ["", f"## Robustness per SAM (same {k} random offset sets; metres)", "",
-                  "| SAM | role | metric | mean | median | min | max | diverged | Shapiro-Wilk p |", "|---|---|---|---|---|---|---|---|---|"]
-        for r in a.robustness_summary.itertuples():
-            lines.append(f"| {r.sam} | {a.sam_roles.get(r.sam, 'user')} | {r.metric} | {_fmt(r.mean)} | {_fmt(r.median)} | "
-                         f"{_fmt(r.min)} | {_fmt(r.max)} | {r.n_diverged} of {r.n_sets} | {_p(r.shapiro_p)} |")
+        lines += _robustness_lines(a)
     lines += ["", "## Gaps in the inputs", ""]
     if a.gaps:
         lines += [f"- {g}" for g in a.gaps]
@@ -607,6 +667,39 @@ def render_summary(a: Analysis, claims: list[Claim]) -> str:
         lines.append("- none: every expected file was present and readable")
     lines.append("")
     return "\n".join(lines)
+
+
+def _fitness_sentence(a: Analysis) -> str:
+    """The summary's sentence on the threshold and the fitness's unit (the paper's, or the study's reading)."""
+    if a.measure.is_paper:
+        return (f"Threshold {a.config.stats.threshold_voxel_lengths} voxel lengths = {a.threshold_m:.4g} m "
+                "(see docs/statistics.md). Fitness unit: metres (free-end corner z rise).")
+    from softcoevo.physics.readings import UNITS
+
+    return (f"Fitness: {a.measure.describe}, in {'metres' if UNITS[a.measure.name] == 'm' else 'radians'}; the paper's "
+            "threshold claims are not applicable (docs/statistics.md, docs/bend.md).")
+
+
+def _robustness_lines(a: Analysis) -> list[str]:
+    """The summary's robustness section: per SAM and metric, with the sets not at rest where the table records rest."""
+    k = a.config.robustness.n_controllers
+    rob = a.robustness_summary
+    if "n_not_at_rest" not in rob.columns:  # the paper's table, as published
+        lines = ["", f"## Robustness per SAM (same {k} random offset sets; metres)", "",
+                 "| SAM | role | metric | mean | median | min | max | diverged | Shapiro-Wilk p |", "|---|---|---|---|---|---|---|---|---|"]
+        for r in rob.itertuples():
+            lines.append(f"| {r.sam} | {a.sam_roles.get(r.sam, 'user')} | {r.metric} | {_fmt(r.mean)} | {_fmt(r.median)} | "
+                         f"{_fmt(r.min)} | {_fmt(r.max)} | {r.n_diverged} of {r.n_sets} | {_p(r.shapiro_p)} |")
+        return lines
+    lines = ["", f"## Robustness per SAM (same {k} random offset sets; metres, tip_angle in radians; the study's reading "
+             f"{a.robustness_metric} first; a set not at rest when read is left out of every metric like a diverged one)", "",
+             "| SAM | role | metric | mean | median | min | max | diverged | not at rest | Shapiro-Wilk p |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rob.itertuples():
+        lines.append(f"| {r.sam} | {a.sam_roles.get(r.sam, 'user')} | {r.metric} | {_fmt(r.mean)} | {_fmt(r.median)} | "
+                     f"{_fmt(r.min)} | {_fmt(r.max)} | {r.n_diverged} of {r.n_sets} | {r.n_not_at_rest} of {r.n_sets} | "
+                     f"{_p(r.shapiro_p)} |")
+    return lines
 
 
 def _ranking_lines(a: Analysis, t: GroupTests) -> list[str]:
@@ -618,8 +711,9 @@ def _ranking_lines(a: Analysis, t: GroupTests) -> list[str]:
             lines.append(f"- {s}: no ranking (too few groups with data)")
             continue
         tag = "passes the threshold" if s in kept else "excluded by the threshold rule (shown for completeness)"
+        tag = f" ({tag})" if a.measure.is_paper else ""  # no threshold rule under another reading
         kw = t.kruskal[t.kruskal["strategy"] == s].iloc[0]
-        lines.append(f"- {s} ({tag}): {t.ranking_strings[s]}; Kruskal-Wallis H={_fmt(kw['H'])}, p={_p(kw['p'])}")
+        lines.append(f"- {s}{tag}: {t.ranking_strings[s]}; Kruskal-Wallis H={_fmt(kw['H'])}, p={_p(kw['p'])}")
     return lines
 
 
@@ -643,7 +737,9 @@ def _reading_table(a: Analysis) -> list[str]:
     for i, c in enumerate(by[primary]):
         verdicts = [by[r][i].verdict for r in readings]
         agree = [r for r, v in zip(readings, verdicts) if v == SUPPORTED]
-        if c.key in READING_INDEPENDENT or c.key.startswith("robustness"):
+        if c.verdict == NOT_APPLICABLE:
+            agreement = "not applicable"
+        elif c.key in READING_INDEPENDENT or c.key.startswith("robustness"):
             agreement = "every reading (does not depend on it)" if agree else "no reading (does not depend on it)"
         else:
             agreement = ", ".join(agree) if agree else "no reading"

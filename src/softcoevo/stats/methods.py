@@ -7,6 +7,10 @@ the Hodges-Lehmann shift with its distribution-free 95 % interval, and an equiva
 Mann-Whitney tests against a margin) so that "no difference shown" and "shown to be equivalent" are told
 apart. Runs of one seed share their generation-0 populations across strategies and n, so the same
 comparison is also made with one value per seed (the mean of that seed's bodies).
+
+Under a reading at rest (the bending task) bodies.tsv also holds each body's mean, median and sd of the end
+slab's readings (``mean_end_rise``, ...) and ``n_not_at_rest`` (softcoevo.method_robustness): the study's
+reading is then the first metric compared, the displacements beside it.
 """
 
 from __future__ import annotations
@@ -20,7 +24,23 @@ from scipy import stats as sps
 from softcoevo import layout, stored
 
 METRICS: dict[str, str] = {"displacement_yz": "mean_yz", "displacement_z": "mean_z"}
-"""Robustness metric -> its per-body column of bodies.tsv."""
+"""Robustness metric -> its per-body column of bodies.tsv (the paper's metrics; every bodies.tsv has them)."""
+
+
+def reading_column(reading: str) -> str:
+    """The per-body column of bodies.tsv with a body's mean of one end-slab reading (``mean_end_rise``)."""
+    return f"mean_{reading}"
+
+
+def methods_metrics(bodies: pd.DataFrame, reading: str = "corner_rise") -> dict[str, str]:
+    """The metrics compared: with the study's reading's column (a reading at rest), that reading first, the
+    other end-slab readings present, then the paper's; else the paper's."""
+    from softcoevo.physics.readings import READINGS
+
+    if reading_column(reading) not in bodies.columns:
+        return dict(METRICS)
+    others = [r for r in READINGS if r != reading and reading_column(r) in bodies.columns]
+    return {r: reading_column(r) for r in (reading, *others)} | METRICS
 
 COLUMNS = ["group_a", "group_b", "unit", "metric", "n_a", "n_b", "median_a", "median_b", "shift", "ci_low", "ci_high",
            "U", "p_greater", "p_two_sided", "margin", "p_equivalence", "method"]
@@ -35,7 +55,8 @@ def read_bodies(path: str | Path) -> pd.DataFrame:
     methods = set(df["method"].astype(str))
     if not methods <= {"coevolution", "afpo"}:
         raise ValueError(f"{path}: column 'method' holds {sorted(methods - {'coevolution', 'afpo'})}; expected coevolution or afpo")
-    for col in layout.METHODS_BODY_COLUMNS[4:]:
+    extra = [c for c in df.columns if c not in layout.METHODS_BODY_COLUMNS]  # a reading at rest's columns
+    for col in [*layout.METHODS_BODY_COLUMNS[4:], *extra]:
         values = pd.to_numeric(df[col], errors="coerce")
         if values.isna().sum() > df[col].isna().sum():
             raise ValueError(f"{path}: column {col!r} holds non-numeric values")
@@ -86,14 +107,17 @@ def per_seed(bodies: pd.DataFrame, column: str) -> np.ndarray:
     return bodies.groupby("seed", sort=True)[column].mean().to_numpy(np.float64)
 
 
-def methods_table(bodies: pd.DataFrame, *, strategies: list[str], reference: str, margin_fraction: float) -> pd.DataFrame:
+def methods_table(bodies: pd.DataFrame, *, strategies: list[str], reference: str, margin_fraction: float,
+                  metrics: dict[str, str] | None = None) -> pd.DataFrame:
     """Every strategy's bodies against AFPO's (runs as the unit), and ``reference`` with one value per seed, for
-    both metrics. The equivalence margin is ``margin_fraction`` x AFPO's median per-body value of the metric."""
+    each metric (``methods_metrics``; the paper's two by default). The equivalence margin is ``margin_fraction``
+    x the size of AFPO's median per-body value of the metric (its absolute value: a margin is a distance)."""
     afpo = bodies[bodies["method"] == "afpo"]
     rows = []
-    for metric, col in METRICS.items():
+    for metric, col in (METRICS if metrics is None else metrics).items():
         y = afpo[col].to_numpy(np.float64)
-        margin = float(margin_fraction * np.median(y)) if len(y) else np.nan
+        y = y[np.isfinite(y)]
+        margin = float(margin_fraction * abs(np.median(y))) if len(y) else np.nan
         for s in strategies:
             sub = bodies[(bodies["method"] == "coevolution") & (bodies["strategy"] == s)]
             if sub.empty:

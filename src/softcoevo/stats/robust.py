@@ -3,6 +3,11 @@
 Every SAM was driven by the same K offset sets, so the samples are paired by ``set_index``: the paper's
 Wilcoxon signed-rank test and paired t-test apply, and the effect sizes are paired ones (Cohen's d_z on
 the differences, and the matched-pairs rank-biserial correlation).
+
+Under a reading at rest (the bending task) robustness.tsv also holds the end slab's readings and ``at_rest``
+(softcoevo.robustness.simulate_arms): the study's reading is then the first metric, the displacements beside
+it, and a set whose body was not at rest when read is left out of every metric like a diverged one, and
+counted (``n_not_at_rest``); a table without ``at_rest`` (the paper's) is read as before.
 """
 
 from __future__ import annotations
@@ -18,6 +23,26 @@ from softcoevo.stats.tests import shapiro
 
 ROBUSTNESS_COLUMNS: tuple[str, ...] = ("sam", "set_index", "displacement_z", "displacement_yz", "diverged")
 METRICS: tuple[str, ...] = ("displacement_yz", "displacement_z")
+"""The paper's robustness metrics (every robustness.tsv has them)."""
+AT_REST = "at_rest"
+"""The column of a reading at rest: whether the body was at rest when read (absent in the paper's tables)."""
+
+
+def metrics_for(df: pd.DataFrame, reading: str = "corner_rise") -> tuple[str, ...]:
+    """The metrics of a robustness table: with the study's reading's column (a reading at rest), that reading
+    first, the other end-slab readings present, then the paper's displacements; else the paper's metrics."""
+    from softcoevo.physics.readings import READINGS
+
+    if reading not in df.columns:
+        return METRICS
+    others = [r for r in READINGS if r != reading and r in df.columns]
+    return (reading, *others, *METRICS)
+
+
+def usable(df: pd.DataFrame) -> pd.Series:
+    """Rows whose simulation counts: not diverged, and at rest when read where the table records rest."""
+    ok = ~df["diverged"]
+    return ok & df[AT_REST] if AT_REST in df.columns else ok
 
 
 def read_robustness(path: str | Path) -> pd.DataFrame:
@@ -35,17 +60,29 @@ def read_robustness(path: str | Path) -> pd.DataFrame:
         if div.isna().any():
             raise ValueError(f"{path}: column 'diverged' must hold true/false values")
     df = df.assign(diverged=div.astype(bool))
-    for col in ("displacement_z", "displacement_yz"):
-        df[col] = pd.to_numeric(df[col], errors="coerce")
+    if AT_REST in df.columns:
+        rest = df[AT_REST].astype(str).str.strip().str.lower().map({"true": True, "false": False, "1": True, "0": False})
+        if rest.isna().any():
+            raise ValueError(f"{path}: column {AT_REST!r} must hold true/false values")
+        df[AT_REST] = rest.astype(bool)
+    from softcoevo.physics.readings import READINGS
+
+    for col in ("displacement_z", "displacement_yz", *(r for r in READINGS if r in df.columns)):
+        values = pd.to_numeric(df[col], errors="coerce")
+        if col not in METRICS and (values.isna() & df[col].notna()).any():  # read_csv has made "nan" NaN already
+            raise ValueError(f"{path}: column {col!r} holds non-numeric values")
+        df[col] = values
     return df
 
 
-def summary_table(df: pd.DataFrame, *, alpha: float = 0.05) -> pd.DataFrame:
-    """Per SAM and metric: count, diverged, mean, median, sd, min, max, Shapiro-Wilk W and p."""
+def summary_table(df: pd.DataFrame, *, alpha: float = 0.05, metrics: tuple[str, ...] = METRICS) -> pd.DataFrame:
+    """Per SAM and metric: count, diverged (and, with a rest rule, not at rest), mean, median, sd, min, max,
+    Shapiro-Wilk W and p."""
     rows = []
+    rest = AT_REST in df.columns
     for sam, sub in df.groupby("sam", sort=False):
-        ok = sub[~sub["diverged"]]
-        for metric in METRICS:
+        ok = sub[usable(sub)]
+        for metric in metrics:
             x = ok[metric].to_numpy(np.float64)
             x = x[np.isfinite(x)]
             w, p = shapiro(x)
@@ -55,6 +92,7 @@ def summary_table(df: pd.DataFrame, *, alpha: float = 0.05) -> pd.DataFrame:
                     "metric": metric,
                     "n_sets": int(len(sub)),
                     "n_diverged": int(sub["diverged"].sum()),
+                    **({"n_not_at_rest": int((~sub["diverged"] & ~sub[AT_REST]).sum())} if rest else {}),
                     "mean": float(x.mean()) if x.size else float("nan"),
                     "median": float(np.median(x)) if x.size else float("nan"),
                     "sd": float(x.std(ddof=1)) if x.size > 1 else float("nan"),
@@ -70,15 +108,15 @@ def summary_table(df: pd.DataFrame, *, alpha: float = 0.05) -> pd.DataFrame:
 
 def paired_arrays(df: pd.DataFrame, sam_a: str, sam_b: str, *, metric: str) -> tuple[np.ndarray, np.ndarray]:
     """Values of two SAMs on the offset sets where both simulations succeeded, aligned by set_index."""
-    if metric not in METRICS:
-        raise ValueError(f"metric must be one of {list(METRICS)}, got {metric!r}")
+    if metric not in metrics_for(df, metric):
+        raise ValueError(f"metric must be one of {list(metrics_for(df))}, got {metric!r}")
     out = []
     for sam in (sam_a, sam_b):
         sub = df[(df["sam"] == sam)]
         if sub.empty:
             raise ValueError(f"no robustness rows for SAM {sam!r}; present: {sorted(df['sam'].unique())}")
         s = sub.set_index("set_index")
-        s = s.loc[~s["diverged"] & np.isfinite(s[metric]), metric]
+        s = s.loc[usable(s) & np.isfinite(s[metric]), metric]
         out.append(s)
     joined = pd.concat(out, axis=1, join="inner", keys=["a", "b"]).sort_index()
     return joined["a"].to_numpy(np.float64), joined["b"].to_numpy(np.float64)
@@ -124,14 +162,15 @@ def paired_tests(a: np.ndarray, b: np.ndarray) -> dict[str, float]:
     return res
 
 
-def pairwise_table(df: pd.DataFrame, *, pairs: list[tuple[str, str]] | None = None) -> pd.DataFrame:
+def pairwise_table(df: pd.DataFrame, *, pairs: list[tuple[str, str]] | None = None,
+                   metrics: tuple[str, ...] = METRICS) -> pd.DataFrame:
     """Paired tests for each pair of SAMs (all pairs by default, in file order) and each metric."""
     sams = list(dict.fromkeys(df["sam"].tolist()))
     if pairs is None:
         pairs = [(a, b) for i, a in enumerate(sams) for b in sams[i + 1 :]]
     rows = []
     for a, b in pairs:
-        for metric in METRICS:
+        for metric in metrics:
             x, y = paired_arrays(df, a, b, metric=metric)
             row = {"sam_a": a, "sam_b": b, "metric": metric}
             row.update(paired_tests(x, y))
