@@ -129,17 +129,23 @@ def rest_rows() -> list[dict[str, Any]]:
 
 
 def beam_rows(sides: Sequence[int] = (8, 6, 4)) -> list[dict[str, Any]]:
+    """The designed bars against the beam formula: three section heights at the paper's Poisson ratio, and the
+    study's section with Poisson's ratio 0 (the model couples it through the bonds' shear modulus only)."""
+    import dataclasses
+
     rows = []
-    p = task_params(stop_time=30.0)
-    cte = {mat.id: mat.cte for mat in p.materials}
-    for side in sides:
+    base = task_params(stop_time=30.0)
+    cte = {mat.id: mat.cte for mat in base.materials}
+    no_poisson = base.replace(materials=tuple(dataclasses.replace(mat, poisson=0.0) for mat in base.materials))
+    cases = [(side, base) for side in sides] + [(sides[0], no_poisson)]
+    for side, p in cases:
         for design in ("bottom half active", "bilayer"):
             m, o = designed_bar(design, (20, side, side))
             r = simulate(m, o, p)
             pred = beam_prediction(section_strains(m, o, cte=cte, amplitude=p.temp_amplitude),
                                    active_length=18, lattice_dim=p.lattice_dim)
             got = read_all(r, p.lattice_dim)
-            rows.append({"section": f"{side}x{side}", "design": design,
+            rows.append({"section": f"{side}x{side}", "design": design, "poisson": p.materials[0].poisson,
                          "engine_rise_mm": 1e3 * got["end_rise"], "beam_rise_mm": 1e3 * pred.end_rise,
                          "rise_ratio": got["end_rise"] / pred.end_rise,
                          "engine_angle_deg": math.degrees(got["tip_angle"]),
