@@ -281,17 +281,25 @@ int voxel_kernel(const VoxelView& v, size_t f) {
         add_slot(2 * a, f1, m1);
         add_slot(2 * a + 1, f2, m2);
     }
-    if (v.contacts) {
-        int touching = 0;  // the lanes whose voxel has contacts
-        if (vox.run)
-            touching = idx_ne_bits(v.contact_start + vox.i0, v.contact_start + vox.i0 + 1);
-        else
-            for (int l = 0; l < VW; ++l)
-                if (v.contact_start[size_t(ids[l])] != v.contact_start[size_t(ids[l]) + 1]) touching |= 1 << l;
+    if (v.contacts) {  // the lanes whose voxel touches another (kContactSome), or only gets + 0.0 (kContactZero)
+        VL mode;
+        if (vox.run) {
+            mode = load_flags(v.contact_mode + vox.i0);
+        } else {
+            unsigned char b[VW];
+            for (int l = 0; l < VW; ++l) b[l] = v.contact_mode[size_t(ids[l])];
+            mode = load_flags(b);
+        }
+        const int touching = mask_bits(mode == splat_l(kContactSome));
         if (touching != 0) {
             LaneArr fx = arr(F.x), fy = arr(F.y), fz = arr(F.z);
             add_contact_lanes(v, ids, touching, fx, fy, fz);
             F = V3{vec(fx), vec(fy), vec(fz)};
+        }
+        const VL zero = mode == splat_l(kContactZero);
+        if (any(zero)) {
+            const VD z = splat(0.0);
+            F = V3{sel(zero, F.x + z, F.x), sel(zero, F.y + z, F.y), sel(zero, F.z + z, F.z)};
         }
     }
     if (v.fluid) F = add_fluid_drag(F, vel, get1(vox, v.scale), get1(vox, v.face_share), *v.p);

@@ -30,24 +30,39 @@ namespace detail {
 // positions and velocities at the end of the previous step.
 // Original (MODEL.md 8.3): o = (s_i + s_j) 0.75 - |d|, F = k_c o along d, no damping.
 // Later engines (docs/contact.md): o = (s_i + s_j) 0.625 - |d|, F = (k o + c (v_i - v_j).u) along u = d/|d|.
+// A pair whose force is zero gets +0 (both laws). A pair that cannot touch yet (pair_wake_) is not
+// evaluated: its force is still the +0 of its last evaluation. Marks the voxels in contact (contact_mode_).
 void Simulation::contact_forces() {
-    if (!later_contact()) {
-        for (size_t k = 0; k < pairs_.size(); ++k) {
-            const Pair& pr = pairs_[k];
-            const Vec3 dv = pos_[pr.j] - pos_[pr.i];
-            const double len = length(dv);
-            const double o = (scale_[pr.i] + scale_[pr.j]) * 0.75 - len;
-            pair_f2_[k] = o > 0.0 ? ((dv * (1.0 / len)) * pr.kc) * o : Vec3{0.0, 0.0, 0.0};
-        }
-        return;
+    if (pairs_.empty()) return;
+    const bool later = later_contact();
+    const double envelope = later ? kLaterEnvelope : 0.75;
+    // every pair's contact distance fl((s_i + s_j) envelope) is at most `reach` (rounding is monotone)
+    // (a NaN size is passed over: such a voxel's pairs have no force, evaluated or not)
+    double smax = 0.0;
+    for (const int i : contact_voxels_) {
+        const double s = scale_[size_t(i)];
+        smax = s > smax ? s : smax;
+        contact_mode_[size_t(i)] = contact_base_[size_t(i)];
     }
+    const double reach = ((smax + smax) * envelope) * (1.0 + 1e-12);
+    const double now = move_acc_ + 0.5 * reach;
     for (size_t k = 0; k < pairs_.size(); ++k) {
+        if (pair_wake_[k] > now) continue;  // still too far apart to touch: its force stays +0
         const Pair& pr = pairs_[k];
         const Vec3 dv = pos_[pr.j] - pos_[pr.i];
         const double len = length(dv);
-        const double o = (scale_[pr.i] + scale_[pr.j]) * kLaterEnvelope - len;
+        const double o = (scale_[pr.i] + scale_[pr.j]) * envelope - len;
         if (!(o > 0.0)) {
             pair_f2_[k] = Vec3{0.0, 0.0, 0.0};
+            // apart by len now: it cannot touch while the voxels' further displacement bound stays below
+            // (len - reach) / 2 (margins against the rounding of len and of the sums)
+            pair_wake_[k] = move_acc_ + 0.5 * (len * (1.0 - 1e-12));
+            continue;
+        }
+        contact_mode_[size_t(pr.i)] = kContactSome;
+        contact_mode_[size_t(pr.j)] = kContactSome;
+        if (!later) {
+            pair_f2_[k] = ((dv * (1.0 / len)) * pr.kc) * o;
             continue;
         }
         const Vec3 u = dv * (1.0 / len);
@@ -55,6 +70,28 @@ void Simulation::contact_forces() {
         const double approach = (vi.x * u.x + vi.y * u.y + vi.z * u.z) - (vj.x * u.x + vj.y * u.y + vj.z * u.z);
         pair_f2_[k] = u * (pr.kc * o + pr.cc * approach);
     }
+}
+
+// Every pair awake and the displacement bound restarted; each voxel's contact mode when none touches: when a
+// list is built or restored and when a run (or its continuation from the settled state) begins.
+void Simulation::reset_contact_sleep() {
+    pair_wake_.assign(pairs_.size(), -HUGE_VAL);
+    contact_base_.assign(size_t(n_), kContactNone);
+    contact_mode_.assign(size_t(n_), kContactNone);  // (kContactSome marks a voxel of a pair in contact)
+    contact_voxels_.clear();
+    for (const Pair& pr : pairs_)
+        for (const int i : {pr.i, pr.j})
+            if (contact_mode_[size_t(i)] == kContactNone) {
+                contact_mode_[size_t(i)] = kContactSome;
+                contact_voxels_.push_back(i);
+            }
+    contact_mode_.assign(size_t(n_), kContactNone);
+    for (const Pair& pr : pairs_) contact_base_[size_t(pr.j)] = kContactZero;
+    move_acc_ = 0.0;
+    double b = 0.0;
+    const double* p = pos_.data();
+    for (size_t c = 0; c < 3 * size_t(n_); ++c) b = std::fabs(p[c]) > b ? std::fabs(p[c]) : b;  // NaN passed over
+    pos_bound_ = b;
 }
 
 // Total force and torque on free voxel i (MODEL.md 6.2, 6.3, 6.5), from this step's bond and
@@ -72,10 +109,17 @@ void Simulation::voxel_loads(int i) {
         F = F + Vec3{col(c0)[b], col(c0 + 1)[b], col(c0 + 2)[b]};
     }
     if (!pairs_.empty()) {
-        for (int c = contact_start_[size_t(i)]; c < contact_start_[size_t(i) + 1]; ++c) {
-            const int e = contact_list_[size_t(c)];
-            const Vec3& f2 = pair_f2_[size_t(e >> 1)];
-            F = F + ((e & 1) ? f2 : -f2);
+        const unsigned char mode = contact_mode_[size_t(i)];
+        if (mode == kContactSome) {
+            for (int c = contact_start_[size_t(i)]; c < contact_start_[size_t(i) + 1]; ++c) {
+                const int e = contact_list_[size_t(c)];
+                const Vec3& f2 = pair_f2_[size_t(e >> 1)];
+                F = F + ((e & 1) ? f2 : -f2);
+            }
+        } else if (mode == kContactZero) {
+            // the pairs' forces are all +0: voxel 1 of a pair adds -0 (no change), voxel 2 adds +0, which
+            // changes only a -0 (to +0); once is the same as many times
+            F = F + Vec3{0.0, 0.0, 0.0};
         }
     }
     if (fluid_)  // drag of the fluid at rest (docs/environment.md)
@@ -215,6 +259,7 @@ VoxelView Simulation::voxel_view() {
     v.face_share = face_share_.data();
     v.contact_start = contact_start_.data();
     v.contact_list = contact_list_.data();
+    v.contact_mode = contact_mode_.data();
     v.pair_f2 = pair_f2_.data();
     v.E = E_.data();
     v.mus = mus_.data();
@@ -376,6 +421,7 @@ Result Simulation::run_steps(Result r, LoopState s, int64_t record_every) {
         }
     };
     if (record_every > 0 && !resumed) snapshot();
+    reset_contact_sleep();
 
     double t = s.t, dt_var = s.dt_var, vmax = s.vmax;
     bool have_row = s.have_row;
@@ -419,6 +465,7 @@ Result Simulation::run_steps(Result r, LoopState s, int64_t record_every) {
                     }
                 }
                 col_acc_ = 0.0;
+                reset_contact_sleep();
             }
         }
         bool diverged = false;
@@ -434,6 +481,9 @@ Result Simulation::run_steps(Result r, LoopState s, int64_t record_every) {
         t = t + dt_;
         ++n;
         vmax = std::sqrt(v2max);
+        // no voxel moved farther than vmax dt in this step (margins: the rounding of the speeds and of the
+        // position update, at most an ulp of the largest coordinate)
+        move_acc_ = move_acc_ + (vmax * dt_) * (1.0 + 1e-9) + 1e-15 * (pos_bound_ + move_acc_ + L_);
         if (p_->time_between_traces > 0.0 && t > p_->init_cm_time &&
             (!have_row || t_last_row + p_->time_between_traces <= t)) {
             have_row = true;

@@ -33,6 +33,8 @@ inline constexpr double kLaterEnvelope = 0.625;
 inline constexpr double kLaterWatch = 2.5;
 inline constexpr int kLaterHops = 5;
 inline constexpr double kLaterRebuild = 0.5;
+// a voxel's contacts this step (Simulation::contact_mode_)
+inline constexpr unsigned char kContactNone = 0, kContactZero = 1, kContactSome = 2;
 // The mode thresholds as a bond's code compares them: relative rotation as the quaternion's w.
 struct ModeThresholds {
     double enter_w, leave_w;
@@ -200,6 +202,7 @@ struct VoxelView {
     const double *scale, *c_slow, *m_inv, *i_inv, *k_ang, *mass, *face_share;
     const int* contact_start;  // per voxel: its contacts (see Simulation::contact_list_)
     const int* contact_list;
+    const unsigned char* contact_mode;  // per voxel: kContactNone, kContactZero or kContactSome
     const Vec3* pair_f2;
     const double *E, *mus, *mud;  // the flat floor's contact and friction
     bool contacts, fluid, flat_floor;
@@ -337,6 +340,19 @@ private:
     std::vector<int> offsets_;  // lattice offsets of the nominal first build
     std::vector<Vec3> pair_f2_;
     std::vector<int> contact_start_, contact_list_;  // per voxel: pair index*2 + (0 voxel 1, 1 voxel 2)
+    // Pairs that cannot touch (docs/speed.md, "contacts that cannot touch"): a pair found apart at
+    // |d| = len when the voxels' accumulated displacement bound was move_acc_ cannot touch while
+    // move_acc_ + C / 2 < move_acc_then + len / 2 (C: the largest contact distance now), so its force
+    // stays the +0 it was given and it is not evaluated: pair_wake_[k] holds the right side (-inf: awake).
+    std::vector<double> pair_wake_;
+    double move_acc_ = 0.0;  // a bound on how far any voxel has moved since the run (or its restore) began
+    double pos_bound_ = 0.0;  // the largest |coordinate| of any voxel then (rounding of the position update)
+    // per voxel, this step: kContactNone (no candidate, or none in contact and the voxel is no pair's
+    // voxel 2), kContactZero (none in contact, voxel 2 of some pair: its load gets + 0.0, as adding the
+    // pairs' +0 forces gives), kContactSome (some pair in contact: its contacts are added one by one)
+    std::vector<unsigned char> contact_mode_, contact_base_;
+    std::vector<int> contact_voxels_;  // the voxels of some pair, each once
+    void reset_contact_sleep();
     double col_acc_ = FLT_MAX;
 
     // rewinding: the last body's materials and parameters, and what set-up and step 1 derived from them

@@ -36,6 +36,8 @@ void Simulation::reuse(const Body& body, const Params& p) {
     give(cell_items_, fresh.cell_items_); give(cell_fill_, fresh.cell_fill_); give(found_, fresh.found_);
     give(cell_pos_, fresh.cell_pos_); give(offsets_, fresh.offsets_); give(pair_f2_, fresh.pair_f2_);
     give(contact_start_, fresh.contact_start_); give(contact_list_, fresh.contact_list_);
+    give(pair_wake_, fresh.pair_wake_); give(contact_mode_, fresh.contact_mode_); give(contact_base_, fresh.contact_base_);
+    give(contact_voxels_, fresh.contact_voxels_);
     give(uphi_, fresh.uphi_); give(usin_, fresh.usin_); give(uidx_, fresh.uidx_);
     *this = std::move(fresh);
 }
