@@ -183,19 +183,19 @@ def test_figures_of_a_bending_study_read_the_reading(tmp_path: Path) -> None:
     assert paper_axes["NF"].get_ylabel() == "best SAM fitness, mean over seeds (m)"
     rob = read_robustness(tmp_path / "robustness" / "robustness.tsv")
     _, ax, parts = plot_robustness(rob, roles={"afpo": "afpo", "coevolution": "coevolution"}, metric="end_rise")
-    assert ax.get_ylabel() == "end_rise (free-end slab's centroid rise) (mm)"
+    assert ax.get_ylabel() == "end_rise: free-end slab's centroid rise (mm)"
     ticks = [t.get_text() for t in ax.get_xticklabels()]
     assert ticks == ["afpo\nour AFPO, K=6, 1 diverged", "coevolution\ncoevolution, K=6, 1 not at rest"]
     medians = parts["cmedians"].get_segments()
     assert medians[1][0][1] == pytest.approx(1000 * np.median(COEV_RISE[:5]))
     _, ax, _ = plot_robustness(rob, roles={}, metric="tip_angle")
-    assert ax.get_ylabel() == "tip_angle (free-end slab's rotation about y) (°)"
+    assert ax.get_ylabel() == "tip_angle: free-end slab's rotation about y (°)"
     _, ax = plot_methods_robustness(read_bodies(tmp_path / "methods_robustness" / "bodies.tsv"), strategies=["NF"], metric="end_rise")
-    assert ax.get_ylabel() == "end_rise (free-end slab's centroid rise), per-body mean (mm)"
+    assert ax.get_ylabel() == "end_rise, per-body mean (mm)"
 
 
 def test_a_held_animation_covers_the_run_not_a_period(tmp_path: Path) -> None:
-    """Held actuation's period is 1e9 s: the animation shows the run (here 0.5 s), a frame every 30 steps."""
+    """Held actuation's period is 1e9 s: the animation shows the run (here 0.5 s), a frame every HELD_RECORD_EVERY steps."""
     from softcoevo.figures.animation import HELD_RECORD_EVERY, animate_sam
     from softcoevo.physics.presets import physics_params_from_config
 

@@ -106,8 +106,9 @@ def write_gif(frames: list[Image.Image], path: str | Path, *, frame_ms: int = 80
     return path
 
 
-HELD_RECORD_EVERY = 30
-"""Steps per frame of a held-actuation animation: the bending task's 12 s run (3,747 steps) in 125 frames."""
+HELD_RECORD_EVERY = 60
+"""Steps per frame of a held-actuation animation: the bending task's 12 s run (3,747 steps) in 63 frames
+(about 3 MB of GIF; one frame per 0.19 s shows the bend and its settling)."""
 
 
 def animate_sam(

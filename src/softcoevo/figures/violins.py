@@ -30,7 +30,7 @@ def _axis(metric: str) -> tuple[str, str, float]:
     if metric in ("displacement_yz", "displacement_z"):
         return ("yz-plane" if metric == "displacement_yz" else "z") + " displacement of the free end", "mm", 1000.0
     unit, factor = DISPLAY[UNITS[metric]]
-    return f"{metric} ({DESCRIPTIONS[metric]})", unit, factor
+    return f"{metric}: {DESCRIPTIONS[metric]}", unit, factor
 
 
 def plot_robustness(df: pd.DataFrame, *, roles: dict[str, str] | None = None, metric: str = "displacement_yz"):
@@ -91,7 +91,7 @@ def plot_methods_robustness(bodies: pd.DataFrame, *, strategies: Sequence[str], 
     if col not in bodies.columns:
         raise ValueError(f"bodies.tsv has no column {col!r} for the metric {metric!r}")
     text, unit, factor = _axis(metric)
-    text = text.replace(" of the free end", "")
+    text = text.split(":")[0].replace(" of the free end", "")  # a short label: the figure is 4.2 in high
     groups = [("AFPO", bodies[bodies["method"] == "afpo"])]
     groups += [(s, bodies[(bodies["method"] == "coevolution") & (bodies["strategy"] == s)]) for s in strategies]
     groups = [(name, sub[col].to_numpy(np.float64) * factor) for name, sub in groups if len(sub)]
