@@ -278,3 +278,73 @@ def test_the_page_renders_in_chromium_without_errors_in_the_bodys_colours(tmp_pa
     rgb = np.asarray(Image.open(shot).convert("RGB"))
     passive, active = _near(rgb, COLOURS[PASSIVE_SOFT], 0.08), _near(rgb, COLOURS[ACTIVE_PLUS], 0.08)
     assert passive.sum() > 20_000 and active.sum() > 5_000, (passive.sum(), active.sum())
+
+
+def _bar_page(tmp_path: Path, config: Path, *, mirrored: bool = False, name: str = "bar.html") -> tuple[dict, str]:
+    """A page of the designed bottom-half-active bar (softcoevo.beam.designed_bar) in the physics of ``config``."""
+    from softcoevo import studyconfig
+    from softcoevo.beam import designed_bar
+    from softcoevo.physics.vxa import write_vxa
+
+    m, o = designed_bar("bottom half active")
+    if mirrored:
+        m, o = m[:, :, ::-1].copy(), o[:, :, ::-1].copy()
+    vxa = tmp_path / f"{name}.vxa"
+    write_vxa(vxa, m, o, studyconfig.load(config).physics.params())
+    return _view(tmp_path, str(vxa), "--config", str(config), name=name)
+
+
+def test_a_bending_task_page_shows_the_bend(tmp_path):
+    """The bending task (config/bend.yaml): the page gives the study's reading, the end slab's rise at rest, beside
+    the corner's, in mm and degrees. The bar's rest is reproduction/evidence/task_beam.tsv's (read at 30 s there;
+    docs/bend.md: within 0.1 mm of it from 9.9 s), and the slab's rise per frame ends at the reading."""
+    import csv
+    import math
+
+    beam = next(r for r in csv.DictReader((REPO / "reproduction/evidence/task_beam.tsv").open(), delimiter="\t")
+                if r["section"] == "8x8" and r["design"] == "bottom half active" and r["poisson"] == "0.35")
+    payload, text = _bar_page(tmp_path, REPO / "config" / "bend.yaml")
+    assert payload["reading"] == {"name": "end_rise", "unit": "m", "paper": False, "rest_speed_m_s": 1e-4, "rest_window_s": 1.0}
+    run = payload["runs"][0]
+    rise, angle, corner = (run["readings"][k] for k in ("end_rise", "tip_angle", "corner_rise"))
+    assert 1e3 * rise == pytest.approx(float(beam["engine_rise_mm"]), abs=0.1)
+    assert math.degrees(angle) == pytest.approx(float(beam["engine_angle_deg"]), abs=0.05)
+    assert 1e3 * corner == pytest.approx(float(beam["corner_rise_mm"]), abs=0.1)
+    assert corner == pytest.approx(run["displacement_z_m"], abs=1e-12) and run["at_rest"] is True
+    if 3747 % run["record_every"] == 0:  # the last frame is the last step: the slab's rise there is the reading
+        assert run["slab_rise_m"][-1] == pytest.approx(rise, abs=1e-9)
+    assert len(run["slab_rise_m"]) == run["frames"] and abs(run["slab_rise_m"][0]) < 1e-9  # the lattice at t = 0
+    line = (f"[source physics] at the end of the run: end slab&#x27;s centroid rise (end_rise) {1e3 * rise:.4f} mm (the "
+            f"study&#x27;s reading), free-end corner rise {1e3 * corner:.4f} mm, end slab&#x27;s tip angle (tip_angle) "
+            f"{math.degrees(angle):.3f}°; at rest when read")
+    assert line in text
+    assert "the study reads end_rise at rest (every voxel slower than 0.0001 m/s over the last 1 s)" in text
+
+
+def test_a_bending_page_read_before_rest_says_so_and_a_mirrored_bar_bends_down(tmp_path):
+    """At 2 s the bar still moves: the page says it was not at rest (a failed evaluation in the study). Its mirror
+    image in z bends the other way by the same amount (the model's symmetry)."""
+    import yaml
+
+    cfg = yaml.safe_load((REPO / "config" / "bend.yaml").read_text())
+    cfg["physics"]["stop_time_s"] = 2.0
+    config = tmp_path / "bend-2s.yaml"
+    config.write_text(yaml.safe_dump(cfg))
+    up, text = _bar_page(tmp_path, config)
+    down, _ = _bar_page(tmp_path, config, mirrored=True, name="mirror.html")
+    assert up["runs"][0]["at_rest"] is False and "NOT at rest when read (a failed evaluation in the study)" in text
+    a, b = up["runs"][0]["readings"], down["runs"][0]["readings"]
+    assert a["end_rise"] > 0.01 and b["end_rise"] == pytest.approx(-a["end_rise"], rel=1e-3)
+    assert b["tip_angle"] == pytest.approx(-a["tip_angle"], rel=1e-3)
+
+
+def test_a_paper_page_gives_the_slab_beside_the_corner(tmp_path):
+    """The paper's reading: its numbers name the corner as the study's reading; the solid NF body's end slab hardly
+    moves while its corner rises (docs/results.md §8: the free end swells)."""
+    payload, text = _view(tmp_path, str(SOLID_RUN))
+    run = payload["runs"][0]
+    assert payload["reading"]["paper"] and payload["reading"]["name"] == "corner_rise" and run["at_rest"] is None
+    assert run["readings"]["corner_rise"] == run["displacement_z_m"]
+    assert abs(run["readings"]["end_rise"]) < 0.1 * run["readings"]["corner_rise"]
+    assert (f"[source physics] at the end of the run: free-end corner rise {1e3 * run['readings']['corner_rise']:.4f} mm "
+            "(the study&#x27;s reading), end slab&#x27;s centroid rise (end_rise)") in text

@@ -36,7 +36,8 @@ def _main(args: argparse.Namespace) -> int:
             notes.append(f"[{label}] {est.steps:,} steps: a frame every {every} steps (the page holds at most "
                          f"{simbudget.MAX_PAGE_FRAMES} frames a run)")
         motions.append(engine_call(view.source, lambda: simbudget.with_progress(
-            lambda: simulate_motion(view.materials, view.offsets, params, label=label, record_every=every),
+            lambda: simulate_motion(view.materials, view.offsets, params, label=label, record_every=every,
+                                    reading=view.reading),
             est, label=f"softcoevo view: {view.label} [{label}]")))
     view = dataclasses.replace(view, notes=tuple(notes))
     facts = write_viewer(args.out, view, motions)

@@ -3,6 +3,11 @@
 Frames are ``simulate(..., record_every=k)``'s ``positions_history`` (frame 0 = the initial state, then
 after steps k, 2k, ...). The default k = 1 records every step: the paper's physics takes 22 steps of
 3.2 ms and traces every fourth, so the page is four times finer than the trace the fitness is read from.
+
+Beside the free-end corner the paper reads, a motion carries the end slab's readings at the end of the run
+(``softcoevo.physics.readings``: ``end_rise``, ``tip_angle``; the bending task selects on them), whether the
+body was at rest when read (under a rest rule), and the slab's centroid rise in every frame, so that a page
+shows a bend as a bend.
 """
 
 from __future__ import annotations
@@ -14,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from softcoevo.physics import PhysicsParams, simulate
+from softcoevo.physics.readings import Reading, end_rise, read_all
 
 
 @dataclass(frozen=True)
@@ -31,11 +37,23 @@ class Motion:
     trace_rise: np.ndarray  # (k,) m
     displacement_z: float  # nan when diverged
     diverged: bool
+    readings: dict[str, float] = dataclasses.field(default_factory=dict)  # READINGS at the end of the run, nan when diverged
+    at_rest: bool | None = None  # at rest when read, under the reading's rest rule; None without one
+    slab_rise: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))  # (frames,) end slab centroid rise, m
+
+
+def slab_rise(positions: np.ndarray, lattice_m: float) -> np.ndarray:
+    """The end slab's centroid rise in every frame of ``positions`` ((frames, nx, ny, nz, 3), NaN where empty):
+    ``physics.readings.end_rise`` of each frame, the one definition of the reading."""
+    from types import SimpleNamespace
+
+    return np.array([end_rise(SimpleNamespace(diverged=False, final_positions=frame), lattice_m) for frame in positions])
 
 
 def simulate_motion(materials: np.ndarray, offsets: np.ndarray, params: PhysicsParams, *, label: str,
-                    record_every: int = 1) -> Motion:
-    """Simulate the body recording every voxel's position every ``record_every`` steps."""
+                    record_every: int = 1, reading: Reading = Reading()) -> Motion:
+    """Simulate the body recording every voxel's position every ``record_every`` steps, and read it by every
+    reading (``reading``'s rest rule says whether it was at rest when read)."""
     if isinstance(record_every, bool) or not isinstance(record_every, int) or record_every < 1:
         raise ValueError(f"--record-every: expected an integer >= 1, got {record_every!r}")
     k = record_every
@@ -61,6 +79,9 @@ def simulate_motion(materials: np.ndarray, offsets: np.ndarray, params: PhysicsP
         trace_rise=np.asarray(res.trace[:, 3] - z0, dtype=np.float64),
         displacement_z=float(res.displacement_z),
         diverged=bool(res.diverged),
+        readings=read_all(res, params.lattice_dim),
+        at_rest=None if reading.rest_speed is None else (not res.diverged and reading.at_rest(res)),
+        slab_rise=slab_rise(hist, params.lattice_dim),
     )
 
 

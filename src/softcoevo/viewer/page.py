@@ -4,6 +4,10 @@ The figure's layout and traces are built here with plotly; the traces start empt
 (``viewer.js``) fills them from the embedded data block (:mod:`softcoevo.viewer.payload`), because what
 is drawn depends on the controls (colouring, passive voxels, empty sites, slices, time, magnification).
 plotly.js is embedded (``include_plotlyjs=True``): the file works offline and can be sent as it is.
+
+The page's numbers give every reading at the end of each run (the corner's rise beside the end slab's rise
+and tip angle, in mm and degrees) and whether the body was at rest; the rise plot draws the end slab's
+centroid (dashed) beside the corner, so a bend shows as one and a swelling as a corner alone.
 """
 
 from __future__ import annotations
@@ -57,7 +61,7 @@ def build_figure(payload: dict):
     fig = make_subplots(
         rows=2, cols=cols, row_heights=[0.76, 0.24], vertical_spacing=0.07, horizontal_spacing=0.02,
         specs=[[{"type": "scene"}] * cols, [{"type": "xy", "colspan": cols}] + [None] * (cols - 1)],
-        subplot_titles=[r["label"] for r in runs] + ["free-end rise (mm) over time (s); dots: the trace"],
+        subplot_titles=[r["label"] for r in runs] + ["free-end rise (mm) over time (s); dots: the trace; dashed: the end slab's centroid"],
     )
     scale = _cyclic_scale()
     for r in range(cols):
@@ -89,6 +93,9 @@ def build_figure(payload: dict):
         fig.add_trace(go.Scatter(
             x=run["trace_times_s"], y=[1000 * v for v in run["trace_rise_m"]], mode="markers",
             marker={"color": colour, "size": 6}, showlegend=False, name=f"{run['label']}: trace"), row=2, col=1)
+        fig.add_trace(go.Scatter(
+            x=run["times_s"], y=[None if v is None else 1000 * v for v in run["slab_rise_m"]], mode="lines",
+            line={"color": colour, "dash": "dash"}, name=f"{run['label']}: end slab's centroid rise"), row=2, col=1)
     axis = {"showbackground": True, "backgroundcolor": "#f4f4f4", "gridcolor": "#dddddd"}
     scenes = {("scene" if r == 0 else f"scene{r + 1}"): {
         "xaxis": {**axis, "title": {"text": "x (m)"}}, "yaxis": {**axis, "title": {"text": "y (m)"}},
@@ -153,6 +160,31 @@ def _controls(payload: dict) -> str:
     )
 
 
+def shown(value: float | None, unit: str) -> str:
+    """A reading as the page shows it: metres in mm, radians in degrees (softcoevo.stats.measure.DISPLAY)."""
+    from softcoevo.stats.measure import DISPLAY
+
+    if value is None:
+        return "n/a"
+    name, factor = DISPLAY[unit]
+    return f"{factor * value:.4f} {name}" if name == "mm" else f"{factor * value:.3f}{name}"
+
+
+def readings_line(run: dict, reading: dict) -> str:
+    """One run's readings at the end of the run, the study's first, the corner beside (and rest, under a rest rule)."""
+    from softcoevo.physics.readings import READINGS, UNITS
+
+    if run["diverged"]:
+        return f"[{run['label']}] diverged: no reading"
+    order = [reading["name"], *(r for r in READINGS if r != reading["name"])]
+    words = {"corner_rise": "free-end corner rise", "end_rise": "end slab's centroid rise (end_rise)",
+             "tip_angle": "end slab's tip angle (tip_angle)"}
+    parts = [f"{words[r]} {shown(run['readings'][r], UNITS[r])}" + (" (the study's reading)" if r == reading["name"] else "")
+             for r in order]
+    rest = {None: "", True: "; at rest when read", False: "; NOT at rest when read (a failed evaluation in the study)"}[run["at_rest"]]
+    return f"[{run['label']}] at the end of the run: " + ", ".join(parts) + rest
+
+
 def render_html(payload: dict) -> str:
     """The whole page: header, controls, the data block, the viewer script and the plotly figure."""
     import plotly.io as pio
@@ -163,12 +195,15 @@ def render_html(payload: dict) -> str:
                        post_script="softcoevoView('{plot_id}');")
     script = resources.files("softcoevo.viewer").joinpath("viewer.js").read_text(encoding="utf-8")
     fitness = payload["fitness_m"]
+    reading = payload["reading"]
     meta = [f"source: {payload['source']}"]
     if fitness is not None:
-        meta.append(f"stored fitness {1000 * fitness:.4f} mm")
+        meta.append(f"stored fitness {1000 * fitness:.4f} mm" if reading["paper"] else
+                    f"stored fitness ({reading['name']}) {shown(fitness, reading['unit'])}")
     meta.append(f"{payload['dims'][0]}×{payload['dims'][1]}×{payload['dims'][2]} lattice of {payload['lattice_m']:g} m, "
                 f"{len(payload['sites'])} voxels; displacements magnified ×{payload['magnification']:g} by default")
-    notes = "".join(f'<p class="meta">{html.escape(n)}</p>' for n in [" · ".join(meta), *payload["notes"]])
+    numbers = [readings_line(run, reading) for run in payload["runs"]]
+    notes = "".join(f'<p class="meta">{html.escape(n)}</p>' for n in [" · ".join(meta), *payload["notes"], *numbers])
     title = html.escape(f"softcoevo view: {payload['label']}")
     return (
         f'<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n<title>{title}</title>\n'

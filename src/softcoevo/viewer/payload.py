@@ -6,6 +6,10 @@ multiples of ``unit_m`` (1 micrometre, or the smallest multiple of it that keeps
 displacement within int16), as little-endian int16 base64, frame after frame, voxel after voxel in flat
 order (``canvas.FLAT_ORDER``), x, y, z: 8 bytes of page per voxel and frame instead of about 30 as JSON
 text. A reader gets the engine's positions back to within ``unit_m / 2``.
+
+``reading`` names the study's reading (``physics.reading``, its unit and rest rule); each run carries every
+reading at the end of the run (``readings``, in their units: m, rad; null where diverged), ``at_rest`` (null
+without a rest rule) and the end slab's centroid rise per frame (``slab_rise_m``).
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ import numpy as np
 
 from softcoevo.canvas import ACTIVE_MATERIALS, EMPTY, MATERIAL_NAMES, flat_to_xyz, xyz_to_flat
 from softcoevo.figures.animation import rest_positions
+from softcoevo.physics.readings import UNITS
 from softcoevo.viewer.motion import Motion
 from softcoevo.viewer.source import ViewSource
 
@@ -52,6 +57,10 @@ def _b64_int16(values: np.ndarray) -> str:
     return base64.b64encode(np.ascontiguousarray(values, dtype="<i2").tobytes()).decode("ascii")
 
 
+def _finite_or_none(x: float) -> float | None:
+    return float(x) if math.isfinite(x) else None
+
+
 def _run_record(motion: Motion, sites: np.ndarray, rest: np.ndarray) -> dict:
     frames = motion.positions.shape[0]
     flat = np.stack([flat_vectors(motion.positions[j]) for j in range(frames)])  # (frames, sites, 3)
@@ -73,6 +82,9 @@ def _run_record(motion: Motion, sites: np.ndarray, rest: np.ndarray) -> dict:
         "trace_rise_m": [round(float(v), 9) for v in motion.trace_rise],
         "displacement_z_m": None if motion.diverged else float(motion.displacement_z),
         "diverged": motion.diverged,
+        "readings": {name: _finite_or_none(v) for name, v in motion.readings.items()},
+        "at_rest": motion.at_rest,
+        "slab_rise_m": [None if not math.isfinite(v) else round(float(v), 9) for v in motion.slab_rise],
     }
 
 
@@ -90,6 +102,8 @@ def build_payload(view: ViewSource, motions: Sequence[Motion], *, colours: dict[
         "label": view.label,
         "source": view.source,
         "fitness_m": view.fitness,
+        "reading": {"name": view.reading.name, "unit": UNITS[view.reading.name], "paper": view.reading.is_paper,
+                    "rest_speed_m_s": view.reading.rest_speed, "rest_window_s": view.reading.rest_window},
         "notes": list(view.notes),
         "dims": [int(v) for v in shape],
         "lattice_m": lattice,

@@ -20,6 +20,8 @@ import numpy as np
 from softcoevo import layout
 from softcoevo.bodies import LoadedSam, check_claim, fittest, load_sam, load_vxa, vouched_best
 
+from softcoevo.physics.readings import Reading
+
 if TYPE_CHECKING:
     from softcoevo.physics import PhysicsParams
 
@@ -34,16 +36,26 @@ class ViewSource:
     source: str
     fitness: float | None
     notes: tuple[str, ...]  # what the page should say about choices made for the user (physics, offsets)
+    reading: Reading = Reading()  # the study's reading (physics.reading) and its rest rule; the paper's by default
 
 
-def _physics_of_config(path: str | Path) -> PhysicsParams:
+def _reading_of(physics: dict | None) -> Reading:
+    """The reading of a ``physics`` section (softcoevo.physics.presets.reading_from_config)."""
+    from softcoevo.physics.presets import reading_from_config
+
+    return reading_from_config(physics or {})
+
+
+def _physics_of_config(path: str | Path) -> tuple[PhysicsParams, Reading]:
     from softcoevo import studyconfig
 
-    return studyconfig.load(path).physics.params()
+    study = studyconfig.load(path)
+    return study.physics.params(), _reading_of(study.section("physics"))
 
 
-def _physics_of_run(run_dir: Path) -> tuple[PhysicsParams, str] | None:
-    """The physics a run evolved in, from its ``run.json`` (``study_config.physics``), or None without one."""
+def _physics_of_run(run_dir: Path) -> tuple[PhysicsParams, Reading, str] | None:
+    """The physics a run evolved in and the reading it selected on, from its ``run.json`` (``settings.physics``,
+    else ``study_config.physics``), or None without one."""
     from softcoevo import records
 
     run_json = run_dir / layout.RUN_JSON
@@ -52,7 +64,8 @@ def _physics_of_run(run_dir: Path) -> tuple[PhysicsParams, str] | None:
     info = records.read_run_json(run_json)  # its sections' types, and its physics by the config's rules
     params = records.run_physics(info, path=run_json)
     physics = (info.get("study_config") or {}).get("physics") or info["settings"].get("physics") or {}
-    return params, f"physics of {run_json} (preset {physics.get('preset', 'paper')})"
+    reading = _reading_of(info["settings"].get("physics") or physics)
+    return params, reading, f"physics of {run_json} (preset {physics.get('preset', 'paper')})"
 
 
 def _paper_physics() -> PhysicsParams:
@@ -61,7 +74,7 @@ def _paper_physics() -> PhysicsParams:
     return PhysicsParams.paper()
 
 
-def _finish(sam: LoadedSam, params: PhysicsParams, notes: list[str]) -> ViewSource:
+def _finish(sam: LoadedSam, params: PhysicsParams, notes: list[str], reading: Reading = Reading()) -> ViewSource:
     from softcoevo.bodies import UNVERIFIED_MARK
 
     if sam.source.endswith(UNVERIFIED_MARK):
@@ -70,8 +83,11 @@ def _finish(sam: LoadedSam, params: PhysicsParams, notes: list[str]) -> ViewSour
     if offsets is None:
         offsets = np.zeros(sam.materials.shape, dtype=np.float64)
         notes.append(f"{sam.source} has no phase offsets: every active voxel is driven in phase (offset 0)")
+    if not reading.is_paper:
+        notes.append(f"the study reads {reading.name}" + (f" at rest (every voxel slower than {reading.rest_speed:g} m/s over "
+                     f"the last {reading.rest_window:g} s)" if reading.rest_speed is not None else ""))
     return ViewSource(materials=sam.materials, offsets=np.asarray(offsets, dtype=np.float64), params=params,
-                      label=sam.label, source=sam.source, fitness=sam.fitness, notes=tuple(notes))
+                      label=sam.label, source=sam.source, fitness=sam.fitness, notes=tuple(notes), reading=reading)
 
 
 def _best_json_of(path: Path) -> Path | None:
@@ -85,16 +101,16 @@ def _best_json_of(path: Path) -> Path | None:
     return path if path.suffix == ".json" else None
 
 
-def _runs_physics(best: Path, config: str | None, notes: list[str]) -> PhysicsParams:
+def _runs_physics(best: Path, config: str | None, notes: list[str]) -> tuple[PhysicsParams, Reading]:
     if config is not None:
         notes.append(f"physics of {config}")
         return _physics_of_config(config)
     found = _physics_of_run(best.parent)
     if found is None:
         notes.append(f"no {layout.RUN_JSON} beside {best}: the paper's physics")
-        return _paper_physics()
-    notes.append(found[1])
-    return found[0]
+        return _paper_physics(), Reading()
+    notes.append(found[2])
+    return found[0], found[1]
 
 
 def _decisive(best: Path | str, *, unverified: bool, label: str | None = None) -> LoadedSam:
@@ -129,7 +145,7 @@ def _results_dir(path: Path, *, config: str | None, method: str, unverified: boo
         raise ValueError(f"{path}: no {method} best.json of the runs {config} plans")
     sam = fittest(paths, verify=True, unverified=unverified)
     notes = [f"the fittest {method} SAM of {len(paths)} runs in {path}", f"physics of {config}"]
-    return _finish(sam, study.physics.params(), notes)
+    return _finish(sam, study.physics.params(), notes, _reading_of(study.section("physics")))
 
 
 def resolve(sources: Sequence[str | Path], *, config: str | None = None, method: str = "coevolution",
@@ -151,7 +167,8 @@ def resolve(sources: Sequence[str | Path], *, config: str | None = None, method:
                 raise ValueError(f"{p}: several SOURCEs must all be best.json files or run directories")
         sam = fittest(bests, verify=True, unverified=unverified)
         notes = [f"the fittest of {len(bests)} best.json files"]
-        return _finish(sam, _runs_physics(Path(sam.source), config, notes), notes)
+        params, reading = _runs_physics(Path(sam.source), config, notes)
+        return _finish(sam, params, notes, reading)
     spec = str(sources[0])
     path = Path(spec.split("#", 1)[0]) if "#" in spec else paths[0]
     if path.is_dir():
@@ -159,7 +176,8 @@ def resolve(sources: Sequence[str | Path], *, config: str | None = None, method:
         if best is not None:
             notes: list[str] = []
             sam = _decisive(best, unverified=unverified)
-            return _finish(sam, _runs_physics(best, config, notes), notes)
+            params, reading = _runs_physics(best, config, notes)
+            return _finish(sam, params, notes, reading)
         if any((path / d).is_dir() for d in ("coevolution", "afpo")):
             return _results_dir(path, config=config, method=method, unverified=unverified)
         raise ValueError(f"{path}: neither a run directory (no {layout.BEST_JSON}) nor a results directory "
@@ -173,7 +191,8 @@ def resolve(sources: Sequence[str | Path], *, config: str | None = None, method:
         notes = []
         if config is not None:
             notes.append(f"physics of {config}")
-            return _finish(sam, _physics_of_config(config), notes)
+            params, reading = _physics_of_config(config)
+            return _finish(sam, params, notes, reading)
         notes.append(f"physics of {path}")
         return _finish(sam, read_vxa(path).params, notes)
     if path.name.lower().endswith(".vxa.gz"):
@@ -189,7 +208,8 @@ def resolve(sources: Sequence[str | Path], *, config: str | None = None, method:
     if sam.offsets is None and config is None:  # a published_sams/v1 layout: no run beside it
         notes.append("the paper's physics")
         return _finish(sam, _paper_physics(), notes)
-    return _finish(sam, _runs_physics(best, config, notes), notes)
+    params, reading = _runs_physics(best, config, notes)
+    return _finish(sam, params, notes, reading)
 
 
 def _schema(path: Path) -> object:
@@ -209,6 +229,6 @@ def _refcase(path: Path, config: str | None) -> ViewSource:
     case = load_refcase(path)
     materials = validate_materials(case.materials, source=str(path), dims=None)
     notes = [f"physics of {config}" if config else f"physics of the case {path}"]
-    params = _physics_of_config(config) if config else case.params
+    params, reading = _physics_of_config(config) if config else (case.params, Reading())
     sam = LoadedSam(materials=materials, offsets=case.phase_offsets, label=case.name, source=str(path))
-    return _finish(sam, params, notes)
+    return _finish(sam, params, notes, reading)

@@ -149,11 +149,22 @@ function softcoevoView(plotId) {
     return busy;
   }
 
+  const R = D.reading || { name: "corner_rise", unit: "m", paper: true };
+  function shown(value, unit) { // as the page's lines show a reading: metres in mm, radians in degrees
+    if (value === null || value === undefined) return "n/a";
+    return unit === "rad" ? `${(value * 180 / Math.PI).toFixed(3)}°` : `${(1000 * value).toFixed(3)} mm`;
+  }
   function showStatus() {
     const parts = runs.map((r, n) => {
       const j = frameOf(n);
-      return `${r.label}: free-end rise ${(1000 * r.rise_m[j]).toFixed(3)} mm` +
-        (r.displacement_z_m === null ? " (diverged)" : ` (fitness, at the last trace point: ${(1000 * r.displacement_z_m).toFixed(3)} mm)`);
+      const corner = `${r.label}: free-end rise ${(1000 * r.rise_m[j]).toFixed(3)} mm`;
+      if (R.paper) {
+        return corner + (r.displacement_z_m === null ? " (diverged)" : ` (fitness, at the last trace point: ${(1000 * r.displacement_z_m).toFixed(3)} mm)`);
+      }
+      const slab = r.slab_rise_m && r.slab_rise_m[j] !== null ? `, end slab's centroid ${(1000 * r.slab_rise_m[j]).toFixed(3)} mm` : "";
+      const rest = r.at_rest === null ? "" : (r.at_rest ? ", at rest" : ", NOT at rest");
+      return corner + slab + (r.diverged ? " (diverged)" :
+        ` (fitness ${R.name} at the end: ${shown(r.readings[R.name], R.unit)}${rest})`);
     });
     document.getElementById("frame-out").textContent =
       `t = ${clock.times_s[state.frame].toFixed(4)} s (frame ${state.frame} of ${clock.frames - 1})`;
