@@ -380,7 +380,7 @@ def analyse(results_dir: str | Path, *, config: StudyConfig) -> Analysis:
         for label in dict.fromkeys(rob["sam"].tolist()):
             roles[label] = str(sams.get(label, {}).get("role", label if label in ("coevolution", "afpo") else "user"))
         rob_metrics = metrics_for(rob, measure.name) if not measure.is_paper else METRICS
-        if not measure.is_paper and rob_metrics[0] != measure.name:
+        if not measure.is_paper and measure.name != "corner_rise" and rob_metrics[0] != measure.name:  # the corner: displacement_z
             gaps.append(f"{rob_dir / layout.ROBUSTNESS_TSV}: no column {measure.name!r} (the study's reading); the robustness "
                         "claims read displacement_yz")
         rob_sum = summary_table(rob, alpha=alpha, metrics=rob_metrics)
