@@ -204,3 +204,15 @@ def test_a_held_animation_covers_the_run_not_a_period(tmp_path: Path) -> None:
     assert facts["num_steps"] * facts["dt"] == pytest.approx(0.5, abs=facts["dt"])  # the run, not 1e9 s
     assert facts["frames"] == facts["num_steps"] // HELD_RECORD_EVERY + 1
     assert facts["t_end"] <= 0.5
+
+
+def test_a_study_selecting_on_the_tip_angle_reads_it_in_radians(tmp_path: Path) -> None:
+    cfg = _bend_study(tmp_path)
+    cfg["physics"]["reading"] = "tip_angle"
+    a = analyse(tmp_path, config=syn.study(cfg))
+    claims = {c.key: c for c in all_claims(a)}
+    assert claims["threshold"].note.endswith("this study reads tip_angle at rest (docs/bend.md)")
+    assert a.robustness_metrics[0] == "tip_angle" and "mean tip_angle" in claims["robustness_afpo"].claim
+    # tip_angle = end_rise / 0.5 in the hand-made table: coevolution's mean over sets 0-3 is 0.205 rad
+    assert "coevolution: mean 0.205 rad" in claims["robustness_afpo"].numbers
+    assert "mean tip_angle" in claims["robustness_methods"].claim and " rad" in claims["robustness_methods"].numbers
