@@ -1,8 +1,9 @@
 """Engine speed: ms per simulation and voxel-steps/s, single thread and simulate_many with 2 threads;
 both contact models.
 
-Usage: python benchmarks/engine.py [--repeats N] [--batch B]
-       python benchmarks/engine.py --calls N    (instruction counting, see below)
+Usage: python benchmarks/engine.py [--repeats N] [--batch B] [--module SO]
+       python benchmarks/engine.py --task-only [--module SO]   (the bending task's cost alone)
+       python benchmarks/engine.py --calls N [--task]   (instruction counting, see below)
 Cases: random_p50_s2 and authors_neat_fittest from ../shared/voxelyze_ref (20x8x8, 22 steps).
 Two single-thread figures per case, Python wrapper included: "set-up" runs the case right after the
 other case (other materials: the engine sets the body up from scratch), "rewound" runs it right after
@@ -16,7 +17,12 @@ case, then N more per case (alternating: every call sets up), and prints nothing
     VOXSIM_SIMD=4 valgrind --tool=callgrind python benchmarks/engine.py --calls 0
     VOXSIM_SIMD=4 valgrind --tool=callgrind python benchmarks/engine.py --calls 20
 the difference of the two totals divided by 2 N is the count per simulate() call, Python wrapper
-included (valgrind has no AVX-512, hence the AVX2 kernels).
+included (valgrind has no AVX-512, hence the AVX2 kernels). With `--task` the calls are evaluations of the
+bending task (config/bend.yaml's physics, offsets mod 1) of the two reference cases and of a porous body
+(POROUS below); benchmarks/instruction_mix.py --task divides them up.
+
+`--module SO` loads another build of the engine module as softcoevo._voxsim (a copy of the installed one
+kept before a rebuild, or a scratch build): run before/after figures alternately in the same machine state.
 """
 
 from __future__ import annotations
@@ -29,12 +35,37 @@ from pathlib import Path
 
 import numpy as np
 
-from softcoevo import _voxsim
-from softcoevo.physics import simulate, simulate_many
-from softcoevo.physics.refcase import load_refcase
-
 REF_DIR = Path(__file__).resolve().parents[1].parent / "shared" / "voxelyze_ref"
 CASES = ("random_p50_s2", "authors_neat_fittest")
+POROUS_SEED = 7
+"""A porous body for the bending task: half of the 20x8x8 sites empty (the clamped slab x = 0 whole), the
+rest passive soft or active, from this numpy seed: many contact candidates, few in contact."""
+
+
+def load_module(so: Path | None) -> None:
+    """Make `so` (if given) the engine module softcoevo._voxsim, before softcoevo.physics imports it."""
+    if so is None:
+        return
+    import importlib.util
+
+    import softcoevo
+
+    spec = importlib.util.spec_from_file_location("softcoevo._voxsim", so)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    sys.modules["softcoevo._voxsim"] = module
+    softcoevo._voxsim = module
+
+
+def porous_body() -> tuple[np.ndarray, np.ndarray]:
+    """(materials, held offsets in [0, 1)) of the porous body (POROUS_SEED)."""
+    from softcoevo.canvas import ACTIVE_PLUS, DIMS, PASSIVE_SOFT
+
+    rng = np.random.default_rng(POROUS_SEED)
+    m = np.where(rng.random(DIMS) < 0.5, PASSIVE_SOFT, ACTIVE_PLUS).astype(np.uint8)
+    m[rng.random(DIMS) < 0.5] = 0
+    m[0] = np.where(m[0] == 0, PASSIVE_SOFT, m[0])
+    return m, rng.random(DIMS)
 
 
 def _best_of(fn, repeats: int) -> float:
@@ -55,13 +86,31 @@ def main(argv: list[str] | None = None) -> int:
                         help="only run 1 + CALLS simulate() per case, untimed (for valgrind --tool=callgrind)")
     parser.add_argument("--task-only", action="store_true",
                         help="only the bending task's cost (config/bend.yaml's physics) beside the paper's run")
+    parser.add_argument("--task", action="store_true", help="with --calls: bending-task evaluations")
+    parser.add_argument("--module", type=Path, default=None, help="another build of the engine module to load")
     args = parser.parse_args(argv)
+    load_module(args.module)
+    from softcoevo import _voxsim
+    from softcoevo.physics import simulate, simulate_many
+    from softcoevo.physics.refcase import load_refcase
+
     if not REF_DIR.is_dir():
         print(f"reference cases not found in {REF_DIR}", file=sys.stderr)
         return 1
     if args.task_only:
         bending_task(load_refcase(REF_DIR / f"{CASES[0]}.json"), load_refcase(REF_DIR / f"{CASES[1]}.json"),
                      repeats=max(1, args.repeats // 10))
+        return 0
+    if args.calls is not None and args.task:
+        from softcoevo.physics.presets import physics_params_from_config
+        from softcoevo.taskevidence import TASK_PHYSICS
+
+        task = physics_params_from_config(TASK_PHYSICS)
+        bodies = [(c.materials, np.mod(c.phase_offsets, 1.0)) for c in
+                  (load_refcase(REF_DIR / f"{name}.json") for name in CASES)] + [porous_body()]
+        for _ in range(1 + args.calls):
+            for m, o in bodies:
+                simulate(m, o, task)
         return 0
     if args.calls is not None:
         cases = [load_refcase(REF_DIR / f"{name}.json") for name in CASES]
@@ -186,8 +235,10 @@ def main(argv: list[str] | None = None) -> int:
 
 def bending_task(case, other, *, repeats: int) -> None:
     """One evaluation of the bending task (config/bend.yaml: held actuation, read at rest after 12 s) beside the
-    paper's 22-step run, with and without the stop at rest, interleaved; and the cost per step of the first
-    second against the rest of the run (bodies with holes gain contacts as they bend)."""
+    paper's 22-step run, with and without the stop at rest, interleaved; the cost per step of the first
+    second against the rest of the run; the two reference bodies and a porous one (many contact candidates).
+    Best of the repeats, wall time and the process's CPU time (the steadier on a loaded machine)."""
+    from softcoevo.physics import simulate
     from softcoevo.physics.presets import physics_params_from_config
     from softcoevo.taskevidence import TASK_PHYSICS
 
@@ -196,24 +247,32 @@ def bending_task(case, other, *, repeats: int) -> None:
                 "bend task, stop at rest": task.replace(rest_speed=TASK_PHYSICS["rest_speed_m_s"],
                                                         rest_window=TASK_PHYSICS["rest_window_s"]),
                 "bend task, first 1 s": task.replace(stop_time=1.0)}
-    for body_name, body in (("random_p50_s2", case), ("authors_neat_fittest", other)):
-        m, o = body.materials, np.mod(body.phase_offsets, 1.0)
+    porous = porous_body()
+    for body_name, (m, o) in (("random_p50_s2", (case.materials, np.mod(case.phase_offsets, 1.0))),
+                              ("authors_neat_fittest", (other.materials, np.mod(other.phase_offsets, 1.0))),
+                              (f"porous (seed {POROUS_SEED})", porous)):
         best = {k: float("inf") for k in variants}
+        cpu = dict(best)
         steps = {}
         for _ in range(repeats):
             for k, pk in variants.items():
                 simulate(m, np.roll(o, 1), pk)  # the same materials first: each timed call rewinds
-                t0 = time.perf_counter()
+                c0, t0 = time.process_time(), time.perf_counter()
                 r = simulate(m, o, pk)
                 best[k] = min(best[k], time.perf_counter() - t0)
+                cpu[k] = min(cpu[k], time.process_time() - c0)
                 steps[k] = r.num_steps
+                if k == "bend task (12 s)":
+                    pairs = r.collisions_per_step
         paper = best["paper (0.07 s)"]
-        first, whole = best["bend task, first 1 s"], best["bend task (12 s)"]
+        first, whole = cpu["bend task, first 1 s"], cpu["bend task (12 s)"]
         later_per_step = (whole - first) / (steps["bend task (12 s)"] - steps["bend task, first 1 s"])
         print(f"{body_name} bending task: " + "; ".join(
-            f"{k} {steps[k]} steps {best[k] * 1e3:.1f} ms ({best[k] / steps[k] * 1e3:.3f} ms/step, {best[k] / paper:.0f}x paper)"
-            for k in variants) + f"; ms/step after the first second {later_per_step * 1e3:.3f} "
-            f"({later_per_step / (first / steps['bend task, first 1 s']):.2f}x the first second's)")
+            f"{k} {steps[k]} steps {best[k] * 1e3:.1f} ms ({best[k] / steps[k] * 1e3:.3f} ms/step, {best[k] / paper:.0f}x paper; "
+            f"cpu {cpu[k] * 1e3:.1f} ms)"
+            for k in variants) + f"; CPU ms/step after the first second {later_per_step * 1e3:.3f} "
+            f"({later_per_step / (first / steps['bend task, first 1 s']):.2f}x the first second's); contact candidates "
+            f"{pairs[0]} at step 1, {pairs[-1]} at the end, its size changed {int(np.count_nonzero(np.diff(pairs)))} times")
 
 
 if __name__ == "__main__":

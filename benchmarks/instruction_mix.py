@@ -1,6 +1,6 @@
 """Where an engine call's instructions go: per function and per kind of instruction, counted by callgrind.
 
-Usage: python benchmarks/instruction_mix.py [--calls N] [--width 4]
+Usage: python benchmarks/instruction_mix.py [--calls N] [--width 4] [--task] [--module SO]
 
 Runs `benchmarks/engine.py --calls N` under `valgrind --tool=callgrind --dump-instr=yes` (2 N + 2
 simulate() calls of the two reference cases), disassembles the engine module with `objdump` and
@@ -13,6 +13,11 @@ If `llvm-mca` is installed, it also models the bond kernel's hot path (the instr
 per group of bonds, in address order) on this CPU (`-mcpu=native`): its resource bound and its cycles
 per group with perfect caches and branch prediction, an upper limit on what reordering the same
 instructions could gain.
+
+With `--task` the calls are bending-task evaluations (config/bend.yaml's physics, 12 s; `engine.py --calls N
+--task`: the two reference cases with offsets mod 1 and engine.py's porous body, 3 N + 3 calls), and the counts
+are also printed per step (3,747 steps per evaluation). `--module SO` counts another build (engine.py
+--module) instead of the installed one.
 
 The function names need the symbols, which nanobind strips from Release builds: install with
     pip install -e . --no-deps --config-settings=cmake.build-type=RelWithDebInfo
@@ -32,6 +37,8 @@ import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+TASK_STEPS = 3747
+"""Steps of one bending-task evaluation (12 s at the study's time step, soft and active voxels)."""
 KINDS = ("fp arithmetic", "masks, blends", "shuffles", "gathers", "stack loads/stores", "data loads/stores",
          "register moves", "integer, control")
 
@@ -118,32 +125,40 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--calls", type=int, default=20, help="simulate() calls per reference case (plus one warm-up)")
     parser.add_argument("--width", default="4", help="VOXSIM_SIMD for the run (valgrind has no AVX-512)")
+    parser.add_argument("--task", action="store_true", help="bending-task evaluations instead of the paper's runs")
+    parser.add_argument("--module", type=Path, default=None, help="another build of the engine module to count")
     args = parser.parse_args(argv)
     for tool in ("valgrind", "objdump"):
         if shutil.which(tool) is None:
             print(f"{tool} not found", file=sys.stderr)
             return 1
-    from softcoevo import _voxsim  # the installed engine module, the one engine.py loads
+    if args.module is None:
+        from softcoevo import _voxsim  # the installed engine module, the one engine.py loads
 
-    so = Path(_voxsim.__file__)
+        so = Path(_voxsim.__file__)
+    else:
+        so = args.module.resolve()
     table = disassemble(so)
     if not any("bond_kernel" in f for f, _, _ in table.values()):
         print(f"{so} has no symbols: pip install -e . --no-deps --config-settings=cmake.build-type=RelWithDebInfo",
               file=sys.stderr)
         return 1
-    sims = 2 * (args.calls + 1)
+    sims = (3 if args.task else 2) * (args.calls + 1)
+    extra = (["--task"] if args.task else []) + (["--module", str(so)] if args.module is not None else [])
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "callgrind.out"
         env = dict(os.environ, VOXSIM_SIMD=args.width)
         python = os.path.realpath(sys.executable)  # not a launcher script: valgrind must see the interpreter
         subprocess.run(["valgrind", "--tool=callgrind", "--dump-instr=yes", f"--callgrind-out-file={out}", python,
-                        str(ROOT / "benchmarks" / "engine.py"), "--calls", str(args.calls)], check=True, env=env,
+                        str(ROOT / "benchmarks" / "engine.py"), "--calls", str(args.calls), *extra], check=True, env=env,
                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         costs = instruction_costs(out, (so.name, "libm.so"))
     engine, libm = costs[so.name], costs["libm.so"]
     total = sum(engine.values()) + sum(libm.values())
+    what = "bending-task evaluations" if args.task else "reference-case calls"
     print(f"{so.name}, VOXSIM_SIMD={args.width}: {total / sims / 1e6:.2f} M instructions per simulation "
-          f"(engine module and libm, the mean of {sims} reference-case calls)")
+          f"(engine module and libm, the mean of {sims} {what})" +
+          (f"; {total / sims / TASK_STEPS / 1e3:.0f} k per step" if args.task else ""))
     per_func = collections.Counter()
     for a, c in engine.items():
         per_func[table[a][0]] += c

@@ -15,7 +15,6 @@ alter results may re-record them, and it must say so.
 from __future__ import annotations
 
 import hashlib
-import os
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -172,10 +171,19 @@ def test_digests_cover_every_case():
     assert not missing, f"no recorded digest for {missing}"
 
 
+@pytest.mark.parametrize("name, m, o, params", [pytest.param(*c, id=c[0]) for c in cases()
+                                                 if not c[0].startswith("bend")])
+def test_paper_task_bits_unchanged(name, m, o, params):
+    """The paper's 22-step task gives the bits the engine gave before its speed-ups (milliseconds each)."""
+    assert digest(m, o, params) == DIGESTS[name], f"{name}: the engine's result changed"
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("name, m, o, params", [pytest.param(*c, id=c[0]) for c in cases()])
-def test_engine_bits_unchanged(name, m, o, params):
-    """The simulation gives the bits the engine gave before its speed-ups."""
+@pytest.mark.parametrize("name, m, o, params", [pytest.param(*c, id=c[0]) for c in cases()
+                                                 if c[0].startswith("bend")])
+def test_bending_task_bits_unchanged(name, m, o, params):
+    """The bending task (12 s, with and without the stop at rest) gives the bits the engine gave before its
+    speed-ups (about a second each)."""
     assert digest(m, o, params) == DIGESTS[name], f"{name}: the engine's result changed"
 
 
@@ -192,6 +200,5 @@ def test_engine_bits_other_simd_widths(width, monkeypatch):
 
 
 if __name__ == "__main__":
-    width = os.environ.get("VOXSIM_SIMD", "")
     for name, m, o, params in cases():
         print(f'    "{name}": "{digest(m, o, params)}",', flush=True)
