@@ -2,13 +2,15 @@
 speed-ups (issue 32, item 4): a change meant only to make the engine cheaper must leave every digest here
 unchanged.
 
-DIGESTS below were computed by the engine of commit 3742a24 (src/voxsim as of 266d964, before the speed-ups), with
-`python tests/test_engine_bits.py` (which prints them). Each is the sha256 of a simulation's final
+DIGESTS below were computed by the engine of commit 3742a24 (src/voxsim as of 266d964, before the
+speed-ups), with `python tests/test_engine_bits.py` (which prints them; `--rewound` the rewound_cases()
+alone). Each is the sha256 of a simulation's final
 positions, final orientations, trace, largest voxel speed per step and step count, so that a single
 changed bit of any of them changes it. The cases cover the bending task (config/bend.yaml's physics: held
 actuation, 12 s, the later contact law) with and without the stop at rest, on the designed bars, the
 reference bodies (offsets mod 1, as held offsets) and random bodies with holes, and the paper's 22-step
-task under both contact laws. A digest that changes is a changed result: only a change that is meant to
+task under both contact laws; rewound_cases() add runs right after one of the same body (the rewound and
+settled-state paths) and the environments' paths (floor and gravity, a fluid, an inclined floor). A digest that changes is a changed result: only a change that is meant to
 alter results may re-record them, and it must say so.
 """
 
@@ -78,6 +80,33 @@ def cases() -> Iterator[tuple[str, np.ndarray, np.ndarray, PhysicsParams]]:
         for name in REF_BODIES:  # the reference cases as recorded (their own parameters and offsets)
             c = load_refcase(REF_DIR / f"{name}.json")
             yield f"refcase/{name}", c.materials, c.phase_offsets, c.params
+
+
+def rewound_cases() -> Iterator[tuple[str, np.ndarray, np.ndarray, np.ndarray, PhysicsParams]]:
+    """(name, materials, offsets run first, offsets digested, params) of simulations digested right after one of
+    the same body with other offsets (the engine rewinds instead of setting up; under the bench preset it
+    continues from the settled state it kept), and of the environments' paths: the floor with gravity, a fluid,
+    and an inclined floor (the scalar voxel path) under the later contact law."""
+    bend2 = physics_params_from_config({**BEND_PHYSICS, "stop_time_s": 2.0})
+    bench = physics_params_from_config({"preset": "bench"})
+    vessel = physics_params_from_config({"preset": "vessel"})
+    slope = vessel.replace(contact_model="voxelyze2", floor_slope_deg=10.0, stop_time=0.2)
+    picked = [b for b in bodies() if b[0] in ("bilayer", "random1_empty0.17", "random5_empty0.46") + REF_BODIES]
+    for name, m, o in picked:
+        other = np.roll(o, 1)
+        po, pother = (o - 0.5) * 4.0 * np.pi, (other - 0.5) * 4.0 * np.pi
+        yield f"rewound_bend/{name}", m, other, o, bend2
+        yield f"bench/{name}", m, None, po, bench
+        yield f"rewound_bench/{name}", m, pother, po, bench
+        yield f"vessel/{name}", m, None, po, vessel
+        yield f"slope_voxelyze2/{name}", m, None, po, slope
+
+
+def digest_after(m: np.ndarray, first: np.ndarray | None, o: np.ndarray, params: PhysicsParams) -> str:
+    """digest() of the simulation of (m, o) run right after one of (m, first) when `first` is given."""
+    if first is not None:
+        simulate(m, first, params)
+    return digest(m, o, params)
 
 
 def digest(m: np.ndarray, o: np.ndarray, params: PhysicsParams) -> str:
@@ -159,13 +188,49 @@ DIGESTS: dict[str, str] = {
     "refcase/authors_neat_fittest": "996f81b305e029d4ebf7d8a45bbe02294dc2eca851466aa0c59e30dac8604e70",
     "refcase/authors_ga_fittest": "9494673af831ead0899b3a32e2febab42824d630f5d579a4e8554050ba13f148",
     "refcase/authors_hyperneat_fittest": "2170ac5ff0b5f879cb29968ee8f805fd55ae80d9824f89843ae32d31caba254a",
+    # rewound_cases(): computed by the same engine (its installed module, kept before the speed-ups were built)
+    "rewound_bend/bilayer": "29730dc343cb41cd2cbebede0b4371b261754fe800e63adbd84d601acdac178f",
+    "bench/bilayer": "1101b600341d936afeb5f7473fdeb8ffdcc2e9094f6ae1de106e459eefde9351",
+    "rewound_bench/bilayer": "1101b600341d936afeb5f7473fdeb8ffdcc2e9094f6ae1de106e459eefde9351",
+    "vessel/bilayer": "27f469bba0d4bff318c6209cdad17cc7854041450b1ce49fd740a16df65189d9",
+    "slope_voxelyze2/bilayer": "543563472a2f2ac8b525485eb9edc24167f7cb21db1077ecd8482df2d0fe9339",
+    "rewound_bend/random_p50_s2": "00cfe049371a5f02f2e4e328c0a84cc012e91fb4cd1df304b3da5929bcb6d76b",
+    "bench/random_p50_s2": "58c7daaf097b09b9ee39b6d335b6eec09cf85bf3fa84924251301965f97276bd",
+    "rewound_bench/random_p50_s2": "58c7daaf097b09b9ee39b6d335b6eec09cf85bf3fa84924251301965f97276bd",
+    "vessel/random_p50_s2": "57a9727252ef2f32205c5b43860c0a0955291fbe9665ee377390fc5918306673",
+    "slope_voxelyze2/random_p50_s2": "a6c0ac3b5b1f8da6d59f565b8423fe425edf1528804d27278c775f760b3947a7",
+    "rewound_bend/authors_neat_fittest": "29855744f34a89708c2130a3e86351c804fc8f01b9cfd7a81f273571254dbf32",
+    "bench/authors_neat_fittest": "8bb74f0282c4d60bfd4ac0c8f67fd87f3a330997e110004ded7a40b8b5f54003",
+    "rewound_bench/authors_neat_fittest": "8bb74f0282c4d60bfd4ac0c8f67fd87f3a330997e110004ded7a40b8b5f54003",
+    "vessel/authors_neat_fittest": "0ecc7cb878d0f698276465db8ac2c0a4bc714c3a838cd0430cb2a4944ab6668b",
+    "slope_voxelyze2/authors_neat_fittest": "4029c4d2c2c5639e61e6a137916e1b32039df5d83a09fa29865d171098646653",
+    "rewound_bend/authors_ga_fittest": "0c9a2b09326470493f1a280f51df452b89ba4abe8c8290be4918653f71c63c0d",
+    "bench/authors_ga_fittest": "ac281147238e7d102dabb11a0f4576e6807502b3614236e5de4ba5f146595bb8",
+    "rewound_bench/authors_ga_fittest": "ac281147238e7d102dabb11a0f4576e6807502b3614236e5de4ba5f146595bb8",
+    "vessel/authors_ga_fittest": "f6fbd22defc75fe069dc321f91741adb94ebe43c8032ae4f535ac21acdd60a7e",
+    "slope_voxelyze2/authors_ga_fittest": "ba8fdca34ac45b66014300f8b3a83edfb2d38bdedf74b6b9fb4889c5bef5786a",
+    "rewound_bend/authors_hyperneat_fittest": "5d838a3c17dab10af162ef4f18fb9a7109c3f762da04328f1d9ae9e7a13818a5",
+    "bench/authors_hyperneat_fittest": "cf116a59e2c43f3a4aed8410913dcd267bc4f310b2e884f51e5b79a0efc20398",
+    "rewound_bench/authors_hyperneat_fittest": "cf116a59e2c43f3a4aed8410913dcd267bc4f310b2e884f51e5b79a0efc20398",
+    "vessel/authors_hyperneat_fittest": "6fdd9362cc12e2acbd33b42767400917ec64860fbde3396091bc02543e23d60f",
+    "slope_voxelyze2/authors_hyperneat_fittest": "b89702f63a6f18e1da9ee798c8e643d9451c9679cd52f39a59fe3c3750bc0529",
+    "rewound_bend/random1_empty0.17": "a4766d1283995ea2146b9e6c9f282858e9ee70e3b2b5fa484e393b0933abcf27",
+    "bench/random1_empty0.17": "c0591a66c4fb0e221736066122efcf047da82f8ab3d1113c43c26001ae9b1804",
+    "rewound_bench/random1_empty0.17": "c0591a66c4fb0e221736066122efcf047da82f8ab3d1113c43c26001ae9b1804",
+    "vessel/random1_empty0.17": "53b6bdb9eae655ba289df7a48bc37c2a261564482fb157dda6a5997ae7b8ce34",
+    "slope_voxelyze2/random1_empty0.17": "e111b373955931740c6f75f48d663ee7eb21a5b6d29bafaf0490e482966efef6",
+    "rewound_bend/random5_empty0.46": "9bc5320c61d62d83da31f5869d9194957f911cfabcf460b36cf0de3050ba240a",
+    "bench/random5_empty0.46": "4a248075463a4beae05b291e45e014e86b315b38d279339f99ba1a442c1e9f89",
+    "rewound_bench/random5_empty0.46": "4a248075463a4beae05b291e45e014e86b315b38d279339f99ba1a442c1e9f89",
+    "vessel/random5_empty0.46": "2dc361f30673eab1c393b04a853defb03f9c62a0b288787d96944f7c912823a8",
+    "slope_voxelyze2/random5_empty0.46": "f7b5646876882e2c9a05834ec0603398197a1aa44fa9ae20b7b84a2b56f41dc1",
 }
 """Computed by the engine of commit 3742a24 (src/voxsim as of 266d964), before the bending-task speed-ups (see the module's docstring)."""
 
 
 def test_digests_cover_every_case():
     """Every case has a recorded digest (a case added without one would pass silently)."""
-    names = [name for name, *_ in cases()]
+    names = [name for name, *_ in cases()] + [name for name, *_ in rewound_cases()]
     assert len(names) == len(set(names))
     missing = [n for n in names if n not in DIGESTS]
     assert not missing, f"no recorded digest for {missing}"
@@ -187,6 +252,21 @@ def test_bending_task_bits_unchanged(name, m, o, params):
     assert digest(m, o, params) == DIGESTS[name], f"{name}: the engine's result changed"
 
 
+@pytest.mark.parametrize("name, m, first, o, params", [pytest.param(*c, id=c[0]) for c in rewound_cases()
+                                                        if not c[0].startswith("rewound_bend")])
+def test_environment_and_rewound_bits_unchanged(name, m, first, o, params):
+    """The rewound and settled-state paths and the environments' paths give the bits the engine gave before."""
+    assert digest_after(m, first, o, params) == DIGESTS[name], f"{name}: the engine's result changed"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name, m, first, o, params", [pytest.param(*c, id=c[0]) for c in rewound_cases()
+                                                        if c[0].startswith("rewound_bend")])
+def test_rewound_bending_task_bits_unchanged(name, m, first, o, params):
+    """A bending-task run right after one of the same body (rewound) gives the bits the engine gave before."""
+    assert digest_after(m, first, o, params) == DIGESTS[name], f"{name}: the engine's result changed"
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("width", ["1", "4"])
 def test_engine_bits_other_simd_widths(width, monkeypatch):
@@ -200,5 +280,10 @@ def test_engine_bits_other_simd_widths(width, monkeypatch):
 
 
 if __name__ == "__main__":
-    for name, m, o, params in cases():
-        print(f'    "{name}": "{digest(m, o, params)}",', flush=True)
+    import sys
+
+    if sys.argv[1:] != ["--rewound"]:
+        for name, m, o, params in cases():
+            print(f'    "{name}": "{digest(m, o, params)}",', flush=True)
+    for name, m, first, o, params in rewound_cases():
+        print(f'    "{name}": "{digest_after(m, first, o, params)}",', flush=True)
