@@ -187,7 +187,9 @@ def write_outputs(out_dir: str | Path, *, offset_sets: np.ndarray, table: pd.Dat
     np.save(buf, np.asarray(offset_sets, dtype=np.float64))
     atomic_write_bytes(paths[0], buf.getvalue())
     t = table.copy()
-    t["diverged"] = t["diverged"].map({True: "true", False: "false"})
+    for flag in ("diverged", "at_rest"):  # at_rest: a study read at rest only
+        if flag in t.columns:
+            t[flag] = t[flag].map({True: "true", False: "false"})
     atomic_write_text(paths[1], t.to_csv(sep="\t", index=False, float_format="%.12g", na_rep="nan"))
     write_sams_json(paths[2], sams_record(arms))
     return paths
