@@ -678,3 +678,16 @@ def test_a_forged_tip_angle_is_refused_by_its_re_simulation(bend_run, tmp_path, 
     (copy2 / "best.json").write_text(json.dumps(best, indent=1) + "\n")
     _redigest(copy2)
     _refused(capsys, _robustness(cfg, tmp_path, copy2), f"{copy2 / 'best.json'}: key 'resimulated.readings.tip_angle'")
+
+
+def test_a_huge_neat_config_is_refused_before_parsing(tmp_path):
+    from softcoevo.encoding.neatconfig import MAX_NEAT_CONFIG_BYTES, load_neat_config
+
+    big = tmp_path / "big.cfg"
+    big.write_text("[DefaultGenome]\n" + "# padding\n" * (MAX_NEAT_CONFIG_BYTES // 10 + 1))
+    with pytest.raises(ValueError, match="refused before parsing"):
+        load_neat_config(big)
+    fifo = tmp_path / "fifo.cfg"
+    os.mkfifo(fifo)
+    with pytest.raises(ValueError, match="not a regular file"):
+        load_neat_config(fifo)  # refused without opening: no hang

@@ -15,13 +15,22 @@ __all__ = ["SUPPORTED_AGGREGATIONS", "load_neat_config"]
 #: Aggregations the native evaluator and compile_genome accept (the study uses ``sum`` only).
 SUPPORTED_AGGREGATIONS = ("sum",)
 
+#: Largest NEAT config read: the study's are about 2 KB; a larger file is refused before it is parsed.
+MAX_NEAT_CONFIG_BYTES = 256 * 2**10
+
 
 def _check_options(path: Path) -> None:
     """Reject activation/aggregation names the encoding cannot evaluate, naming the file."""
     parser = configparser.ConfigParser()
     try:
-        with open(path) as f:
-            parser.read_file(f)
+        with open(path, encoding="utf-8") as f:
+            text = f.read(MAX_NEAT_CONFIG_BYTES + 1)
+        if len(text) > MAX_NEAT_CONFIG_BYTES:
+            raise ValueError(f"NEAT config {path}: larger than {MAX_NEAT_CONFIG_BYTES // 2**10} KiB, far more than a "
+                             "NEAT config (about 2 KB); refused before parsing")
+        parser.read_string(text, source=str(path))
+    except UnicodeDecodeError:
+        raise ValueError(f"NEAT config {path}: not UTF-8 text") from None
     except configparser.Error as exc:
         raise ValueError(f"NEAT config {path}: cannot parse: {exc}") from exc
     if not parser.has_section("DefaultGenome"):
@@ -55,8 +64,8 @@ def load_neat_config(path: str | os.PathLike[str]) -> neat.Config:
     name, or a missing ``single_structural_mutation`` key.
     """
     p = Path(path)
-    if not p.is_file():
-        raise ValueError(f"NEAT config file not found: {p}")
+    if not p.is_file():  # a FIFO or a device is no file either: it is never opened
+        raise ValueError(f"NEAT config file not found (or not a regular file): {p}")
     _check_options(p)
     try:
         config = neat.Config(
