@@ -68,3 +68,14 @@ def test_the_bodies_table_reads_a_folder_and_the_designed_bars(tmp_path):
         assert evolved[key] == designed[key]
     assert evolved["opposite_sides"] and abs(evolved["unactuated_end_rise_mm"]) < 1e-6
     assert tuple(rows[0]) == taskevidence.BODY_COLUMNS
+
+
+def test_the_methods_table_compares_each_method_with_afpo_exactly():
+    rows = [{"method": "designed", "strategy": "bilayer", "end_rise_mm": 191.0}]
+    rows += [{"method": "coevolution", "strategy": "NF n1", "end_rise_mm": v} for v in (1.0, 2.0, 3.0)]
+    rows += [{"method": "afpo", "strategy": "", "end_rise_mm": v} for v in (4.0, 5.0, 6.0)]
+    nf, afpo = taskevidence.method_rows(rows)
+    assert (nf["method"], nf["runs"], nf["median_end_rise_mm"], afpo["method"]) == ("NF n1", 3, 2.0, "afpo")
+    # complete separation of 3 against 3: U = 0, two-sided exact p = 2 / C(6, 3) = 0.1
+    assert nf["mann_whitney_u"] == 0.0 and nf["p_exact_two_sided"] == pytest.approx(0.1)
+    assert nf["median_minus_afpo_mm"] == -3.0 and math.isnan(afpo["p_exact_two_sided"])

@@ -218,6 +218,31 @@ def body_rows(folder: str | Path) -> list[dict[str, Any]]:
     return rows
 
 
+def method_rows(bodies: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """The methods compared by their runs' best SAMs (rows of body_rows): the final end_rise of each group and,
+    against AFPO, a two-sided exact Mann-Whitney U over the runs (each run its own seed: AFPO's runs share no
+    population with coevolution's), with the difference of the medians."""
+    from scipy.stats import mannwhitneyu
+
+    groups: dict[str, list[float]] = {}
+    for r in bodies:
+        if r["method"] != "designed":
+            groups.setdefault(r["strategy"] or r["method"], []).append(float(r["end_rise_mm"]))
+    afpo = groups.get("afpo", [])
+    rows = []
+    for name, values in groups.items():
+        x = np.array(values)
+        row = {"method": name, "runs": len(x), "median_end_rise_mm": float(np.median(x)),
+               "min_end_rise_mm": float(x.min()), "max_end_rise_mm": float(x.max()),
+               "median_minus_afpo_mm": float("nan"), "mann_whitney_u": float("nan"), "p_exact_two_sided": float("nan")}
+        if name != "afpo" and len(afpo) and len(x):
+            test = mannwhitneyu(x, afpo, alternative="two-sided", method="exact")
+            row.update(median_minus_afpo_mm=float(np.median(x) - np.median(afpo)), mann_whitney_u=float(test.statistic),
+                       p_exact_two_sided=float(test.pvalue))
+        rows.append(row)
+    return rows
+
+
 def write_rows(path: Path, rows: Sequence[Mapping[str, Any]]) -> Path:
     lines = ["\t".join(rows[0])] + ["\t".join(_cell(v) for v in row.values()) for row in rows]
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
@@ -272,9 +297,11 @@ def write_task_evidence(out: str | Path) -> list[Path]:
 
 
 def write_body_evidence(folder: str | Path, out: str | Path) -> Path:
-    """``task_bodies_{folder name}.tsv`` of a bending-task folder (body_rows) into ``out``."""
+    """``task_bodies_{folder name}.tsv`` of a bending-task folder (body_rows) and ``task_methods_{folder name}.tsv``
+    (method_rows) into ``out``; returns the first."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     rows = body_rows(folder)
     assert all(tuple(r) == BODY_COLUMNS for r in rows)
+    write_rows(out / f"task_methods_{Path(folder).name}.tsv", method_rows(rows))
     return write_rows(out / f"task_bodies_{Path(folder).name}.tsv", rows)
