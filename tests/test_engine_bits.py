@@ -17,6 +17,7 @@ alter results may re-record them, and it must say so.
 from __future__ import annotations
 
 import hashlib
+import os
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -243,12 +244,24 @@ def test_paper_task_bits_unchanged(name, m, o, params):
     assert digest(m, o, params) == DIGESTS[name], f"{name}: the engine's result changed"
 
 
+EVERY_BODY = os.environ.get("SOFTCOEVO_ENGINE_BITS") == "all"
+"""The bending task's random bodies with hard voxels take ten times the steps (15-30 s each): a default run
+checks two of the eight (random1, random5: holes and hard voxels both); SOFTCOEVO_ENGINE_BITS=all checks
+every recorded case, as an engine change should before it lands."""
+
+
+def _checked_by_default(name: str) -> bool:
+    return EVERY_BODY or "/random" not in name or "random1_" in name or "random5_" in name or "random_p50" in name
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("name, m, o, params", [pytest.param(*c, id=c[0]) for c in cases()
                                                  if c[0].startswith("bend")])
 def test_bending_task_bits_unchanged(name, m, o, params):
     """The bending task (12 s, with and without the stop at rest) gives the bits the engine gave before its
-    speed-ups (about a second each)."""
+    speed-ups (about a second each; bodies with hard voxels longer)."""
+    if not _checked_by_default(name):
+        pytest.skip("a random body with hard voxels: checked with SOFTCOEVO_ENGINE_BITS=all")
     assert digest(m, o, params) == DIGESTS[name], f"{name}: the engine's result changed"
 
 
@@ -272,8 +285,8 @@ def test_rewound_bending_task_bits_unchanged(name, m, first, o, params):
 def test_engine_bits_other_simd_widths(width, monkeypatch):
     """The narrower kernels (scalar, AVX2) give the same bits on bodies with holes under the bending task."""
     monkeypatch.setenv("VOXSIM_SIMD", width)
-    picked = [c for c in cases() if c[0].startswith("bend_rest/") and ("random_p50" in c[0] or "random1" in c[0]
-                                                                        or "random5" in c[0])]
+    bodies = ("random_p50", "random1", "random5") if EVERY_BODY else ("random1",)
+    picked = [c for c in cases() if c[0].startswith("bend_rest/") and any(b in c[0] for b in bodies)]
     assert picked
     for name, m, o, params in picked:
         assert digest(m, o, params) == DIGESTS[name], f"{name} (VOXSIM_SIMD={width}): the engine's result changed"
