@@ -190,10 +190,14 @@ def test_the_physical_bound_is_what_its_docstring_says():
     fall = paper.replace(gravity_enabled=True, gravity_acc=-9.81, stop_time=2.0)
     assert records.max_displacement_m(fall) - records.max_displacement_m(paper) == pytest.approx(0.5 * 9.81 * 4)
     assert records.reading_bound(paper, "tip_angle") == math.pi
-    # every fitness a published run recorded lies far inside it
-    best = [json.loads(gzip.decompress(p.read_bytes()))["fitness"] for p in (ROOT / "reproduction").glob("*/afpo/*/best.json.gz")]
+    # every fitness a published run recorded lies far inside it: the paper's 0.07-s task moves the end by
+    # millimetres, the 12-s bend task by at most about 0.2 m, both well inside a tenth of the bound
+    best = {p: json.loads(gzip.decompress(p.read_bytes()))["fitness"] for p in (ROOT / "reproduction").glob("*/afpo/*/best.json.gz")}
+    paper_task = [f for p, f in best.items() if p.parts[-4] != "bend"]
+    if paper_task:
+        assert max(abs(f) for f in paper_task) < records.max_displacement_m(paper) / 100
     if best:
-        assert max(abs(f) for f in best) < records.max_displacement_m(paper) / 100
+        assert max(abs(f) for f in best.values()) < records.max_displacement_m(paper) / 10
 
 
 # -- 2. records without their proof, forged claims, run.json sections ---------------------------------

@@ -59,8 +59,9 @@ def max_displacement_m(params: PhysicsParams | None = None, dims: Sequence[int] 
     body diagonal of the clamp, so between two traced instants it moves at most two diagonals; the bound
     allows twice that again (4 diagonals) for voxels swollen by their actuation. A body under gravity
     may also drop a part that lost its hold, in free fall for the whole simulated time (g t^2 / 2). For
-    the paper's 20x8x8 canvas of 0.05 m voxels this is 4.6 m (for 0.01 m voxels 0.92 m); the study's
-    fitness values are below 0.02 m. A value beyond it did not come from the engine.
+    the paper's 20x8x8 canvas of 0.05 m voxels this is 4.6 m (for 0.01 m voxels 0.92 m); the paper
+    task's fitness values are below 0.02 m, the bend task's below 0.2 m. A value beyond it did not come
+    from the engine.
     """
     from softcoevo.physics.params import PhysicsParams
 
