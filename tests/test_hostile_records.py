@@ -375,7 +375,7 @@ def test_the_viewer_shows_a_long_window_within_the_frames_a_page_holds(tmp_path,
     assert cli.main(["view", str(case), "--out", str(out)]) == 0
     payload = read_payload(out.read_text(encoding="utf-8"), source=str(out))
     run = payload["runs"][0]
-    assert 1000 < run["frames"] <= simbudget.MAX_PAGE_FRAMES
+    assert 400 < run["frames"] <= simbudget.MAX_PAGE_FRAMES
     assert run["times_s"][-1] == pytest.approx(20.0, abs=run["record_every"] * run["dt_s"])  # the whole window
     assert any("a frame every" in note for note in payload["notes"])
     assert out.stat().st_size < 60 * 2**20

@@ -37,8 +37,9 @@ PROGRESS_AFTER_S = 3.0
 :data:`PROGRESS_EVERY_S` while it runs)."""
 PROGRESS_EVERY_S = 10.0
 PROBE_STEPS = 100
-MAX_PAGE_FRAMES = 1500
-"""Frames a viewer page holds at most per run (a frame of 1000 voxels is 8 KB of page)."""
+MAX_PAGE_FRAMES = 500
+"""Frames a viewer page holds at most per run (a frame of 1000 voxels is 8 KB of page): a 12-s bending run
+at a frame every 26 ms plays smoothly, and its page stays a few megabytes, not tens."""
 PAGE_BYTES = 48 * 2**20
 """The position data a page holds at most, all runs together (48 MiB: a browser opens it)."""
 
