@@ -187,3 +187,33 @@ def test_the_robustness_test_reads_the_task_under_random_strain_maps():
     assert up > 0.09 and down < -0.05 and table["at_rest"].all()
     paper = simulate_arms([arm], sets, params=held(), reading=Reading())
     assert list(paper.columns) == ["sam", "set_index", "displacement_z", "displacement_yz", "diverged"]
+
+
+def test_the_commands_summaries_give_the_study_reading(tmp_path, capsys):
+    """`softcoevo view` and `robustness` print the bending task's reading (end_rise) and rest in their one-line
+    summaries, not the paper's corner: the designed bar's rest rise is task_beam.tsv's 95.95 mm (view), and
+    under two random strain maps every run is at rest (robustness)."""
+    from pathlib import Path
+
+    import yaml
+
+    from softcoevo import cli, studyconfig
+    from softcoevo.physics.vxa import write_vxa
+
+    repo = Path(__file__).resolve().parents[1]
+    cfg = yaml.safe_load((repo / "config" / "bend.yaml").read_text(encoding="utf-8"))
+    cfg["robustness"]["n_controllers"] = 2
+    config = tmp_path / "bend.yaml"
+    config.write_text(yaml.safe_dump(cfg), encoding="utf-8")
+    m, o = designed_bar("bottom half active")
+    vxa = tmp_path / "bar.vxa"
+    write_vxa(vxa, m, o, studyconfig.load(config).physics.params())
+
+    assert cli.main(["view", str(vxa), "--config", str(config), "--out", str(tmp_path / "bar.html")]) == 0
+    line = next(x for x in capsys.readouterr().out.splitlines() if "frames every" in x)
+    assert "end_rise 95.9" in line and line.endswith("; at rest") and "free-end rise" not in line
+
+    assert cli.main(["robustness", "--config", str(config), "--sam", f"bar={vxa}", "--out", str(tmp_path / "rob"),
+                     "--threads", "1"]) == 0
+    line = next(x for x in capsys.readouterr().out.splitlines() if x.startswith("softcoevo robustness: bar "))
+    assert "mean end_rise " in line and "0 not at rest, 0 diverged" in line and "displacement_yz" not in line

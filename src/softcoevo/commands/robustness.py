@@ -19,17 +19,21 @@ def _main(args: argparse.Namespace) -> int:
     sets = draw_offset_sets(rob.n_controllers, seed=rob.seed)
     t0 = time.perf_counter()
     from softcoevo.physics.presets import reading_from_config
+    from softcoevo.physics.readings import UNITS
 
-    table = simulate_arms(arms, sets, params=study.physics.params(), threads=threads,
-                          reading=reading_from_config(study.section("physics")))
+    reading = reading_from_config(study.section("physics"))
+    table = simulate_arms(arms, sets, params=study.physics.params(), threads=threads, reading=reading)
     wall = time.perf_counter() - t0
     paths = write_outputs(args.out, offset_sets=sets, table=table, arms=arms)
     for a in arms:
         sub = table[table["sam"] == a.sam.label]
-        print(
-            f"softcoevo robustness: {a.sam.label} ({a.role}, {a.sam.source}): mean displacement_yz "
-            f"{sub['displacement_yz'].mean():.5g} m, {int(sub['diverged'].sum())} diverged"
-        )
+        if reading.is_paper:
+            summary = f"mean displacement_yz {sub['displacement_yz'].mean():.5g} m"
+        else:  # the study's reading, and how many sets left the body moving when read
+            summary = (f"mean {reading.name} {sub[reading.name].mean():.5g} {UNITS[reading.name]}, "
+                       f"{int((~sub['at_rest'] & ~sub['diverged']).sum())} not at rest")
+        print(f"softcoevo robustness: {a.sam.label} ({a.role}, {a.sam.source}): {summary}, "
+              f"{int(sub['diverged'].sum())} diverged")
     print(f"softcoevo robustness: {len(table)} simulations in {wall:.1f} s on {threads} thread(s); wrote {', '.join(map(str, paths))}")
     return 0
 

@@ -43,12 +43,23 @@ def _main(args: argparse.Namespace) -> int:
     facts = write_viewer(args.out, view, motions)
     total = time.perf_counter() - t0
     for m in motions:
-        rise = "diverged" if m.diverged else f"free-end rise {1000 * m.displacement_z:.4f} mm"
+        rise = "diverged" if m.diverged else _reading_words(m, view.reading)
         print(f"softcoevo view: {view.label} [{m.label}]: {len(m.times)} frames every {m.record_every} step(s) "
               f"of {m.dt:.4g} s, {rise}")
     print(f"softcoevo view: wrote {args.out} ({facts['bytes'] / 1e6:.2f} MB, page {facts['seconds']:.2f} s, "
           f"{total:.2f} s in all)")
     return 0
+
+
+def _reading_words(motion, reading) -> str:
+    """The one-line summary's reading: the paper's corner rise as before, else the study's reading and rest."""
+    if reading.is_paper:
+        return f"free-end rise {1000 * motion.displacement_z:.4f} mm"
+    from softcoevo.physics.readings import UNITS
+    from softcoevo.viewer.page import shown
+
+    rest = "" if motion.at_rest is None else ("; at rest" if motion.at_rest else "; NOT at rest")
+    return f"{reading.name} {shown(motion.readings[reading.name], UNITS[reading.name])}{rest}"
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
