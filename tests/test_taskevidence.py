@@ -79,3 +79,11 @@ def test_the_methods_table_compares_each_method_with_afpo_exactly():
     # complete separation of 3 against 3: U = 0, two-sided exact p = 2 / C(6, 3) = 0.1
     assert nf["mann_whitney_u"] == 0.0 and nf["p_exact_two_sided"] == pytest.approx(0.1)
     assert nf["median_minus_afpo_mm"] == -3.0 and math.isnan(afpo["p_exact_two_sided"])
+    assert math.isnan(nf["wall_h"])  # no run.json behind these rows: no cost claimed
+
+
+def test_the_methods_table_sums_each_methods_run_cost():
+    rows = [{"method": "afpo", "strategy": "", "end_rise_mm": 1.0, "run_wall_s": w, "n_simulations": n}
+            for w, n in ((1800.0, 2000.0), (5400.0, 2300.0))]
+    (afpo,) = taskevidence.method_rows(rows)
+    assert afpo["wall_h"] == 2.0 and afpo["simulations"] == 4300.0

@@ -173,7 +173,8 @@ def _best_files(folder: Path) -> list[tuple[str, str | None, int, Path]]:
 BODY_COLUMNS: tuple[str, ...] = (
     "method", "strategy", "seed", "fitness", "corner_rise_mm", "end_rise_mm", "tip_angle_deg", "unactuated_end_rise_mm",
     "n_empty", "n_passive", "n_active", "lower_strain", "upper_strain", "opposite_sides", "strain_curvature",
-    "active_lower_share", "beam_end_rise_mm", "at_rest", "rest_stop_s", "rest_stop_change_mm")
+    "active_lower_share", "beam_end_rise_mm", "at_rest", "rest_stop_s", "rest_stop_change_mm", "run_wall_s",
+    "n_simulations")
 
 
 def body_rows(folder: str | Path) -> list[dict[str, Any]]:
@@ -181,7 +182,7 @@ def body_rows(folder: str | Path) -> list[dict[str, Any]]:
     readings, the bend it gets without actuation (the same body and physics, actuation off), its anatomy and
     what its strain map asks for (softcoevo.strainmap; ``beam_end_rise_mm``: that curvature through the
     beam formula over the 18 interior slabs), whether it is at rest at 12 s, and when the stop at rest ends
-    its run and how much that moves its reading."""
+    its run and how much that moves its reading; with a run's run.json, the wall time and simulations it took."""
     from softcoevo.bodies import load_best_json
     from softcoevo.canvas import material_counts
     from softcoevo.strainmap import summarise_strains
@@ -189,15 +190,15 @@ def body_rows(folder: str | Path) -> list[dict[str, Any]]:
     p = task_params()
     rule = reading_from_config(TASK_PHYSICS)
     stops = p.replace(rest_speed=rule.rest_speed, rest_window=rule.rest_window)
-    entries: list[tuple[str, str | None, int | None, np.ndarray, np.ndarray, float | None]] = []
+    entries: list[tuple[str, str | None, int | None, np.ndarray, np.ndarray, float | None, dict]] = []
     for design in ("bottom half active", "bilayer", "filled one phase"):
         m, o = designed_bar(design)
-        entries.append(("designed", design, None, m, o, None))
+        entries.append(("designed", design, None, m, o, None, {}))
     for method, strategy, seed, path in _best_files(Path(folder)):
         sam = load_best_json(path.parent / "best.json")
-        entries.append((method, strategy, seed, sam.materials, sam.offsets, sam.fitness))
+        entries.append((method, strategy, seed, sam.materials, sam.offsets, sam.fitness, _run_cost(path.parent)))
     rows = []
-    for method, strategy, seed, m, o, fitness in entries:
+    for method, strategy, seed, m, o, fitness, cost in entries:
         full = simulate(m, o, p)
         got = read_all(full, p.lattice_dim)
         short = simulate(m, o, stops)
@@ -214,27 +215,45 @@ def body_rows(folder: str | Path) -> list[dict[str, Any]]:
                      "n_active": int(counts["n_active"]), **{key: v for key, v in strain.as_row().items()},
                      "beam_end_rise_mm": 1e3 * beam_rise, "at_rest": rule.at_rest(full),
                      "rest_stop_s": short.final_time if short.stopped_at_rest else float("nan"),
-                     "rest_stop_change_mm": 1e3 * (end_rise(short, p.lattice_dim) - got["end_rise"])})
+                     "rest_stop_change_mm": 1e3 * (end_rise(short, p.lattice_dim) - got["end_rise"]),
+                     "run_wall_s": cost.get("wall_s", float("nan")), "n_simulations": cost.get("n_simulations", float("nan"))})
     return rows
+
+
+def _run_cost(run: Path) -> dict[str, float]:
+    """The wall seconds (all sessions) and engine simulations of a finished run, from its run.json; {} without one."""
+    from softcoevo.layout import locate
+    from softcoevo.records import read_run_json
+
+    if locate(run / "run.json") is None:
+        return {}
+    info = read_run_json(run / "run.json")
+    return {"wall_s": float(info["execution"]["wall_s"]), "n_simulations": float(info["counts"]["n_simulations"])}
 
 
 def method_rows(bodies: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
     """The methods compared by their runs' best SAMs (rows of body_rows): the final end_rise of each group and,
     against AFPO, a two-sided exact Mann-Whitney U over the runs (each run its own seed: AFPO's runs share no
-    population with coevolution's), with the difference of the medians."""
+    population with coevolution's), with the difference of the medians; and the runs' wall hours and
+    simulations summed (nan where a run has no run.json)."""
     from scipy.stats import mannwhitneyu
 
     groups: dict[str, list[float]] = {}
+    costs: dict[str, list[tuple[float, float]]] = {}
     for r in bodies:
         if r["method"] != "designed":
             groups.setdefault(r["strategy"] or r["method"], []).append(float(r["end_rise_mm"]))
+            costs.setdefault(r["strategy"] or r["method"], []).append(
+                (float(r.get("run_wall_s", float("nan"))), float(r.get("n_simulations", float("nan")))))
     afpo = groups.get("afpo", [])
     rows = []
     for name, values in groups.items():
         x = np.array(values)
+        wall, sims = np.array(costs[name]).T
         row = {"method": name, "runs": len(x), "median_end_rise_mm": float(np.median(x)),
                "min_end_rise_mm": float(x.min()), "max_end_rise_mm": float(x.max()),
-               "median_minus_afpo_mm": float("nan"), "mann_whitney_u": float("nan"), "p_exact_two_sided": float("nan")}
+               "median_minus_afpo_mm": float("nan"), "mann_whitney_u": float("nan"), "p_exact_two_sided": float("nan"),
+               "wall_h": float(wall.sum()) / 3600, "simulations": float(sims.sum())}
         if name != "afpo" and len(afpo) and len(x):
             test = mannwhitneyu(x, afpo, alternative="two-sided", method="exact")
             row.update(median_minus_afpo_mm=float(np.median(x) - np.median(afpo)), mann_whitney_u=float(test.statistic),
