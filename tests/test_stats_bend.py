@@ -54,7 +54,8 @@ def _bend_study(root: Path) -> dict:
             rows.append(f"{label}\t{i}\t{yz}\t{yz}\t{str(d).lower()}\t{r!r}\t{r / 0.5!r}\t{str(ok).lower()}")
     (rob / "robustness.tsv").write_text("\n".join(rows) + "\n", encoding="utf-8")
     sams = {label: {"role": label, "source": str(root / f"{label}/best.json"), "fitness": 0.1,
-                    "materials": syn.body(seed=1).transpose(2, 1, 0).ravel().tolist()} for label in ("afpo", "coevolution")}
+                    "materials": syn.body(seed=seed).transpose(2, 1, 0).ravel().tolist()}
+            for label, seed in (("afpo", 1), ("coevolution", 2))}
     (rob / "sams.json").write_text(json.dumps(sams), encoding="utf-8")
     # bodies.tsv: NF's four bodies all above AFPO's four in end_rise (exact one-sided p = 1 / C(8, 4) = 1/70)
     bodies = []
@@ -127,6 +128,31 @@ def test_stats_and_verdict_cells_of_a_bending_study(tmp_path: Path) -> None:
     (tmp_path / "pub").mkdir()
     (tmp_path / "pub" / "bend").symlink_to(tmp_path / "bend")
     assert "\"not applicable\": the claim is about a measurement" in verdicts.matrix(verdicts.published_arms(tmp_path / "pub"))
+
+
+def test_two_fittest_sams_that_are_one_body_are_named_so(tmp_path: Path) -> None:
+    """The bending arm's fittest coevolved and AFPO SAMs are both the filled interior: sams.json gives one body
+    twice. Its readings under the same sets are then equal, every paired difference 0: the claim says the same
+    body (not a failed test), and the verdict cell says so in place of an effect size."""
+    from softcoevo import verdicts
+    from softcoevo.stats.claims import NOT_SUPPORTED
+
+    cfg = _bend_study(tmp_path)
+    rob = tmp_path / "robustness"
+    sams = json.loads((rob / "sams.json").read_text(encoding="utf-8"))
+    sams["coevolution"]["materials"] = sams["afpo"]["materials"]
+    (rob / "sams.json").write_text(json.dumps(sams), encoding="utf-8")
+    lines = (rob / "robustness.tsv").read_text(encoding="utf-8").splitlines()
+    afpo = [x.split("\t", 1)[1] for x in lines[1:] if x.startswith("afpo\t")]
+    (rob / "robustness.tsv").write_text("\n".join([lines[0], *(f"afpo\t{x}" for x in afpo), *(f"coevolution\t{x}" for x in afpo)]) + "\n",
+                                        encoding="utf-8")
+    a = analyse(tmp_path, config=syn.study(cfg))
+    assert a.same_bodies == frozenset({frozenset({"afpo", "coevolution"})})
+    claim = {c.key: c for c in all_claims(a)}["robustness_afpo"]
+    assert claim.verdict == NOT_SUPPORTED and claim.numbers.startswith("coevolution and afpo are the same body")
+    assert "Cohen's d_z n/a" in claim.numbers and claim.note.startswith("the same body")
+    row = {"verdict": claim.verdict, "numbers": claim.numbers, "p": "nan"}
+    assert verdicts.cell(row, "robustness_afpo") == "not supported, the same body"
 
 
 def test_a_paper_study_keeps_its_form(tmp_path: Path) -> None:

@@ -76,7 +76,12 @@ _NF_LOW = _matched(r"\bNF: peak lower bound " + _FLOAT + " m", lambda m: f"NF â‰
 _NF_RUNS = _matched(r"\bNF: (\d+) of (\d+) runs", lambda m: f"NF {m[1]}/{m[2]} runs")
 _KW = _matched(r"Kruskal-Wallis H=[^,]*, p=" + _FLOAT, lambda m: f"KW p {float(m[1]):.2g}", column="p_values")
 _FRIEDMAN = _matched(r"Friedman chi2=[^,]*, p=" + _FLOAT, lambda m: f"Friedman p {float(m[1]):.2g}", column="p_values")
-_DZ = _matched(r"Cohen's d_z " + _FLOAT, lambda m: f"d_z {float(m[1]):.2f}")
+_DZ_VALUE = _matched(r"Cohen's d_z " + _FLOAT, lambda m: f"d_z {float(m[1]):.2f}")
+
+
+def _DZ(row: dict[str, str]) -> str | None:
+    """Cohen's d_z, or that the two SAMs are one body (stats.claims: no effect size between a body and itself)."""
+    return "the same body" if " are the same body " in row["numbers"] else _DZ_VALUE(row)
 
 ROWS: dict[str, Row] = {
     "threshold": Row("NF alone reaches the threshold: mean best curve, the paper's rule (NF's peak)", _NF_PEAK),

@@ -197,6 +197,7 @@ class Analysis:
     robustness_summary: pd.DataFrame | None
     robustness_tests: pd.DataFrame | None
     sam_roles: dict[str, str]  # label -> coevolution | afpo | published | user
+    same_bodies: frozenset[frozenset[str]] = frozenset()  # pairs of robustness SAMs with every site's material equal
     readings: dict[str, GroupTests] = field(default_factory=dict)  # stats.samples, in the config's order
     final_tests: GroupTests | None = None  # the final reading's tests (also when stats.samples leaves it out)
     strategy_tests: StrategyTests | None = None  # the strategies compared, unblocked and blocked
@@ -365,6 +366,7 @@ def analyse(results_dir: str | Path, *, config: StudyConfig) -> Analysis:
 
     rob_dir = layout.robustness_dir(results_dir)
     rob = rob_sum = rob_tests = None
+    same: frozenset[frozenset[str]] = frozenset()
     rob_metrics = METRICS
     roles: dict[str, str] = {}
     try:
@@ -379,6 +381,7 @@ def analyse(results_dir: str | Path, *, config: StudyConfig) -> Analysis:
             sams = {}
         for label in dict.fromkeys(rob["sam"].tolist()):
             roles[label] = str(sams.get(label, {}).get("role", label if label in ("coevolution", "afpo") else "user"))
+        same = _same_bodies(sams)
         rob_metrics = metrics_for(rob, measure.name) if not measure.is_paper else METRICS
         if not measure.is_paper and measure.name != "corner_rise" and rob_metrics[0] != measure.name:  # the corner: displacement_z
             gaps.append(f"{rob_dir / layout.ROBUSTNESS_TSV}: no column {measure.name!r} (the study's reading); the robustness "
@@ -440,6 +443,7 @@ def analyse(results_dir: str | Path, *, config: StudyConfig) -> Analysis:
         robustness_summary=rob_sum,
         robustness_tests=rob_tests,
         sam_roles=roles,
+        same_bodies=same,
         readings=readings,
         final_tests=final,
         methods_bodies=methods_bodies,
@@ -449,3 +453,12 @@ def analyse(results_dir: str | Path, *, config: StudyConfig) -> Analysis:
         measure=measure,
         robustness_metrics=rob_metrics,
     )
+
+
+def _same_bodies(sams: dict[str, dict]) -> frozenset[frozenset[str]]:
+    """The pairs of sams.json's SAMs that are one body (the same material at every site): their paired
+    differences are all zero under the same offset sets, so a robustness test between them compares a body
+    with itself (the bending task's fittest coevolved and AFPO SAMs can both be the filled interior)."""
+    labels = [k for k, v in sams.items() if isinstance(v.get("materials"), list)]
+    return frozenset(frozenset((a, b)) for i, a in enumerate(labels) for b in labels[i + 1:]
+                     if sams[a]["materials"] == sams[b]["materials"] and sams[a].get("dims") == sams[b].get("dims"))

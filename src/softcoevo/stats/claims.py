@@ -424,6 +424,9 @@ def claim_robustness(a: Analysis, *, other_role: str = "afpo", metric: str | Non
                f"median {_fmt(med_o, u)}; {int(r['n_pairs'])} paired sets; Cohen's d_z {_fmt(dz)}, rank-biserial {_fmt(rb)}"
                + _not_at_rest(a, [coev, other]))
     pv = f"Wilcoxon p={_p(r['wilcoxon_p'])}; paired t p={_p(r['t_p'])}"
+    if frozenset((coev, other)) in a.same_bodies:  # every paired difference is 0: not more robust, and no test applies
+        return Claim(key, text, f"{coev} and {other} are the same body (every site's material equal, sams.json); " + numbers,
+                     pv, NOT_SUPPORTED, "the same body: equal under every offset set, so neither is the more robust")
     sig = bool(r["wilcoxon_p"] < a.alpha and r["t_p"] < a.alpha)
     ok = sig and mean_c > mean_o
     note = "" if ok else ("difference not significant in both tests" if not sig else f"{other} is the more robust")
