@@ -87,3 +87,38 @@ def test_the_methods_table_sums_each_methods_run_cost():
             for w, n in ((1800.0, 2000.0), (5400.0, 2300.0))]
     (afpo,) = taskevidence.method_rows(rows)
     assert afpo["wall_h"] == 2.0 and afpo["simulations"] == 4300.0
+
+
+def test_the_random_maps_table_reads_the_robustness_test_against_the_first_order(tmp_path):
+    """A robustness folder whose engine rises are, by hand, twice the linear prediction of each redrawn map
+    plus 1 mm: the table finds the slope 2 and correlation 1, its means from the sets read (one not at rest is
+    left out), and the linear mean of the same sets."""
+    import json
+
+    import yaml
+
+    from softcoevo import studyconfig
+    from softcoevo.beam import designed_bar
+    from softcoevo.canvas import xyz_to_flat
+    from softcoevo.robustness import draw_offset_sets
+    from softcoevo.strainmap import linear_end_rises
+
+    cfg = yaml.safe_load((ROOT / "config" / "bend.yaml").read_text(encoding="utf-8"))
+    cfg["robustness"]["n_controllers"] = 5
+    (tmp_path / "bend.yaml").write_text(yaml.safe_dump(cfg), encoding="utf-8")
+    study = studyconfig.load(tmp_path / "bend.yaml")
+    m, _ = designed_bar("filled one phase")
+    linear = linear_end_rises(m, draw_offset_sets(5, seed=study.robustness.seed), study.physics.params())
+    rob = tmp_path / "robustness"
+    rob.mkdir()
+    lines = ["sam\tset_index\tdisplacement_z\tdisplacement_yz\tdiverged\tend_rise\ttip_angle\tat_rest"]
+    lines += [f"body\t{i}\t0.0\t0.0\tfalse\t{float(2 * v + 1e-3)!r}\t0.0\t{'false' if i == 4 else 'true'}" for i, v in enumerate(linear)]
+    (rob / "robustness.tsv").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    (rob / "sams.json").write_text(json.dumps({"body": {"role": "user", "source": "x", "fitness": 0.1, "dims": [20, 8, 8],
+                                                        "materials": [int(v) for v in xyz_to_flat(m)], "n_active": 648}}))
+    (row,) = taskevidence.random_map_rows(tmp_path, study)
+    assert tuple(row) == taskevidence.RANDOM_MAP_COLUMNS
+    assert (row["n_sets"], row["n_read"], row["evolved_end_rise_mm"]) == (5, 4, pytest.approx(100.0))
+    assert row["slope_engine_on_linear"] == pytest.approx(2.0) and row["corr_engine_linear"] == pytest.approx(1.0)
+    assert row["mean_end_rise_mm"] == pytest.approx(1e3 * (2 * linear[:4].mean() + 1e-3))
+    assert row["mean_linear_rise_mm"] == pytest.approx(1e3 * linear[:4].mean())

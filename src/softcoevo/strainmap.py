@@ -62,3 +62,31 @@ def summarise_strains(materials: np.ndarray, offsets: np.ndarray, params: Any) -
     share = float((active & (dz < 0)).sum() / active.sum()) if active.any() else float("nan")
     return StrainSummary(lower_strain=lo, upper_strain=up, opposite_sides=bool(lo * up < 0),
                          strain_curvature=curvature, active_lower_share=share)
+
+
+def linear_end_rises(materials: np.ndarray, offset_sets: np.ndarray, params: Any) -> np.ndarray:
+    """The free-end slab's centroid rise (m) that small-deflection beam theory predicts for each of K held
+    strain maps ``offset_sets`` (K, nx, ny, nz) on one body: slab x (clamped at x = 0) bends with the curvature
+    of its own section, kappa_x = -sum eps (z - z_c) / sum ((z - z_c)^2 + 1/12) over its filled sites, and
+    turns the end slab's centroid, nx - 1 - x voxel lengths beyond its centre, up by kappa_x (nx - 1 - x) L.
+
+    Why: the prediction is linear, hence odd, in the strains, and a held offset's strain CTE A sin(2 pi phi)
+    has mean 0 for the robustness test's offsets (uniform on an interval symmetric about 0): so every body's
+    expected rise under random controllers is 0 to first order, whatever its shape. Beside the engine's rises
+    under the same maps it says how much of the engine's bend the first order explains."""
+    sets = np.asarray(offset_sets, dtype=np.float64)
+    if sets.ndim != 4 or sets.shape[1:] != materials.shape:
+        raise ValueError(f"offset sets of shape {sets.shape} do not fit a body of shape {materials.shape}")
+    cte = np.zeros(256)
+    for mat in params.materials:
+        cte[mat.id] = mat.cte
+    eps = cte[materials] * params.temp_amplitude * np.sin(2.0 * math.pi * sets)  # (K, nx, ny, nz)
+    nx, _, nz = materials.shape
+    filled = materials != 0
+    dz = np.broadcast_to(np.arange(nz) + 0.5 - nz / 2.0, materials.shape)
+    moment = np.einsum("kxyz,xyz->kx", eps, np.where(filled, dz, 0.0))
+    inertia = np.sum(np.where(filled, dz**2 + 1.0 / 12.0, 0.0), axis=(1, 2))
+    curvature = np.divide(-moment, inertia, out=np.zeros_like(moment), where=inertia > 0)
+    lever = np.maximum(nx - 1 - np.arange(nx), 0).astype(np.float64)
+    lever[0] = 0.0  # the clamped slab does not bend
+    return params.lattice_dim * (curvature @ lever)

@@ -12,6 +12,10 @@ docs/bend.md about the task's window, its damping and its rest rule points to a 
 - ``task_rest.tsv``: the stop at rest against the full window (steps saved, change of the reading);
 - ``task_beam.tsv``: designed bars of three section heights against Euler-Bernoulli with an eigenstrain;
 - ``task_energy.tsv``: whether the bond model keeps an undamped body's energy, and which damping bounds it.
+
+From a bending-task folder (`softcoevo evidence --task-folder reproduction/bend`): ``task_bodies_bend.tsv``
+(every best SAM against the designed bars), ``task_methods_bend.tsv`` (the methods by their runs) and
+``task_random_maps_bend.tsv`` (the robustness test's random strain maps against beam theory's first order).
 """
 
 from __future__ import annotations
@@ -315,12 +319,59 @@ def write_task_evidence(out: str | Path) -> list[Path]:
     return written
 
 
-def write_body_evidence(folder: str | Path, out: str | Path) -> Path:
+RANDOM_MAP_COLUMNS: tuple[str, ...] = (
+    "sam", "role", "n_active", "evolved_end_rise_mm", "n_sets", "n_read", "mean_end_rise_mm", "se_end_rise_mm",
+    "sd_end_rise_mm", "mean_abs_end_rise_mm", "share_rising", "mean_linear_rise_mm", "sd_linear_rise_mm",
+    "corr_engine_linear", "slope_engine_on_linear")
+
+
+def random_map_rows(folder: str | Path, study: Any) -> list[dict[str, Any]]:
+    """The robustness test of a bending-task folder against the first order of beam theory: for each of its
+    SAMs, the engine's end rise under the study's random controllers (robustness.tsv: random held strain maps;
+    the sets read, at rest and not diverged) beside strainmap.linear_end_rises of the same maps (redrawn from
+    the config's robustness seed), with their correlation and the least-squares slope of engine on linear.
+    The linear prediction is odd in the strains and the offsets are symmetric about 0, so its mean is 0 for
+    every body up to sampling; the table shows whether the engine's mean is too (its standard error beside it)."""
+    from softcoevo.canvas import flat_to_xyz
+    from softcoevo.layout import read_sams_json
+    from softcoevo.robustness import draw_offset_sets
+    from softcoevo.stats.robust import read_robustness
+    from softcoevo.strainmap import linear_end_rises
+
+    folder = Path(folder)
+    table = read_robustness(folder / "robustness" / "robustness.tsv")
+    sams = read_sams_json(folder / "robustness" / "sams.json")
+    rob = study.robustness
+    sets = draw_offset_sets(rob.n_controllers, seed=rob.seed)
+    params = study.physics.params()
+    rows = []
+    for label, info in sams.items():
+        sub = table[table["sam"] == label].sort_values("set_index")
+        m = flat_to_xyz(np.asarray(info["materials"], dtype=np.uint8), tuple(info["dims"]))
+        linear = linear_end_rises(m, sets[sub["set_index"].to_numpy()], params)
+        read = (~sub["diverged"] & sub["at_rest"]).to_numpy()
+        engine, lin = sub["end_rise"].to_numpy()[read], linear[read]
+        slope = float(np.polyfit(lin, engine, 1)[0]) if read.sum() >= 2 and np.ptp(lin) > 0 else float("nan")
+        rows.append({"sam": label, "role": info.get("role", ""), "n_active": int(info.get("n_active", -1)),
+                     "evolved_end_rise_mm": 1e3 * float(info["fitness"]) if info.get("fitness") is not None else float("nan"),
+                     "n_sets": len(sub), "n_read": int(read.sum()), "mean_end_rise_mm": 1e3 * float(engine.mean()),
+                     "se_end_rise_mm": 1e3 * float(engine.std(ddof=1) / math.sqrt(len(engine))),
+                     "sd_end_rise_mm": 1e3 * float(engine.std(ddof=1)), "mean_abs_end_rise_mm": 1e3 * float(np.abs(engine).mean()),
+                     "share_rising": float((engine > 0).mean()), "mean_linear_rise_mm": 1e3 * float(lin.mean()),
+                     "sd_linear_rise_mm": 1e3 * float(lin.std(ddof=1)), "corr_engine_linear": float(np.corrcoef(engine, lin)[0, 1]),
+                     "slope_engine_on_linear": slope})
+    return rows
+
+
+def write_body_evidence(folder: str | Path, out: str | Path, study: Any = None) -> Path:
     """``task_bodies_{folder name}.tsv`` of a bending-task folder (body_rows) and ``task_methods_{folder name}.tsv``
-    (method_rows) into ``out``; returns the first."""
+    (method_rows) into ``out``, and, given the folder's study and where it has a robustness test,
+    ``task_random_maps_{folder name}.tsv`` (random_map_rows); returns the first."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     rows = body_rows(folder)
     assert all(tuple(r) == BODY_COLUMNS for r in rows)
     write_rows(out / f"task_methods_{Path(folder).name}.tsv", method_rows(rows))
+    if study is not None and (Path(folder) / "robustness" / "sams.json").is_file():
+        write_rows(out / f"task_random_maps_{Path(folder).name}.tsv", random_map_rows(folder, study))
     return write_rows(out / f"task_bodies_{Path(folder).name}.tsv", rows)

@@ -13,10 +13,13 @@ def _main(args: argparse.Namespace) -> int:
         for path in write_task_evidence(args.out):
             print(f"softcoevo evidence: wrote {path}")
     if args.task_folder:
+        from softcoevo import studyconfig
+        from softcoevo.published import MANIFEST, read_manifest
         from softcoevo.taskevidence import write_body_evidence
 
-        for folder in args.task_folder:
-            print(f"softcoevo evidence: wrote {write_body_evidence(folder, args.out)}")
+        for folder in args.task_folder:  # a published folder names its config: its robustness test is read too
+            study = studyconfig.load(read_manifest(folder)["config"]) if (Path(folder) / MANIFEST).is_file() else None
+            print(f"softcoevo evidence: wrote {write_body_evidence(folder, args.out, study)}")
     if not args.published:
         if not (args.task or args.task_folder):
             raise SystemExit("softcoevo evidence: name --published folders, --task or --task-folder")
