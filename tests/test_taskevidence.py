@@ -82,6 +82,17 @@ def test_the_methods_table_compares_each_method_with_afpo_exactly():
     assert math.isnan(nf["wall_h"])  # no run.json behind these rows: no cost claimed
 
 
+def test_the_methods_table_counts_one_sided_bars_against_afpo():
+    """Three of NF's four bodies hold their active tissue on one side only, none of AFPO's four: Fisher's exact
+    two-sided p for [[3, 1], [0, 4]]: of the 3 one-sided bodies among 8, NF's 4 hold 3 or 0 with probability
+    (C(3,3) C(5,1) + C(3,0) C(5,4)) / C(8,4) = 10 / 70 (the tables no likelier than the one seen)."""
+    rows = [{"method": "coevolution", "strategy": "NF n1", "end_rise_mm": 1.0, "active_lower_share": s} for s in (1.0, 0.0, 1.0, 0.5)]
+    rows += [{"method": "afpo", "strategy": "", "end_rise_mm": 2.0, "active_lower_share": 0.5} for _ in range(4)]
+    nf, afpo = taskevidence.method_rows(rows)
+    assert (nf["runs_one_sided"], afpo["runs_one_sided"]) == (3, 0)
+    assert nf["one_sided_fisher_p"] == pytest.approx(10 / 70) and math.isnan(afpo["one_sided_fisher_p"])
+
+
 def test_the_methods_table_sums_each_methods_run_cost():
     rows = [{"method": "afpo", "strategy": "", "end_rise_mm": 1.0, "run_wall_s": w, "n_simulations": n}
             for w, n in ((1800.0, 2000.0), (5400.0, 2300.0))]

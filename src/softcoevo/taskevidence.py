@@ -238,14 +238,18 @@ def _run_cost(run: Path) -> dict[str, float]:
 def method_rows(bodies: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
     """The methods compared by their runs' best SAMs (rows of body_rows): the final end_rise of each group and,
     against AFPO, a two-sided exact Mann-Whitney U over the runs (each run its own seed: AFPO's runs share no
-    population with coevolution's), with the difference of the medians; and the runs' wall hours and
-    simulations summed (nan where a run has no run.json)."""
-    from scipy.stats import mannwhitneyu
+    population with coevolution's), with the difference of the medians; how many of its best SAMs are
+    one-sided bars (all their active tissue on one side of the mid-plane: ``active_lower_share`` 0 or 1), with
+    a two-sided Fisher exact test of that count against AFPO's; and the runs' wall hours and simulations
+    summed (nan where a run has no run.json)."""
+    from scipy.stats import fisher_exact, mannwhitneyu
 
     groups: dict[str, list[float]] = {}
     costs: dict[str, list[tuple[float, float]]] = {}
+    one_sided: dict[str, list[bool]] = {}
     for r in bodies:
         if r["method"] != "designed":
+            one_sided.setdefault(r["strategy"] or r["method"], []).append(float(r.get("active_lower_share", 0.5)) in (0.0, 1.0))
             groups.setdefault(r["strategy"] or r["method"], []).append(float(r["end_rise_mm"]))
             costs.setdefault(r["strategy"] or r["method"], []).append(
                 (float(r.get("run_wall_s", float("nan"))), float(r.get("n_simulations", float("nan")))))
@@ -257,11 +261,14 @@ def method_rows(bodies: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
         row = {"method": name, "runs": len(x), "median_end_rise_mm": float(np.median(x)),
                "min_end_rise_mm": float(x.min()), "max_end_rise_mm": float(x.max()),
                "median_minus_afpo_mm": float("nan"), "mann_whitney_u": float("nan"), "p_exact_two_sided": float("nan"),
+               "runs_one_sided": int(sum(one_sided[name])), "one_sided_fisher_p": float("nan"),
                "wall_h": float(wall.sum()) / 3600, "simulations": float(sims.sum())}
         if name != "afpo" and len(afpo) and len(x):
             test = mannwhitneyu(x, afpo, alternative="two-sided", method="exact")
+            k, j = sum(one_sided[name]), sum(one_sided["afpo"])
             row.update(median_minus_afpo_mm=float(np.median(x) - np.median(afpo)), mann_whitney_u=float(test.statistic),
-                       p_exact_two_sided=float(test.pvalue))
+                       p_exact_two_sided=float(test.pvalue),
+                       one_sided_fisher_p=float(fisher_exact([[k, len(x) - k], [j, len(afpo) - j]]).pvalue))
         rows.append(row)
     return rows
 
