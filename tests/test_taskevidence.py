@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import yaml
 
-from softcoevo import taskevidence
+from softcoevo import randommaps, taskevidence
 from softcoevo.physics import PhysicsParams
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -127,9 +127,61 @@ def test_the_random_maps_table_reads_the_robustness_test_against_the_first_order
     (rob / "robustness.tsv").write_text("\n".join(lines) + "\n", encoding="utf-8")
     (rob / "sams.json").write_text(json.dumps({"body": {"role": "user", "source": "x", "fitness": 0.1, "dims": [20, 8, 8],
                                                         "materials": [int(v) for v in xyz_to_flat(m)], "n_active": 648}}))
-    (row,) = taskevidence.random_map_rows(tmp_path, study)
-    assert tuple(row) == taskevidence.RANDOM_MAP_COLUMNS
+    (row,) = randommaps.random_map_rows(tmp_path, study)
+    assert tuple(row) == randommaps.RANDOM_MAP_COLUMNS
     assert (row["n_sets"], row["n_read"], row["evolved_end_rise_mm"]) == (5, 4, pytest.approx(100.0))
     assert row["slope_engine_on_linear"] == pytest.approx(2.0) and row["corr_engine_linear"] == pytest.approx(1.0)
     assert row["mean_end_rise_mm"] == pytest.approx(1e3 * (2 * linear[:4].mean() + 1e-3))
     assert row["mean_linear_rise_mm"] == pytest.approx(1e3 * linear[:4].mean())
+
+
+def _best(run, design, *, method, strategy=None, seed=0):
+    """A best.json of a designed bar in ``run`` (a run folder of a results tree)."""
+    import json
+
+    from softcoevo.beam import designed_bar
+    from softcoevo.canvas import xyz_to_flat
+
+    m, o = designed_bar(design)
+    run.mkdir(parents=True)
+    (run / "best.json").write_text(json.dumps({
+        "schema": "softcoevo/best/v1", "method": method, "strategy": strategy, "n": None if strategy is None else 1,
+        "seed": seed, "dims": [20, 8, 8], "flat_order": "x + nx*(y + ny*z)", "materials": [int(v) for v in xyz_to_flat(m)],
+        "phase_offsets": [float(v) for v in xyz_to_flat(o)], "fitness": 0.1, "sam_genome_key": 1,
+        "controller_genome_key": 2, "generation": 5}))
+
+
+def test_the_map_draws_find_nothing_between_one_body_and_itself_and_read_the_first_order(tmp_path):
+    """map_draw_rows on NF and AFPO runs that all hold one body (the filled interior): every draw ties, so the
+    one-sided p is 1 and the shift 0. With NF's bodies the bottom-half bar instead, each draw's shift is the
+    difference of the two bodies' mean first-order rises over that draw's maps (one body a side: the
+    Hodges-Lehmann shift is that difference), the study's own draw first."""
+    import yaml
+
+    from softcoevo import studyconfig
+    from softcoevo.beam import designed_bar
+    from softcoevo.robustness import draw_offset_sets
+    from softcoevo.strainmap import linear_end_rises
+
+    cfg = yaml.safe_load((ROOT / "config" / "bend.yaml").read_text(encoding="utf-8"))
+    cfg["robustness"]["n_controllers"] = 50
+    (tmp_path / "bend.yaml").write_text(yaml.safe_dump(cfg), encoding="utf-8")
+    study = studyconfig.load(tmp_path / "bend.yaml")
+    same = tmp_path / "same"
+    for seed in (0, 1):
+        _best(same / "coevolution" / "NF" / "n1" / f"seed{seed}", "filled one phase", method="coevolution", strategy="NF", seed=seed)
+        _best(same / "afpo" / f"seed{seed}", "filled one phase", method="afpo", seed=seed)
+    rows = randommaps.map_draw_rows(same, study, draws=2)
+    assert [(r["draw"], r["group"]) for r in rows] == [("study", "NF"), ("0", "NF"), ("1", "NF")]
+    assert all(r["p_greater"] == 1.0 and r["shift_mm"] == 0.0 and r["n_distinct_bodies"] == 1 for r in rows)
+    assert tuple(rows[0]) == randommaps.MAP_DRAW_COLUMNS
+
+    two = tmp_path / "two"
+    _best(two / "coevolution" / "NF" / "n1" / "seed0", "bottom half active", method="coevolution", strategy="NF")
+    _best(two / "afpo" / "seed0", "filled one phase", method="afpo")
+    (study_row, *_) = randommaps.map_draw_rows(two, study, draws=1)
+    sets = draw_offset_sets(50, seed=study.robustness.seed)
+    params = study.physics.params()
+    expected = 1e3 * (linear_end_rises(designed_bar("bottom half active")[0], sets, params).mean()
+                      - linear_end_rises(designed_bar("filled one phase")[0], sets, params).mean())
+    assert study_row["shift_mm"] == pytest.approx(expected, rel=1e-12) and study_row["n_distinct_bodies"] == 2

@@ -250,6 +250,19 @@ def locate(path: str | Path) -> Path | None:
     return packed if packed.is_file() else None
 
 
+def finished_best_files(folder: str | Path) -> list[tuple[str, str | None, int, Path]]:
+    """(method, strategy label, seed, best.json path) of every finished run of a results or published folder."""
+    folder = Path(folder)
+    found = []
+    for path in sorted(folder.glob("coevolution/*/n*/seed*/best.json*")):
+        if path.name in ("best.json", "best.json.gz") and locate(path.parent / "best.json") == path:
+            found.append(("coevolution", f"{path.parts[-4]} n{path.parts[-3][1:]}", int(path.parts[-2][4:]), path))
+    for path in sorted(folder.glob("afpo/seed*/best.json*")):
+        if path.name in ("best.json", "best.json.gz") and locate(path.parent / "best.json") == path:
+            found.append(("afpo", None, int(path.parts[-2][4:]), path))
+    return found
+
+
 MAX_SAMS_JSON_BYTES = 64 * 2**20
 """The largest sams.json read (a few SAMs of 1280 sites: about 20 KB each)."""
 

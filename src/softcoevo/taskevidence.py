@@ -160,20 +160,6 @@ def beam_rows(sides: Sequence[int] = (8, 6, 4)) -> list[dict[str, Any]]:
     return rows
 
 
-def _best_files(folder: Path) -> list[tuple[str, str | None, int, Path]]:
-    """(method, strategy label, seed, best.json path) of every finished run of a results or published folder."""
-    from softcoevo.layout import locate
-
-    found = []
-    for path in sorted(folder.glob("coevolution/*/n*/seed*/best.json*")):
-        if path.name in ("best.json", "best.json.gz") and locate(path.parent / "best.json") == path:
-            found.append(("coevolution", f"{path.parts[-4]} n{path.parts[-3][1:]}", int(path.parts[-2][4:]), path))
-    for path in sorted(folder.glob("afpo/seed*/best.json*")):
-        if path.name in ("best.json", "best.json.gz") and locate(path.parent / "best.json") == path:
-            found.append(("afpo", None, int(path.parts[-2][4:]), path))
-    return found
-
-
 BODY_COLUMNS: tuple[str, ...] = (
     "method", "strategy", "seed", "fitness", "corner_rise_mm", "end_rise_mm", "tip_angle_deg", "unactuated_end_rise_mm",
     "n_empty", "n_passive", "n_active", "lower_strain", "upper_strain", "opposite_sides", "strain_curvature",
@@ -189,6 +175,7 @@ def body_rows(folder: str | Path) -> list[dict[str, Any]]:
     its run and how much that moves its reading; with a run's run.json, the wall time and simulations it took."""
     from softcoevo.bodies import load_best_json
     from softcoevo.canvas import material_counts
+    from softcoevo.layout import finished_best_files
     from softcoevo.strainmap import summarise_strains
 
     p = task_params()
@@ -198,7 +185,7 @@ def body_rows(folder: str | Path) -> list[dict[str, Any]]:
     for design in ("bottom half active", "bilayer", "filled one phase"):
         m, o = designed_bar(design)
         entries.append(("designed", design, None, m, o, None, {}))
-    for method, strategy, seed, path in _best_files(Path(folder)):
+    for method, strategy, seed, path in finished_best_files(folder):
         sam = load_best_json(path.parent / "best.json")
         entries.append((method, strategy, seed, sam.materials, sam.offsets, sam.fitness, _run_cost(path.parent)))
     rows = []
@@ -326,59 +313,20 @@ def write_task_evidence(out: str | Path) -> list[Path]:
     return written
 
 
-RANDOM_MAP_COLUMNS: tuple[str, ...] = (
-    "sam", "role", "n_active", "evolved_end_rise_mm", "n_sets", "n_read", "mean_end_rise_mm", "se_end_rise_mm",
-    "sd_end_rise_mm", "mean_abs_end_rise_mm", "share_rising", "mean_linear_rise_mm", "sd_linear_rise_mm",
-    "corr_engine_linear", "slope_engine_on_linear")
-
-
-def random_map_rows(folder: str | Path, study: Any) -> list[dict[str, Any]]:
-    """The robustness test of a bending-task folder against the first order of beam theory: for each of its
-    SAMs, the engine's end rise under the study's random controllers (robustness.tsv: random held strain maps;
-    the sets read, at rest and not diverged) beside strainmap.linear_end_rises of the same maps (redrawn from
-    the config's robustness seed), with their correlation and the least-squares slope of engine on linear.
-    The linear prediction is odd in the strains and the offsets are symmetric about 0, so its mean is 0 for
-    every body up to sampling; the table shows whether the engine's mean is too (its standard error beside it)."""
-    from softcoevo.canvas import flat_to_xyz
-    from softcoevo.layout import read_sams_json
-    from softcoevo.robustness import draw_offset_sets
-    from softcoevo.stats.robust import read_robustness
-    from softcoevo.strainmap import linear_end_rises
-
-    folder = Path(folder)
-    table = read_robustness(folder / "robustness" / "robustness.tsv")
-    sams = read_sams_json(folder / "robustness" / "sams.json")
-    rob = study.robustness
-    sets = draw_offset_sets(rob.n_controllers, seed=rob.seed)
-    params = study.physics.params()
-    rows = []
-    for label, info in sams.items():
-        sub = table[table["sam"] == label].sort_values("set_index")
-        m = flat_to_xyz(np.asarray(info["materials"], dtype=np.uint8), tuple(info["dims"]))
-        linear = linear_end_rises(m, sets[sub["set_index"].to_numpy()], params)
-        read = (~sub["diverged"] & sub["at_rest"]).to_numpy()
-        engine, lin = sub["end_rise"].to_numpy()[read], linear[read]
-        slope = float(np.polyfit(lin, engine, 1)[0]) if read.sum() >= 2 and np.ptp(lin) > 0 else float("nan")
-        rows.append({"sam": label, "role": info.get("role", ""), "n_active": int(info.get("n_active", -1)),
-                     "evolved_end_rise_mm": 1e3 * float(info["fitness"]) if info.get("fitness") is not None else float("nan"),
-                     "n_sets": len(sub), "n_read": int(read.sum()), "mean_end_rise_mm": 1e3 * float(engine.mean()),
-                     "se_end_rise_mm": 1e3 * float(engine.std(ddof=1) / math.sqrt(len(engine))),
-                     "sd_end_rise_mm": 1e3 * float(engine.std(ddof=1)), "mean_abs_end_rise_mm": 1e3 * float(np.abs(engine).mean()),
-                     "share_rising": float((engine > 0).mean()), "mean_linear_rise_mm": 1e3 * float(lin.mean()),
-                     "sd_linear_rise_mm": 1e3 * float(lin.std(ddof=1)), "corr_engine_linear": float(np.corrcoef(engine, lin)[0, 1]),
-                     "slope_engine_on_linear": slope})
-    return rows
-
-
 def write_body_evidence(folder: str | Path, out: str | Path, study: Any = None) -> Path:
     """``task_bodies_{folder name}.tsv`` of a bending-task folder (body_rows) and ``task_methods_{folder name}.tsv``
     (method_rows) into ``out``, and, given the folder's study and where it has a robustness test,
-    ``task_random_maps_{folder name}.tsv`` (random_map_rows); returns the first."""
+    ``task_random_maps_{folder name}.tsv`` and, with its methods' robustness, ``task_map_draws_{folder name}.tsv``
+    (softcoevo.randommaps); returns the first."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     rows = body_rows(folder)
     assert all(tuple(r) == BODY_COLUMNS for r in rows)
     write_rows(out / f"task_methods_{Path(folder).name}.tsv", method_rows(rows))
     if study is not None and (Path(folder) / "robustness" / "sams.json").is_file():
+        from softcoevo.randommaps import map_draw_rows, random_map_rows
+
         write_rows(out / f"task_random_maps_{Path(folder).name}.tsv", random_map_rows(folder, study))
+        if (Path(folder) / "methods_robustness").is_dir():
+            write_rows(out / f"task_map_draws_{Path(folder).name}.tsv", map_draw_rows(folder, study))
     return write_rows(out / f"task_bodies_{Path(folder).name}.tsv", rows)
