@@ -67,6 +67,9 @@ def test_the_bodies_table_reads_a_folder_and_the_designed_bars(tmp_path):
     for key in ("end_rise_mm", "tip_angle_deg", "strain_curvature", "opposite_sides"):
         assert evolved[key] == designed[key]
     assert evolved["opposite_sides"] and abs(evolved["unactuated_end_rise_mm"]) < 1e-6
+    assert evolved["body_digest"] == designed["body_digest"] != rows[0]["body_digest"]  # the bilayer, not the half bar
+    import hashlib
+    assert designed["body_digest"] == hashlib.sha256(m.astype(np.uint8).tobytes()).hexdigest()[:12]
     assert tuple(rows[0]) == taskevidence.BODY_COLUMNS
 
 

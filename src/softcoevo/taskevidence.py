@@ -164,7 +164,7 @@ BODY_COLUMNS: tuple[str, ...] = (
     "method", "strategy", "seed", "fitness", "corner_rise_mm", "end_rise_mm", "tip_angle_deg", "unactuated_end_rise_mm",
     "n_empty", "n_passive", "n_active", "lower_strain", "upper_strain", "opposite_sides", "strain_curvature",
     "active_lower_share", "beam_end_rise_mm", "at_rest", "rest_stop_s", "rest_stop_change_mm", "run_wall_s",
-    "n_simulations")
+    "n_simulations", "body_digest")
 
 
 def body_rows(folder: str | Path) -> list[dict[str, Any]]:
@@ -172,7 +172,8 @@ def body_rows(folder: str | Path) -> list[dict[str, Any]]:
     readings, the bend it gets without actuation (the same body and physics, actuation off), its anatomy and
     what its strain map asks for (softcoevo.strainmap; ``beam_end_rise_mm``: that curvature through the
     beam formula over the 18 interior slabs), whether it is at rest at 12 s, and when the stop at rest ends
-    its run and how much that moves its reading; with a run's run.json, the wall time and simulations it took."""
+    its run and how much that moves its reading; with a run's run.json, the wall time and simulations it took;
+    and a digest of its materials (one digest: one body)."""
     from softcoevo.bodies import load_best_json
     from softcoevo.canvas import material_counts
     from softcoevo.layout import finished_best_files
@@ -207,8 +208,17 @@ def body_rows(folder: str | Path) -> list[dict[str, Any]]:
                      "beam_end_rise_mm": 1e3 * beam_rise, "at_rest": rule.at_rest(full),
                      "rest_stop_s": short.final_time if short.stopped_at_rest else float("nan"),
                      "rest_stop_change_mm": 1e3 * (end_rise(short, p.lattice_dim) - got["end_rise"]),
-                     "run_wall_s": cost.get("wall_s", float("nan")), "n_simulations": cost.get("n_simulations", float("nan"))})
+                     "run_wall_s": cost.get("wall_s", float("nan")), "n_simulations": cost.get("n_simulations", float("nan")),
+                     "body_digest": body_digest(m)})
     return rows
+
+
+def body_digest(materials: np.ndarray) -> str:
+    """The first 12 hex digits of the sha256 of a body's materials (uint8, x-major): runs that end at one body
+    share it, so the table counts them."""
+    import hashlib
+
+    return hashlib.sha256(np.ascontiguousarray(materials, dtype=np.uint8).tobytes()).hexdigest()[:12]
 
 
 def _run_cost(run: Path) -> dict[str, float]:
