@@ -188,3 +188,24 @@ def test_the_map_draws_find_nothing_between_one_body_and_itself_and_read_the_fir
     expected = 1e3 * (linear_end_rises(designed_bar("bottom half active")[0], sets, params).mean()
                       - linear_end_rises(designed_bar("filled one phase")[0], sets, params).mean())
     assert study_row["shift_mm"] == pytest.approx(expected, rel=1e-12) and study_row["n_distinct_bodies"] == 2
+
+
+def test_the_published_methods_table_follows_from_the_published_bodies_table(tmp_path):
+    """reproduction/evidence/task_methods_bend.tsv is method_rows of task_bodies_bend.tsv (read back): the
+    methods' medians, tests and sums come from the bodies table and nothing else."""
+    import csv
+
+    evidence = ROOT / "reproduction" / "evidence"
+    if not (evidence / "task_bodies_bend.tsv").is_file():
+        pytest.skip("no published bend arm")
+    with (evidence / "task_bodies_bend.tsv").open(encoding="utf-8") as f:
+        bodies = list(csv.DictReader(f, delimiter="\t"))
+    with (evidence / "task_methods_bend.tsv").open(encoding="utf-8") as f:
+        published = list(csv.DictReader(f, delimiter="\t"))
+    got = taskevidence.method_rows(bodies)  # from values the table rounds to 6 digits: equal to about 1e-5
+    assert [r["method"] for r in got] == [r["method"] for r in published]
+    for mine, theirs in zip(got, published):
+        assert list(mine) == list(theirs)
+        for key, value in mine.items():
+            if key != "method":
+                assert float(value) == pytest.approx(float(theirs[key]), rel=1e-4, nan_ok=True), (mine["method"], key)
