@@ -88,11 +88,11 @@ def map_draw_rows(folder: str | Path, study: Any, *, draws: int = DRAWS) -> list
     index: dict[bytes, int] = {}
     for method, strategy, _seed, path in finished_best_files(folder):
         m = load_best_json(path.parent / "best.json").materials
-        key = m.tobytes()
-        index.setdefault(key, len(bodies))
-        if index[key] == len(bodies):
+        if m.tobytes() not in index:  # each distinct body's rises are computed once per draw
+            index[m.tobytes()] = len(bodies)
             bodies.append(m)
-        groups.setdefault((strategy or "AFPO").split(" ")[0] if method == "coevolution" else "AFPO", []).append(index[key])
+        group = strategy.split(" ")[0] if method == "coevolution" and strategy else "AFPO"
+        groups.setdefault(group, []).append(index[m.tobytes()])
     if "AFPO" not in groups:
         raise ValueError(f"{folder}: no AFPO runs to compare with")
     k = rob.n_controllers

@@ -77,10 +77,7 @@ def linear_end_rises(materials: np.ndarray, offset_sets: np.ndarray, params: Any
     sets = np.asarray(offset_sets, dtype=np.float64)
     if sets.ndim != 4 or sets.shape[1:] != materials.shape:
         raise ValueError(f"offset sets of shape {sets.shape} do not fit a body of shape {materials.shape}")
-    cte = np.zeros(256)
-    for mat in params.materials:
-        cte[mat.id] = mat.cte
-    eps = cte[materials] * params.temp_amplitude * np.sin(2.0 * math.pi * sets)  # (K, nx, ny, nz)
+    eps = held_strains(materials, sets, params)  # (K, nx, ny, nz): the body's CTEs broadcast over the maps
     nx, _, nz = materials.shape
     filled = materials != 0
     dz = np.broadcast_to(np.arange(nz) + 0.5 - nz / 2.0, materials.shape)

@@ -241,20 +241,18 @@ def method_rows(bodies: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
     summed (nan where a run has no run.json)."""
     from scipy.stats import fisher_exact, mannwhitneyu
 
-    groups: dict[str, list[float]] = {}
-    costs: dict[str, list[tuple[float, float]]] = {}
-    one_sided: dict[str, list[bool]] = {}
+    by_method: dict[str, list[Mapping[str, Any]]] = {}
     for r in bodies:
         if r["method"] != "designed":
-            one_sided.setdefault(r["strategy"] or r["method"], []).append(float(r.get("active_lower_share", 0.5)) in (0.0, 1.0))
-            groups.setdefault(r["strategy"] or r["method"], []).append(float(r["end_rise_mm"]))
-            costs.setdefault(r["strategy"] or r["method"], []).append(
-                (float(r.get("run_wall_s", float("nan"))), float(r.get("n_simulations", float("nan")))))
+            by_method.setdefault(r["strategy"] or r["method"], []).append(r)
+    groups = {name: [float(r["end_rise_mm"]) for r in rs] for name, rs in by_method.items()}
+    one_sided = {name: [float(r.get("active_lower_share", 0.5)) in (0.0, 1.0) for r in rs] for name, rs in by_method.items()}
     afpo = groups.get("afpo", [])
     rows = []
     for name, values in groups.items():
         x = np.array(values)
-        wall, sims = np.array(costs[name]).T
+        wall = np.array([float(r.get("run_wall_s", float("nan"))) for r in by_method[name]])
+        sims = np.array([float(r.get("n_simulations", float("nan"))) for r in by_method[name]])
         row = {"method": name, "runs": len(x), "median_end_rise_mm": float(np.median(x)),
                "min_end_rise_mm": float(x.min()), "max_end_rise_mm": float(x.max()),
                "median_minus_afpo_mm": float("nan"), "mann_whitney_u": float("nan"), "p_exact_two_sided": float("nan"),
